@@ -1,0 +1,51 @@
+"""softbond: friction and stress relaxation of soft solids on hard surfaces.
+
+The strong bond model of Singh & Juvekar: a population balance of
+interfacial bonds that form weak and turn strong with age. See the README
+for a tour; every quantity is dimensionless unless its name says otherwise.
+"""
+
+from __future__ import annotations
+
+from .errors import ConfigError, DataFileError, ParameterError, SoftbondError, SolverError
+from .params import PRESETS, StrongBondParams, preset, preset_names
+from .special import e1, e1_g1, e1_scaled, g1, g1_scaled, k_scaled
+from .steady import (
+    SteadyState,
+    StressExtremum,
+    steady_extrema,
+    steady_state,
+    steady_stress,
+    steady_stress_slope,
+    stress_maximum,
+    zero_velocity_slope,
+)
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "PRESETS",
+    "ConfigError",
+    "DataFileError",
+    "ParameterError",
+    "SoftbondError",
+    "SolverError",
+    "SteadyState",
+    "StressExtremum",
+    "StrongBondParams",
+    "__version__",
+    "e1",
+    "e1_g1",
+    "e1_scaled",
+    "g1",
+    "g1_scaled",
+    "k_scaled",
+    "preset",
+    "preset_names",
+    "steady_extrema",
+    "steady_state",
+    "steady_stress",
+    "steady_stress_slope",
+    "stress_maximum",
+    "zero_velocity_slope",
+]

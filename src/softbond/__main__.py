@@ -1,0 +1,5 @@
+"""``python -m softbond`` runs the command line."""
+
+from .cli import run
+
+run()

@@ -1,0 +1,66 @@
+"""The ``softbond`` command line.
+
+Each subcommand lives in its own module of this package with a
+``register(subparsers)`` function; :func:`main` parses, runs, and turns the
+package's errors into a message on stderr and exit status 2 (Ctrl-C: 130),
+never a traceback. Only this package prints or exits.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+from collections.abc import Sequence
+
+from .. import __version__
+from ..errors import SoftbondError
+
+#: Subcommand modules, in the order ``--help`` lists them.
+SUBCOMMANDS = ("steady",)
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str):  # exit 2 with the usage line, as argparse does
+        self.print_usage(sys.stderr)
+        self.exit(2, f"{self.prog}: error: {message}\n")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(
+        prog="softbond",
+        description="Friction and stress relaxation of soft solids on hard surfaces "
+                    "(the strong bond model of Singh & Juvekar).",
+    )
+    parser.add_argument("--version", action="version", version=f"softbond {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    for name in SUBCOMMANDS:
+        importlib.import_module(f"{__name__}.{name}").register(sub)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line; returns the exit status."""
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+        if not getattr(args, "command", None):
+            parser.print_help(sys.stderr)
+            return 2
+        return int(args.func(args) or 0)
+    except SoftbondError as exc:
+        print(f"softbond: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("softbond: interrupted", file=sys.stderr)
+        return 130
+    except BrokenPipeError:
+        return 1
+    except OSError as exc:  # unwritable output path, missing input file
+        print(f"softbond: error: {exc.strerror or exc}: {exc.filename or ''}".rstrip(": "),
+              file=sys.stderr)
+        return 2
+
+
+def run() -> None:  # pragma: no cover - console entry point
+    sys.exit(main())

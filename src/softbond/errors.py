@@ -1,0 +1,37 @@
+"""The package's own exception types.
+
+Every error softbond raises on bad input is a :class:`SoftbondError`; the
+subclasses also derive from the built-in type a caller would expect
+(``ValueError`` for bad values, ``RuntimeError`` for a solver that cannot go
+on), so ``except ValueError`` keeps working.
+"""
+
+from __future__ import annotations
+
+__all__ = [
+    "ConfigError",
+    "DataFileError",
+    "ParameterError",
+    "SoftbondError",
+    "SolverError",
+]
+
+
+class SoftbondError(Exception):
+    """Base class of every error raised by softbond on purpose."""
+
+
+class ParameterError(SoftbondError, ValueError):
+    """A parameter or argument is out of its allowed range or of the wrong kind."""
+
+
+class ConfigError(SoftbondError, ValueError):
+    """A parameter or protocol file is malformed (names the file and the key)."""
+
+
+class DataFileError(SoftbondError, ValueError):
+    """A measured-data file is malformed (names the file, the line and the problem)."""
+
+
+class SolverError(SoftbondError, RuntimeError):
+    """A numerical solver cannot go on; the message says why."""

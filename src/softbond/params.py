@@ -1,0 +1,242 @@
+"""Dimensionless parameters of the strong bond model.
+
+Names follow MODEL.md ("Scales" and "Ratios"): the weak-bond rupture factor
+``u_w`` (the paper's :math:`u_w = e^{-W_w/k_BT}`), the ratios
+``u_ws = u_w/u_s``, ``tau_ws = τ_w/τ_s``, ``lambda_ws = λ_w/λ_s``, the
+weak-to-strong transition age ``t_wsw = t_ws/τ_w`` and the chain friction
+``gamma_hat = γ/(τ_w M)`` (Eq 41). All are dimensionless.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import numbers
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any
+
+from .errors import ParameterError
+
+__all__ = [
+    "PRESETS",
+    "StrongBondParams",
+    "preset",
+    "preset_names",
+]
+
+#: The paper's only printed value of γ̂ (Fig 7); used for Figs 1-6 too.
+PAPER_GAMMA_HAT = 0.1895
+
+_FIELDS = ("u_w", "u_ws", "t_wsw", "tau_ws", "lambda_ws", "gamma_hat")
+_POSITIVE = ("u_w", "u_ws", "tau_ws", "lambda_ws")
+_DESCRIPTIONS = {
+    "u_w": "weak-bond rupture factor u_w = exp(-W_w/k_BT)",
+    "u_ws": "ratio u_w/u_s of weak to strong rupture factors",
+    "t_wsw": "weak-to-strong transition age t_ws/tau_w",
+    "tau_ws": "ratio tau_w/tau_s of bond formation times",
+    "lambda_ws": "ratio lambda_w/lambda_s of activation lengths",
+    "gamma_hat": "chain friction gamma/(tau_w M)",
+    "u_s": "strong-bond rupture factor u_s = u_w/u_ws",
+}
+
+
+def _check_number(name: str, value: Any) -> float:
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise ParameterError(
+            f"{name} ({_DESCRIPTIONS[name]}) must be a real number; got {value!r}"
+        )
+    v = float(value)
+    if math.isnan(v):
+        raise ParameterError(f"{name} ({_DESCRIPTIONS[name]}) must be a number; got NaN")
+    return v
+
+
+@dataclass(frozen=True, slots=True)
+class StrongBondParams:
+    """Dimensionless parameters of the strong bond model (MODEL.md).
+
+    Parameters
+    ----------
+    u_w : float
+        Weak-bond rupture factor :math:`u_w = e^{-W_w/k_BT}` (Eq 6),
+        dimensionless, > 0. Rupture rate at zero force is ``u_w/τ_w``.
+    u_ws : float
+        :math:`u_w/u_s`, dimensionless, > 0 (> 1 means strong bonds are
+        harder to break).
+    t_wsw : float
+        Transition age :math:`t_{ws}/τ_w` at which a weak bond turns strong
+        (Eq 6), dimensionless, >= 0; ``inf`` allowed (bonds never turn
+        strong, the weak-bond model).
+    tau_ws : float
+        :math:`τ_w/τ_s`, dimensionless, > 0.
+    lambda_ws : float
+        :math:`λ_w/λ_s`, dimensionless, > 0.
+    gamma_hat : float
+        Chain friction :math:`\\hat γ = γ/(τ_w M)` (Eq 41), dimensionless,
+        >= 0. A bond's force is :math:`\\hat f = \\hat V(\\hat a - \\hat γ)`.
+
+    Notes
+    -----
+    Defaults are the paper's base set for Figs 1-6 with γ̂ = 0.1895, the
+    only value the paper prints (for Fig 7). Construction validates every
+    field; the message names the field and the allowed range.
+    """
+
+    u_w: float = 1.0
+    u_ws: float = 1.5
+    t_wsw: float = 2.0
+    tau_ws: float = 0.5
+    lambda_ws: float = 3.0
+    gamma_hat: float = PAPER_GAMMA_HAT
+
+    def __post_init__(self) -> None:
+        for name in _FIELDS:
+            v = _check_number(name, getattr(self, name))
+            if name in _POSITIVE:
+                if not (v > 0 and math.isfinite(v)):
+                    raise ParameterError(
+                        f"{name} ({_DESCRIPTIONS[name]}) must be finite and > 0; got {v!r}"
+                    )
+            elif name == "t_wsw":
+                if not v >= 0:
+                    raise ParameterError(
+                        f"t_wsw ({_DESCRIPTIONS['t_wsw']}) must be >= 0 (inf allowed); got {v!r}"
+                    )
+            elif not (v >= 0 and math.isfinite(v)):
+                raise ParameterError(
+                    f"gamma_hat ({_DESCRIPTIONS['gamma_hat']}) must be finite and >= 0; got {v!r}"
+                )
+            object.__setattr__(self, name, v)
+
+    # -- derived quantities -------------------------------------------------
+    @property
+    def u_s(self) -> float:
+        """Strong-bond rupture factor :math:`u_s = u_w/u_{ws}`, dimensionless."""
+        return self.u_w / self.u_ws
+
+    @property
+    def beta(self) -> float:
+        """:math:`β = V^*_w/V^*_s = 1/(λ_{ws} τ_{ws})` (Eq 35), dimensionless."""
+        return 1.0 / (self.lambda_ws * self.tau_ws)
+
+    @property
+    def weak_rest_rate(self) -> float:
+        """Weak-bond rupture rate at zero force, ``u_w`` per τ_w."""
+        return self.u_w
+
+    @property
+    def strong_rest_rate(self) -> float:
+        """Strong-bond rupture rate at zero force, ``u_s τ_ws`` per τ_w."""
+        return self.u_s * self.tau_ws
+
+    @property
+    def is_weak_limit(self) -> bool:
+        """True when the model reduces to the weak-bond model: both bond kinds
+        the same (u_ws = τ_ws = λ_ws = 1), or no bond ever turns strong
+        (t_wsw = inf)."""
+        same = self.u_ws == 1.0 and self.tau_ws == 1.0 and self.lambda_ws == 1.0
+        return same or math.isinf(self.t_wsw)
+
+    # -- constructors -------------------------------------------------------
+    @classmethod
+    def weak_bond(cls, u_w: float = 1.0, gamma_hat: float = PAPER_GAMMA_HAT) -> StrongBondParams:
+        """The weak-bond special case: u_ws = τ_ws = λ_ws = 1, t_wsw = 0.
+
+        Parameters
+        ----------
+        u_w : float
+            Rupture factor of the (single) bond kind, dimensionless, > 0.
+        gamma_hat : float
+            Chain friction γ̂, dimensionless, >= 0.
+        """
+        return cls(u_w=u_w, u_ws=1.0, t_wsw=0.0, tau_ws=1.0, lambda_ws=1.0, gamma_hat=gamma_hat)
+
+    @classmethod
+    def from_mapping(cls, values: Mapping[str, Any], *, base: StrongBondParams | None = None,
+                     source: str = "parameter") -> StrongBondParams:
+        """Build from a mapping of field names (``u_s`` accepted for ``u_ws``).
+
+        Unknown names raise :class:`~softbond.errors.ParameterError` naming
+        them and the allowed ones.
+        """
+        base = cls() if base is None else base
+        return base.replace(_source=source, **dict(values))
+
+    def replace(self, _source: str = "parameter", **changes: Any) -> StrongBondParams:
+        """A copy with some fields changed (validated); ``u_s`` sets ``u_ws = u_w/u_s``."""
+        unknown = sorted(set(changes) - set(_FIELDS) - {"u_s"})
+        if unknown:
+            raise ParameterError(
+                f"unknown {_source} name(s) {', '.join(unknown)}; "
+                f"allowed: {', '.join(_FIELDS)}, u_s"
+            )
+        u_s = changes.pop("u_s", None)
+        new = dataclasses.replace(self, **changes)
+        if u_s is not None:
+            u_s = _check_number("u_s", u_s)
+            if not (u_s > 0 and math.isfinite(u_s)):
+                raise ParameterError(
+                    f"u_s ({_DESCRIPTIONS['u_s']}) must be finite and > 0; got {u_s!r}"
+                )
+            if "u_ws" in changes:
+                raise ParameterError("give u_ws or u_s, not both")
+            new = dataclasses.replace(new, u_ws=new.u_w / u_s)
+        return new
+
+    def to_dict(self) -> dict[str, float]:
+        """The six fields as a plain dict."""
+        return {name: getattr(self, name) for name in _FIELDS}
+
+    @staticmethod
+    def field_names() -> tuple[str, ...]:
+        """Names of the six fields, in order."""
+        return _FIELDS
+
+    @staticmethod
+    def describe(name: str) -> str:
+        """One-line description of a field."""
+        return _DESCRIPTIONS[name]
+
+
+#: Named parameter sets of the paper (MODEL.md, "Paper's parameter sets").
+PRESETS: dict[str, StrongBondParams] = {
+    "base": StrongBondParams(),
+    "gelatin-5pct": StrongBondParams(
+        u_w=1.0, u_ws=1.5, t_wsw=2.85, tau_ws=1.0, lambda_ws=2.5, gamma_hat=PAPER_GAMMA_HAT
+    ),
+    "weak": StrongBondParams.weak_bond(u_w=1.0, gamma_hat=PAPER_GAMMA_HAT),
+}
+
+_PRESET_NOTES = {
+    "base": "paper's Figs 1-6 base set (V0_hat = 5), gamma_hat = 0.1895",
+    "gelatin-5pct": "paper's Fig 7, gelatin 5% on glass (Baumberger et al. 2003)",
+    "weak": "weak-bond limit, the paper's Fig 6 (u_ws = tau_ws = lambda_ws = 1, t_wsw = 0)",
+}
+
+
+def preset_names() -> tuple[str, ...]:
+    """Names of the built-in dimensionless parameter sets."""
+    return tuple(PRESETS)
+
+
+def preset_note(name: str) -> str:
+    """One-line description of a preset."""
+    preset(name)
+    return _PRESET_NOTES[name]
+
+
+def preset(name: str) -> StrongBondParams:
+    """The built-in parameter set called *name*.
+
+    Raises
+    ------
+    ParameterError
+        If there is no such preset (the message lists the names).
+    """
+    try:
+        return PRESETS[name]
+    except (KeyError, TypeError):
+        raise ParameterError(
+            f"unknown preset {name!r}; available: {', '.join(PRESETS)}"
+        ) from None

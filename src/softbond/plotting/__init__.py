@@ -1,0 +1,13 @@
+"""Plots of softbond results. The only module that imports matplotlib.
+
+Every function takes result objects and returns a
+:class:`matplotlib.figure.Figure` (built without pyplot, so no global state
+and no window); save it with ``fig.savefig(path)``.
+"""
+
+from __future__ import annotations
+
+from ._common import new_figure
+from .steady import plot_steady
+
+__all__ = ["new_figure", "plot_steady"]

@@ -1,0 +1,604 @@
+"""The steady sliding state of the strong bond model (the paper's Eqs 11-42).
+
+At steady sliding speed :math:`\\hat V` a bond of age :math:`\\hat a` (in
+units of τ_w) carries the force :math:`\\hat f = \\hat V(\\hat a - \\hat γ)`
+and ruptures at the rate
+
+.. math::
+
+    k(\\hat a) = u_w e^{\\hat f}\\ (\\hat a < t_{wsw}), \\qquad
+    k(\\hat a) = u_s τ_{ws} e^{\\hat f/λ_{ws}}\\ (\\hat a > t_{wsw}),
+
+so it survives to age â with probability
+:math:`g(\\hat a) = \\exp(-\\int_0^{\\hat a} k)`. With
+:math:`\\hat I = \\int_0^\\infty g` and :math:`\\hat J = \\int_0^\\infty \\hat a g`,
+
+.. math::
+
+    N/N_0 = \\hat I/(1+\\hat I), \\qquad
+    \\hat σ_0(\\hat V) = \\hat V \\hat J/(1 + \\hat I)
+
+(MODEL.md, "Steady sliding"). :func:`steady_stress` uses the closed form in
+E1 and G1 written with scaled functions in log space, so it holds from
+V̂ = 1e-300 to beyond 1e5 without overflow; ``method="quadrature"``
+integrates the survival function directly instead (slow; the independent
+check).
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from ._results import TableResult
+from .errors import ParameterError
+from .params import StrongBondParams
+from .special import scaled_log_form
+
+__all__ = [
+    "SteadyState",
+    "StressExtremum",
+    "rest_integrals",
+    "steady_extrema",
+    "steady_state",
+    "steady_stress",
+    "steady_stress_slope",
+    "stress_maximum",
+    "zero_velocity_slope",
+]
+
+_METHODS = ("closed", "quadrature")
+
+
+def _check_params(params: Any) -> StrongBondParams:
+    if params is None:
+        return StrongBondParams()
+    if not isinstance(params, StrongBondParams):
+        raise ParameterError(
+            f"params must be a softbond.StrongBondParams; got {type(params).__name__}"
+        )
+    return params
+
+
+def _check_velocity(V_hat: ArrayLike, name: str = "V_hat") -> NDArray[np.float64]:
+    try:
+        v = np.asarray(V_hat, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ParameterError(
+            f"{name} must be a real number or array of them; got {V_hat!r}"
+        ) from None
+    if np.any(np.isnan(v)):
+        raise ParameterError(f"{name} (dimensionless sliding velocity) must not be NaN")
+    if np.any(v < 0) or np.any(np.isinf(v)):
+        bad = float(v[(v < 0) | np.isinf(v)].flat[0])
+        raise ParameterError(
+            f"{name} (dimensionless sliding velocity) must be finite and >= 0; got {bad!r}"
+        )
+    return v
+
+
+def _log_expm1(x: NDArray[np.float64]) -> NDArray[np.float64]:
+    """ln(e^x - 1) for x >= 0 without overflow (-inf at 0)."""
+    x = np.asarray(x, dtype=np.float64)
+    out = np.empty_like(x)
+    big = x > 30.0
+    out[big] = x[big] + np.log1p(-np.exp(-x[big]))
+    with np.errstate(divide="ignore"):
+        out[~big] = np.log(np.expm1(x[~big]))
+    return out
+
+
+def _log1p_exp(r: float) -> float:
+    """ln(1 + e^r) without overflow."""
+    return r + math.log1p(math.exp(-r)) if r > 0 else math.log1p(math.exp(r))
+
+
+@dataclass(frozen=True)
+class _Integrals:
+    """Î_w, Î_s, Ĵ_w, Ĵ_s (dimensionless) at each V̂, and ln g_w(t_wsw)."""
+
+    I_w: NDArray[np.float64]
+    I_s: NDArray[np.float64]
+    J_w: NDArray[np.float64]
+    J_s: NDArray[np.float64]
+
+
+def rest_integrals(params: StrongBondParams) -> tuple[float, float, float, float]:
+    """Î_w, Î_s, Ĵ_w, Ĵ_s at V̂ = 0 (bonds unstretched), elementary forms.
+
+    With k1 = u_w and k2 = u_s τ_ws the rest rupture rates, g(â) = e^{-k1 â}
+    below t_wsw and e^{-k1 t_wsw - k2(â - t_wsw)} above it.
+    """
+    k1 = params.weak_rest_rate
+    k2 = params.strong_rest_rate
+    t = params.t_wsw
+    if math.isinf(t):
+        return 1.0 / k1, 0.0, 1.0 / k1**2, 0.0
+    gw = math.exp(-k1 * t)
+    i_w = -math.expm1(-k1 * t) / k1
+    i_s = gw / k2
+    # ∫0^t â e^{-k1 â} dâ = [1 - e^{-k1 t}(1 + k1 t)]/k1², written without cancellation
+    j_w = _one_minus_exp_poly(k1 * t) / k1**2
+    j_s = gw * (t / k2 + 1.0 / k2**2)
+    return i_w, i_s, j_w, j_s
+
+
+def _one_minus_exp_poly(y: float) -> float:
+    """1 - e^{-y}(1 + y) for y >= 0, accurate for small y too."""
+    if y < 0.5:
+        # Σ_{n≥2} (-1)^n (n-1) yⁿ/n!
+        total, term = 0.0, 1.0
+        for n in range(1, 30):
+            term *= -y / n
+            total += term * (n - 1)
+        return total
+    return -math.expm1(-y) - y * math.exp(-y)
+
+
+def _closed_integrals(v: NDArray[np.float64], p: StrongBondParams) -> _Integrals:
+    """Closed form of MODEL.md in scaled functions, for v > 0 (1-D).
+
+    Arguments z, Z, Y may under- or overflow as doubles; their logarithms
+    never do, and every term is one mantissa times one exponential of a
+    sum of logarithms, so no intermediate overflows.
+    """
+    with np.errstate(over="ignore", under="ignore"):
+        return _closed_integrals_unchecked(v, p)
+
+
+def _closed_integrals_unchecked(v: NDArray[np.float64], p: StrongBondParams) -> _Integrals:
+    t = p.t_wsw
+    g = p.gamma_hat
+    lam = p.lambda_ws
+    lnv = np.log(v)
+    # weak segment: z = (u_w/V) e^{-γV}, Z = z e^{V t}
+    ln_z = math.log(p.u_w) - lnv - g * v
+    z = np.exp(ln_z)
+    if math.isinf(t):
+        ln_gw = np.full_like(v, -np.inf)
+        ln_Z = np.full_like(v, np.inf)
+    elif t == 0.0:
+        ln_gw = np.zeros_like(v)
+        ln_Z = ln_z
+    else:
+        ln_gw = -np.exp(ln_z + _log_expm1(v * t))  # ln g_w(t_wsw) = -(Z - z)
+        ln_Z = ln_z + v * t
+    Z = np.exp(np.minimum(ln_Z, 800.0))
+    # strong segment: z_s = (u_s/(βV)) e^{-γV/λ}, Y = z_s e^{V t/λ}, a = V/λ
+    ln_a = lnv - math.log(lam)
+    ln_zs = math.log(p.u_s / p.beta) - lnv - g * v / lam
+    ln_Y = ln_zs + (v * t / lam if math.isfinite(t) else np.inf)
+    Y = np.exp(np.minimum(ln_Y, 800.0))
+
+    me_z, se_z, mk_z, sk_z = scaled_log_form(z, ln_z)
+    with np.errstate(invalid="ignore"):
+        finite_t = math.isfinite(t)
+        if finite_t:
+            me_Z, se_Z, mk_Z, sk_Z = scaled_log_form(Z, np.minimum(ln_Z, 1e300))
+            me_Y, se_Y, mk_Y, sk_Y = scaled_log_form(Y, np.minimum(ln_Y, 1e300))
+        # Î_w = [e^z E1(z) - g_w e^Z E1(Z)] / V
+        i_w = me_z * np.exp(se_z - lnv)
+        j_w = mk_z * np.exp(sk_z - 2.0 * lnv)
+        if finite_t:
+            i_w = i_w - me_Z * np.exp(se_Z + ln_gw - lnv)
+            # Ĵ_w V² = K(z) - g_w [K(Z) + V t e^Z E1(Z)]
+            j_w = j_w - (mk_Z * np.exp(sk_Z + ln_gw - 2.0 * lnv)
+                         + t * me_Z * np.exp(se_Z + ln_gw - lnv))
+            # Î_s = g_w e^Y E1(Y)/a ;  Ĵ_s a² = g_w [K(Y) + a t e^Y E1(Y)]
+            i_s = me_Y * np.exp(se_Y + ln_gw - ln_a)
+            j_s = mk_Y * np.exp(sk_Y + ln_gw - 2.0 * ln_a) + t * i_s
+        else:
+            i_s = np.zeros_like(v)
+            j_s = np.zeros_like(v)
+    return _Integrals(i_w, i_s, j_w, j_s)
+
+
+# -- direct quadrature of the survival function -------------------------------
+
+def _quadrature_integrals(v: NDArray[np.float64], p: StrongBondParams) -> _Integrals:
+    """Î and Ĵ by adaptive quadrature of g(â) itself (no E1, G1)."""
+    from scipy.integrate import quad
+
+    out = np.empty((4, v.size))
+    for i, vi in enumerate(v):
+        out[:, i] = _quadrature_one(float(vi), p, quad)
+    return _Integrals(*out)
+
+
+def _quadrature_one(v: float, p: StrongBondParams, quad) -> tuple[float, float, float, float]:
+    t = p.t_wsw
+    g = p.gamma_hat
+    lam = p.lambda_ws
+    ln_z = math.log(p.u_w) - math.log(v) - g * v  # H_w(â) = z (e^{Vâ} - 1)
+    a = v / lam
+    ln_Y = math.log(p.u_s / p.beta) - math.log(v) - g * v / lam
+    ln_Y += v * t / lam if math.isfinite(t) else math.inf
+
+    def h_weak(s: float) -> float:
+        x = v * s
+        if x == 0.0:
+            return 0.0
+        lx = math.log(math.expm1(x)) if x < 30 else x + math.log1p(-math.exp(-x))
+        return math.exp(min(ln_z + lx, 700.0))
+
+    def h_strong(s: float) -> float:  # s = â - t_wsw >= 0
+        x = a * s
+        if x == 0.0:
+            return 0.0
+        lx = math.log(math.expm1(x)) if x < 30 else x + math.log1p(-math.exp(-x))
+        return math.exp(min(ln_Y + lx, 700.0))
+
+    def age_at_weak(hval: float) -> float:  # z expm1(V â) = h  ->  â = log1p(h/z)/V
+        return _log1p_exp(math.log(hval) - ln_z) / v
+
+    def age_at_strong(hval: float) -> float:  # Y expm1(a s) = h
+        return _log1p_exp(math.log(hval) - ln_Y) / a
+
+    # breakpoints where the cumulative hazard H reaches these values: below
+    # H = 1e-16 the integrand is polynomial to rounding, so no bump is missed
+    levels = (1e-16, 1e-12, 1e-9, 1e-6, 1e-3, 0.1, 1.0, 3.0, 8.0, 20.0, 45.0)
+    kw = dict(epsabs=0.0, epsrel=1e-13, limit=400)
+
+    # weak segment [0, min(t, end)]
+    t_end_w = t if math.isfinite(t) else age_at_weak(80.0)
+    pts = sorted({0.0, t_end_w, *(min(age_at_weak(h), t_end_w) for h in levels)})
+    i_w = j_w = 0.0
+    for lo, hi in itertools.pairwise(pts):
+        if hi <= lo:
+            continue
+        i_w += quad(lambda s: math.exp(-h_weak(s)), lo, hi, **kw)[0]
+        j_w += quad(lambda s: s * math.exp(-h_weak(s)), lo, hi, **kw)[0]
+    if not math.isfinite(t):
+        return i_w, 0.0, j_w, 0.0
+    ln_gw = -h_weak(t)
+    gw = math.exp(ln_gw)
+    if gw == 0.0:
+        return i_w, 0.0, j_w, 0.0
+    # strong segment, s = â - t from 0 to where the strong hazard reaches 80
+    s_end = age_at_strong(80.0)
+    pts = sorted({0.0, s_end, *(min(age_at_strong(h), s_end) for h in levels)})
+    i_s = j_s = 0.0
+    for lo, hi in itertools.pairwise(pts):
+        if hi <= lo:
+            continue
+        i_s += quad(lambda s: math.exp(-h_strong(s)), lo, hi, **kw)[0]
+        j_s += quad(lambda s: (t + s) * math.exp(-h_strong(s)), lo, hi, **kw)[0]
+    return i_w, gw * i_s, j_w, gw * j_s
+
+
+def _integrals(v: NDArray[np.float64], p: StrongBondParams, method: str) -> _Integrals:
+    if method not in _METHODS:
+        raise ParameterError(f"method must be one of {', '.join(_METHODS)}; got {method!r}")
+    flat = v.ravel()
+    pos = flat > 0
+    res = np.empty((4, flat.size))
+    if np.any(~pos):
+        res[:, ~pos] = np.array(rest_integrals(p))[:, None]
+    if np.any(pos):
+        fn = _closed_integrals if method == "closed" else _quadrature_integrals
+        r = fn(flat[pos], p)
+        res[:, pos] = np.vstack([r.I_w, r.I_s, r.J_w, r.J_s])
+    res = res.reshape((4, *v.shape))
+    return _Integrals(*res)
+
+
+def steady_stress(V_hat: ArrayLike, params: StrongBondParams | None = None, *,
+                  method: str = "closed"):
+    """Steady friction stress :math:`\\hat σ_0(\\hat V)` (Eq 42; MODEL.md).
+
+    Parameters
+    ----------
+    V_hat : float or array_like
+        Steady sliding velocity :math:`\\hat V = V/V^*_w`, dimensionless,
+        >= 0 (0 gives 0).
+    params : StrongBondParams, optional
+        Model parameters; default the paper's base set.
+    method : {"closed", "quadrature"}
+        ``"closed"``: the closed form in E1 and G1 (fast, vectorised).
+        ``"quadrature"``: adaptive quadrature of the survival function
+        (slow; an independent check).
+
+    Returns
+    -------
+    float or ndarray
+        :math:`\\hat σ_0 = σ_0/σ^*`, dimensionless, same shape as *V_hat*.
+    """
+    p = _check_params(params)
+    v = _check_velocity(V_hat)
+    r = _integrals(v, p, method)
+    sigma = v * (r.J_w + r.J_s) / (1.0 + r.I_w + r.I_s)
+    return float(sigma) if np.ndim(sigma) == 0 else sigma
+
+
+def zero_velocity_slope(params: StrongBondParams | None = None) -> float:
+    """:math:`c = \\lim_{\\hat V\\to 0} \\hat σ_0/\\hat V` (MODEL.md).
+
+    It is the late-time decay constant of the quasi-steady relaxation
+    (σ̂c ≈ C e^{-t̂/c}). Elementary: ``c = Ĵ(0)/(1 + Î(0))`` at rest.
+
+    Returns
+    -------
+    float
+        c, dimensionless.
+    """
+    p = _check_params(params)
+    i_w, i_s, j_w, j_s = rest_integrals(p)
+    return (j_w + j_s) / (1.0 + i_w + i_s)
+
+
+def steady_stress_slope(V_hat: ArrayLike, params: StrongBondParams | None = None, *,
+                        rel_step: float = 2e-3):
+    """Slope :math:`d\\hat σ_0/d\\hat V`, dimensionless.
+
+    By a Richardson-extrapolated central difference in ln V̂ (error
+    O(h⁴) ≈ 1e-11 relative at the default step), and the exact limit c at
+    V̂ = 0. Its sign tells velocity strengthening (> 0) from weakening.
+
+    Parameters
+    ----------
+    V_hat : float or array_like
+        Velocity, dimensionless, >= 0.
+    params : StrongBondParams, optional
+        Model parameters.
+    rel_step : float
+        Step h in ln V̂.
+    """
+    p = _check_params(params)
+    v = _check_velocity(V_hat)
+    vv = np.atleast_1d(v).ravel()
+    out = np.empty_like(vv)
+    zero = vv == 0
+    out[zero] = zero_velocity_slope(p)
+    if np.any(~zero):
+        u = np.log(vv[~zero])
+        h = rel_step
+        pts = np.concatenate([u + h, u - h, u + h / 2, u - h / 2])
+        f = steady_stress(np.exp(pts), p).reshape(4, -1)
+        d1 = (f[0] - f[1]) / (2 * h)
+        d2 = (f[2] - f[3]) / h
+        out[~zero] = (4 * d2 - d1) / 3 / vv[~zero]
+    out = out.reshape(v.shape)
+    return float(out) if out.ndim == 0 else out
+
+
+@dataclass(frozen=True)
+class SteadyState(TableResult):
+    """Steady sliding state at one or more velocities (Eqs 11-26, 42).
+
+    Attributes
+    ----------
+    V_hat : ndarray
+        Sliding velocity V/V*_w, dimensionless.
+    sigma_hat : ndarray
+        Friction stress σ0/σ*, dimensionless (Eq 42).
+    bonds : ndarray
+        Total bond fraction N/N0, dimensionless (Eq 21).
+    weak_bonds : ndarray
+        Weak bond fraction N_w/N0 (Eq 17), dimensionless.
+    strong_bonds : ndarray
+        Strong bond fraction N_s/N0 (Eq 18), dimensionless.
+    params : StrongBondParams
+        The parameters used.
+    method : str
+        ``"closed"`` or ``"quadrature"``.
+    """
+
+    V_hat: NDArray[np.float64]
+    sigma_hat: NDArray[np.float64]
+    bonds: NDArray[np.float64]
+    weak_bonds: NDArray[np.float64]
+    strong_bonds: NDArray[np.float64]
+    params: StrongBondParams
+    method: str = "closed"
+
+    @property
+    def zero_velocity_slope(self) -> float:
+        """c = lim σ̂0/V̂ as V̂ → 0, dimensionless."""
+        return zero_velocity_slope(self.params)
+
+    @property
+    def strong_bond_fraction(self) -> NDArray[np.float64]:
+        """N_s/N, the share of bonds that are strong, dimensionless."""
+        with np.errstate(invalid="ignore", divide="ignore"):
+            return np.where(self.bonds > 0, self.strong_bonds / self.bonds, 0.0)
+
+    def age_density(self, a_hat: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Bond age densities n̂_w(â), n̂_s(â) (Eqs 22-23), per τ_w per N0.
+
+        ``n̂(â) = (1 - N/N0) g(â)``, weak below t_wsw and strong above.
+
+        Parameters
+        ----------
+        a_hat : array_like
+            Bond ages â = t_a/τ_w, dimensionless, >= 0.
+
+        Returns
+        -------
+        (n_w, n_s) : ndarrays of shape ``V_hat.shape + a_hat.shape``
+            Densities (dimensionless); ∫ n_w dâ = N_w/N0, ∫ n_s dâ = N_s/N0.
+        """
+        a = np.asarray(a_hat, dtype=np.float64)
+        if np.any(~np.isfinite(a)) or np.any(a < 0):
+            raise ParameterError("a_hat (bond age / tau_w) must be finite and >= 0")
+        p = self.params
+        v = np.asarray(self.V_hat)[(...,) + (None,) * a.ndim]
+        births = np.asarray(1.0 - self.bonds)[(...,) + (None,) * a.ndim]
+        ln_g = survival_log(v, a, p)
+        n = births * np.exp(ln_g)
+        weak = a < p.t_wsw
+        return np.where(weak, n, 0.0), np.where(weak, 0.0, n)
+
+    def columns(self) -> dict[str, NDArray[np.float64]]:
+        return {
+            "V_hat": np.atleast_1d(self.V_hat),
+            "sigma_hat": np.atleast_1d(self.sigma_hat),
+            "bonds": np.atleast_1d(self.bonds),
+            "weak_bonds": np.atleast_1d(self.weak_bonds),
+            "strong_bonds": np.atleast_1d(self.strong_bonds),
+        }
+
+    def metadata(self) -> dict[str, Any]:
+        return {"params": self.params.to_dict(), "method": self.method,
+                "zero_velocity_slope": self.zero_velocity_slope}
+
+
+def survival_log(V_hat: ArrayLike, a_hat: ArrayLike,
+                 params: StrongBondParams) -> NDArray[np.float64]:
+    """ln g(â) at steady sliding, the log survival probability (Eqs 12, 14, 36-37).
+
+    Broadcasts *V_hat* against *a_hat*; dimensionless.
+    """
+    v = np.asarray(V_hat, dtype=np.float64)
+    a = np.asarray(a_hat, dtype=np.float64)
+    v, a = np.broadcast_arrays(v, a)
+    p = params
+    t = p.t_wsw
+    g = p.gamma_hat
+    lam = p.lambda_ws
+    k1, k2 = p.weak_rest_rate, p.strong_rest_rate
+    aw = np.minimum(a, t)
+    out = np.empty(v.shape)
+    zero = v == 0
+    if math.isfinite(t):
+        out[zero] = -k1 * aw[zero] - k2 * np.maximum(a[zero] - t, 0.0)
+    else:
+        out[zero] = -k1 * a[zero]
+    pos = ~zero
+    if np.any(pos):
+        vp, ap, awp = v[pos], a[pos], aw[pos]
+        with np.errstate(divide="ignore"):
+            # H_w(â) = z expm1(V â); above t_wsw add H_s = Y expm1(V (â - t)/λ)
+            hw = np.exp(math.log(k1) - np.log(vp) - g * vp + _log_expm1_safe(vp * awp))
+            if math.isfinite(t):
+                s = np.maximum(ap - t, 0.0)
+                ln_y = (math.log(k2 * lam) - np.log(vp) - g * vp / lam + vp * t / lam)
+                hs = np.exp(np.minimum(ln_y + _log_expm1_safe(vp * s / lam), 709.0))
+            else:
+                hs = 0.0
+        out[pos] = -(hw + hs)
+    return out
+
+
+def _log_expm1_safe(x: NDArray[np.float64]) -> NDArray[np.float64]:
+    with np.errstate(divide="ignore"):
+        return np.where(x > 0, _log_expm1(np.maximum(x, 1e-300)), -np.inf)
+
+
+def steady_state(V_hat: ArrayLike, params: StrongBondParams | None = None, *,
+                 method: str = "closed") -> SteadyState:
+    """Steady sliding state: stress, bond fractions and age distribution.
+
+    Parameters
+    ----------
+    V_hat : float or array_like
+        Sliding velocity V/V*_w, dimensionless, >= 0.
+    params : StrongBondParams, optional
+        Model parameters; default the paper's base set.
+    method : {"closed", "quadrature"}
+        See :func:`steady_stress`.
+
+    Returns
+    -------
+    SteadyState
+    """
+    p = _check_params(params)
+    v = _check_velocity(V_hat)
+    r = _integrals(v, p, method)
+    denom = 1.0 + r.I_w + r.I_s
+    return SteadyState(
+        V_hat=v,
+        sigma_hat=v * (r.J_w + r.J_s) / denom,
+        bonds=(r.I_w + r.I_s) / denom,
+        weak_bonds=r.I_w / denom,
+        strong_bonds=r.I_s / denom,
+        params=p,
+        method=method,
+    )
+
+
+@dataclass(frozen=True)
+class StressExtremum:
+    """A local extremum of σ̂0(V̂).
+
+    Attributes
+    ----------
+    V_hat : float
+        Velocity of the extremum, dimensionless.
+    sigma_hat : float
+        σ̂0 there, dimensionless.
+    kind : str
+        ``"maximum"`` (velocity weakening beyond it) or ``"minimum"``.
+    """
+
+    V_hat: float
+    sigma_hat: float
+    kind: str
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"V_hat": self.V_hat, "sigma_hat": self.sigma_hat, "kind": self.kind}
+
+
+def steady_extrema(params: StrongBondParams | None = None, *,
+                   V_range: tuple[float, float] = (1e-8, 1e5),
+                   points_per_decade: int = 40) -> list[StressExtremum]:
+    """All local maxima and minima of σ̂0(V̂) in *V_range*, by increasing V̂.
+
+    A log-spaced scan followed by Brent refinement of each bracketed
+    extremum in ln V̂ (location to ~1e-8 relative).
+
+    Parameters
+    ----------
+    params : StrongBondParams, optional
+        Model parameters.
+    V_range : (float, float)
+        Velocities searched, dimensionless, 0 < min < max.
+    points_per_decade : int
+        Scan density.
+    """
+    from scipy.optimize import minimize_scalar
+
+    p = _check_params(params)
+    lo, hi = (float(x) for x in V_range)
+    if not (0 < lo < hi and math.isfinite(hi)):
+        raise ParameterError(f"V_range must satisfy 0 < min < max < inf; got {V_range!r}")
+    n = max(int(points_per_decade * math.log10(hi / lo)) + 1, 8)
+    u = np.linspace(math.log(lo), math.log(hi), n)
+    f = steady_stress(np.exp(u), p)
+    df = np.diff(f)
+    out = []
+    for i in range(1, n - 1):
+        if df[i - 1] > 0 and df[i] <= 0:
+            kind, sign = "maximum", -1.0
+        elif df[i - 1] < 0 and df[i] >= 0:
+            kind, sign = "minimum", 1.0
+        else:
+            continue
+        res = minimize_scalar(lambda x, s=sign: s * float(steady_stress(math.exp(x), p)),
+                              bracket=(u[i - 1], u[i], u[i + 1]),
+                              options={"xtol": 1e-10})
+        vx = math.exp(res.x)
+        out.append(StressExtremum(vx, float(steady_stress(vx, p)), kind))
+    return out
+
+
+def stress_maximum(params: StrongBondParams | None = None, *,
+                   V_range: tuple[float, float] = (1e-8, 1e5)) -> StressExtremum | None:
+    """The highest local maximum of σ̂0(V̂) in *V_range*, the peak friction
+    beyond which it is velocity weakening; ``None`` when σ̂0 has no interior
+    maximum there. :func:`steady_extrema` lists every extremum (a set may
+    have several: the base set with γ̂ = 0 has maxima near V̂ = 0.53 and 4.5).
+
+    Parameters
+    ----------
+    params : StrongBondParams, optional
+        Model parameters.
+    V_range : (float, float)
+        Velocities searched, dimensionless.
+    """
+    maxima = [e for e in steady_extrema(params, V_range=V_range) if e.kind == "maximum"]
+    return max(maxima, key=lambda e: e.sigma_hat) if maxima else None

@@ -1,0 +1,152 @@
+"""Steady sliding state: closed form against quadrature and mpmath."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from conftest import PARAM_SETS, mp_steady_integrals, mp_steady_stress
+
+import softbond as sb
+
+V_GRID = np.logspace(-8, 5, 40)
+
+
+def test_closed_form_matches_quadrature(param_set):
+    closed = sb.steady_stress(V_GRID, param_set)
+    quad = sb.steady_stress(V_GRID, param_set, method="quadrature")
+    assert np.all(np.isfinite(closed))
+    assert np.max(np.abs(closed / quad - 1)) <= 1e-10
+
+
+@pytest.mark.parametrize("V", [1e-8, 1e-3, 0.3, 5.0, 14.0, 300.0, 1e5])
+@pytest.mark.parametrize("name", ["base", "gelatin", "stiff-strong"])
+def test_closed_form_matches_mpmath(name, V):
+    p = PARAM_SETS[name]
+    ref = float(mp_steady_stress(V, p))
+    assert sb.steady_stress(V, p) == pytest.approx(ref, rel=1e-13)
+
+
+def test_bond_fractions_against_mpmath():
+    p = PARAM_SETS["base"]
+    for V in [1e-6, 0.5, 3.0]:
+        i_w, i_s, _, _ = (float(x) for x in mp_steady_integrals(V, p))
+        s = sb.steady_state(V, p)
+        assert float(s.weak_bonds) == pytest.approx(i_w / (1 + i_w + i_s), rel=1e-13)
+        assert float(s.strong_bonds) == pytest.approx(i_s / (1 + i_w + i_s), rel=1e-12)
+
+
+def test_fractions_consistent(param_set):
+    s = sb.steady_state(V_GRID, param_set)
+    assert np.all(s.weak_bonds >= 0) and np.all(s.strong_bonds >= 0)
+    assert np.all(s.bonds < 1)
+    assert np.max(np.abs(s.weak_bonds + s.strong_bonds - s.bonds)) <= 1e-14
+
+
+def test_weak_limit_two_routes():
+    # u_ws = tau_ws = lambda_ws = 1: any t_wsw gives the same model, equal to
+    # the one-kind formula sigma = e^z[G1(z) - ln z E1(z)]/V / (1 + e^z E1(z)/V)
+    v = np.logspace(-3, 2, 30)
+    for g in (0.0, 0.1895):
+        ref = None
+        for t in (0.0, 0.7, 3.0, math.inf):
+            p = sb.StrongBondParams(u_w=1.3, u_ws=1.0, t_wsw=t, tau_ws=1.0, lambda_ws=1.0,
+                                    gamma_hat=g)
+            s = sb.steady_stress(v, p)
+            ref = s if ref is None else ref
+            assert np.allclose(s, ref, rtol=1e-12, atol=0)
+        z = 1.3 / v * np.exp(-g * v)
+        one_kind = (sb.k_scaled(z) / v) / (1 + sb.e1_scaled(z) / v)
+        assert np.allclose(ref, one_kind, rtol=1e-13, atol=0)
+
+
+def test_zero_velocity_slope_limit(param_set):
+    c = sb.zero_velocity_slope(param_set)
+    for v in (1e-9, 1e-12):
+        assert sb.steady_stress(v, param_set) / v == pytest.approx(c, rel=1e-6)
+    # and from the quadrature of the rest survival function
+    i_w, i_s, j_w, j_s = (float(x) for x in mp_steady_integrals(1e-14, param_set))
+    assert c == pytest.approx((j_w + j_s) / (1 + i_w + i_s), rel=1e-10)
+
+
+def test_extreme_velocities_finite():
+    p = PARAM_SETS["base"]
+    v = np.array([0.0, 1e-300, 1e-200, 1e-30, 1e5, 1e7])
+    s = sb.steady_state(v, p)
+    assert np.all(np.isfinite(s.sigma_hat)) and s.sigma_hat[0] == 0.0
+    c = sb.zero_velocity_slope(p)
+    assert s.sigma_hat[1] / 1e-300 == pytest.approx(c, rel=1e-12)
+
+
+def test_gamma_zero_high_velocity_weakening():
+    # gamma_hat = 0: sigma falls like ln^2 V / V past its maximum near V = 5
+    p = PARAM_SETS["base-gamma0"]
+    peak = sb.stress_maximum(p)
+    assert peak is not None and 3.0 < peak.V_hat < 8.0
+    v = np.array([1e4, 1e5])
+    s = sb.steady_stress(v, p)
+    ratio = (s[1] / s[0]) / ((np.log(1e5) ** 2 / 1e5) / (np.log(1e4) ** 2 / 1e4))
+    assert 0.7 < ratio < 1.3
+    # the maximum is a maximum: neighbours lower
+    for f in (0.99, 1.01):
+        assert sb.steady_stress(peak.V_hat * f, p) < peak.sigma_hat
+    # and a second, lower maximum with a minimum between (strong bonds vanishing)
+    kinds = [e.kind for e in sb.steady_extrema(p)]
+    assert kinds == ["maximum", "minimum", "maximum"]
+
+
+def test_monotone_with_paper_gamma():
+    assert sb.stress_maximum(PARAM_SETS["base"], V_range=(1e-3, 20.0)) is None
+    s = sb.steady_stress([5.0, 9.0, 14.0], PARAM_SETS["base"])
+    assert s[0] < s[1] < s[2]
+
+
+def test_slope_against_difference_of_mpmath():
+    p = PARAM_SETS["base"]
+    for v in (0.1, 2.0, 9.0):
+        h = 1e-4 * v
+        ref = float((mp_steady_stress(v + h, p, 30) - mp_steady_stress(v - h, p, 30)) / (2 * h))
+        assert sb.steady_stress_slope(v, p) == pytest.approx(ref, rel=1e-7)
+    assert sb.steady_stress_slope(0.0, p) == sb.zero_velocity_slope(p)
+
+
+def test_age_density_integrates_to_fractions():
+    from scipy.integrate import quad
+
+    p = PARAM_SETS["base"]
+    s = sb.steady_state(0.5, p)
+    nw = quad(lambda a: s.age_density(a)[0], 0, p.t_wsw, epsrel=1e-12)[0]
+    ns = quad(lambda a: s.age_density(a)[1], p.t_wsw, np.inf, epsrel=1e-12)[0]
+    assert nw == pytest.approx(float(s.weak_bonds), rel=1e-9)
+    assert ns == pytest.approx(float(s.strong_bonds), rel=1e-9)
+    n_w, n_s = s.age_density(np.array([0.0, 1.0, 3.0]))
+    assert n_w[0] == pytest.approx(1 - float(s.bonds))  # births at rate 1 - N
+    assert n_s[0] == 0.0 and n_w[2] == 0.0
+
+
+@pytest.mark.parametrize("bad", [-1.0, np.nan, np.inf, "fast"])
+def test_bad_velocity(bad):
+    with pytest.raises(sb.ParameterError, match="V_hat"):
+        sb.steady_stress(bad)
+
+
+def test_bad_method_and_params():
+    with pytest.raises(sb.ParameterError, match="method"):
+        sb.steady_stress(1.0, method="euler")
+    with pytest.raises(sb.ParameterError, match="StrongBondParams"):
+        sb.steady_stress(1.0, {"u_w": 1})
+
+
+def test_result_tables(tmp_path):
+    s = sb.steady_state([0.5, 1.0], PARAM_SETS["base"])
+    df = s.to_dataframe()
+    assert list(df.columns) == ["V_hat", "sigma_hat", "bonds", "weak_bonds", "strong_bonds"]
+    path = tmp_path / "s.csv"
+    s.to_csv(path)
+    back = np.genfromtxt(path, delimiter=",", names=True)
+    assert np.array_equal(back["sigma_hat"], s.sigma_hat)  # 17 digits round-trip
+    import json
+
+    meta = json.loads(s.to_json())["metadata"]
+    assert meta["params"]["u_ws"] == 1.5
