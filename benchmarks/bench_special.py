@@ -4,9 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 import scipy.special as sc
-from run import Case
 
 import softbond as sb
+
+from run import Case
 
 X = np.logspace(-10, 2.8, 1_000_000)  # scipy's exp(x)*exp1(x) is NaN beyond x ~ 715
 V = np.logspace(-8, 5, 10_000)

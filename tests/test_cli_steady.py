@@ -6,9 +6,10 @@ import io
 
 import numpy as np
 import pytest
-from clitools import run_cli
 
 import softbond as sb
+
+from clitools import run_cli
 
 
 def test_version_and_help():

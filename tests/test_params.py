@@ -41,7 +41,7 @@ def test_frozen():
 def test_replace_and_unknown_name():
     p = sb.StrongBondParams().replace(u_s=0.1)
     assert p.u_ws == pytest.approx(10.0)
-    with pytest.raises(sb.ParameterError, match="unknown parameter name.*u_x"):
+    with pytest.raises(sb.ParameterError, match=r"unknown parameter name.*u_x"):
         sb.StrongBondParams().replace(u_x=1.0)
     with pytest.raises(sb.ParameterError, match="not both"):
         sb.StrongBondParams().replace(u_s=0.1, u_ws=2.0)

@@ -5,10 +5,11 @@ from __future__ import annotations
 import mpmath as mp
 import numpy as np
 import pytest
-from conftest import mp_g1
 
 import softbond as sb
 from softbond.special import G1_ZERO, scaled_log_form
+
+from conftest import mp_g1
 
 X = np.logspace(-10, 6, 2000)
 TINY = 1e-300  # below this a double cannot hold a relative error

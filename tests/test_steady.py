@@ -6,9 +6,10 @@ import math
 
 import numpy as np
 import pytest
-from conftest import PARAM_SETS, mp_steady_integrals, mp_steady_stress
 
 import softbond as sb
+
+from conftest import PARAM_SETS, mp_steady_integrals, mp_steady_stress
 
 V_GRID = np.logspace(-8, 5, 40)
 
