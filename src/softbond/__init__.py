@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from .errors import ConfigError, DataFileError, ParameterError, SoftbondError, SolverError
 from .params import PRESETS, StrongBondParams, preset, preset_names
+from .relaxation import BondFrictionLaw, FrictionLaw, RelaxationResult, relax
 from .special import e1, e1_g1, e1_scaled, g1, g1_scaled, k_scaled
 from .steady import (
     SteadyState,
@@ -25,9 +26,12 @@ __version__ = "0.1.0"
 
 __all__ = [
     "PRESETS",
+    "BondFrictionLaw",
     "ConfigError",
     "DataFileError",
+    "FrictionLaw",
     "ParameterError",
+    "RelaxationResult",
     "SoftbondError",
     "SolverError",
     "SteadyState",
@@ -42,6 +46,7 @@ __all__ = [
     "k_scaled",
     "preset",
     "preset_names",
+    "relax",
     "steady_extrema",
     "steady_state",
     "steady_stress",

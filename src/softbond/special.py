@@ -90,17 +90,9 @@ def _as_argument(x: ArrayLike, name: str = "x") -> NDArray[np.float64]:
 
 
 def _series(x: NDArray[np.float64], logx: NDArray[np.float64]):
-    """Ascending series for 0 < x <= 1: returns (E1, G1 - ln x E1)."""
-    ein = np.zeros_like(x)
-    s2 = np.zeros_like(x)
-    term = np.ones_like(x)  # (-1)^n x^n / n!, built up
-    for n in range(1, _N_SERIES + 1):
-        term = term * (-x) / n
-        ein -= term / n
-        s2 += term / (n * n)
-    e1v = -EULER_GAMMA - logx + ein
-    kv = _G1_CONST + 0.5 * logx * logx + EULER_GAMMA * logx + s2
-    return e1v, kv
+    """Ascending series for 0 <= x <= 1: returns (E1, G1 - ln x E1)."""
+    return _series_kernel(np.ascontiguousarray(x, dtype=np.float64),
+                          np.ascontiguousarray(logx, dtype=np.float64))
 
 
 def _continued_fraction(x: NDArray[np.float64]):
@@ -108,26 +100,67 @@ def _continued_fraction(x: NDArray[np.float64]):
 
     Even form of Legendre's fraction, C = 1/(b0 - a1/(b1 - a2/(b2 - ...))),
     b_n = x + 2n + 1 - a, a_n = n (n - a); evaluated from the tail up with
-    the derivative carried along (db_n/da = -1, da_n/da = -n).
+    the derivative carried along (db_n/da = -1, da_n/da = -n), at the depth
+    of x's band in ``_CF_BANDS``.
     """
-    c = np.empty_like(x)
-    dc = np.empty_like(x)
-    for lo, hi, depth in _CF_BANDS:
-        sel = (x > lo) & (x <= hi)
-        if not np.any(sel):
-            continue
-        xs = x[sel]
-        t = xs + (2 * depth + 1)
-        dt = np.full_like(xs, -1.0)
-        for n in range(depth - 1, -1, -1):
-            an1 = float((n + 1) * (n + 1))
+    return _cf_kernel(np.ascontiguousarray(x, dtype=np.float64), _CF_EDGES, _CF_DEPTHS)
+
+
+def _series_py(x, logx):  # pragma: no cover - compiled by numba below
+    n = x.shape[0]
+    e1v = np.empty(n)
+    kv = np.empty(n)
+    for i in range(n):
+        xi = x[i]
+        ein = 0.0
+        s2 = 0.0
+        term = 1.0  # (-x)^m / m!
+        for m in range(1, _N_SERIES + 1):
+            term = term * (-xi) / m
+            ein -= term / m
+            s2 += term / (m * m)
+        lx = logx[i]
+        e1v[i] = -EULER_GAMMA - lx + ein
+        kv[i] = _G1_CONST + 0.5 * lx * lx + EULER_GAMMA * lx + s2
+    return e1v, kv
+
+
+def _cf_py(x, edges, depths):  # pragma: no cover - compiled by numba below
+    n = x.shape[0]
+    c = np.empty(n)
+    dc = np.empty(n)
+    nb = edges.shape[0]
+    for i in range(n):
+        xi = x[i]
+        depth = depths[nb - 1]
+        for j in range(nb):
+            if xi <= edges[j]:
+                depth = depths[j]
+                break
+        t = xi + (2 * depth + 1)
+        dt = -1.0
+        for m in range(depth - 1, -1, -1):
+            an1 = float((m + 1) * (m + 1))
             inv = 1.0 / t
-            # T_n = b_n - a_{n+1}/T_{n+1}
-            dt = -1.0 + (n + 1) * inv + an1 * dt * inv * inv
-            t = (xs + (2 * n + 1)) - an1 * inv
-        c[sel] = 1.0 / t
-        dc[sel] = -(dt / t) / t
+            # T_m = b_m - a_{m+1}/T_{m+1}, and its a-derivative
+            dt = -1.0 + (m + 1) * inv + an1 * dt * inv * inv
+            t = (xi + (2 * m + 1)) - an1 * inv
+        c[i] = 1.0 / t
+        dc[i] = -(dt / t) / t
     return c, dc
+
+
+_CF_EDGES = np.array([hi for _, hi, _ in _CF_BANDS], dtype=np.float64)
+_CF_DEPTHS = np.array([d for _, _, d in _CF_BANDS], dtype=np.int64)
+
+try:  # numba compiles the two loops (cached on disk); plain Python otherwise
+    import numba as _numba
+
+    _series_kernel = _numba.njit(cache=True, nogil=True)(_series_py)
+    _cf_kernel = _numba.njit(cache=True, nogil=True)(_cf_py)
+except ImportError:  # pragma: no cover - numba is a declared dependency
+    _series_kernel = _series_py
+    _cf_kernel = _cf_py
 
 
 def _g1_near_zero(x: NDArray[np.float64]) -> NDArray[np.float64]:

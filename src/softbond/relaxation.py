@@ -1,0 +1,579 @@
+"""Quasi-steady stress relaxation after the puller stops (the paper's Eqs 43-45).
+
+With the bonds always at the steady age distribution of the current creep
+velocity, the stress is the steady friction law at that velocity,
+:math:`\\hat σ_c(\\hat t) = F(\\hat V_c(\\hat t))` with :math:`F = \\hat σ_0`,
+and the block unloads as :math:`d\\hat σ_c/d\\hat t = -\\hat V_c` (Eq 45),
+from :math:`\\hat V_c(0) = \\hat V_0`. The problem is autonomous and
+one-dimensional, so it is a quadrature (MODEL.md). With w = ln V̂ and
+g(w) = F(e^w) e^{-w},
+
+.. math::
+
+    \\hat t(w) = \\int_{w}^{w_0} F'(e^s)\\,ds
+      = g(w_0) - g(w) + \\int_{w}^{w_0} g(s)\\,ds ,
+    \\qquad F'(e^w) = g'(w) + g(w) .
+
+Method: from w0 = ln V̂0 downwards, g is represented on adaptive panels by
+16-point Chebyshev interpolants (panel width halved until the last
+coefficients fall below 1e-14 of the largest; F is analytic in w, so this is
+spectrally accurate). t̂(w), its antiderivative and F' then follow exactly
+from the series; σ̂c at any time is found by safeguarded Newton inversion of
+t̂(w) on the panel that holds it, and σ̂c = g(w) e^w. Where F' ≤ 0 on the
+way down the quasi-steady solution ends and is reported, never integrated
+through: at V̂0 itself it is a **runaway** (the interface slips), further
+down an **impasse** at finite t̂, located as a root of the series of F'.
+
+Late times: F ≈ c V̂, so σ̂c ≈ C e^{-t̂/c} with c = lim F/V̂
+(:func:`softbond.zero_velocity_slope`); beyond the last panel the solution is
+continued by that exponential (exact once V̂ is below ~1e-250, where F is
+linear to rounding).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.polynomial import chebyshev as cheb
+from numpy.typing import ArrayLike, NDArray
+
+from ._results import TableResult
+from .errors import ParameterError, SolverError
+from .params import StrongBondParams
+from .steady import steady_state, steady_stress, zero_velocity_slope
+
+__all__ = [
+    "BondFrictionLaw",
+    "FrictionLaw",
+    "RelaxationResult",
+    "relax",
+]
+
+EVENTS = ("completed", "runaway", "impasse")
+
+_M = 16  # Chebyshev points per panel (Lobatto, endpoints included)
+_XN = np.cos(np.pi * np.arange(_M) / (_M - 1))  # from +1 down to -1
+_VINV = np.linalg.inv(cheb.chebvander(_XN, _M - 1))
+_TAIL_TOL = 1e-14  # accept a panel when its last coefficients are below this (relative)
+_H_START, _H_MAX, _H_MIN = 0.25, 8.0, 1e-4
+_U_FLOOR = math.log(1e-300)
+_SIGN_X = np.linspace(1.0, -1.0, 65)  # where F' is checked on each panel
+_GL_X, _GL_W = np.polynomial.legendre.leggauss(10)
+
+
+class FrictionLaw:
+    """A steady friction law σ̂0 = F(V̂) that a relaxation can follow.
+
+    Parameters
+    ----------
+    stress : callable
+        F(V̂): vectorised over a 1-D array of V̂ > 0, dimensionless,
+        analytic in ln V̂, with F(V̂)/V̂ → c > 0 as V̂ → 0.
+    name : str
+        Label for reports.
+    """
+
+    def __init__(self, stress: Callable[[NDArray[np.float64]], NDArray[np.float64]],
+                 name: str = "custom friction law") -> None:
+        self._stress = stress
+        self.name = name
+
+    def stress(self, V_hat: ArrayLike) -> NDArray[np.float64]:
+        """F(V̂), dimensionless."""
+        return np.asarray(self._stress(np.asarray(V_hat, dtype=np.float64)), dtype=np.float64)
+
+    def zero_velocity_slope(self) -> float:
+        """c = lim F(V̂)/V̂ as V̂ → 0 (here F(1e-12)/1e-12)."""
+        v = 1e-12
+        return float(self.stress(np.array([v]))[0] / v)
+
+    def state(self, V_hat: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """(N/N0, N_s/N0) along the path; zeros for a law without bonds."""
+        v = np.asarray(V_hat, dtype=np.float64)
+        return np.zeros_like(v), np.zeros_like(v)
+
+    def describe(self) -> dict[str, Any]:
+        return {"law": self.name}
+
+
+class BondFrictionLaw(FrictionLaw):
+    """The strong bond model's steady law σ̂0(V̂; params) (Eq 42)."""
+
+    def __init__(self, params: StrongBondParams) -> None:
+        self.params = params
+        super().__init__(lambda v: steady_stress(v, params), name="strong bond model")
+
+    def zero_velocity_slope(self) -> float:
+        return zero_velocity_slope(self.params)
+
+    def state(self, V_hat: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        s = steady_state(V_hat, self.params)
+        return np.asarray(s.bonds), np.asarray(s.strong_bonds)
+
+    def describe(self) -> dict[str, Any]:
+        return {"law": self.name, "params": self.params.to_dict()}
+
+
+def _as_law(params: StrongBondParams | FrictionLaw | None) -> FrictionLaw:
+    if params is None:
+        return BondFrictionLaw(StrongBondParams())
+    if isinstance(params, FrictionLaw):
+        return params
+    if isinstance(params, StrongBondParams):
+        return BondFrictionLaw(params)
+    raise ParameterError(
+        f"params must be a StrongBondParams or a FrictionLaw; got {type(params).__name__}"
+    )
+
+
+@dataclass(frozen=True)
+class _Path:
+    """Panels k = 0, 1, ... from w0 = ln V̂0 downwards.
+
+    Panel k spans w in [lo[k], hi[k]] (hi[0] = w0, hi[k+1] = lo[k]),
+    w = mid + half·x with x in [-1, 1]; ``coef[k]`` is the Chebyshev series
+    of g(w) = F(e^w) e^{-w} in x, ``icoef[k]`` its antiderivative in x (zero
+    at x = -1), and ``t_hi[k]`` the time at the panel's upper edge.
+    """
+
+    hi: NDArray[np.float64]
+    lo: NDArray[np.float64]
+    coef: NDArray[np.float64]
+    icoef: NDArray[np.float64]
+    t_hi: NDArray[np.float64]
+
+    @property
+    def t_lo(self) -> NDArray[np.float64]:
+        return _t_of_x(self, np.arange(len(self.hi)), np.full(len(self.hi), -1.0))
+
+    def slice(self, n: int) -> _Path:
+        return _Path(self.hi[:n], self.lo[:n], self.coef[:n], self.icoef[:n], self.t_hi[:n])
+
+
+def _g(coef: NDArray[np.float64], x: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Series (rows of coef) evaluated at x elementwise."""
+    return cheb.chebval(x, coef.T, tensor=False)
+
+
+def _t_of_x(p: _Path, k: NDArray[np.int64], x: NDArray[np.float64]) -> NDArray[np.float64]:
+    """t̂ at x on panel k: t_hi + g(1) - g(x) + half·(G(1) - G(x))."""
+    half = 0.5 * (p.hi[k] - p.lo[k])
+    c, ic = p.coef[k], p.icoef[k]
+    return (p.t_hi[k] + np.sum(c, axis=1) - _g(c, x)
+            + half * (np.sum(ic, axis=1) - _g(ic, x)))
+
+
+def _slope_of_x(p: _Path, k, x) -> NDArray[np.float64]:
+    """F'(e^w) = g'(w) + g(w) at x on panel k, dimensionless."""
+    half = 0.5 * (p.hi[k] - p.lo[k])
+    dc = np.array([cheb.chebder(row) for row in p.coef[k]])
+    return _g(dc, x) / half + _g(p.coef[k], x)
+
+
+def _fit_panel(law: FrictionLaw, hi: float, h: float):
+    """Chebyshev series of g on [hi - h, hi], halving h until it resolves g."""
+    while True:
+        lo = hi - h
+        w = 0.5 * (hi + lo) + 0.5 * h * _XN
+        v = np.exp(w)
+        vals = law.stress(v) / v
+        if not np.all(np.isfinite(vals)):
+            raise SolverError(f"the friction law gave a non-finite stress near V_hat = "
+                              f"{math.exp(hi):.6g}")
+        coef = _VINV @ vals
+        scale = np.max(np.abs(coef))
+        if np.max(np.abs(coef[-3:])) <= _TAIL_TOL * scale or h <= _H_MIN:
+            if h <= _H_MIN:
+                raise SolverError(f"the friction law is not smooth near V_hat = "
+                                  f"{math.exp(hi):.6g}: panels of width {h:g} in ln V "
+                                  "do not resolve it")
+            return lo, coef, h
+        h *= 0.5
+
+
+def _build_path(law: FrictionLaw, w0: float, t_end: float):
+    """Panels from w0 down until t̂ > t_end; stops early at F' <= 0.
+
+    Returns (path, event, x_event) where event is None or "impasse" (x on
+    the last panel where F' = 0).
+    """
+    from scipy.optimize import brentq
+
+    his, los, coefs, icoefs, ts = [], [], [], [], []
+    hi, t_hi, h = w0, 0.0, _H_START
+    while True:
+        lo, coef, h_used = _fit_panel(law, hi, h)
+        icoef = cheb.chebint(coef, lbnd=-1)
+        half = 0.5 * h_used
+        dcoef = cheb.chebder(coef)
+        fp = cheb.chebval(_SIGN_X, dcoef) / half + cheb.chebval(_SIGN_X, coef)
+        his.append(hi)
+        los.append(lo)
+        coefs.append(coef)
+        icoefs.append(icoef)
+        ts.append(t_hi)
+        nonpos = np.nonzero(fp <= 0)[0]
+        if nonpos.size:
+            j = int(nonpos[0])
+            if j == 0:
+                x_ev = 1.0
+            else:
+                def fprime(x, dc=dcoef, c=coef, hf=half):
+                    return cheb.chebval(x, dc) / hf + cheb.chebval(x, c)
+
+                x_ev = brentq(fprime, _SIGN_X[j], _SIGN_X[j - 1], xtol=1e-15, rtol=1e-15)
+            path = _Path(np.array(his), np.array(los), _pad(coefs), _pad(icoefs), np.array(ts))
+            return path, "impasse", x_ev
+        t_lo = t_hi + float(np.sum(coef) - cheb.chebval(-1.0, coef)
+                            + half * (np.sum(icoef) - cheb.chebval(-1.0, icoef)))
+        if not (t_lo >= t_hi and math.isfinite(t_lo)):
+            raise SolverError(f"t(V) decreased on the panel below V_hat = {math.exp(hi):.6g}")
+        hi, t_hi = lo, t_lo
+        h = min(2.0 * h_used, _H_MAX)
+        if t_hi > t_end or hi <= _U_FLOOR:
+            path = _Path(np.array(his), np.array(los), _pad(coefs), _pad(icoefs), np.array(ts))
+            return path, None, None
+
+
+def _pad(rows: list[NDArray[np.float64]]) -> NDArray[np.float64]:
+    width = max(len(r) for r in rows)
+    out = np.zeros((len(rows), width))
+    for i, r in enumerate(rows):
+        out[i, : len(r)] = r
+    return out
+
+
+def _invert(p: _Path, c: float, t_last: float, t: NDArray[np.float64]):
+    """(V̂, σ̂) with t̂(V̂) = t, elementwise; exponential tail past the path."""
+    n = len(p.hi)
+    t_lo = p.t_lo
+    v = np.empty_like(t)
+    sig = np.empty_like(t)
+    beyond = t >= t_lo[-1]
+    if np.any(beyond):  # F = c V below the last panel: V = V_end e^{-(t - t_end)/c}
+        w_end = p.lo[-1]
+        ve = np.exp(w_end - (t[beyond] - t_lo[-1]) / c)
+        v[beyond] = ve
+        g_end = float(cheb.chebval(-1.0, p.coef[-1]))
+        sig[beyond] = g_end * ve
+    inside = ~beyond
+    if np.any(inside):
+        ti = t[inside]
+        k = np.clip(np.searchsorted(p.t_hi, ti, side="right") - 1, 0, n - 1)
+        lo_x = np.full_like(ti, -1.0)
+        hi_x = np.ones_like(ti)
+        span = t_lo[k] - p.t_hi[k]
+        frac = np.divide(ti - p.t_hi[k], span, out=np.zeros_like(ti), where=span > 0)
+        x = 1.0 - 2.0 * frac
+        half = 0.5 * (p.hi[k] - p.lo[k])
+        dc = np.array([cheb.chebder(row) for row in p.coef])
+        for _ in range(60):
+            r = _t_of_x(p, k, x) - ti  # decreasing in x
+            lo_x = np.where(r > 0, x, lo_x)
+            hi_x = np.where(r < 0, x, hi_x)
+            dtdx = -half * (_g(dc[k], x) / half + _g(p.coef[k], x))
+            newton = x - np.divide(r, dtdx, out=np.zeros_like(x), where=dtdx < 0)
+            ok = (dtdx < 0) & (newton >= lo_x) & (newton <= hi_x)
+            x_new = np.where(ok, newton, 0.5 * (lo_x + hi_x))
+            x_new = np.where(r == 0, x, x_new)
+            if np.all(np.abs(x_new - x) <= 1e-15):
+                x = x_new
+                break
+            x = x_new
+        w = 0.5 * (p.hi[k] + p.lo[k]) + half * x
+        vi = np.exp(w)
+        v[inside] = vi
+        sig[inside] = _g(p.coef[k], x) * vi
+    return v, sig
+
+
+@dataclass(frozen=True)
+class RelaxationResult(TableResult):
+    """Quasi-steady relaxation σ̂c(t̂) after the puller stops (Eqs 43-45).
+
+    Attributes
+    ----------
+    t_hat : ndarray
+        Time since the stop, t/t*, dimensionless (t* = σ*/(K_b V*)).
+    sigma_hat : ndarray
+        Stress σ̂c = σ_c/σ*, dimensionless.
+    V_hat : ndarray
+        Creep velocity V̂c = V_c/V*, dimensionless.
+    bonds : ndarray
+        Total bond fraction N/N0 along the relaxation, dimensionless.
+    strong_bonds : ndarray
+        Strong bond fraction N_s/N0, dimensionless.
+    V0_hat : float
+        Pulling velocity before the stop, dimensionless.
+    sigma0_hat : float
+        Steady stress before the stop, σ̂0(V̂0), dimensionless.
+    event : str
+        How it ended: ``"completed"`` (reached t_end), ``"runaway"`` (V̂0 on
+        a velocity-weakening branch, F'(V̂0) <= 0: the interface slips) or
+        ``"impasse"`` (F' reaches 0 on the way down at ``event_t_hat``,
+        ``event_V_hat``).
+    event_t_hat, event_V_hat : float
+        Time and velocity where it ended (t_end and V̂c(t_end) when
+        completed), dimensionless.
+    message : str
+        A sentence saying how it ended.
+    decay_constant : float
+        c = lim σ̂0/V̂ (V̂ → 0): the late-time decay σ̂c ≈ C e^{-t̂/c},
+        dimensionless.
+    tail_amplitude : float
+        C of that tail, dimensionless.
+    """
+
+    t_hat: NDArray[np.float64]
+    sigma_hat: NDArray[np.float64]
+    V_hat: NDArray[np.float64]
+    bonds: NDArray[np.float64]
+    strong_bonds: NDArray[np.float64]
+    V0_hat: float
+    sigma0_hat: float
+    event: str
+    event_t_hat: float
+    event_V_hat: float
+    message: str
+    decay_constant: float
+    tail_amplitude: float
+    law: FrictionLaw = field(repr=False, compare=False)
+    _path: _Path = field(repr=False, compare=False)
+
+    @property
+    def params(self) -> StrongBondParams | None:
+        """The bond-model parameters (None for a custom friction law)."""
+        return getattr(self.law, "params", None)
+
+    @property
+    def ended_early(self) -> bool:
+        """True for a runaway or an impasse."""
+        return self.event != "completed"
+
+    def _eval(self, t_hat: ArrayLike):
+        t = np.asarray(t_hat, dtype=np.float64)
+        tt = np.atleast_1d(t).ravel()
+        if np.any(~np.isfinite(tt)) or np.any(tt < 0):
+            raise ParameterError("t_hat (time since the stop / t*) must be finite and >= 0")
+        if self.event != "completed" and np.any(tt > self.event_t_hat):
+            raise ParameterError(
+                f"t_hat = {float(tt.max()):g} is past the end of the quasi-steady solution "
+                f"({self.event} at t_hat = {self.event_t_hat:.10g})"
+            )
+        if self.event == "runaway":
+            v, s = np.full_like(tt, self.V0_hat), np.full_like(tt, self.sigma0_hat)
+        else:
+            v, s = _invert(self._path, self.decay_constant, self.event_t_hat, tt)
+        if t.ndim == 0:
+            return float(v[0]), float(s[0])
+        return v.reshape(t.shape), s.reshape(t.shape)
+
+    def V_at(self, t_hat: ArrayLike):
+        """Creep velocity V̂c at times *t_hat* (dimensionless), to full accuracy."""
+        return self._eval(t_hat)[0]
+
+    def sigma_at(self, t_hat: ArrayLike):
+        """Stress σ̂c at times *t_hat* (dimensionless), to full accuracy.
+
+        t̂(V̂) is inverted by Newton's method on the spectrally accurate
+        panel holding each time (no table interpolation). Times past a
+        runaway or impasse raise :class:`~softbond.errors.ParameterError`.
+        """
+        return self._eval(t_hat)[1]
+
+    def time_to_fraction(self, fraction: float) -> float:
+        """Time t̂ at which σ̂c falls to ``fraction · σ̂0(V̂0)`` (0 < fraction < 1).
+
+        Raises ParameterError if the solution ends (runaway, impasse) first.
+        """
+        from scipy.optimize import brentq
+
+        if not 0 < fraction < 1:
+            raise ParameterError(f"fraction must be in (0, 1); got {fraction!r}")
+        target = fraction * self.sigma0_hat
+        if self.event == "runaway":
+            raise ParameterError("the relaxation ran away at t_hat = 0")
+        p = self._path
+        n = len(p.hi)
+        sig_lo = np.array([cheb.chebval(-1.0, p.coef[k]) for k in range(n)]) * np.exp(p.lo)
+        below = np.nonzero(sig_lo <= target)[0]
+        if below.size == 0:
+            if self.event != "completed":
+                raise ParameterError(
+                    f"the stress never falls to {fraction:g} of sigma0 before the "
+                    f"{self.event} at t_hat = {self.event_t_hat:.6g}")
+            # exponential tail: σ = σ_end e^{-(t - t_end)/c}
+            return float(p.t_lo[-1] + self.decay_constant * math.log(sig_lo[-1] / target))
+        k = int(below[0])
+        half = 0.5 * (p.hi[k] - p.lo[k])
+        mid = 0.5 * (p.hi[k] + p.lo[k])
+
+        def resid(x):
+            return float(cheb.chebval(x, p.coef[k]) * math.exp(mid + half * x)) - target
+
+        x = brentq(resid, -1.0, 1.0, xtol=1e-15, rtol=1e-15)
+        t = float(_t_of_x(p, np.array([k]), np.array([x]))[0])
+        if self.event != "completed" and t > self.event_t_hat:
+            raise ParameterError(
+                f"the stress never falls to {fraction:g} of sigma0 before the "
+                f"{self.event} at t_hat = {self.event_t_hat:.6g}")
+        return t
+
+    # -- tables -----------------------------------------------------------------
+    def columns(self) -> dict[str, NDArray[np.float64]]:
+        return {"t_hat": self.t_hat, "sigma_hat": self.sigma_hat, "V_hat": self.V_hat,
+                "bonds": self.bonds, "strong_bonds": self.strong_bonds}
+
+    def metadata(self) -> dict[str, Any]:
+        return {"V0_hat": self.V0_hat, "sigma0_hat": self.sigma0_hat, "event": self.event,
+                "event_t_hat": self.event_t_hat, "event_V_hat": self.event_V_hat,
+                "message": self.message, "decay_constant": self.decay_constant,
+                "tail_amplitude": self.tail_amplitude, **self.law.describe()}
+
+    def summary(self, observation_times: tuple[float, ...] = (1.0, 5.0, 20.0),
+                fractions: tuple[float, ...] = (0.5, 0.1)) -> dict[str, Any]:
+        """The numbers a paper quotes: σ̂c at observation times, the times to
+        fall to fractions of σ̂0, c and C; entries past an early end are None."""
+        out: dict[str, Any] = {"V0_hat": self.V0_hat, "sigma0_hat": self.sigma0_hat,
+                               "event": self.event, "event_t_hat": self.event_t_hat,
+                               "decay_constant": self.decay_constant,
+                               "tail_amplitude": self.tail_amplitude}
+        for t in observation_times:
+            try:
+                out[f"sigma_at_{t:g}"] = float(self.sigma_at(t))
+            except ParameterError:
+                out[f"sigma_at_{t:g}"] = None
+        for f in fractions:
+            try:
+                out[f"time_to_{f:g}"] = self.time_to_fraction(f)
+            except ParameterError:
+                out[f"time_to_{f:g}"] = None
+        return out
+
+
+def relax(V0_hat: float, params: StrongBondParams | FrictionLaw | None = None,
+          t_end: float | None = None, n: int = 1000, *,
+          times: ArrayLike | None = None) -> RelaxationResult:
+    """Quasi-steady stress relaxation after the puller stops (Eqs 43-45).
+
+    Parameters
+    ----------
+    V0_hat : float
+        Pulling velocity before the stop, V0/V*, dimensionless, > 0.
+    params : StrongBondParams or FrictionLaw, optional
+        Bond-model parameters (default the paper's base set) or any steady
+        friction law F(V̂) to relax along.
+    t_end : float, optional
+        Last time of the output grid, t/t*, dimensionless; default
+        ``max(50, 10 c)``. :meth:`RelaxationResult.sigma_at` also works
+        beyond it (exponential tail).
+    n : int
+        Points on the output grid: t̂ = 0 and n - 1 geometric from
+        1e-5·t_end, which resolves the fast initial drop and the slow tail.
+    times : array_like, optional
+        Output times instead of the default grid (t/t*, >= 0, increasing);
+        *t_end* then defaults to the last of them.
+
+    Returns
+    -------
+    RelaxationResult
+        With ``event`` "completed", "runaway" or "impasse"; an early end
+        keeps the solution up to the event (the grid stops there).
+    """
+    law = _as_law(params)
+    try:
+        v0 = float(V0_hat)
+    except (TypeError, ValueError):
+        raise ParameterError(f"V0_hat must be a number; got {V0_hat!r}") from None
+    if not (v0 > 0 and math.isfinite(v0)):
+        raise ParameterError(f"V0_hat (pulling velocity / V*) must be finite and > 0; got {v0!r}")
+    grid = None
+    if times is not None:
+        grid = np.asarray(times, dtype=np.float64).ravel()
+        if grid.size == 0 or np.any(~np.isfinite(grid)) or np.any(grid < 0) \
+                or np.any(np.diff(grid) < 0):
+            raise ParameterError("times must be finite, >= 0 and non-decreasing")
+        if t_end is None:
+            t_end = max(float(grid[-1]), 1e-12)
+    elif not isinstance(n, (int, np.integer)) or isinstance(n, bool) or n < 2:
+        raise ParameterError(f"n (number of output points) must be an integer >= 2; got {n!r}")
+    c = float(law.zero_velocity_slope())
+    if not (c > 0 and math.isfinite(c)):
+        raise SolverError(f"the friction law's zero-velocity slope c = {c!r} is not finite "
+                          "and positive; the relaxation has no exponential tail")
+    if t_end is None:
+        t_end = max(50.0, 10.0 * c)
+    t_end = float(t_end)
+    if not (t_end > 0 and math.isfinite(t_end)):
+        raise ParameterError(f"t_end must be finite and > 0; got {t_end!r}")
+
+    sigma0 = float(law.stress(np.array([v0]))[0])
+    w0 = math.log(v0)
+    path, event, x_ev = _build_path(law, w0, t_end)
+    if event == "impasse" and len(path.hi) == 1 and x_ev == 1.0:
+        event = "runaway"
+    if event == "runaway":
+        slope0 = float(_slope_of_x(path, np.array([0]), np.array([1.0]))[0])
+        msg = (f"runaway: V0_hat = {v0:g} is on a velocity-weakening branch "
+               f"(dsigma0/dV = {slope0:.4g} <= 0); the interface slips and the "
+               "quasi-steady model does not apply")
+        return _build(law, path, v0, sigma0, np.array([0.0]), "runaway", 0.0, v0, msg, c)
+    if event == "impasse":
+        k = len(path.hi) - 1
+        ev_t = float(_t_of_x(path, np.array([k]), np.array([x_ev]))[0])
+        half = 0.5 * (path.hi[k] - path.lo[k])
+        ev_v = math.exp(0.5 * (path.hi[k] + path.lo[k]) + half * x_ev)
+        if ev_t > t_end:
+            event = "completed"
+        else:
+            # cut the last panel at the impasse so nothing is evaluated past it
+            msg = (f"impasse: dsigma0/dV reaches 0 at V_hat = {ev_v:.10g} (a local minimum "
+                   f"of the friction law) at t_hat = {ev_t:.10g}; the creep velocity would "
+                   "jump and the quasi-steady model cannot go on")
+            if grid is None:
+                grid = np.concatenate([[0.0], np.geomspace(1e-5 * ev_t, ev_t, n - 1)])
+            else:
+                grid = grid[grid <= ev_t]
+            return _build(law, path, v0, sigma0, grid, "impasse", ev_t, ev_v, msg, c)
+    if grid is None:
+        grid = np.concatenate([[0.0], np.geomspace(1e-5 * t_end, t_end, n - 1)])
+    v_end, _ = _invert(path, c, t_end, np.array([t_end]))
+    msg = f"completed: relaxed to t_hat = {t_end:g}"
+    return _build(law, path, v0, sigma0, grid, "completed", t_end, float(v_end[0]), msg, c)
+
+
+def _tail_amplitude(law: FrictionLaw, w0: float, g0: float, c: float) -> float:
+    """C in σ̂c ≈ C e^{-t̂/c}: t̂ ≈ A + c ln(V̂0/V̂) as V̂ → 0 with
+    A = g(w0) - c + ∫_{-∞}^{w0} (g(w) - c) dw, so C = c V̂0 e^{A/c}."""
+    edges = np.concatenate([w0 - np.arange(0, 61) * 0.5, [w0 - 120.0]])
+    ua, ub = edges[1:], edges[:-1]
+    half = 0.5 * (ub - ua)
+    mid = 0.5 * (ub + ua)
+    w = mid[:, None] + half[:, None] * _GL_X
+    vals = law.stress(np.exp(w).ravel()).reshape(w.shape) * np.exp(-w) - c
+    integral = float(np.sum(half * (vals @ _GL_W)))
+    a = g0 - c + integral
+    return math.exp(min(math.log(c) + w0 + a / c, 700.0))
+
+
+def _build(law, path, v0, sigma0, grid, event, ev_t, ev_v, msg, c) -> RelaxationResult:
+    if event == "runaway":
+        v, s = np.array([v0]), np.array([sigma0])
+    else:
+        v, s = _invert(path, c, ev_t, grid)
+        at0 = grid == 0
+        v[at0], s[at0] = v0, sigma0
+    bonds, strong = law.state(v)
+    if not (np.all(np.isfinite(s)) and np.all(np.isfinite(v))):
+        raise SolverError("non-finite stress or velocity on the relaxation path")
+    return RelaxationResult(
+        t_hat=grid, sigma_hat=s, V_hat=v, bonds=np.asarray(bonds),
+        strong_bonds=np.asarray(strong), V0_hat=v0, sigma0_hat=sigma0, event=event,
+        event_t_hat=float(ev_t), event_V_hat=float(ev_v), message=msg, decay_constant=c,
+        tail_amplitude=_tail_amplitude(law, math.log(v0), sigma0 / v0, c), law=law,
+        _path=path,
+    )
