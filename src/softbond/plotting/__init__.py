@@ -8,6 +8,7 @@ and no window); save it with ``fig.savefig(path)``.
 from __future__ import annotations
 
 from ._common import new_figure
+from .relaxation import plot_relaxation
 from .steady import plot_steady
 
-__all__ = ["new_figure", "plot_steady"]
+__all__ = ["new_figure", "plot_relaxation", "plot_steady"]

@@ -1,0 +1,68 @@
+"""Plots of quasi-steady relaxations σ̂c(t̂)."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from ._common import new_figure
+
+_STYLES = ("k-", "C3-", "C2-", "C0-", "C1-", "C4-")
+
+
+def plot_relaxation(results, labels: Sequence[str] | None = None, *, title: str | None = None,
+                    time_label: str = r"time since stop $\hat t = t/t^*$",
+                    stress_label: str = r"stress $\hat\sigma_c = \sigma_c/\sigma^*$",
+                    time_scale: float = 1.0, stress_scale: float = 1.0):
+    """Relaxation curves on a linear-time and a log-time panel.
+
+    Parameters
+    ----------
+    results : RelaxationResult or sequence of them
+        From :func:`softbond.relax`.
+    labels : sequence of str, optional
+        Legend entries, one per result.
+    title : str, optional
+        Figure title.
+    time_label, stress_label : str
+        Axis labels (change them with the scales for physical units).
+    time_scale, stress_scale : float
+        Factors applied to t̂ and σ̂c before plotting (t* in s and σ* in Pa,
+        say, or their multiples).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    if not isinstance(results, (list, tuple)):
+        results = [results]
+    labels = list(labels) if labels is not None else [
+        rf"$\hat V_0$ = {r.V0_hat:g}" for r in results]
+    fig, axes = new_figure(2)
+    lin, log = axes[0]
+    for i, (r, lab) in enumerate(zip(results, labels, strict=True)):
+        style = _STYLES[i % len(_STYLES)]
+        t = np.asarray(r.t_hat) * time_scale
+        s = np.asarray(r.sigma_hat) * stress_scale
+        if r.ended_early:
+            lab = f"{lab} ({r.event} at $\\hat t$={r.event_t_hat:.3g})"
+        lin.plot(t, s, style, lw=1.8, label=lab)
+        pos = t > 0
+        log.semilogx(t[pos], s[pos], style, lw=1.8, label=lab)
+        if r.ended_early:
+            for ax in (lin, log):
+                ax.plot([r.event_t_hat * time_scale if r.event_t_hat > 0 else t[-1]],
+                        [s[-1]], "x", color=style[:2] if style[0] == "C" else "k", ms=9,
+                        mew=2)
+    for ax in (lin, log):
+        ax.set_xlabel(time_label)
+        ax.set_ylabel(stress_label)
+        ax.set_ylim(bottom=0)
+        ax.grid(True, which="both", alpha=0.25)
+    lin.set_title("linear time")
+    log.set_title("log time")
+    lin.legend(frameon=False, fontsize=9)
+    if title:
+        fig.suptitle(title)
+    return fig

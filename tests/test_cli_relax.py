@@ -1,0 +1,73 @@
+"""``softbond relax`` and ``softbond figures`` through the console script."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import softbond as sb
+
+from clitools import run_cli
+
+
+def test_relax_csv_matches_library(tmp_path):
+    out = tmp_path / "r.csv"
+    r = run_cli("relax", "--v0", "5", "--t-end", "10", "--n", "50", "--out", out,
+                "--plot", tmp_path / "r.png")
+    assert r.returncode == 0, r.stderr
+    data = np.genfromtxt(out, delimiter=",", names=True)
+    assert data.dtype.names == ("t_hat", "sigma_hat", "V_hat", "bonds", "strong_bonds")
+    assert len(data) == 50 and data["t_hat"][-1] == pytest.approx(10.0)
+    # stress on the grid is the steady law at the creep velocity (Eq 44)
+    assert np.allclose(data["sigma_hat"], sb.steady_stress(data["V_hat"]), rtol=1e-13)
+    assert np.all(np.diff(data["sigma_hat"]) < 0)
+    assert (tmp_path / "r.png").stat().st_size > 1000
+
+
+def test_relax_runaway_exit_3(tmp_path):
+    out = tmp_path / "r.csv"
+    r = run_cli("relax", "--v0", "9", "--gamma-hat", "0", "--out", out)
+    assert r.returncode == 3
+    assert "runaway" in r.stderr and "Traceback" not in r.stderr
+    data = np.genfromtxt(out, delimiter=",", names=True)
+    assert np.atleast_1d(data["t_hat"])[0] == 0.0
+
+
+def test_relax_impasse_exit_3(tmp_path):
+    r = run_cli("relax", "--v0", "3", "--gamma-hat", "0")
+    assert r.returncode == 3 and "impasse" in r.stderr
+    assert r.stdout.startswith("t_hat,sigma_hat,V_hat,bonds,strong_bonds")
+
+
+@pytest.mark.parametrize("args,needle", [
+    (["relax"], "--v0"),
+    (["relax", "--v0", "-2"], "V0_hat"),
+    (["relax", "--v0", "5", "--t-end", "0"], "t_end"),
+    (["relax", "--v0", "5", "--n", "0"], "--n"),
+    (["relax", "--v0", "5", "--tau-ws", "-1"], "tau_ws"),
+    (["figures", "--gamma-hat", "-1"], "gamma_hat"),
+])
+def test_relax_bad_input_exit_2(args, needle, tmp_path):
+    r = run_cli(*args, cwd=tmp_path)
+    assert r.returncode == 2, r.stderr
+    assert needle in r.stderr and "Traceback" not in r.stderr
+    assert not list(tmp_path.iterdir())
+
+
+def test_figures_command(tmp_path):
+    out = tmp_path / "figs"
+    r = run_cli("figures", "--out", out, "--n", "60")
+    assert r.returncode == 0, r.stderr
+    for k in range(1, 7):
+        assert (out / f"fig{k}.png").stat().st_size > 1000
+        lines = (out / f"fig{k}.csv").read_text().splitlines()
+        assert lines[0] == "curve,t_hat,sigma_hat"
+    report = (out / "report.md").read_text()
+    assert "gamma_hat = 0.1895" in report and "Fig 6" in report
+    # Fig 1's data: each curve starts at the steady stress of its V0
+    import csv
+
+    rows = list(csv.DictReader(open(out / "fig1.csv")))
+    first = {row["curve"]: float(row["sigma_hat"]) for row in reversed(rows)}
+    for v0 in (5, 9, 14):
+        assert first[f"V0_hat={v0}"] == pytest.approx(sb.steady_stress(v0), rel=1e-14)

@@ -1,0 +1,163 @@
+"""Quasi-steady relaxation against independent quadratures and exact laws."""
+
+from __future__ import annotations
+
+import math
+
+import mpmath as mp
+import numpy as np
+import pytest
+
+import softbond as sb
+from softbond.relaxation import FrictionLaw
+
+from conftest import PARAM_SETS
+
+
+def _t_reference(V: float, V0: float, p) -> float:
+    """t(V) = F(V0)/V0 - F(V)/V + ∫_V^{V0} F(v)/v² dv by mpmath tanh-sinh
+    (F from the steady closed form, itself checked against mpmath)."""
+    F = lambda v: float(sb.steady_stress(float(v), p))  # noqa: E731
+    with mp.workdps(20):
+        pts = np.geomspace(V, V0, 12)
+        integral = mp.quad(lambda v: F(v) / v**2, [mp.mpf(x) for x in pts])
+        return float(F(V0) / V0 - F(V) / V + integral)
+
+
+CASES = [("base", 5.0), ("base", 14.0), ("gelatin", 1.5226), ("stiff-strong", 0.5),
+         ("weak", 5.0)]
+
+
+@pytest.mark.parametrize("name,V0", CASES)
+def test_sigma_matches_independent_quadrature(name, V0):
+    p = PARAM_SETS[name]
+    r = sb.relax(V0, p, t_end=10.0)
+    assert r.event == "completed"
+    # pick velocities whose reference times span 0.01 .. 10
+    v_lo = float(r.V_at(10.0))
+    v_hi = float(r.V_at(0.01))
+    worst = 0.0
+    for V in np.geomspace(v_lo * 1.0001, v_hi * 0.9999, 12):
+        t = _t_reference(V, V0, p)
+        assert 0.009 < t < 10.01
+        sigma_ref = float(sb.steady_stress(V, p))
+        worst = max(worst, abs(r.sigma_at(t) / sigma_ref - 1))
+    assert worst <= 1e-7
+
+
+@pytest.mark.parametrize("name,V0", CASES)
+def test_monotone_and_finite(name, V0):
+    r = sb.relax(V0, PARAM_SETS[name], t_end=30.0)
+    assert np.all(np.isfinite(r.sigma_hat)) and np.all(np.isfinite(r.V_hat))
+    assert np.all(np.diff(r.sigma_hat) < 0) and np.all(np.diff(r.V_hat) < 0)
+    assert r.sigma_hat[0] == r.sigma0_hat == pytest.approx(sb.steady_stress(V0, PARAM_SETS[name]))
+    # sigma_hat on the grid is F(V_hat) and dσ/dt = -V (Eq 45) by differences
+    assert np.allclose(r.sigma_hat, sb.steady_stress(r.V_hat, PARAM_SETS[name]),
+                       rtol=1e-12, atol=0)
+    t = np.array([0.3, 2.0])
+    h = 1e-5
+    dsdt = (r.sigma_at(t + h) - r.sigma_at(t - h)) / (2 * h)
+    assert np.allclose(-dsdt, r.V_at(t), rtol=1e-6)
+
+
+def test_exact_law_linear_plus_quadratic():
+    # F = cV + bV²: t(V) = c ln(V0/V) + 2b (V0 - V) exactly
+    c, b, V0 = 0.7, 0.3, 4.0
+    law = FrictionLaw(lambda v: c * v + b * v * v, name="test")
+    r = sb.relax(V0, law, t_end=15.0)
+    V = np.geomspace(1e-5, 3.9, 40)
+    t = c * np.log(V0 / V) + 2 * b * (V0 - V)
+    assert np.max(np.abs(r.sigma_at(t) / (c * V + b * V * V) - 1)) < 1e-12
+    assert r.decay_constant == pytest.approx(c, rel=1e-10)
+    # tail amplitude: σ ≈ C e^{-t/c} with C = c V0 e^{2 b V0 / c}
+    assert r.tail_amplitude == pytest.approx(c * V0 * math.exp(2 * b * V0 / c), rel=1e-9)
+
+
+def test_impasse_of_test_law_at_predicted_time():
+    # F' = (V - a)(V - b): from V0 > b the path meets F' = 0 at V = b
+    a, b, V0 = 1.0, 2.0, 4.0
+    law = FrictionLaw(lambda v: v**3 / 3 - (a + b) * v**2 / 2 + a * b * v, name="cubic")
+
+    def prim(v):
+        return v * v / 2 - (a + b) * v + a * b * math.log(v)
+
+    r = sb.relax(V0, law)
+    assert r.event == "impasse"
+    assert r.event_t_hat == pytest.approx(prim(V0) - prim(b), rel=1e-6)
+    assert r.event_V_hat == pytest.approx(b, rel=1e-6)
+    assert r.t_hat[-1] == pytest.approx(r.event_t_hat, rel=1e-12)
+    with pytest.raises(sb.ParameterError, match="past the end"):
+        r.sigma_at(r.event_t_hat * 1.01)
+
+
+def test_impasse_of_bond_model_gamma_zero():
+    # base set, gamma_hat = 0: a local minimum of σ̂0 near V = 0.705
+    p = PARAM_SETS["base-gamma0"]
+    minimum = next(e for e in sb.steady_extrema(p) if e.kind == "minimum")
+    r = sb.relax(3.0, p)
+    assert r.event == "impasse"
+    assert r.event_V_hat == pytest.approx(minimum.V_hat, rel=1e-6)
+    assert r.event_t_hat == pytest.approx(_t_reference(minimum.V_hat, 3.0, p), rel=1e-6)
+
+
+def test_runaway_base_gamma_zero():
+    r = sb.relax(9.0, PARAM_SETS["base-gamma0"])
+    assert r.event == "runaway" and r.ended_early
+    assert sb.steady_stress_slope(9.0, PARAM_SETS["base-gamma0"]) < 0
+    assert len(r.t_hat) == 1 and "velocity-weakening" in r.message
+
+
+def test_decay_constant_and_tail():
+    for name in ("base", "gelatin", "weak"):
+        p = PARAM_SETS[name]
+        r = sb.relax(5.0, p, t_end=60.0)
+        c_steady = sb.steady_stress(1e-10, p) / 1e-10
+        assert r.decay_constant == pytest.approx(c_steady, rel=1e-8)
+        t = np.array([30.0, 40.0, 60.0, 200.0])
+        amp = r.sigma_at(t) * np.exp(t / r.decay_constant)
+        assert np.allclose(amp, r.tail_amplitude, rtol=1e-8, atol=0)
+
+
+def test_summary_and_time_to_fraction():
+    p = PARAM_SETS["base"]
+    r = sb.relax(5.0, p)
+    t_half = r.time_to_fraction(0.5)
+    assert r.sigma_at(t_half) == pytest.approx(0.5 * r.sigma0_hat, rel=1e-12)
+    s = r.summary()
+    assert s["sigma_at_5"] == pytest.approx(r.sigma_at(5.0), rel=0)
+    assert s["time_to_0.5"] == t_half
+    # far fraction, reached in the exponential tail
+    t_tiny = r.time_to_fraction(1e-30)
+    assert r.sigma_at(t_tiny) == pytest.approx(1e-30 * r.sigma0_hat, rel=1e-8)
+
+
+def test_strong_bonds_strengthen_tail():
+    # c grows as u_s falls (stronger bonds), so the tail is slower
+    cs = [sb.relax(5.0, sb.StrongBondParams().replace(u_s=u)).decay_constant
+          for u in (0.66, 0.3, 0.1)]
+    assert cs[0] < cs[1] < cs[2]
+
+
+def test_bad_input():
+    with pytest.raises(sb.ParameterError, match="V0_hat"):
+        sb.relax(-1.0)
+    with pytest.raises(sb.ParameterError, match="t_end"):
+        sb.relax(5.0, t_end=-1)
+    with pytest.raises(sb.ParameterError, match="n "):
+        sb.relax(5.0, n=1)
+    with pytest.raises(sb.ParameterError, match="times"):
+        sb.relax(5.0, times=[0.0, 2.0, 1.0])
+    r = sb.relax(5.0, t_end=1.0)
+    with pytest.raises(sb.ParameterError, match="t_hat"):
+        r.sigma_at(-1.0)
+
+
+def test_tables_and_times_argument(tmp_path):
+    r = sb.relax(5.0, times=np.linspace(0, 3, 31))
+    assert r.t_hat.size == 31 and r.t_hat[0] == 0.0
+    df = r.to_dataframe()
+    assert list(df.columns) == ["t_hat", "sigma_hat", "V_hat", "bonds", "strong_bonds"]
+    r.to_csv(tmp_path / "r.csv")
+    back = np.genfromtxt(tmp_path / "r.csv", delimiter=",", names=True)
+    assert np.array_equal(back["sigma_hat"], r.sigma_hat)
+    assert np.allclose(r.bonds, sb.steady_state(r.V_hat, r.params).bonds, rtol=0, atol=0)
