@@ -28,6 +28,7 @@ class Case:
     reference: Callable[[], object] | None = None
     reference_name: str = ""
     repeat: int = 7
+    reference_repeat: int = 0  # 0: same as repeat
     note: str = ""
     info: Callable[[], str] | None = None
 
@@ -63,7 +64,7 @@ def main(argv: list[str]) -> int:
             ref = ""
             ratio = ""
             if case.reference is not None:
-                tr = _median_time(case.reference, case.repeat)
+                tr = _median_time(case.reference, case.reference_repeat or case.repeat)
                 ref = f"{tr * 1e3:9.3f}ms"
                 ratio = f"{tr / t:7.2f}x"
             extra = case.info() if case.info else ""

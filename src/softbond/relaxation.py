@@ -32,11 +32,13 @@ linear to rounding).
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
+import numba
 import numpy as np
 from numpy.polynomial import chebyshev as cheb
 from numpy.typing import ArrayLike, NDArray
@@ -143,15 +145,10 @@ class _Path:
     hi: NDArray[np.float64]
     lo: NDArray[np.float64]
     coef: NDArray[np.float64]
+    dcoef: NDArray[np.float64]
     icoef: NDArray[np.float64]
     t_hi: NDArray[np.float64]
-
-    @property
-    def t_lo(self) -> NDArray[np.float64]:
-        return _t_of_x(self, np.arange(len(self.hi)), np.full(len(self.hi), -1.0))
-
-    def slice(self, n: int) -> _Path:
-        return _Path(self.hi[:n], self.lo[:n], self.coef[:n], self.icoef[:n], self.t_hi[:n])
+    t_lo: NDArray[np.float64]
 
 
 def _g(coef: NDArray[np.float64], x: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -170,8 +167,7 @@ def _t_of_x(p: _Path, k: NDArray[np.int64], x: NDArray[np.float64]) -> NDArray[n
 def _slope_of_x(p: _Path, k, x) -> NDArray[np.float64]:
     """F'(e^w) = g'(w) + g(w) at x on panel k, dimensionless."""
     half = 0.5 * (p.hi[k] - p.lo[k])
-    dc = np.array([cheb.chebder(row) for row in p.coef[k]])
-    return _g(dc, x) / half + _g(p.coef[k], x)
+    return _g(p.dcoef[k], x) / half + _g(p.coef[k], x)
 
 
 def _fit_panel(law: FrictionLaw, hi: float, h: float):
@@ -195,6 +191,54 @@ def _fit_panel(law: FrictionLaw, hi: float, h: float):
         h *= 0.5
 
 
+@numba.njit(cache=True, nogil=True)
+def _cheb_der(c):
+    """Derivative of a Chebyshev series (numpy.polynomial.chebyshev.chebder)."""
+    c = c.copy()
+    n = c.shape[0] - 1
+    der = np.zeros(c.shape[0])
+    for j in range(n, 2, -1):
+        der[j - 1] = (2 * j) * c[j]
+        c[j - 2] += (j * c[j]) / (j - 2)
+    if n > 1:
+        der[1] = 4 * c[2]
+    der[0] = c[1]
+    return der
+
+
+@numba.njit(cache=True, nogil=True)
+def _cheb_int(c):
+    """Antiderivative of a Chebyshev series, zero at x = -1 (chebint, lbnd=-1)."""
+    n = c.shape[0]
+    tmp = np.zeros(n + 1)
+    tmp[1] = c[0]
+    if n > 1:
+        tmp[2] = c[1] / 4
+    for j in range(2, n):
+        tmp[j + 1] = c[j] / (2 * (j + 1))
+        tmp[j - 1] -= c[j] / (2 * (j - 1))
+    tmp[0] -= _clenshaw(tmp, -1.0)
+    return tmp
+
+
+@numba.njit(cache=True, nogil=True)
+def _panel_analysis(coef, half, sign_x):
+    """(dcoef, icoef, F' at sign_x, t(lo) - t(hi)) of one panel's series."""
+    dcoef = _cheb_der(coef)
+    icoef = _cheb_int(coef)
+    fp = np.empty(sign_x.shape[0])
+    for i in range(sign_x.shape[0]):
+        fp[i] = _clenshaw(dcoef, sign_x[i]) / half + _clenshaw(coef, sign_x[i])
+    s_c = 0.0
+    for j in range(coef.shape[0]):
+        s_c += coef[j]
+    s_ic = 0.0
+    for j in range(icoef.shape[0]):
+        s_ic += icoef[j]
+    dt = s_c - _clenshaw(coef, -1.0) + half * (s_ic - _clenshaw(icoef, -1.0))
+    return dcoef, icoef, fp, dt
+
+
 def _build_path(law: FrictionLaw, w0: float, t_end: float):
     """Panels from w0 down until t̂ > t_end; stops early at F' <= 0.
 
@@ -203,19 +247,18 @@ def _build_path(law: FrictionLaw, w0: float, t_end: float):
     """
     from scipy.optimize import brentq
 
-    his, los, coefs, icoefs, ts = [], [], [], [], []
+    rows: dict[str, list] = {k: [] for k in ("hi", "lo", "coef", "dcoef", "icoef", "t_hi",
+                                             "t_lo")}
     hi, t_hi, h = w0, 0.0, _H_START
+    event, x_ev = None, None
     while True:
         lo, coef, h_used = _fit_panel(law, hi, h)
-        icoef = cheb.chebint(coef, lbnd=-1)
         half = 0.5 * h_used
-        dcoef = cheb.chebder(coef)
-        fp = cheb.chebval(_SIGN_X, dcoef) / half + cheb.chebval(_SIGN_X, coef)
-        his.append(hi)
-        los.append(lo)
-        coefs.append(coef)
-        icoefs.append(icoef)
-        ts.append(t_hi)
+        dcoef, icoef, fp, dt = _panel_analysis(coef, half, _SIGN_X)
+        t_lo = t_hi + dt
+        for key, val in (("hi", hi), ("lo", lo), ("coef", coef), ("dcoef", dcoef),
+                         ("icoef", icoef), ("t_hi", t_hi), ("t_lo", t_lo)):
+            rows[key].append(val)
         nonpos = np.nonzero(fp <= 0)[0]
         if nonpos.size:
             j = int(nonpos[0])
@@ -223,20 +266,21 @@ def _build_path(law: FrictionLaw, w0: float, t_end: float):
                 x_ev = 1.0
             else:
                 def fprime(x, dc=dcoef, c=coef, hf=half):
-                    return cheb.chebval(x, dc) / hf + cheb.chebval(x, c)
+                    return _clenshaw(dc, x) / hf + _clenshaw(c, x)
 
                 x_ev = brentq(fprime, _SIGN_X[j], _SIGN_X[j - 1], xtol=1e-15, rtol=1e-15)
-            path = _Path(np.array(his), np.array(los), _pad(coefs), _pad(icoefs), np.array(ts))
-            return path, "impasse", x_ev
-        t_lo = t_hi + float(np.sum(coef) - cheb.chebval(-1.0, coef)
-                            + half * (np.sum(icoef) - cheb.chebval(-1.0, icoef)))
+            event = "impasse"
+            break
         if not (t_lo >= t_hi and math.isfinite(t_lo)):
             raise SolverError(f"t(V) decreased on the panel below V_hat = {math.exp(hi):.6g}")
         hi, t_hi = lo, t_lo
         h = min(2.0 * h_used, _H_MAX)
         if t_hi > t_end or hi <= _U_FLOOR:
-            path = _Path(np.array(his), np.array(los), _pad(coefs), _pad(icoefs), np.array(ts))
-            return path, None, None
+            break
+    path = _Path(np.array(rows["hi"]), np.array(rows["lo"]), _pad(rows["coef"]),
+                 _pad(rows["dcoef"]), _pad(rows["icoef"]), np.array(rows["t_hi"]),
+                 np.array(rows["t_lo"]))
+    return path, event, x_ev
 
 
 def _pad(rows: list[NDArray[np.float64]]) -> NDArray[np.float64]:
@@ -247,48 +291,81 @@ def _pad(rows: list[NDArray[np.float64]]) -> NDArray[np.float64]:
     return out
 
 
-def _invert(p: _Path, c: float, t_last: float, t: NDArray[np.float64]):
-    """(V̂, σ̂) with t̂(V̂) = t, elementwise; exponential tail past the path."""
-    n = len(p.hi)
-    t_lo = p.t_lo
-    v = np.empty_like(t)
-    sig = np.empty_like(t)
-    beyond = t >= t_lo[-1]
-    if np.any(beyond):  # F = c V below the last panel: V = V_end e^{-(t - t_end)/c}
-        w_end = p.lo[-1]
-        ve = np.exp(w_end - (t[beyond] - t_lo[-1]) / c)
-        v[beyond] = ve
-        g_end = float(cheb.chebval(-1.0, p.coef[-1]))
-        sig[beyond] = g_end * ve
-    inside = ~beyond
-    if np.any(inside):
-        ti = t[inside]
-        k = np.clip(np.searchsorted(p.t_hi, ti, side="right") - 1, 0, n - 1)
-        lo_x = np.full_like(ti, -1.0)
-        hi_x = np.ones_like(ti)
-        span = t_lo[k] - p.t_hi[k]
-        frac = np.divide(ti - p.t_hi[k], span, out=np.zeros_like(ti), where=span > 0)
-        x = 1.0 - 2.0 * frac
-        half = 0.5 * (p.hi[k] - p.lo[k])
-        dc = np.array([cheb.chebder(row) for row in p.coef])
-        for _ in range(60):
-            r = _t_of_x(p, k, x) - ti  # decreasing in x
-            lo_x = np.where(r > 0, x, lo_x)
-            hi_x = np.where(r < 0, x, hi_x)
-            dtdx = -half * (_g(dc[k], x) / half + _g(p.coef[k], x))
-            newton = x - np.divide(r, dtdx, out=np.zeros_like(x), where=dtdx < 0)
-            ok = (dtdx < 0) & (newton >= lo_x) & (newton <= hi_x)
-            x_new = np.where(ok, newton, 0.5 * (lo_x + hi_x))
-            x_new = np.where(r == 0, x, x_new)
-            if np.all(np.abs(x_new - x) <= 1e-15):
+@numba.njit(cache=True, nogil=True)
+def _clenshaw(c, x):
+    """Chebyshev series c (1-D) at x."""
+    b1 = 0.0
+    b2 = 0.0
+    for j in range(c.shape[0] - 1, 0, -1):
+        b1, b2 = 2.0 * x * b1 - b2 + c[j], b1
+    return x * b1 - b2 + c[0]
+
+
+@numba.njit(cache=True, nogil=True)
+def _invert_kernel(hi, lo, coef, dcoef, icoef, t_hi, t_lo, c, targets):
+    n = targets.shape[0]
+    m = hi.shape[0]
+    v = np.empty(n)
+    sig = np.empty(n)
+    g_end = _clenshaw(coef[m - 1], -1.0)
+    for i in range(n):
+        t = targets[i]
+        if t >= t_lo[m - 1]:  # F = c V below the last panel: V = V_end e^{-(t - t_end)/c}
+            ve = math.exp(lo[m - 1] - (t - t_lo[m - 1]) / c)
+            v[i] = ve
+            sig[i] = g_end * ve
+            continue
+        # panel k with t_hi[k] <= t < t_lo[k] (t_hi increasing)
+        k_lo, k_hi = 0, m - 1
+        while k_lo < k_hi:
+            mid = (k_lo + k_hi + 1) // 2
+            if t_hi[mid] <= t:
+                k_lo = mid
+            else:
+                k_hi = mid - 1
+        k = k_lo
+        half = 0.5 * (hi[k] - lo[k])
+        s_c = 0.0
+        for j in range(coef.shape[1]):
+            s_c += coef[k, j]
+        s_ic = 0.0
+        for j in range(icoef.shape[1]):
+            s_ic += icoef[k, j]
+        span = t_lo[k] - t_hi[k]
+        x = 1.0 - 2.0 * (t - t_hi[k]) / span if span > 0 else 1.0
+        xa, xb = -1.0, 1.0  # t(xb) <= t <= t(xa); t decreases in x
+        for _ in range(100):
+            gx = _clenshaw(coef[k], x)
+            r = t_hi[k] + s_c - gx + half * (s_ic - _clenshaw(icoef[k], x)) - t
+            if r > 0:
+                xa = x
+            elif r < 0:
+                xb = x
+            else:
+                break
+            dtdx = -(_clenshaw(dcoef[k], x) + half * gx)
+            newton = x - r / dtdx if dtdx < 0 else 2.0  # 2.0: outside, forces bisection
+            x_new = newton if xa <= newton <= xb else 0.5 * (xa + xb)
+            if abs(x_new - x) <= 1e-15:
                 x = x_new
                 break
             x = x_new
-        w = 0.5 * (p.hi[k] + p.lo[k]) + half * x
-        vi = np.exp(w)
-        v[inside] = vi
-        sig[inside] = _g(p.coef[k], x) * vi
+        w = 0.5 * (hi[k] + lo[k]) + half * x
+        vi = math.exp(w)
+        v[i] = vi
+        sig[i] = _clenshaw(coef[k], x) * vi
     return v, sig
+
+
+def _invert(p: _Path, c: float, t_last: float, t: NDArray[np.float64]):
+    """(V̂, σ̂) with t̂(V̂) = t, elementwise; exponential tail past the path.
+
+    Safeguarded Newton (bisection where Newton leaves the bracket) on the
+    Chebyshev series of the panel holding each time.
+    """
+    return _invert_kernel(p.hi, p.lo, np.ascontiguousarray(p.coef), p.dcoef,
+                          np.ascontiguousarray(p.icoef), p.t_hi, p.t_lo, float(c),
+                          np.ascontiguousarray(t, dtype=np.float64))
 
 
 @dataclass(frozen=True)
@@ -331,8 +408,6 @@ class RelaxationResult(TableResult):
     t_hat: NDArray[np.float64]
     sigma_hat: NDArray[np.float64]
     V_hat: NDArray[np.float64]
-    bonds: NDArray[np.float64]
-    strong_bonds: NDArray[np.float64]
     V0_hat: float
     sigma0_hat: float
     event: str
@@ -340,9 +415,28 @@ class RelaxationResult(TableResult):
     event_V_hat: float
     message: str
     decay_constant: float
-    tail_amplitude: float
     law: FrictionLaw = field(repr=False, compare=False)
     _path: _Path = field(repr=False, compare=False)
+
+    @functools.cached_property
+    def _state(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        return self.law.state(self.V_hat)
+
+    @property
+    def bonds(self) -> NDArray[np.float64]:
+        """Total bond fraction N/N0 on the grid (computed on first use)."""
+        return self._state[0]
+
+    @property
+    def strong_bonds(self) -> NDArray[np.float64]:
+        """Strong bond fraction N_s/N0 on the grid (computed on first use)."""
+        return self._state[1]
+
+    @functools.cached_property
+    def tail_amplitude(self) -> float:
+        """C in the late-time tail σ̂c ≈ C e^{-t̂/c}, dimensionless."""
+        return _tail_amplitude(self.law, math.log(self.V0_hat), self.sigma0_hat / self.V0_hat,
+                               self.decay_constant)
 
     @property
     def params(self) -> StrongBondParams | None:
@@ -567,13 +661,10 @@ def _build(law, path, v0, sigma0, grid, event, ev_t, ev_v, msg, c) -> Relaxation
         v, s = _invert(path, c, ev_t, grid)
         at0 = grid == 0
         v[at0], s[at0] = v0, sigma0
-    bonds, strong = law.state(v)
     if not (np.all(np.isfinite(s)) and np.all(np.isfinite(v))):
         raise SolverError("non-finite stress or velocity on the relaxation path")
     return RelaxationResult(
-        t_hat=grid, sigma_hat=s, V_hat=v, bonds=np.asarray(bonds),
-        strong_bonds=np.asarray(strong), V0_hat=v0, sigma0_hat=sigma0, event=event,
+        t_hat=grid, sigma_hat=s, V_hat=v, V0_hat=v0, sigma0_hat=sigma0, event=event,
         event_t_hat=float(ev_t), event_V_hat=float(ev_v), message=msg, decay_constant=c,
-        tail_amplitude=_tail_amplitude(law, math.log(v0), sigma0 / v0, c), law=law,
-        _path=path,
+        law=law, _path=path,
     )

@@ -29,11 +29,12 @@ Algorithm
   with no overflow.
 * Near the zero of G1, :math:`x_0 = 0.53963143810154912872…`, G1 is the
   integral of its derivative from :math:`x_0`,
-  :math:`G_1(x) = -\\int_{x_0}^{x} e^{-s}\\ln s / s\\,ds`, by 24-point
-  Gauss-Legendre quadrature, on 0.25 <= x <= 1; this keeps the relative
+  :math:`G_1(x) = -\\int_{x_0}^{x} e^{-s}\\ln s / s\\,ds`, by 16-point
+  Gauss-Legendre quadrature, on 0.35 <= x <= 0.75; this keeps the relative
   error small right up to the zero (the series loses it to cancellation
   there).
 
+The loops are compiled by numba (cached on disk after the first import).
 All functions accept scalars or arrays of real ``x >= 0`` (``x = inf``
 allowed) and return float64 of the same shape; negative or NaN input raises
 ``ValueError``.
@@ -41,6 +42,7 @@ allowed) and return float64 of the same shape; negative or NaN input raises
 
 from __future__ import annotations
 
+import numba as _numba
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
@@ -61,21 +63,27 @@ _G1_CONST = 0.98905599532797255540
 G1_ZERO = 0.53963143810154912872
 
 _N_SERIES = 26  # terms of the ascending series; 1e-19 at x = 1
-_ZERO_BAND = (0.25, 1.0)  # G1 by quadrature from its zero on this band of x
-_GL_NODES, _GL_WEIGHTS = np.polynomial.legendre.leggauss(24)
+_ZERO_BAND = (0.35, 0.75)  # G1 by quadrature from its zero on this band of x
+_GL_NODES, _GL_WEIGHTS = np.polynomial.legendre.leggauss(16)
 
 # Depth of the backward continued fraction by band of x, chosen so that the
 # truncation error is below 1e-17 relative at the band's lower edge
 # (measured against mpmath; see tests/test_special.py).
 _CF_BANDS = (
-    (0.0, 2.0, 120),  # callers pass x > 1 (x = 1 within rounding also converges)
-    (2.0, 4.0, 60),
-    (4.0, 10.0, 34),
-    (10.0, 30.0, 18),
-    (30.0, 100.0, 11),
-    (100.0, 1000.0, 7),
-    (1000.0, 1e6, 4),
-    (1e6, np.inf, 3),
+    (0.0, 1.5, 110),  # callers pass x > 1 (x = 1 within rounding also converges)
+    (1.5, 2.0, 76),
+    (2.0, 3.0, 60),
+    (3.0, 4.0, 46),
+    (4.0, 6.0, 34),
+    (6.0, 10.0, 26),
+    (10.0, 20.0, 18),
+    (20.0, 30.0, 12),
+    (30.0, 60.0, 10),
+    (60.0, 100.0, 8),
+    (100.0, 300.0, 6),
+    (300.0, 1000.0, 5),
+    (1000.0, 1e4, 4),
+    (1e4, np.inf, 3),
 )
 
 
@@ -89,147 +97,135 @@ def _as_argument(x: ArrayLike, name: str = "x") -> NDArray[np.float64]:
     return arr
 
 
-def _series(x: NDArray[np.float64], logx: NDArray[np.float64]):
-    """Ascending series for 0 <= x <= 1: returns (E1, G1 - ln x E1)."""
-    return _series_kernel(np.ascontiguousarray(x, dtype=np.float64),
-                          np.ascontiguousarray(logx, dtype=np.float64))
+_njit = _numba.njit(cache=True, nogil=True)
+_CF_EDGES = np.array([hi for _, hi, _ in _CF_BANDS], dtype=np.float64)
+_CF_DEPTHS = np.array([d for _, _, d in _CF_BANDS], dtype=np.int64)
+_NB = len(_CF_BANDS)
 
 
-def _continued_fraction(x: NDArray[np.float64]):
-    """For x > 1: returns (C, dC/da) at a = 0, i.e. (e^x E1, K).
+@_njit
+def _series_scalar(x: float, lx: float):
+    """Ascending series for 0 <= x <= 1 (lx = ln x): (E1, G1 - ln x E1)."""
+    ein = 0.0
+    s2 = 0.0
+    term = 1.0  # (-x)^m / m!
+    for m in range(1, _N_SERIES + 1):
+        term = term * (-x) / m
+        ein -= term / m
+        s2 += term / (m * m)
+        if abs(term) < 1e-18 * m:  # the rest is below 1e-18 absolute
+            break
+    return -EULER_GAMMA - lx + ein, _G1_CONST + 0.5 * lx * lx + EULER_GAMMA * lx + s2
+
+
+@_njit
+def _cf_scalar(x: float):
+    """For x > 1: (C, dC/da) at a = 0, i.e. (e^x E1, K).
 
     Even form of Legendre's fraction, C = 1/(b0 - a1/(b1 - a2/(b2 - ...))),
     b_n = x + 2n + 1 - a, a_n = n (n - a); evaluated from the tail up with
     the derivative carried along (db_n/da = -1, da_n/da = -n), at the depth
     of x's band in ``_CF_BANDS``.
     """
-    return _cf_kernel(np.ascontiguousarray(x, dtype=np.float64), _CF_EDGES, _CF_DEPTHS)
+    depth = _CF_DEPTHS[_NB - 1]
+    for j in range(_NB):
+        if x <= _CF_EDGES[j]:
+            depth = _CF_DEPTHS[j]
+            break
+    t = x + (2 * depth + 1)
+    dt = -1.0
+    for m in range(depth - 1, -1, -1):
+        an1 = float((m + 1) * (m + 1))
+        inv = 1.0 / t
+        dt = -1.0 + (m + 1) * inv + an1 * dt * inv * inv
+        t = (x + (2 * m + 1)) - an1 * inv
+    return 1.0 / t, -(dt / t) / t
 
 
-def _series_py(x, logx):  # pragma: no cover - compiled by numba below
-    n = x.shape[0]
-    e1v = np.empty(n)
-    kv = np.empty(n)
-    for i in range(n):
-        xi = x[i]
-        ein = 0.0
-        s2 = 0.0
-        term = 1.0  # (-x)^m / m!
-        for m in range(1, _N_SERIES + 1):
-            term = term * (-xi) / m
-            ein -= term / m
-            s2 += term / (m * m)
-        lx = logx[i]
-        e1v[i] = -EULER_GAMMA - lx + ein
-        kv[i] = _G1_CONST + 0.5 * lx * lx + EULER_GAMMA * lx + s2
-    return e1v, kv
-
-
-def _cf_py(x, edges, depths):  # pragma: no cover - compiled by numba below
-    n = x.shape[0]
-    c = np.empty(n)
-    dc = np.empty(n)
-    nb = edges.shape[0]
-    for i in range(n):
-        xi = x[i]
-        depth = depths[nb - 1]
-        for j in range(nb):
-            if xi <= edges[j]:
-                depth = depths[j]
-                break
-        t = xi + (2 * depth + 1)
-        dt = -1.0
-        for m in range(depth - 1, -1, -1):
-            an1 = float((m + 1) * (m + 1))
-            inv = 1.0 / t
-            # T_m = b_m - a_{m+1}/T_{m+1}, and its a-derivative
-            dt = -1.0 + (m + 1) * inv + an1 * dt * inv * inv
-            t = (xi + (2 * m + 1)) - an1 * inv
-        c[i] = 1.0 / t
-        dc[i] = -(dt / t) / t
-    return c, dc
-
-
-_CF_EDGES = np.array([hi for _, hi, _ in _CF_BANDS], dtype=np.float64)
-_CF_DEPTHS = np.array([d for _, _, d in _CF_BANDS], dtype=np.int64)
-
-try:  # numba compiles the two loops (cached on disk); plain Python otherwise
-    import numba as _numba
-
-    _series_kernel = _numba.njit(cache=True, nogil=True)(_series_py)
-    _cf_kernel = _numba.njit(cache=True, nogil=True)(_cf_py)
-except ImportError:  # pragma: no cover - numba is a declared dependency
-    _series_kernel = _series_py
-    _cf_kernel = _cf_py
-
-
-def _g1_near_zero(x: NDArray[np.float64]) -> NDArray[np.float64]:
-    """G1(x) = -∫_{x0}^{x} e^{-s} ln s / s ds for x near the zero x0."""
+@_njit
+def _g1_near_zero_scalar(x: float) -> float:
+    """G1(x) = -∫_{x0}^{x} e^{-s} ln s / s ds (16-point Gauss-Legendre)."""
     half = 0.5 * (x - G1_ZERO)
     mid = 0.5 * (x + G1_ZERO)
-    s = mid[..., None] + half[..., None] * _GL_NODES
-    integrand = np.exp(-s) * np.log(s) / s
-    return -half * (integrand @ _GL_WEIGHTS)
+    acc = 0.0
+    for i in range(_GL_NODES.shape[0]):
+        si = mid + half * _GL_NODES[i]
+        acc += _GL_WEIGHTS[i] * np.exp(-si) * np.log(si) / si
+    return -half * acc
+
+
+@_njit
+def _core_scalar(x: float):
+    """(e^x E1, K, E1, G1) at one x >= 0 (0 and inf included)."""
+    if x == 0.0:
+        return np.inf, np.inf, np.inf, -np.inf
+    if np.isinf(x):
+        return 0.0, 0.0, 0.0, 0.0
+    lx = np.log(x)
+    if x <= 1.0:
+        e, k = _series_scalar(x, lx)
+        ex = np.exp(x)
+        if _ZERO_BAND[0] <= x <= _ZERO_BAND[1]:
+            g = _g1_near_zero_scalar(x)
+            return ex * e, ex * (g - lx * e), e, g
+        return ex * e, ex * k, e, k + lx * e
+    c, dc = _cf_scalar(x)
+    emx = np.exp(-x)
+    return c, dc, emx * c, emx * (lx * c + dc)
+
+
+@_njit
+def _core_kernel(x):
+    n = x.shape[0]
+    es = np.empty(n)
+    kk = np.empty(n)
+    e1v = np.empty(n)
+    g1v = np.empty(n)
+    for i in range(n):
+        es[i], kk[i], e1v[i], g1v[i] = _core_scalar(x[i])
+    return es, kk, e1v, g1v
+
+
+@_njit
+def scaled_log_scalar(x: float, lx: float):
+    """Mantissa/log-scale form of (e^x E1, K) at one point; see
+    :func:`scaled_log_form`."""
+    if lx > 690.0:  # x > 1e299: asymptotic, error ~ 1/x
+        return 1.0, -lx, 1.0, -2.0 * lx
+    if lx > 0.0:
+        c, dc = _cf_scalar(x)
+        return x * c, -lx, (x * dc) * x, -2.0 * lx
+    if x > 0.0:
+        es, kk, _, _ = _core_scalar(x)
+        return es, 0.0, kk, 0.0
+    e, k = _series_scalar(0.0, lx)  # x underflowed: evaluate from its logarithm
+    return e, 0.0, k, 0.0
+
+
+@_njit
+def _slf_kernel(x, lx):
+    n = x.shape[0]
+    m_e = np.empty(n)
+    s_e = np.empty(n)
+    m_k = np.empty(n)
+    s_k = np.empty(n)
+    for i in range(n):
+        m_e[i], s_e[i], m_k[i], s_k[i] = scaled_log_scalar(x[i], lx[i])
+    return m_e, s_e, m_k, s_k
 
 
 def _core(x: NDArray[np.float64]):
-    """(e^x E1, K, E1, G1) for x >= 0 (x = 0 and inf included)."""
-    es = np.empty_like(x)
-    kk = np.empty_like(x)
-    e1v = np.empty_like(x)
-    g1v = np.empty_like(x)
-
-    zero = x == 0.0
-    big = np.isinf(x)
-    small = (x > 0.0) & (x <= 1.0)
-    large = (x > 1.0) & ~big
-
-    if np.any(small):
-        xs = x[small]
-        ls = np.log(xs)
-        e, k = _series(xs, ls)
-        ex = np.exp(xs)
-        e1v[small] = e
-        g1v[small] = k + ls * e
-        es[small] = ex * e
-        kk[small] = ex * k
-    if np.any(large):
-        xl = x[large]
-        ll = np.log(xl)
-        c, dc = _continued_fraction(xl)
-        es[large] = c
-        kk[large] = dc
-        emx = np.exp(-xl)
-        e1v[large] = emx * c
-        g1v[large] = emx * (ll * c + dc)
-    near = (x >= _ZERO_BAND[0]) & (x <= _ZERO_BAND[1])
-    if np.any(near):
-        xn = x[near]
-        g1n = _g1_near_zero(xn)
-        g1v[near] = g1n
-        kk[near] = np.exp(xn) * (g1n - np.log(xn) * e1v[near])
-    if np.any(zero):
-        es[zero] = np.inf
-        kk[zero] = np.inf
-        e1v[zero] = np.inf
-        g1v[zero] = -np.inf
-    if np.any(big):
-        es[big] = 0.0
-        kk[big] = 0.0
-        e1v[big] = 0.0
-        g1v[big] = 0.0
-    return es, kk, e1v, g1v
+    """(e^x E1, K, E1, G1) for a 1-D array x >= 0."""
+    return _core_kernel(np.ascontiguousarray(x, dtype=np.float64))
 
 
 def _evaluate(x: ArrayLike):
     arr = _as_argument(x)
-    scalar = arr.ndim == 0
-    flat = np.atleast_1d(arr).astype(np.float64, copy=False).ravel()
+    flat = np.ascontiguousarray(arr, dtype=np.float64).ravel()
     out = _core(flat)
-    if scalar:
+    if arr.ndim == 0:
         return tuple(float(o[0]) for o in out)
     return tuple(o.reshape(arr.shape) for o in out)
-
 
 def e1(x: ArrayLike):
     """Exponential integral :math:`E_1(x)` (the paper's Eq 30).
@@ -352,37 +348,9 @@ def scaled_log_form(x: NDArray[np.float64], logx: NDArray[np.float64]):
     ``m_k = x² K(x)`` (both → 1 as x → ∞) with ``s_e = -ln x``,
     ``s_k = -2 ln x``; for ``x <= 1`` the scales are 0. *logx* must be
     ``ln x`` computed independently of *x* (so it stays finite where *x*
-    has underflowed to 0 or overflowed to inf). Arrays of equal shape; no
-    input checks (private to the package).
+    has underflowed to 0 or overflowed to inf). 1-D arrays of equal shape;
+    no input checks (private to the package).
     """
-    x = np.asarray(x, dtype=np.float64)
-    logx = np.asarray(logx, dtype=np.float64)
-    m_e = np.empty_like(x)
-    m_k = np.empty_like(x)
-    s_e = np.zeros_like(x)
-    s_k = np.zeros_like(x)
-
-    huge = logx > 690.0  # x > 1e299: asymptotic values, error ~ 1/x
-    large = (logx > 0.0) & ~huge
-    small = (logx <= 0.0) & (x > 0.0)
-    under = (logx <= 0.0) & (x == 0.0)
-
-    if np.any(huge):
-        m_e[huge] = 1.0
-        m_k[huge] = 1.0
-    if np.any(large):
-        xl = x[large]
-        c, dc = _continued_fraction(xl)
-        m_e[large] = xl * c
-        m_k[large] = (xl * dc) * xl
-    if np.any(small):
-        es, kk, _, _ = _core(x[small])
-        m_e[small] = es
-        m_k[small] = kk
-    if np.any(under):
-        e, k = _series(np.zeros(np.count_nonzero(under)), logx[under])
-        m_e[under] = e
-        m_k[under] = k
-    s_e[large | huge] = -logx[large | huge]
-    s_k[large | huge] = -2.0 * logx[large | huge]
-    return m_e, s_e, m_k, s_k
+    x = np.ascontiguousarray(x, dtype=np.float64).ravel()
+    logx = np.ascontiguousarray(logx, dtype=np.float64).ravel()
+    return _slf_kernel(x, logx)

@@ -32,13 +32,14 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
+import numba
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ._results import TableResult
 from .errors import ParameterError
 from .params import StrongBondParams
-from .special import scaled_log_form
+from .special import scaled_log_scalar
 
 __all__ = [
     "SteadyState",
@@ -147,55 +148,67 @@ def _closed_integrals(v: NDArray[np.float64], p: StrongBondParams) -> _Integrals
     never do, and every term is one mantissa times one exponential of a
     sum of logarithms, so no intermediate overflows.
     """
-    with np.errstate(over="ignore", under="ignore"):
-        return _closed_integrals_unchecked(v, p)
-
-
-def _closed_integrals_unchecked(v: NDArray[np.float64], p: StrongBondParams) -> _Integrals:
     t = p.t_wsw
-    g = p.gamma_hat
-    lam = p.lambda_ws
-    lnv = np.log(v)
-    # weak segment: z = (u_w/V) e^{-γV}, Z = z e^{V t}
-    ln_z = math.log(p.u_w) - lnv - g * v
-    z = np.exp(ln_z)
-    if math.isinf(t):
-        ln_gw = np.full_like(v, -np.inf)
-        ln_Z = np.full_like(v, np.inf)
-    elif t == 0.0:
-        ln_gw = np.zeros_like(v)
+    out = _closed_kernel(np.ascontiguousarray(v, dtype=np.float64), p.u_w,
+                         math.log(p.u_s / p.beta), p.lambda_ws, t if math.isfinite(t) else 0.0,
+                         math.isfinite(t), p.gamma_hat)
+    return _Integrals(*out)
+
+
+@numba.njit(cache=True, nogil=True)
+def _log_expm1_scalar(x: float) -> float:
+    if x > 30.0:
+        return x + math.log1p(-math.exp(-x))
+    if x <= 0.0:
+        return -math.inf
+    return math.log(math.expm1(x))
+
+
+@numba.njit(cache=True, nogil=True)
+def _closed_scalar(v, u_w, ln_us_over_beta, lam, t, finite_t, g):
+    """Î_w, Î_s, Ĵ_w, Ĵ_s at one v > 0 (MODEL.md closed form, log space)."""
+    lnv = math.log(v)
+    # weak segment: z = (u_w/V) e^{-γV}, Z = z e^{V t}, g_w(t) = exp(-(Z - z))
+    ln_z = math.log(u_w) - lnv - g * v
+    z = math.exp(min(ln_z, 800.0))
+    me_z, se_z, mk_z, sk_z = scaled_log_scalar(z, ln_z)
+    # Î_w = [e^z E1(z) - g_w e^Z E1(Z)]/V ; Ĵ_w V² = K(z) - g_w [K(Z) + V t e^Z E1(Z)]
+    i_w = me_z * math.exp(se_z - lnv)
+    j_w = mk_z * math.exp(sk_z - 2.0 * lnv)
+    if not finite_t:
+        return i_w, 0.0, j_w, 0.0
+    if t == 0.0:
+        ln_gw = 0.0
         ln_Z = ln_z
     else:
-        ln_gw = -np.exp(ln_z + _log_expm1(v * t))  # ln g_w(t_wsw) = -(Z - z)
+        ln_gw = -math.exp(min(ln_z + _log_expm1_scalar(v * t), 800.0))
         ln_Z = ln_z + v * t
-    Z = np.exp(np.minimum(ln_Z, 800.0))
+    Z = math.exp(min(ln_Z, 800.0))
+    me_Z, se_Z, mk_Z, sk_Z = scaled_log_scalar(Z, ln_Z)
+    i_w -= me_Z * math.exp(se_Z + ln_gw - lnv)
+    j_w -= mk_Z * math.exp(sk_Z + ln_gw - 2.0 * lnv) + t * me_Z * math.exp(se_Z + ln_gw - lnv)
     # strong segment: z_s = (u_s/(βV)) e^{-γV/λ}, Y = z_s e^{V t/λ}, a = V/λ
+    # Î_s = g_w e^Y E1(Y)/a ;  Ĵ_s a² = g_w [K(Y) + a t e^Y E1(Y)]
     ln_a = lnv - math.log(lam)
-    ln_zs = math.log(p.u_s / p.beta) - lnv - g * v / lam
-    ln_Y = ln_zs + (v * t / lam if math.isfinite(t) else np.inf)
-    Y = np.exp(np.minimum(ln_Y, 800.0))
+    ln_Y = ln_us_over_beta - lnv - g * v / lam + v * t / lam
+    Y = math.exp(min(ln_Y, 800.0))
+    me_Y, se_Y, mk_Y, sk_Y = scaled_log_scalar(Y, ln_Y)
+    i_s = me_Y * math.exp(se_Y + ln_gw - ln_a)
+    j_s = mk_Y * math.exp(sk_Y + ln_gw - 2.0 * ln_a) + t * i_s
+    return i_w, i_s, j_w, j_s
 
-    me_z, se_z, mk_z, sk_z = scaled_log_form(z, ln_z)
-    with np.errstate(invalid="ignore"):
-        finite_t = math.isfinite(t)
-        if finite_t:
-            me_Z, se_Z, mk_Z, sk_Z = scaled_log_form(Z, np.minimum(ln_Z, 1e300))
-            me_Y, se_Y, mk_Y, sk_Y = scaled_log_form(Y, np.minimum(ln_Y, 1e300))
-        # Î_w = [e^z E1(z) - g_w e^Z E1(Z)] / V
-        i_w = me_z * np.exp(se_z - lnv)
-        j_w = mk_z * np.exp(sk_z - 2.0 * lnv)
-        if finite_t:
-            i_w = i_w - me_Z * np.exp(se_Z + ln_gw - lnv)
-            # Ĵ_w V² = K(z) - g_w [K(Z) + V t e^Z E1(Z)]
-            j_w = j_w - (mk_Z * np.exp(sk_Z + ln_gw - 2.0 * lnv)
-                         + t * me_Z * np.exp(se_Z + ln_gw - lnv))
-            # Î_s = g_w e^Y E1(Y)/a ;  Ĵ_s a² = g_w [K(Y) + a t e^Y E1(Y)]
-            i_s = me_Y * np.exp(se_Y + ln_gw - ln_a)
-            j_s = mk_Y * np.exp(sk_Y + ln_gw - 2.0 * ln_a) + t * i_s
-        else:
-            i_s = np.zeros_like(v)
-            j_s = np.zeros_like(v)
-    return _Integrals(i_w, i_s, j_w, j_s)
+
+@numba.njit(cache=True, nogil=True)
+def _closed_kernel(v, u_w, ln_us_over_beta, lam, t, finite_t, g):
+    n = v.shape[0]
+    out = np.empty((4, n))
+    for i in range(n):
+        a, b, c, d = _closed_scalar(v[i], u_w, ln_us_over_beta, lam, t, finite_t, g)
+        out[0, i] = a
+        out[1, i] = b
+        out[2, i] = c
+        out[3, i] = d
+    return out[0], out[1], out[2], out[3]
 
 
 # -- direct quadrature of the survival function -------------------------------
