@@ -23,6 +23,7 @@ DIMENSIONS = {
     "length": ("[length]", "m"),
     "stiffness": ("[mass] / [length] ** 2 / [time] ** 2", "Pa/m"),  # stress per length
     "force per length": ("[mass] / [time] ** 2", "N/m"),  # chain stiffness M
+    "friction coefficient": ("[mass] / [time]", "N*s/m"),  # chain friction gamma
     "areal density": ("1 / [length] ** 2", "1/m^2"),
     "energy": ("[mass] * [length] ** 2 / [time] ** 2", "J"),
     "temperature": ("[temperature]", "K"),

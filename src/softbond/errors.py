@@ -13,6 +13,7 @@ __all__ = [
     "DataFileError",
     "ParameterError",
     "SoftbondError",
+    "SoftbondWarning",
     "SolverError",
 ]
 
@@ -35,3 +36,8 @@ class DataFileError(SoftbondError, ValueError):
 
 class SolverError(SoftbondError, RuntimeError):
     """A numerical solver cannot go on; the message says why."""
+
+
+class SoftbondWarning(UserWarning):
+    """A result or input that is legal but questionable (for example molecular
+    parameters that do not give the fitted scales); never raised, only warned."""
