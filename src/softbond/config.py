@@ -234,6 +234,8 @@ def _build(spec: ParameterSpec) -> Experiment:
     base_sys = base.system if base is not None else None
     if base_sys is not None and base_sys.molecular is not None:
         mol_values.update(base_sys.molecular.to_dict())
+        if "temperature" in mol_values:  # kT follows from it
+            mol_values.pop("kT")
     file_mol = spec.get("molecular")
     if "temperature" in file_mol and "kT" in file_mol:
         raise _fail(src, "[molecular]", "give temperature or kT, not both")

@@ -11,13 +11,22 @@ from __future__ import annotations
 import argparse
 import importlib
 import sys
+import warnings
 from collections.abc import Sequence
 
 from .. import __version__
-from ..errors import SoftbondError
+from ..errors import SoftbondError, SoftbondWarning
 
 #: Subcommand modules, in the order ``--help`` lists them.
-SUBCOMMANDS = ("steady",)
+SUBCOMMANDS = ("steady", "presets")
+
+
+def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
+    """Show softbond's own warnings as one plain line on stderr."""
+    if issubclass(category, SoftbondWarning):
+        print(f"softbond: warning: {message}", file=sys.stderr)
+    else:
+        sys.stderr.write(warnings.formatwarning(message, category, filename, lineno, line))
 
 
 class _Parser(argparse.ArgumentParser):
@@ -41,6 +50,13 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the exit status."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("always", SoftbondWarning)
+        warnings.showwarning = _show_warning
+        return _main(argv)
+
+
+def _main(argv: Sequence[str] | None) -> int:
     parser = build_parser()
     try:
         args = parser.parse_args(argv)

@@ -8,7 +8,8 @@ import sys
 from pathlib import Path
 
 from ..errors import ParameterError
-from ..params import StrongBondParams, preset, preset_names
+from ..params import StrongBondParams
+from ..units import Experiment, PhysicalSystem, experiment_names
 
 #: flag name -> StrongBondParams field
 PARAM_FLAGS = {
@@ -18,6 +19,13 @@ PARAM_FLAGS = {
     "tau_ws": "--tau-ws",
     "lambda_ws": "--lambda-ws",
     "gamma_hat": "--gamma-hat",
+}
+
+#: [system] key -> (flag, dimension, description) of the physical-scale flags
+SCALE_FLAGS = {
+    "sigma_star": ("--sigma-star", "stress", "stress scale sigma*, e.g. '1.77 kPa'"),
+    "V_star": ("--v-star", "velocity", "velocity scale V*, e.g. '2.43e-4 m/s'"),
+    "K_b": ("--k-b", "stiffness", "block stiffness per area K_b = G/h, e.g. '230 kPa/m'"),
 }
 
 
@@ -43,22 +51,84 @@ def positive_int(text: str) -> int:
 
 
 def add_param_flags(parser: argparse.ArgumentParser) -> None:
-    """--preset NAME and one flag per dimensionless parameter."""
+    """--params FILE, --preset NAME, one flag per dimensionless parameter and
+    the physical-scale flags (--sigma-star, --v-star, --k-b)."""
     g = parser.add_argument_group("model parameters (dimensionless)")
+    g.add_argument("--params", metavar="FILE", default=None,
+                   help="read parameters from a TOML file with units (see README); "
+                        "the flags below override it")
     g.add_argument("--preset", metavar="NAME", default=None,
-                   help=f"start from a named parameter set ({', '.join(preset_names())}); "
-                        "default: base")
+                   help=f"start from a named parameter set ({', '.join(experiment_names())}; "
+                        "gelatin-5pct also sets physical scales); default: the file's "
+                        "preset, else base")
     for field, flag in PARAM_FLAGS.items():
         g.add_argument(flag, dest=field, type=real, default=None, metavar="X",
                        help=StrongBondParams.describe(field))
+    ph = parser.add_argument_group("physical scales (a value with a unit; SI if none)")
+    for key, (flag, _dim, desc) in SCALE_FLAGS.items():
+        ph.add_argument(flag, dest=f"scale_{key}", default=None, metavar="Q", help=desc)
+
+
+def experiment_from_args(args: argparse.Namespace) -> Experiment:
+    """The experiment the flags describe: --params file, then --preset (which
+    replaces the file's preset), then the individual flags.
+
+    Returns an :class:`~softbond.units.Experiment` (params, system or None,
+    V0_hat or None). When the file gives molecular values beside the scales,
+    their consistency is checked and each mismatch warned about (a
+    :class:`~softbond.errors.SoftbondWarning`, shown by the CLI on stderr).
+    """
+    from .._pint import to_si
+    from ..config import ParameterSpec, read_spec
+
+    path = getattr(args, "params", None)
+    name = getattr(args, "preset", None)
+    spec = read_spec(path) if path else ParameterSpec(source="command line",
+                                                      preset=None if name else "base")
+    bonds = {f: getattr(args, f) for f in PARAM_FLAGS if getattr(args, f, None) is not None}
+    if bonds:  # check the flags themselves, so a message names the flag
+        try:
+            StrongBondParams().replace(**bonds)
+        except ParameterError as exc:
+            raise ParameterError(f"{exc} (from the command line)") from None
+    scales = {}
+    for key, (flag, dim, _desc) in SCALE_FLAGS.items():
+        text = getattr(args, f"scale_{key}", None)
+        if text is None:
+            continue
+        text = text.strip()
+        try:
+            v = float(text)  # a bare number is taken to be SI
+        except ValueError:
+            v = to_si(text, dim, flag)
+        else:
+            v = to_si(v, dim, flag)
+        if not v > 0:
+            raise ParameterError(f"{flag} must be > 0; got {text!r}")
+        scales[key] = v
+    if name is not None:
+        from ..units import experiment
+
+        experiment(name)  # unknown preset: the message lists the names
+    spec = spec.updated(preset=name, bonds=bonds, system=scales)
+    exp = spec.build()
+    if path and spec.get("molecular") and exp.system is not None \
+            and exp.system.origin == "scales":
+        exp.consistency(warn=True)
+    return exp
+
+
+def model_from_args(args: argparse.Namespace
+                    ) -> tuple[StrongBondParams, PhysicalSystem | None, float | None]:
+    """(params, system or None, V0_hat or None) from the shared flags; see
+    :func:`experiment_from_args`. V0_hat is the dimensionless pulling
+    velocity V0/V* from the file's [experiment] table or the preset."""
+    return experiment_from_args(args).as_tuple()
 
 
 def params_from_args(args: argparse.Namespace) -> StrongBondParams:
-    """The parameter set the flags describe: preset, then individual flags."""
-    name = getattr(args, "preset", None)
-    base = preset(name) if name else StrongBondParams()
-    changes = {f: getattr(args, f) for f in PARAM_FLAGS if getattr(args, f, None) is not None}
-    return base.replace(_source="parameter", **changes) if changes else base
+    """The dimensionless parameter set the flags describe."""
+    return experiment_from_args(args).params
 
 
 def add_output_flags(parser: argparse.ArgumentParser, *, plot: bool = True) -> None:

@@ -16,7 +16,10 @@ def register(sub) -> None:
         "steady",
         help="steady sliding: friction stress and bond fractions against velocity",
         description="Steady sliding state of the strong bond model: CSV with columns "
-                    "V_hat,sigma_hat,bonds,weak_bonds,strong_bonds (all dimensionless).",
+                    "V_hat,sigma_hat,bonds,weak_bonds,strong_bonds (all dimensionless), "
+                    "and V_m_per_s,sigma_Pa when physical scales are known (a physical "
+                    "preset such as gelatin-5pct, a --params file, or --sigma-star and "
+                    "--v-star).",
     )
     vg = p.add_mutually_exclusive_group(required=True)
     vg.add_argument("--v", nargs="+", type=_common.real, metavar="V",
@@ -44,7 +47,7 @@ def velocities(args: argparse.Namespace) -> np.ndarray:
 
 
 def run(args: argparse.Namespace) -> int:
-    params = _common.params_from_args(args)
+    params, system, _ = _common.model_from_args(args)
     _common.check_output_path(args.out)
     _common.check_plot_path(args.plot)
     result = steady_state(velocities(args), params, method=args.method)
@@ -52,5 +55,13 @@ def run(args: argparse.Namespace) -> int:
         from ..plotting import plot_steady
 
         _common.save_figure(plot_steady(result), args.plot)
-    _common.emit_csv(result, args.out)
+    if system is None:
+        _common.emit_csv(result, args.out)
+    else:
+        from .._results import format_csv
+
+        cols = result.columns()
+        cols["V_m_per_s"] = system.velocity_from_hat(cols["V_hat"])
+        cols["sigma_Pa"] = system.stress_from_hat(cols["sigma_hat"])
+        _common.emit_csv(format_csv(cols), args.out)
     return 0
