@@ -7,7 +7,15 @@ for a tour; every quantity is dimensionless unless its name says otherwise.
 
 from __future__ import annotations
 
-from .errors import ConfigError, DataFileError, ParameterError, SoftbondError, SolverError
+from .config import dumps_config, load_config, loads_config
+from .errors import (
+    ConfigError,
+    DataFileError,
+    ParameterError,
+    SoftbondError,
+    SoftbondWarning,
+    SolverError,
+)
 from .params import PRESETS, StrongBondParams, preset, preset_names
 from .special import e1, e1_g1, e1_scaled, g1, g1_scaled, k_scaled
 from .steady import (
@@ -20,26 +28,46 @@ from .steady import (
     stress_maximum,
     zero_velocity_slope,
 )
+from .units import (
+    ConsistencyReport,
+    Experiment,
+    MolecularParameters,
+    PhysicalSystem,
+    experiment,
+    experiment_names,
+    physical_preset_names,
+)
 
 __version__ = "0.1.0"
 
 __all__ = [
     "PRESETS",
     "ConfigError",
+    "ConsistencyReport",
     "DataFileError",
+    "Experiment",
+    "MolecularParameters",
     "ParameterError",
+    "PhysicalSystem",
     "SoftbondError",
+    "SoftbondWarning",
     "SolverError",
     "SteadyState",
     "StressExtremum",
     "StrongBondParams",
     "__version__",
+    "dumps_config",
     "e1",
     "e1_g1",
     "e1_scaled",
+    "experiment",
+    "experiment_names",
     "g1",
     "g1_scaled",
     "k_scaled",
+    "load_config",
+    "loads_config",
+    "physical_preset_names",
     "preset",
     "preset_names",
     "steady_extrema",
