@@ -42,6 +42,7 @@ file, the key and the reason.
 
 from __future__ import annotations
 
+import difflib
 import math
 import numbers
 import os
@@ -82,6 +83,11 @@ _EXAMPLE = {"stress": "1.77 kPa", "velocity": "0.37 mm/s", "stiffness": "230 kPa
             "time": "1 us", "length": "1 nm", "force per length": "0.1 mN/m",
             "areal density": "1e16 m^-2", "energy": "4.1e-21 J", "temperature": "298.15 K",
             "friction coefficient": "1e-10 N*s/m"}
+
+
+def _did_you_mean(name: str, allowed) -> str:
+    close = difflib.get_close_matches(name, list(allowed), n=1)
+    return f" (did you mean {close[0]!r}?)" if close else ""
 
 
 def _fail(source: str, where: str, reason: str) -> ConfigError:
@@ -144,7 +150,8 @@ def _read_value(source: str, table: str, key: str, value: Any) -> float:
     if isinstance(value, bool) or not isinstance(value, str):
         if isinstance(value, numbers.Real):
             raise _fail(source, where, f"the number {value!r} has no unit; write a {dim} as a "
-                                       f"string with a unit, e.g. {key} = \"{_EXAMPLE[dim]}\"")
+                                       f"string with a unit, e.g. {key} = \"{value!r} {si}\" "
+                                       f"if it is in SI")
         raise _fail(source, where, f"must be a string with a unit (a {dim}, e.g. "
                                    f"\"{_EXAMPLE[dim]}\"); got {value!r}")
     try:
@@ -181,7 +188,8 @@ def parse_config(data: Mapping[str, Any], source: str = "<parameters>") -> Param
             for k, v in value.items():
                 if k not in SECTIONS[key]:
                     raise _fail(source, f"[{key}] {k}",
-                                f"unknown key; allowed in [{key}]: {', '.join(SECTIONS[key])}")
+                                f"unknown key{_did_you_mean(k, SECTIONS[key])}; allowed in "
+                                f"[{key}]: {', '.join(SECTIONS[key])}")
                 out[k] = _read_value(source, key, k, v)
             tables[key] = out
         elif key == "preset":
@@ -199,7 +207,8 @@ def parse_config(data: Mapping[str, Any], source: str = "<parameters>") -> Param
         else:
             kind = "table" if isinstance(value, Mapping) else "key"
             raise _fail(source, f"[{key}]" if kind == "table" else key,
-                        f"unknown {kind}; allowed tables: {', '.join(SECTIONS)}; "
+                        f"unknown {kind}{_did_you_mean(key, (*SECTIONS, *TOP_KEYS))}; "
+                        f"allowed tables: {', '.join(SECTIONS)}; "
                         f"top-level keys: {', '.join(TOP_KEYS)}")
     spec = ParameterSpec(source=source, preset=preset_name, description=description,
                          tables=tables)
