@@ -49,15 +49,15 @@ def to_si(value: Any, dimension: str, name: str) -> float:
     :class:`~softbond.errors.ParameterError` naming *name* and the dimension
     expected.
     """
-    import pint
-
     dims, si = DIMENSIONS[dimension]
-    ureg = registry()
     if isinstance(value, bool):
         raise ParameterError(f"{name} must be a {dimension} (in {si or 'no unit'}); got {value!r}")
-    if isinstance(value, numbers.Real):
+    if isinstance(value, numbers.Real):  # SI already: no need to load pint
         out = float(value)
     else:
+        import pint
+
+        ureg = registry()
         if isinstance(value, str):
             text = value.strip()
             if not text:

@@ -38,7 +38,7 @@ from typing import Any
 
 import numpy as np
 
-from ._pint import registry, to_si
+from ._pint import DIMENSIONS, registry, to_si
 from .errors import ParameterError, SoftbondWarning
 from .params import StrongBondParams, preset
 
@@ -67,8 +67,6 @@ ROOM_TEMPERATURE = 298.15
 # -- quantity parsing -------------------------------------------------------
 
 def _si_unit(dimension: str) -> str:
-    from ._pint import DIMENSIONS
-
     return DIMENSIONS[dimension][1]
 
 
@@ -76,11 +74,9 @@ def _to_si_array(value: Any, dimension: str, name: str) -> float | np.ndarray:
     """*value* in the SI unit of *dimension*: a float for a scalar input, an
     array for an array input. Strings and pint Quantities carry their unit;
     plain numbers and arrays are taken to be in SI. NaN is refused."""
-    import pint
-
-    if isinstance(value, (str, numbers.Real)) and not isinstance(value, np.ndarray):
+    if isinstance(value, (str, numbers.Real)):
         return to_si(value, dimension, name)
-    if isinstance(value, pint.Quantity):
+    if hasattr(value, "magnitude") and hasattr(value, "units"):  # a pint Quantity
         mag = value.magnitude
         if np.ndim(mag) == 0:
             return to_si(value, dimension, name)
@@ -331,13 +327,8 @@ class PhysicalSystem:
         >>> round(s.t_star, 2)
         31.67
         """
-        if isinstance(molecular, Mapping):
-            molecular = MolecularParameters.create(**molecular)
-        return cls(sigma_star=_positive(sigma_star, "stress", "sigma_star (stress scale)"),
-                   V_star=_positive(V_star, "velocity", "V_star (velocity scale)"),
-                   K_b=None if K_b is None else _positive(K_b, "stiffness",
-                                                          "K_b (block stiffness per area)"),
-                   molecular=molecular, origin="scales")
+        return cls(sigma_star=sigma_star, V_star=V_star, K_b=K_b, molecular=molecular,
+                   origin="scales")
 
     @classmethod
     def from_molecular(cls, tau_w: Any, lambda_w: Any, M: Any, N0: Any, K_b: Any = None, *,
@@ -385,11 +376,8 @@ class PhysicalSystem:
         values = {"sigma_star": self.sigma_star, "V_star": self.V_star, "K_b": self.K_b,
                   "molecular": self.molecular}
         values.update(changes)
-        origin = self.origin
-        if any(k in changes for k in ("sigma_star", "V_star")):
-            origin = "scales"
-        return PhysicalSystem.from_scales(**values) if origin == "scales" else PhysicalSystem(
-            **values, origin=origin)
+        origin = "scales" if {"sigma_star", "V_star"} & set(changes) else self.origin
+        return PhysicalSystem(**values, origin=origin)
 
     # -- derived scales -----------------------------------------------------
     def _need_K_b(self, what: str) -> float:
@@ -776,10 +764,10 @@ class Experiment:
 #: The paper's molecular estimates for gelatin (Sec. on Fig 7): τ_w ~ 1 µs,
 #: λ_w ~ 1 nm, τ_s = 1 µs, λ_s = 0.4 nm, t_ws = 2.85 µs, N0 ~ 1e16 m⁻²,
 #: M ~ 0.1 mN/m, at room temperature (taken as 298.15 K).
-GELATIN_MOLECULAR = MolecularParameters.create(
-    tau_w="1 us", lambda_w="1 nm", M="0.1 mN/m", N0="1e16 m^-2",
-    temperature=ROOM_TEMPERATURE, tau_s="1 us", lambda_s="0.4 nm", t_ws="2.85 us",
-)
+GELATIN_MOLECULAR = MolecularParameters(
+    tau_w=1e-6, lambda_w=1e-9, M=1e-4, N0=1e16, temperature=ROOM_TEMPERATURE,
+    tau_s=1e-6, lambda_s=0.4e-9, t_ws=2.85e-6,
+)  # SI floats, so that importing softbond does not load pint
 
 #: Named experiments: dimensionless sets with the paper's V̂0, and the
 #: physical gelatin set of Fig 7.
@@ -788,9 +776,9 @@ EXPERIMENTS: dict[str, Experiment] = {
                        note="paper's Figs 1-6 base set, dimensionless (V0_hat = 5)"),
     "gelatin-5pct": Experiment.create(
         params=preset("gelatin-5pct"),
-        system=PhysicalSystem.from_scales("1.77 kPa", "2.43e-4 m/s", "230 kPa/m",
+        system=PhysicalSystem.from_scales(1.77e3, 2.43e-4, 230e3,  # Pa, m/s, Pa/m
                                           molecular=GELATIN_MOLECULAR),
-        V0="0.37 mm/s", name="gelatin-5pct",
+        V0=0.37e-3, name="gelatin-5pct",  # m/s
         note="paper's Fig 7: gelatin 5% on glass (Baumberger et al. 2003), fitted scales "
              "with the paper's molecular estimates"),
     "weak": Experiment(params=preset("weak"), V0_hat=5.0, name="weak",

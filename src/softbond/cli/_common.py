@@ -106,10 +106,6 @@ def experiment_from_args(args: argparse.Namespace) -> Experiment:
         if not v > 0:
             raise ParameterError(f"{flag} must be > 0; got {text!r}")
         scales[key] = v
-    if name is not None:
-        from ..units import experiment
-
-        experiment(name)  # unknown preset: the message lists the names
     spec = spec.updated(preset=name, bonds=bonds, system=scales)
     exp = spec.build()
     if path and spec.get("molecular") and exp.system is not None \

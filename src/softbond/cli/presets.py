@@ -6,6 +6,7 @@ import argparse
 import json
 
 from .._results import jsonable
+from ..errors import ParameterError
 from ..units import EXPERIMENTS, Experiment, experiment
 from . import _common
 
@@ -65,8 +66,6 @@ def _text(exp: Experiment) -> list[str]:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..errors import ParameterError
-
     _common.check_output_path(args.out)
     if args.name is not None:
         exps = {args.name: experiment(args.name)}
