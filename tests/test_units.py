@@ -248,3 +248,15 @@ def test_experiments():
     assert e.V0_hat == 2.0 and e.V0 == 4.0
     p, s, v = e.as_tuple()
     assert p == sb.preset("base") and s.V_star == 2.0 and v == 2.0
+
+
+def test_with_si_columns(gel):
+    cols = {"t_hat": [0.0, 1.0], "sigma_hat": [0.4, 0.2], "V_hat": [1.5, 0.1], "n": [1, 2]}
+    out = gel.with_si_columns(cols)
+    assert list(out) == ["t_hat", "sigma_hat", "V_hat", "n", "t_s", "sigma_Pa", "V_m_per_s"]
+    t_star = SIGMA / (KB * VSTAR)
+    assert np.allclose(out["t_s"], [0.0, t_star], rtol=1e-15, atol=0)
+    assert np.allclose(out["sigma_Pa"], [0.4 * SIGMA, 0.2 * SIGMA], rtol=1e-15, atol=0)
+    assert np.allclose(out["V_m_per_s"], [1.5 * VSTAR, 0.1 * VSTAR], rtol=1e-15, atol=0)
+    with pytest.raises(ParameterError, match="K_b"):
+        PhysicalSystem.from_scales(1.0, 1.0).with_si_columns({"t_hat": [1.0]})

@@ -46,6 +46,7 @@ __all__ = [
     "BOLTZMANN",
     "EXPERIMENTS",
     "ROOM_TEMPERATURE",
+    "SI_COLUMNS",
     "ConsistencyCheck",
     "ConsistencyReport",
     "Experiment",
@@ -119,6 +120,17 @@ def _out(x: float | np.ndarray, dimension: str, as_quantity: bool):
 
 def _dimensionless(value: Any, name: str) -> float | np.ndarray:
     return _to_si_array(value, "dimensionless", name)
+
+
+#: dimensionless column -> (SI column, PhysicalSystem method), used by
+#: :meth:`PhysicalSystem.with_si_columns`; the names say the unit.
+SI_COLUMNS = {
+    "t_hat": ("t_s", "time_from_hat"),
+    "sigma_hat": ("sigma_Pa", "stress_from_hat"),
+    "V_hat": ("V_m_per_s", "velocity_from_hat"),
+    "x_hat": ("x_m", "length_from_hat"),
+    "a_hat": ("a_s", "age_from_hat"),
+}
 
 
 # -- molecular parameters ---------------------------------------------------
@@ -487,6 +499,31 @@ class PhysicalSystem:
     def age_from_hat(self, a_hat: Any, *, as_quantity: bool = False):
         """t_a = â τ_w [s] (a pint Quantity in s if *as_quantity*)."""
         return _out(_dimensionless(a_hat, "a_hat") * self._need_tau_w(), "time", as_quantity)
+
+    def with_si_columns(self, columns: Mapping[str, Any]) -> dict[str, np.ndarray]:
+        """*columns* followed by their SI versions, for tables and CSV files.
+
+        Each dimensionless column named in :data:`SI_COLUMNS` (``t_hat``,
+        ``sigma_hat``, ``V_hat``, ``x_hat``, ``a_hat``) gets an SI twin
+        (``t_s``, ``sigma_Pa``, ``V_m_per_s``, ``x_m``, ``a_s``), appended in
+        the order the dimensionless columns appear; other columns are kept
+        as they are.
+
+        Parameters
+        ----------
+        columns : mapping of str to array_like
+            Table columns, dimensionless where named ``*_hat``.
+
+        Returns
+        -------
+        dict of str to ndarray
+        """
+        out = {k: np.asarray(v) for k, v in columns.items()}
+        for name in list(out):
+            if name in SI_COLUMNS:
+                si_name, method = SI_COLUMNS[name]
+                out[si_name] = np.asarray(getattr(self, method)(out[name]), dtype=float)
+        return out
 
     # -- records -------------------------------------------------------------
     def to_dict(self) -> dict[str, Any]:

@@ -60,8 +60,5 @@ def run(args: argparse.Namespace) -> int:
     else:
         from .._results import format_csv
 
-        cols = result.columns()
-        cols["V_m_per_s"] = system.velocity_from_hat(cols["V_hat"])
-        cols["sigma_Pa"] = system.stress_from_hat(cols["sigma_hat"])
-        _common.emit_csv(format_csv(cols), args.out)
+        _common.emit_csv(format_csv(system.with_si_columns(result.columns())), args.out)
     return 0
