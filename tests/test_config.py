@@ -165,3 +165,12 @@ def test_missing_and_binary_files(tmp_path):
     p.write_bytes(b"\xff\xfe\x00")
     with pytest.raises(ConfigError, match="UTF-8"):
         load_config(p)
+
+
+def test_molecular_without_K_b_read_back():
+    m = sb.PhysicalSystem.from_molecular("1 us", "1 nm", "0.1 mN/m", "1e16 m^-2", kT="4e-21 J")
+    e = sb.Experiment.create(sb.preset("base"), m, V0="1 mm/s")
+    text = dumps_config(e)
+    assert "[system]" not in text
+    back = loads_config(text)
+    assert back.system == m and back.V0_hat == pytest.approx(1e-3 / (4e-21 / 1e-19), rel=1e-14)

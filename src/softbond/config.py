@@ -373,12 +373,14 @@ def dumps_config(exp: Experiment) -> str:
         lines.append(f"description = {_toml_str(exp.note)}")
     sysm = exp.system
     if sysm is not None:
-        lines += ["", "[system]"]
+        table = []
         if sysm.origin == "scales":  # molecular-origin scales are recomputed on reading
-            lines += [f"sigma_star = {_q(sysm.sigma_star, 'Pa')}",
+            table += [f"sigma_star = {_q(sysm.sigma_star, 'Pa')}",
                       f"V_star = {_q(sysm.V_star, 'm/s')}"]
         if sysm.K_b is not None:
-            lines.append(f"K_b = {_q(sysm.K_b, 'Pa/m')}")
+            table.append(f"K_b = {_q(sysm.K_b, 'Pa/m')}")
+        if table:
+            lines += ["", "[system]", *table]
         if sysm.molecular is not None:
             mol = sysm.molecular.to_dict()
             if "temperature" in mol:
