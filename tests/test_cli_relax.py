@@ -40,7 +40,6 @@ def test_relax_impasse_exit_3(tmp_path):
 
 
 @pytest.mark.parametrize("args,needle", [
-    (["relax"], "--v0"),
     (["relax", "--v0", "-2"], "V0_hat"),
     (["relax", "--v0", "5", "--t-end", "0"], "t_end"),
     (["relax", "--v0", "5", "--n", "0"], "--n"),
@@ -62,6 +61,8 @@ def test_figures_command(tmp_path):
         assert (out / f"fig{k}.png").stat().st_size > 1000
         lines = (out / f"fig{k}.csv").read_text().splitlines()
         assert lines[0] == "curve,t_hat,sigma_hat"
+    assert (out / "fig7.png").stat().st_size > 1000
+    assert (out / "fig7.csv").read_text().startswith("curve,t_s,sigma_Pa,t_hat,sigma_hat")
     report = (out / "report.md").read_text()
     assert "gamma_hat = 0.1895" in report and "Fig 6" in report
     # Fig 1's data: each curve starts at the steady stress of its V0
@@ -71,3 +72,34 @@ def test_figures_command(tmp_path):
     first = {row["curve"]: float(row["sigma_hat"]) for row in reversed(rows)}
     for v0 in (5, 9, 14):
         assert first[f"V0_hat={v0}"] == pytest.approx(sb.steady_stress(v0), rel=1e-14)
+
+
+def test_relax_gelatin_si_columns(tmp_path):
+    # gelatin preset: t* = σ*/(K_b V*) and V̂0 = V0/V*, computed here by hand
+    sigma_star, v_star, k_b, v0 = 1770.0, 2.43e-4, 230e3, 0.37e-3
+    t_star = sigma_star / (k_b * v_star)
+    out = tmp_path / "g.csv"
+    r = run_cli("relax", "--preset", "gelatin-5pct", "--t-end", "2", "--n", "40", "--out", out)
+    assert r.returncode == 0, r.stderr
+    d = np.genfromtxt(out, delimiter=",", names=True)
+    assert d.dtype.names[-3:] == ("t_s", "sigma_Pa", "V_m_per_s")
+    assert d["V_hat"][0] == pytest.approx(v0 / v_star, rel=1e-15)
+    assert np.allclose(d["t_s"], d["t_hat"] * t_star, rtol=1e-14, atol=0)
+    assert np.allclose(d["sigma_Pa"], d["sigma_hat"] * sigma_star, rtol=1e-14, atol=0)
+    assert np.allclose(d["V_m_per_s"], d["V_hat"] * v_star, rtol=1e-14, atol=0)
+
+
+def test_gelatin_figure_in_seconds_and_pascals():
+    from softbond.paper import gelatin_figure
+
+    sigma_star, v_star, k_b = 1770.0, 2.43e-4, 230e3
+    t_star = sigma_star / (k_b * v_star)
+    assert t_star == pytest.approx(31.67, abs=5e-3)
+    g = gelatin_figure()
+    ref = sb.relax(0.37e-3 / v_star, sb.preset("gelatin-5pct"), t_end=2.0)
+    for t_s in (0.0, 1.0, 10.0, 30.0):
+        want = sigma_star * float(ref.sigma_at(t_s / t_star))
+        got = float(g.experiment.system.stress_from_hat(g.result.sigma_at(t_s / t_star)))
+        assert got == pytest.approx(want, rel=1e-10)
+    assert np.allclose(g.sigma_Pa, g.result.sigma_hat * sigma_star, rtol=1e-14)
+    assert np.allclose(g.t_s, g.result.t_hat * t_star, rtol=1e-14)

@@ -23,7 +23,8 @@ from typing import Any
 from .params import PAPER_GAMMA_HAT, StrongBondParams
 from .relaxation import RelaxationResult, relax
 
-__all__ = ["OBSERVATION_TIMES", "PaperFigure", "paper_figures", "report_markdown"]
+__all__ = ["OBSERVATION_TIMES", "GelatinFigure", "PaperFigure", "gelatin_figure",
+           "gelatin_report_markdown", "paper_figures", "report_markdown"]
 
 OBSERVATION_TIMES = (1.0, 5.0, 20.0)
 T_END = 25.0
@@ -230,3 +231,86 @@ def report_markdown(figures: list[PaperFigure], gamma_hat: float = PAPER_GAMMA_H
         lines += ["", f"*Model:* {f.finding}.", "",
                   f"*Trend* ({f.rule}): {verdict}.", ""]
     return "\n".join(lines)
+
+
+@dataclass(frozen=True)
+class GelatinFigure:
+    """The paper's Fig 7: gelatin 5% on glass relaxing after a stop, in SI.
+
+    Attributes
+    ----------
+    experiment : softbond.Experiment
+        The ``gelatin-5pct`` preset: the paper's fitted scales (σ* = 1.77 kPa,
+        V* = 2.43e-4 m/s, K_b = 230 kPa/m), V0 = 0.37 mm/s and its
+        dimensionless set.
+    result : RelaxationResult
+        The dimensionless relaxation.
+    t_s : ndarray
+        Time since the stop [s].
+    sigma_Pa : ndarray
+        Shear stress [Pa].
+    """
+
+    experiment: Any
+    result: RelaxationResult
+    t_s: Any
+    sigma_Pa: Any
+
+    def table(self) -> dict[str, Any]:
+        """Columns ``curve,t_s,sigma_Pa,t_hat,sigma_hat``."""
+        n = len(self.t_s)
+        return {"curve": ["gelatin-5pct"] * n, "t_s": self.t_s, "sigma_Pa": self.sigma_Pa,
+                "t_hat": self.result.t_hat, "sigma_hat": self.result.sigma_hat}
+
+
+def gelatin_figure(t_end_s: float = 60.0, n: int = 400) -> GelatinFigure:
+    """Fig 7: the gelatin relaxation in seconds and pascals.
+
+    Parameters
+    ----------
+    t_end_s : float
+        Last time [s].
+    n : int
+        Output times (t = 0 and n - 1 geometric up to t_end_s).
+    """
+    from .units import experiment
+
+    e = experiment("gelatin-5pct")
+    t_end_hat = float(e.system.time_to_hat(t_end_s))
+    r = relax(e.V0_hat, e.params, t_end=t_end_hat, n=n)
+    return GelatinFigure(e, r, e.system.time_from_hat(r.t_hat),
+                         e.system.stress_from_hat(r.sigma_hat))
+
+
+def gelatin_report_markdown(fig: GelatinFigure, times_s=(1.0, 10.0, 30.0)) -> str:
+    """Markdown section for Fig 7: scales, stresses at observation times, and
+    the consistency of the paper's molecular estimates with its scales."""
+    e, r, sysm = fig.experiment, fig.result, fig.experiment.system
+    rows = ["| t [s] | t_hat | sigma [Pa] |", "|---|---|---|"]
+    for t in (0.0, *times_s):
+        th = float(sysm.time_to_hat(t))
+        if r.ended_early and th > r.event_t_hat:
+            rows.append(f"| {t:g} | {th:.5g} | ended ({r.event}) |")
+            continue
+        rows.append(f"| {t:g} | {th:.5g} | {float(sysm.stress_from_hat(r.sigma_at(th))):.5g} |")
+    cons = e.consistency(warn=False)
+    return "\n".join([
+        "## Fig 7: gelatin 5% on glass (Baumberger et al. 2003), in SI units",
+        "",
+        f"Scales: sigma* = {sysm.sigma_star:g} Pa, V* = {sysm.V_star:g} m/s, "
+        f"K_b = {sysm.K_b:g} Pa/m, so t* = sigma*/(K_b V*) = {sysm.t_star:.4g} s; "
+        f"V0 = {e.V0:g} m/s gives V0_hat = {e.V0_hat:.5g}. Parameters: "
+        + ", ".join(f"{k} = {v:g}" for k, v in e.params.to_dict().items()) + ".",
+        "",
+        f"Steady stress before the stop {float(sysm.stress_from_hat(r.sigma0_hat)):.5g} Pa; "
+        f"late decay time c t* = {r.decay_constant * sysm.t_star:.4g} s; {r.message}.",
+        "",
+        *rows,
+        "",
+        "The paper's molecular estimates against its fitted scales:",
+        "",
+        "```",
+        str(cons),
+        "```",
+        "",
+    ])

@@ -15,10 +15,12 @@ from . import _common
 def register(sub) -> None:
     p = sub.add_parser(
         "figures",
-        help="reproduce the paper's parametric study (Figs 1-6): plots, data, report",
-        description="Writes DIR/fig1.png ... fig6.png, their data DIR/fig1.csv ... fig6.csv "
-                    "(long format curve,t_hat,sigma_hat) and DIR/report.md stating, per "
-                    "figure, the paper's claim and what the model gives.",
+        help="reproduce the paper's Figs 1-7: plots, data, report",
+        description="Writes DIR/fig1.png ... fig6.png (the parametric study), their data "
+                    "DIR/fig1.csv ... fig6.csv (long format curve,t_hat,sigma_hat), "
+                    "DIR/fig7.png and fig7.csv (the gelatin relaxation in seconds and "
+                    "pascals) and DIR/report.md stating, per figure, the paper's claim and "
+                    "what the model gives.",
     )
     p.add_argument("--out", metavar="DIR", default="figures",
                    help="output directory (created if missing; default ./figures)")
@@ -52,10 +54,21 @@ def run(args: argparse.Namespace) -> int:
                                     rf"($\hat\gamma$ = {args.gamma_hat:g})")
         _common.save_figure(fig, str(out / f"fig{f.number}.png"))
         _common.emit_csv(format_csv(f.long_table()), str(out / f"fig{f.number}.csv"))
-    _common.emit_csv(report_markdown(figs, args.gamma_hat) + "\n", str(out / "report.md"))
+    from ..paper import gelatin_figure, gelatin_report_markdown
+
+    g7 = gelatin_figure(n=max(args.n, 2))
+    fig = plot_relaxation([g7.result], ["gelatin 5% on glass, V0 = 0.37 mm/s"],
+                          title="Fig 7: gelatin 5% on glass (paper's fitted parameters)",
+                          time_label="time since stop t [s]", stress_label=r"stress $\sigma$ [kPa]",
+                          time_scale=g7.experiment.system.t_star,
+                          stress_scale=g7.experiment.system.sigma_star / 1e3)
+    _common.save_figure(fig, str(out / "fig7.png"))
+    _common.emit_csv(format_csv(g7.table()), str(out / "fig7.csv"))
+    report = report_markdown(figs, args.gamma_hat) + "\n" + gelatin_report_markdown(g7)
+    _common.emit_csv(report + "\n", str(out / "report.md"))
     for f in figs:
         verdict = "holds" if f.holds else "does not hold"
         print(f"Fig {f.number} ({f.title}): paper's trend {verdict}", file=sys.stderr)
-    print(f"softbond figures: wrote {out}/fig1..fig{len(figs)}.png/.csv and report.md",
+    print(f"softbond figures: wrote {out}/fig1..fig7.png/.csv and report.md",
           file=sys.stderr)
     return 0

@@ -21,8 +21,10 @@ def register(sub) -> None:
                     "that ends early (runaway, impasse) writes what it has, says why on "
                     "stderr and exits 3.",
     )
-    p.add_argument("--v0", type=_common.real, default=None, metavar="V0",
-                   help="pulling velocity before the stop, V0/V* (dimensionless, > 0)")
+    p.add_argument("--v0", default=None, metavar="V0",
+                   help="pulling velocity before the stop: V0/V* (dimensionless, > 0), or a "
+                        "velocity with a unit ('0.37 mm/s') when physical scales are known; "
+                        "default: the preset's or parameter file's V0")
     p.add_argument("--t-end", type=_common.real, default=None, metavar="T",
                    help="last output time t/t* (default max(50, 10c))")
     p.add_argument("--n", type=_common.positive_int, default=1000, metavar="N",
@@ -32,20 +34,41 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
+def _v0_hat(text: str | None, system, default: float | None) -> float:
+    from .._pint import to_si
+    from ..errors import ParameterError
+
+    if text is None:
+        if default is None:
+            raise ParameterError("--v0 (pulling velocity V0/V*) is required: no preset or "
+                                 "parameter file gives V0")
+        return default
+    try:
+        return float(text)
+    except ValueError:
+        pass
+    if system is None:
+        raise ParameterError(f"--v0 {text!r}: a velocity with a unit needs physical scales "
+                             "(--params FILE, --preset gelatin-5pct, or --sigma-star/--v-star)")
+    return float(system.velocity_to_hat(to_si(text, "velocity", "--v0")))
+
+
 def run(args: argparse.Namespace) -> int:
-    params = _common.params_from_args(args)
+    params, system, v0_default = _common.model_from_args(args)
     _common.check_output_path(args.out)
     _common.check_plot_path(args.plot)
-    if args.v0 is None:
-        from ..errors import ParameterError
-
-        raise ParameterError("--v0 (pulling velocity V0/V*) is required")
-    result = relax(args.v0, params, t_end=args.t_end, n=max(args.n, 2))
+    v0 = _v0_hat(args.v0, system, v0_default)
+    result = relax(v0, params, t_end=args.t_end, n=max(args.n, 2))
     if args.plot:
         from ..plotting import plot_relaxation
 
         _common.save_figure(plot_relaxation(result), args.plot)
-    _common.emit_csv(result, args.out)
+    if system is not None and system.K_b is not None:
+        from .._results import format_csv
+
+        _common.emit_csv(format_csv(system.with_si_columns(result.columns())), args.out)
+    else:
+        _common.emit_csv(result, args.out)
     if result.ended_early:
         print(f"softbond: {result.message}", file=sys.stderr)
         return EXIT_EARLY_END
