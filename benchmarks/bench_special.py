@@ -15,18 +15,47 @@ V_SMALL = np.logspace(-8, 5, 100)
 P = sb.preset("base")
 
 
+def _median(fn, repeat=5):
+    import statistics
+    import time
+
+    ts = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        fn()
+        ts.append(time.perf_counter() - t0)
+    return statistics.median(ts)
+
+
 def _scipy_pair():
     e = sc.exp1(X)
     return np.exp(X) * e
 
 
+X_MP = np.logspace(-10, 2.8, 200)
+
+
+def _mpmath_pair():
+    import mpmath as mp
+
+    mp.mp.dps = 17
+    return [(mp.e1(x), mp.diff(lambda s, x=x: mp.gammainc(s, x), 0)) for x in X_MP]
+
+
 CASES = [
+    Case("g1_scaled, 1e6 points", lambda: sb.g1_scaled(X), reference=lambda: sc.exp1(X),
+         reference_name="scipy exp1 (target: ratio >= 0.5)", repeat=5,
+         info=lambda: f"{1e6 / _median(lambda: sb.g1_scaled(X)) / 1e6:.1f} Mpts/s"),
+    Case("e1 + g1 together, 200 points", lambda: sb.e1_g1(X_MP), reference=_mpmath_pair,
+         reference_name="mpmath e1 + diff(gammainc) at 17 digits", repeat=5,
+         reference_repeat=1),
     Case("e1_scaled, 1e6 points", lambda: sb.e1_scaled(X), reference=_scipy_pair,
          reference_name="scipy exp(x)*exp1(x)", repeat=5),
     Case("e1 + g1 together, 1e6 points", lambda: sb.e1_g1(X), reference=lambda: sc.exp1(X),
          reference_name="scipy exp1 alone", repeat=5),
     Case("steady_stress closed form, 1e4 velocities", lambda: sb.steady_stress(V, P),
-         repeat=7),
+         repeat=7,
+         info=lambda: f"{1e4 / _median(lambda: sb.steady_stress(V, P)) / 1e6:.2f}e6 V/s"),
     Case("steady_stress, 100 velocities", lambda: sb.steady_stress(V_SMALL, P),
          reference=lambda: sb.steady_stress(V_SMALL, P, method="quadrature"),
          reference_name="direct quadrature (scipy.quad)", repeat=3),

@@ -58,3 +58,13 @@ def test_steady_bad_input_exit_2(args, needle, tmp_path):
     assert needle in r.stderr
     assert "Traceback" not in r.stderr
     assert not list(tmp_path.iterdir())
+
+
+def test_issue_examples():
+    r = run_cli("steady", "--v-range", "1e-3", "100", "50")
+    assert r.returncode == 0
+    lines = r.stdout.strip().splitlines()
+    assert lines[0] == "V_hat,sigma_hat,bonds,weak_bonds,strong_bonds" and len(lines) == 51
+    r = run_cli("steady", "--u-ws", "-1", "--v", "1")
+    assert r.returncode == 2 and r.stdout == ""
+    assert len(r.stderr.strip().splitlines()) == 1 and "u_ws" in r.stderr

@@ -64,7 +64,7 @@ def test_weak_limit_two_routes():
 
 def test_zero_velocity_slope_limit(param_set):
     c = sb.zero_velocity_slope(param_set)
-    for v in (1e-9, 1e-12):
+    for v in (1e-8, 1e-9, 1e-12):
         assert sb.steady_stress(v, param_set) / v == pytest.approx(c, rel=1e-6)
     # and from the quadrature of the rest survival function
     i_w, i_s, j_w, j_s = (float(x) for x in mp_steady_integrals(1e-14, param_set))
@@ -151,3 +151,30 @@ def test_result_tables(tmp_path):
 
     meta = json.loads(s.to_json())["metadata"]
     assert meta["params"]["u_ws"] == 1.5
+
+
+def test_finite_and_no_warnings_over_parameter_box():
+    """Issue's box: u_w in [0.01, 100], u_ws in [1, 1e3], t_wsw in [0, 50],
+    tau_ws in [0.01, 100], lambda_ws in [0.1, 20], gamma_hat in [0, 5]."""
+    import warnings
+
+    from hypothesis import given, settings
+    from hypothesis import strategies as st
+
+    def logu(lo, hi):
+        return st.floats(math.log(lo), math.log(hi)).map(math.exp)
+
+    @settings(max_examples=300, deadline=None, derandomize=True)
+    @given(u_w=logu(0.01, 100), u_ws=logu(1, 1e3), t_wsw=st.floats(0, 50),
+           tau_ws=logu(0.01, 100), lambda_ws=logu(0.1, 20), gamma_hat=st.floats(0, 5))
+    def check(u_w, u_ws, t_wsw, tau_ws, lambda_ws, gamma_hat):
+        p = sb.StrongBondParams(u_w, u_ws, t_wsw, tau_ws, lambda_ws, gamma_hat)
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            s = sb.steady_state(V_GRID, p)
+            c = sb.zero_velocity_slope(p)
+        for arr in (s.sigma_hat, s.bonds, s.weak_bonds, s.strong_bonds):
+            assert np.all(np.isfinite(arr)) and np.all(arr >= 0)
+        assert np.all(s.bonds < 1) and math.isfinite(c) and c > 0
+
+    check()

@@ -214,6 +214,24 @@ def _slf_kernel(x, lx):
     return m_e, s_e, m_k, s_k
 
 
+@_njit
+def _g1_scaled_kernel(x):
+    n = x.shape[0]
+    out = np.empty(n)
+    for i in range(n):
+        xi = x[i]
+        es, kk, _, g = _core_scalar(xi)
+        if xi == 0.0:
+            out[i] = -np.inf
+        elif np.isinf(xi):
+            out[i] = 0.0
+        elif xi <= 1.0:
+            out[i] = np.exp(xi) * g
+        else:
+            out[i] = np.log(xi) * es + kk
+    return out
+
+
 def _core(x: NDArray[np.float64]):
     """(e^x E1, K, E1, G1) for a 1-D array x >= 0."""
     return _core_kernel(np.ascontiguousarray(x, dtype=np.float64))
@@ -292,13 +310,8 @@ def g1_scaled(x: ArrayLike):
         ``inf``.
     """
     arr = _as_argument(x)
-    es, kk, _, g1v = _evaluate(arr)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        out = np.where(arr <= 1.0, np.exp(np.minimum(arr, 1.0)) * g1v,
-                       np.log(np.maximum(arr, 1.0)) * es + kk)
-    out = np.where(np.isinf(arr), 0.0, out)
-    out = np.where(arr == 0.0, -np.inf, out)
-    return float(out) if np.ndim(out) == 0 else out
+    out = _g1_scaled_kernel(np.ascontiguousarray(arr, dtype=np.float64).ravel())
+    return float(out[0]) if arr.ndim == 0 else out.reshape(arr.shape)
 
 
 def k_scaled(x: ArrayLike):
