@@ -7,24 +7,12 @@ import scipy.special as sc
 
 import softbond as sb
 
-from run import Case
+from run import Case, _median_time
 
 X = np.logspace(-10, 2.8, 1_000_000)  # scipy's exp(x)*exp1(x) is NaN beyond x ~ 715
 V = np.logspace(-8, 5, 10_000)
 V_SMALL = np.logspace(-8, 5, 100)
 P = sb.preset("base")
-
-
-def _median(fn, repeat=5):
-    import statistics
-    import time
-
-    ts = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        ts.append(time.perf_counter() - t0)
-    return statistics.median(ts)
 
 
 def _scipy_pair():
@@ -45,7 +33,7 @@ def _mpmath_pair():
 CASES = [
     Case("g1_scaled, 1e6 points", lambda: sb.g1_scaled(X), reference=lambda: sc.exp1(X),
          reference_name="scipy exp1 (target: ratio >= 0.5)", repeat=5,
-         info=lambda: f"{1e6 / _median(lambda: sb.g1_scaled(X)) / 1e6:.1f} Mpts/s"),
+         info=lambda: f"{1e6 / _median_time(lambda: sb.g1_scaled(X), 3) / 1e6:.1f} Mpts/s"),
     Case("e1 + g1 together, 200 points", lambda: sb.e1_g1(X_MP), reference=_mpmath_pair,
          reference_name="mpmath e1 + diff(gammainc) at 17 digits", repeat=5,
          reference_repeat=1),
@@ -55,7 +43,7 @@ CASES = [
          reference_name="scipy exp1 alone", repeat=5),
     Case("steady_stress closed form, 1e4 velocities", lambda: sb.steady_stress(V, P),
          repeat=7,
-         info=lambda: f"{1e4 / _median(lambda: sb.steady_stress(V, P)) / 1e6:.2f}e6 V/s"),
+         info=lambda: f"{1e4 / _median_time(lambda: sb.steady_stress(V, P), 3) / 1e6:.2f}e6 V/s"),
     Case("steady_stress, 100 velocities", lambda: sb.steady_stress(V_SMALL, P),
          reference=lambda: sb.steady_stress(V_SMALL, P, method="quadrature"),
          reference_name="direct quadrature (scipy.quad)", repeat=3),
