@@ -10,5 +10,6 @@ from __future__ import annotations
 from ._common import new_figure
 from .relaxation import plot_relaxation
 from .steady import plot_steady
+from .sweep import plot_sweep_map
 
-__all__ = ["new_figure", "plot_relaxation", "plot_steady"]
+__all__ = ["new_figure", "plot_relaxation", "plot_steady", "plot_sweep_map"]

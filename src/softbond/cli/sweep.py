@@ -1,0 +1,118 @@
+"""``softbond sweep``: the model over a grid of parameters, on dask.distributed."""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import sys
+
+from ..errors import ParameterError
+from . import _common
+
+
+def _assignment(text: str) -> tuple[str, float]:
+    name, eq, value = text.partition("=")
+    if not eq or not name.strip():
+        raise argparse.ArgumentTypeError(f"expected DIM=VALUE; got {text!r}")
+    return name.strip(), _common.real(value)
+
+
+def register(sub) -> None:
+    p = sub.add_parser(
+        "sweep",
+        help="parameter sweep from a TOML spec to netCDF, on dask (local or a cluster)",
+        description="Evaluate the quantities a TOML spec names (steady stress and bond "
+                    "fractions, relaxation summaries) over its grid and write an xarray "
+                    "Dataset to netCDF. By default a LocalCluster with one worker process "
+                    "per core runs the chunks; --scheduler uses a running cluster. Finished "
+                    "chunks are kept in OUT.parts/ so that an interrupted sweep, run again "
+                    "with the same command, continues where it stopped. Runaway and impasse "
+                    "points are data (the 'event' variable), not errors.",
+    )
+    p.add_argument("spec", metavar="SPEC.toml", help="sweep specification (TOML)")
+    p.add_argument("--out", metavar="FILE.nc", required=True,
+                   help="netCDF file to write (atomically, when every chunk is done)")
+    g = p.add_argument_group("execution")
+    g.add_argument("--scheduler", metavar="tcp://HOST:PORT", default=None,
+                   help="address of a running dask scheduler (default: start a LocalCluster)")
+    g.add_argument("--workers", type=_common.positive_int, default=None, metavar="N",
+                   help="worker processes of the LocalCluster (default: one per core)")
+    g.add_argument("--fresh", action="store_true",
+                   help="discard chunks left in OUT.parts/ by an earlier run and start over")
+    g.add_argument("--keep-parts", action="store_true",
+                   help="keep OUT.parts/ after the netCDF file is written")
+    g.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+    g = p.add_argument_group("heat map")
+    g.add_argument("--plot", metavar="FILE.png", default=None,
+                   help="draw a heat map of a 2-D slice to this file (png, pdf or svg)")
+    g.add_argument("--plot-var", metavar="NAME", default=None,
+                   help="variable to draw (default: the spec's [plot] table, else the first)")
+    g.add_argument("--plot-x", metavar="DIM", default=None, help="horizontal dimension")
+    g.add_argument("--plot-y", metavar="DIM", default=None, help="vertical dimension")
+    g.add_argument("--plot-at", metavar="DIM=VALUE", type=_assignment, action="append",
+                   default=[], help="value of another dimension (nearest; repeatable)")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from .. import sweep as sw
+
+    spec = sw.load_spec(args.spec)
+    _common.check_output_path(args.out)
+    _common.check_plot_path(args.plot)
+    if args.scheduler is not None and args.workers is not None:
+        raise ParameterError("--workers sets the size of the LocalCluster; it cannot be "
+                             "used with --scheduler")
+    plot = None
+    if args.plot:
+        plot = sw.plot_options(spec, sw.plot_table(spec), variable=args.plot_var,
+                               x=args.plot_x, y=args.plot_y, select=dict(args.plot_at))
+    job = sw.SweepRun(spec, args.out, fresh=args.fresh)
+    if not args.fresh and job.is_up_to_date():
+        print(f"softbond: {args.out} is up to date (spec hash {spec.hash[:12]})",
+              file=sys.stderr)
+        ds = sw.open_result(args.out)
+    else:
+        ds = _compute(job, args)
+    if plot is not None:
+        from ..plotting import plot_sweep_map
+
+        fig = plot_sweep_map(ds, plot.variable, plot.x, plot.y, select=plot.select)
+        _common.save_figure(fig, args.plot)
+    line = f"softbond: {spec.n_points} points in {spec.n_chunks} chunks -> {args.out}"
+    if "event" in ds.attrs.get("spec_json", "") or "n_completed" in ds.attrs:
+        counts = ", ".join(f"{n} {ds.attrs[f'n_{n}']}" for n in sw.EVENT_CODES
+                           if f"n_{n}" in ds.attrs)
+        line += f"; events: {counts}"
+    print(line, file=sys.stderr)
+    if ds.attrs.get("solver_errors"):
+        print(f"softbond: solver errors (first few, by flat index):\n"
+              f"{ds.attrs['solver_errors']}", file=sys.stderr)
+    return 0
+
+
+def _compute(job, args: argparse.Namespace):
+    from tqdm import tqdm
+
+    from .. import sweep as sw
+
+    for name in ("distributed", "distributed.client", "distributed.worker",
+                 "distributed.scheduler", "distributed.nanny", "distributed.core"):
+        logging.getLogger(name).setLevel(logging.CRITICAL)
+    spec = job.spec
+    done = set() if args.fresh else job.done_chunks()
+    initial = sum(b - a for a, b in map(spec.chunk_bounds, done))
+    bar = tqdm(total=spec.n_points, initial=initial, unit="pt", file=sys.stderr,
+               disable=args.no_progress, dynamic_ncols=True, desc="sweep")
+    try:
+        with sw.open_client(args.scheduler, args.workers) as client:
+            for ev in job.iter_run(client):
+                bar.update(ev.n_points)
+    except KeyboardInterrupt:
+        bar.close()
+        print(f"softbond: {len(job.done_chunks())} of {spec.n_chunks} chunks are kept in "
+              f"{job.parts}; run the same command again to continue", file=sys.stderr)
+        raise
+    finally:
+        bar.close()
+    return job.assemble(keep_parts=args.keep_parts)
