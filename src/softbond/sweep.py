@@ -1027,7 +1027,8 @@ class SweepRun:
             self._record_run(status="complete", finished=_now(), computed=len(self.computed))
         except BaseException as exc:
             with contextlib.suppress(Exception):
-                self._record_run(status="interrupted" if isinstance(exc, KeyboardInterrupt)
+                self._record_run(status="interrupted"
+                                 if isinstance(exc, (KeyboardInterrupt, GeneratorExit))
                                  else "failed", finished=_now(), computed=len(self.computed),
                                  in_flight=sorted(getattr(self, "_in_flight", [])),
                                  error=f"{type(exc).__name__}: {exc}")
@@ -1064,12 +1065,20 @@ class SweepRun:
                         self._save(fut.result(timeout=5))
                         saved.add(k)
             with contextlib.suppress(Exception):
-                keys = {self._key(k): k for k in futures}
-                running = {kk for ks in client.processing().values() for kk in ks}
-                self._in_flight = sorted(keys[s] for s in running if s in keys)
+                self._in_flight = self._running(client, futures.values(), saved)
             with contextlib.suppress(Exception):
                 client.cancel([f for f, k in futures.items() if k not in saved])
             raise
+
+    def _running(self, client, chunks, saved: set[int]) -> list[int]:
+        """Chunks of this run that workers are executing now (not yet saved)."""
+        keys = {self._key(k): k for k in chunks if k not in saved}
+        try:
+            per_worker = client.run(_executing_keys)
+            running = {key for ks in per_worker.values() for key in ks}
+        except Exception:  # fall back to what the scheduler has assigned
+            running = {str(key) for ks in client.processing().values() for key in ks}
+        return sorted(keys[r] for r in running if r in keys)
 
     def _result(self, fut, k: int) -> dict[str, Any]:
         try:
@@ -1218,6 +1227,11 @@ class SweepRun:
         if not keep_parts:
             shutil.rmtree(self.parts, ignore_errors=True)
         return ds
+
+
+def _executing_keys(dask_worker) -> list[str]:
+    """On a worker: keys of the tasks it is executing (for the interruption record)."""
+    return [str(ts.key) for ts in dask_worker.state.executing]
 
 
 def _version() -> str:

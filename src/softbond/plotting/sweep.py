@@ -99,8 +99,7 @@ def plot_sweep_map(ds, variable: str, x: str, y: str, *,
             norm = Normalize(finite.min(), finite.max())
         from matplotlib import colormaps
 
-        cmap = colormaps["viridis"].copy()
-        cmap.set_bad("0.75")
+        cmap = colormaps["viridis"].with_extremes(bad="0.75")
         mesh = ax.pcolormesh(xe, ye, np.ma.masked_invalid(vals), cmap=cmap, norm=norm)
         cb = fig.colorbar(mesh, ax=ax)
         label = ds[variable].attrs.get("long_name", variable)

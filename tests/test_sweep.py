@@ -1,0 +1,280 @@
+"""softbond.sweep: spec parsing, point-by-point equality, masks, resumption."""
+
+from __future__ import annotations
+
+import itertools
+import json
+import time
+
+import numpy as np
+import pytest
+
+pytest.importorskip("dask")
+pytest.importorskip("xarray")
+
+import softbond as sb
+from softbond import sweep as sw
+
+RELAX_SPEC = """
+[sweep]
+title = "events"
+chunk_size = 5
+
+[fixed]
+gamma_hat = 0.0
+
+[grid]
+V0 = [0.5, 2.0, 4.0, 9.0, 14.0]
+u_s = [0.3, 0.66, 1.0]
+
+[quantities.steady]
+V_hat = [0.5, 5.0]
+
+[quantities.relaxation]
+outputs = ["decay_constant", "sigma0_hat", "sigma_c", "time_to_fraction", "event",
+           "event_t_hat", "tail_amplitude"]
+times = [0.0, 1.0, 5.0]
+fractions = [0.5, 0.1]
+"""
+
+
+def _spec(text: str, source: str = "spec.toml") -> sw.SweepSpec:
+    return sw.parse_spec(text, source)
+
+
+# -- spec ------------------------------------------------------------------------
+def test_ranges_and_shape():
+    s = _spec("""
+[fixed]
+V0 = 5.0
+[grid]
+u_s = { log = [0.1, 10.0, 3] }
+t_wsw = { linear = [1.0, 2.0, 5] }
+lambda_ws = [1.0, 2.0]
+[quantities.relaxation]
+outputs = ["decay_constant"]
+""")
+    assert s.dims == ("u_s", "t_wsw", "lambda_ws")
+    assert s.shape == (3, 5, 2) and s.n_points == 30
+    np.testing.assert_allclose(s.axes[0].values, [0.1, 1.0, 10.0], rtol=1e-15)
+    assert s.axes[1].values == tuple(np.linspace(1.0, 2.0, 5))
+    assert [a.spacing for a in s.axes] == ["log", "linear", "list"]
+    # C order, u_s through u_ws = u_w/u_s at the point's u_w
+    p, v0, _ = s.point(2 * 10 + 3 * 2 + 1)
+    assert (p.u_ws, p.t_wsw, p.lambda_ws, v0) == (1.0 / 10.0, 1.75, 2.0, 5.0)
+    bounds = [s.chunk_bounds(k) for k in range(s.n_chunks)]
+    assert bounds[0][0] == 0 and bounds[-1][1] == 30
+    assert all(a[1] == b[0] for a, b in itertools.pairwise(bounds))
+
+
+def test_hash_depends_on_content_only():
+    a = _spec(RELAX_SPEC, "a.toml")
+    b = _spec(RELAX_SPEC.replace('title = "events"', 'title = "events"  # same'), "b.toml")
+    c = _spec(RELAX_SPEC.replace("14.0]", "15.0]"))
+    assert a.hash == b.hash != c.hash
+
+
+@pytest.mark.parametrize("text, key", [
+    ("[grid]\nu_w = [1.0]\n[quantities.relax]\n", "quantities.relax"),
+    ("[grid]\nu_w = 1.0\n[quantities.steady]\nV_hat = [1.0]\n", "grid.u_w"),
+    ("[grid]\nu_w = [-1.0]\n[quantities.steady]\nV_hat = [1.0]\n", "grid.u_w"),
+    ("[grid]\nu_w = { log = [0.0, 1.0, 3] }\n[quantities.steady]\nV_hat = [1.0]\n",
+     "grid.u_w.log[0]"),
+    ("[grid]\nu_w = { linear = [1.0, 2.0, 0] }\n[quantities.steady]\nV_hat = [1.0]\n",
+     "grid.u_w.linear[2]"),
+    ("[grid]\nu_w = [1.0, 2.0]\n[quantities.relaxation]\n", "fixed.V0"),
+    ("[fixed]\nu_s = 0.5\n[grid]\nu_ws = [1.0, 2.0]\n[quantities.steady]\nV_hat = [1.0]\n",
+     "u_s"),
+    ("[fixed]\nu_w = 2.0\n[grid]\nu_w = [1.0, 2.0]\n[quantities.steady]\nV_hat = [1.0]\n",
+     "grid.u_w"),
+    ("[grid]\nkappa = [1.0, 2.0]\n[quantities.steady]\nV_hat = [1.0]\n", "grid.kappa"),
+    ("[grid]\nu_w = [1.0, 2.0]\n[quantities.reslide]\n", "quantities.reslide"),
+    ("[grid]\nu_w = [1.0, 2.0]\n[quantities.steady]\nV_hat = [1.0]\noutputs = ['x']\n",
+     "quantities.steady.outputs"),
+    ("[fixed]\nV0 = 5.0\n[grid]\nu_w = [1.0, 2.0]\n[quantities.relaxation]\n"
+     "outputs = ['sigma_c']\n", "quantities.relaxation.times"),
+    ("[fixed]\npreset = 'nope'\n[grid]\nu_w = [1.0]\n[quantities.steady]\nV_hat = [1.0]\n",
+     "fixed.preset"),
+    ("[grid]\nu_w = [1.0, 2.0]\n[quantities.steady]\nV_hat = [1.0]\n[plot]\nvariable = 'c'\n",
+     "plot.variable"),
+    ("[grid\n", "not valid TOML"),
+])
+def test_bad_specs_name_file_and_key(text, key):
+    with pytest.raises(sb.ConfigError) as exc:
+        _spec(text, "my.toml")
+    msg = str(exc.value)
+    assert msg.startswith("my.toml: ") and key in msg
+
+
+def test_missing_spec_file(tmp_path):
+    with pytest.raises(sb.ConfigError, match="no such spec file"):
+        sw.load_spec(tmp_path / "none.toml")
+
+
+# -- numbers ---------------------------------------------------------------------
+def _expected_point(spec: sw.SweepSpec, index: int) -> dict:
+    """The library's own point-by-point calls, written out independently."""
+    idx = np.unravel_index(index, spec.shape)
+    vals = {a.name: a.values[int(i)] for a, i in zip(spec.axes, idx, strict=True)}
+    v0 = vals.pop("V0", spec.fixed.get("V0"))
+    p = sb.StrongBondParams(**{k: v for k, v in spec.fixed.items()
+                               if k not in ("V0", "kappa", "preset")})
+    p = p.replace(**vals)
+    out = {}
+    if spec.steady is not None:
+        s = sb.steady_state(np.asarray(spec.steady.V_hat), p)
+        out.update(steady_sigma_hat=s.sigma_hat, bonds=s.bonds, weak_bonds=s.weak_bonds,
+                   strong_bonds=s.strong_bonds)
+    q = spec.relaxation
+    r = sb.relax(v0, p)
+    summ = r.summary(q.times, q.fractions)
+    nan = float("nan")
+    out.update(decay_constant=r.decay_constant, sigma0_hat=r.sigma0_hat,
+               tail_amplitude=r.tail_amplitude, event_t_hat=r.event_t_hat,
+               event=sw.EVENT_CODES[r.event],
+               sigma_c=np.array([nan if summ[f"sigma_at_{t:g}"] is None
+                                 else summ[f"sigma_at_{t:g}"] for t in q.times]),
+               time_to_fraction=np.array([nan if summ[f"time_to_{f:g}"] is None
+                                          else summ[f"time_to_{f:g}"] for f in q.fractions]))
+    return out
+
+
+def test_grid_equals_point_by_point_calls(tmp_path):
+    spec = _spec(RELAX_SPEC)
+    ds = sw.run_sweep(spec, tmp_path / "s.nc")
+    events = set()
+    for index in range(spec.n_points):
+        idx = dict(zip(spec.dims, np.unravel_index(index, spec.shape), strict=True))
+        exp = _expected_point(spec, index)
+        events.add(exp["event"])
+        for name, want in exp.items():
+            got = ds[name].isel(idx).values
+            assert np.array_equal(got, want, equal_nan=True), (name, idx, got, want)
+    # the grid covers all three ways a relaxation ends
+    assert events == {0, 1, 2}
+    # every masked value is explained by a non-zero event
+    for name in ("sigma_c", "time_to_fraction"):
+        masked = np.isnan(ds[name]).any(dim=[d for d in ds[name].dims if d not in spec.dims])
+        assert not np.any(masked.values & (ds.event.values == 0))
+    assert ds.attrs["n_runaway"] > 0 and ds.attrs["n_impasse"] > 0
+
+
+def test_file_has_fill_values_not_nan_and_round_trips(tmp_path):
+    import h5netcdf
+
+    spec = _spec(RELAX_SPEC)
+    ds = sw.run_sweep(spec, tmp_path / "s.nc")
+    with h5netcdf.File(tmp_path / "s.nc", "r") as f:
+        raw = f["sigma_c"][...]
+        assert f["sigma_c"].attrs["_FillValue"] == sw.FILL_VALUE
+        assert f.attrs["spec_hash"] == spec.hash
+        assert "[quantities.relaxation]" in f.attrs["spec_toml"]
+        for name in f.variables:
+            if f[name].dtype.kind == "f":
+                assert not np.any(np.isnan(f[name][...])), name
+        ev = f["event"][...]
+        assert list(f["event"].attrs["flag_values"]) == [0, 1, 2, 3]
+    assert np.any(raw == sw.FILL_VALUE)
+    assert np.all((raw == sw.FILL_VALUE).any(axis=-1) <= (ev != 0))
+    back = sw.open_result(tmp_path / "s.nc")
+    for name in ds.data_vars:
+        assert np.array_equal(back[name].values, ds[name].values, equal_nan=True)
+        assert back[name].attrs["long_name"] == ds[name].attrs["long_name"]
+    assert back.u_s.attrs["units"] == "1" and back.V0.attrs["long_name"]
+    assert not (tmp_path / "s.nc.parts").exists()
+
+
+def test_100x100_grid_on_two_local_workers(tmp_path):
+    """10 000 relaxation summaries (c and sigma0) on a LocalCluster of 2 workers."""
+    spec = _spec("""
+[grid]
+V0 = { log = [0.1, 10.0, 100] }
+u_s = { log = [0.1, 1.0, 100] }
+[quantities.relaxation]
+outputs = ["decay_constant", "sigma0_hat"]
+""")
+    assert spec.n_points == 10_000
+    t0 = time.perf_counter()
+    with sw.open_client(n_workers=2) as client:
+        assert len(client.scheduler_info()["workers"]) == 2
+        ds = sw.run_sweep(spec, tmp_path / "big.nc", client=client)
+    elapsed = time.perf_counter() - t0
+    print(f"100x100 sweep on 2 workers: {elapsed:.2f} s")
+    c = np.empty(spec.shape)
+    s0 = np.empty(spec.shape)
+    for i, v0 in enumerate(spec.axes[0].values):
+        for j, u_s in enumerate(spec.axes[1].values):
+            p = sb.StrongBondParams().replace(u_s=u_s)
+            c[i, j] = sb.zero_velocity_slope(p)
+            s0[i, j] = sb.steady_stress(np.array([v0]), p)[0]
+    assert np.array_equal(ds.decay_constant.values, c)
+    assert np.array_equal(ds.sigma0_hat.values, s0)
+    # and the closed forms are what relax() itself reports
+    for i, j in [(0, 0), (50, 20), (99, 99), (7, 93)]:
+        r = sb.relax(spec.axes[0].values[i], sb.StrongBondParams().replace(
+            u_s=spec.axes[1].values[j]))
+        assert (r.decay_constant, r.sigma0_hat) == (c[i, j], s0[i, j])
+
+
+# -- resumption ------------------------------------------------------------------
+def test_interrupted_run_resumes_without_recomputing(tmp_path):
+    spec = _spec(RELAX_SPEC)
+    out = tmp_path / "r.nc"
+    first = sw.SweepRun(spec, out)
+    it = first.iter_run()
+    for _ in range(2):
+        next(it)
+    it.close()  # stop after two chunks
+    assert first.computed == [0, 1]
+    man = first.manifest()
+    assert man["spec_hash"] == spec.hash and man["runs"][0]["status"] == "interrupted"
+    assert not out.exists()
+
+    second = sw.SweepRun(spec, out)
+    ds = second.run()
+    assert second.reused == 2
+    assert second.computed == list(range(2, spec.n_chunks))
+    ref = sw.run_sweep(spec, tmp_path / "ref.nc")
+    for name in ref.data_vars:
+        assert np.array_equal(ds[name].values, ref[name].values, equal_nan=True)
+
+
+def test_parts_of_another_spec_are_refused(tmp_path):
+    out = tmp_path / "r.nc"
+    it = sw.SweepRun(_spec(RELAX_SPEC), out).iter_run()
+    next(it)
+    it.close()
+    other = _spec(RELAX_SPEC.replace("14.0]", "15.0]"))
+    with pytest.raises(sb.ConfigError, match="different spec"):
+        next(sw.SweepRun(other, out).iter_run())
+    ds = sw.run_sweep(other, out, fresh=True)
+    assert float(ds.V0[-1]) == 15.0
+    # a second identical call finds the file up to date and computes nothing
+    run = sw.SweepRun(other, out)
+    assert run.is_up_to_date()
+    man_before = out.stat().st_mtime_ns
+    sw.run_sweep(other, out)
+    assert out.stat().st_mtime_ns == man_before
+
+
+def test_log_records_each_chunk_once(tmp_path):
+    spec = _spec(RELAX_SPEC)
+    run = sw.SweepRun(spec, tmp_path / "l.nc")
+    list(run.iter_run())
+    entries = run.log()
+    assert sorted(e["chunk"] for e in entries) == list(range(spec.n_chunks))
+    man = json.loads((run.parts / "manifest.json").read_text())
+    assert man["runs"][-1]["status"] == "complete"
+    assert man["runs"][-1]["computed"] == spec.n_chunks
+
+
+def test_heat_map_returns_figure(tmp_path):
+    from matplotlib.figure import Figure
+
+    from softbond.plotting import plot_sweep_map
+
+    ds = sw.run_sweep(_spec(RELAX_SPEC), tmp_path / "p.nc")
+    fig = plot_sweep_map(ds, "sigma_c", "V0", "u_s", select={"t_hat": 1.0})
+    assert isinstance(fig, Figure)
+    assert "t_hat = 1" in fig.axes[0].get_title()
+    assert isinstance(plot_sweep_map(ds, "event", "V0", "u_s"), Figure)
