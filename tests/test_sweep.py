@@ -5,6 +5,7 @@ from __future__ import annotations
 import itertools
 import json
 import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -278,3 +279,14 @@ def test_heat_map_returns_figure(tmp_path):
     assert isinstance(fig, Figure)
     assert "t_hat = 1" in fig.axes[0].get_title()
     assert isinstance(plot_sweep_map(ds, "event", "V0", "u_s"), Figure)
+
+
+EXAMPLES = sorted((Path(__file__).parent.parent / "examples").glob("sweep_*.toml"))
+
+
+@pytest.mark.parametrize("path", EXAMPLES, ids=[p.stem for p in EXAMPLES])
+def test_example_specs_parse(path):
+    spec = sw.load_spec(path)
+    assert spec.n_points > 1 and spec.title
+    opts = sw.plot_options(spec, sw.plot_table(spec))
+    assert opts.variable in spec.variables()

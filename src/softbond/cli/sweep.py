@@ -84,7 +84,7 @@ def run(args: argparse.Namespace) -> int:
         fig = plot_sweep_map(ds, plot.variable, plot.x, plot.y, select=plot.select)
         _common.save_figure(fig, args.plot)
     line = f"softbond: {spec.n_points} points in {spec.n_chunks} chunks -> {args.out}"
-    if "event" in ds.attrs.get("spec_json", "") or "n_completed" in ds.attrs:
+    if "n_completed" in ds.attrs:
         counts = ", ".join(f"{n} {ds.attrs[f'n_{n}']}" for n in sw.EVENT_CODES
                            if f"n_{n}" in ds.attrs)
         line += f"; events: {counts}"
