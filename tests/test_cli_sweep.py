@@ -285,3 +285,33 @@ def test_interrupted_sweep_recomputes_at_most_the_chunks_in_flight(tmp_path):
     assert sorted(saved_first | set(second)) == list(range(n_chunks))
     assert len(second) == len(set(second))
     _assert_same(sw.open_result(out), _reference(spec, tmp_path))
+
+
+def test_hard_killed_sweep_resumes_without_recomputing_saved_chunks(tmp_path):
+    """SIGKILL to the command and its LocalCluster (a killed batch job), then rerun."""
+    spec = _write_spec(tmp_path, nv=8)
+    n_chunks = sw.load_spec(spec).n_chunks
+    out = tmp_path / "h.nc"
+    parts = tmp_path / "h.nc.parts"
+    args = [script(), "sweep", str(spec), "--out", str(out), "--workers", "2", "--keep-parts",
+            "--no-progress"]
+    cli = _start(args, tmp_path / "cli1.log", tmp_path)
+    try:
+        _wait_for_chunks(parts, 4, cli)
+        os.killpg(cli.pid, signal.SIGKILL)
+        cli.wait(30)
+    finally:
+        _stop(cli)
+    assert not out.exists()
+    saved = {int(p.stem.removeprefix("chunk-")) for p in parts.glob("chunk-*.npz")}
+    assert 4 <= len(saved) < n_chunks
+    # a chunk being written at the kill is a hidden temporary file, never chunk-*.npz
+    r = subprocess.run(args, capture_output=True, text=True, cwd=tmp_path, env=_env(),
+                       timeout=120)
+    assert r.returncode == 0, r.stderr
+    runs = json.loads((parts / "manifest.json").read_text())["runs"]
+    assert runs[0]["status"] == "running" and runs[1]["status"] == "complete"
+    assert runs[1]["reused"] == len(saved)
+    second = [e["chunk"] for e in _log_entries(parts) if e["run"] == runs[1]["run"]]
+    assert sorted(second) == sorted(set(range(n_chunks)) - saved)
+    _assert_same(sw.open_result(out), _reference(spec, tmp_path))

@@ -931,6 +931,9 @@ class SweepRun:
             self._lock_fh.close()
             self._lock_fh = None
             raise ConfigError(f"another sweep is running into {self.parts}") from None
+        for stale in self.parts.glob(".chunk-*"):  # temporaries of a killed run
+            with contextlib.suppress(OSError):
+                stale.unlink()
         man = self.manifest()
         if man is not None and man.get("spec_hash") != self.spec.hash:
             self._release()
