@@ -254,7 +254,7 @@ def test_interrupted_sweep_recomputes_at_most_the_chunks_in_flight(tmp_path):
     cli = _start(args, tmp_path / "cli1.log", tmp_path)
     try:
         _wait_for_chunks(parts, 5, cli)
-        os.kill(cli.pid, signal.SIGINT)  # Ctrl-C to the command only
+        os.killpg(cli.pid, signal.SIGINT)  # Ctrl-C as a terminal sends it: the whole group
         cli.wait(60)
     finally:
         _stop(cli)

@@ -1255,6 +1255,27 @@ def open_result(path: str | os.PathLike[str]):
 
 
 @contextlib.contextmanager
+def _sigint_ignored():
+    """Ignore SIGINT while child processes are started (main thread only).
+
+    A terminal's Ctrl-C goes to the whole process group; worker processes
+    that inherit the ignored signal leave it to the client, which saves the
+    finished chunks and shuts the cluster down in order.
+    """
+    import signal
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    old = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, old)
+
+
+@contextlib.contextmanager
 def open_client(scheduler: str | None = None, n_workers: int | None = None,
                 *, timeout: float = 20.0):
     """A dask.distributed client: an existing cluster or a new LocalCluster.
@@ -1301,9 +1322,10 @@ def open_client(scheduler: str | None = None, n_workers: int | None = None,
             else (os.cpu_count() or 1)
     if n_workers < 1:
         raise ParameterError(f"n_workers must be >= 1; got {n_workers!r}")
-    cluster = LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True,
-                           host="127.0.0.1", dashboard_address=None,
-                           silence_logs=logging.ERROR)
+    with _sigint_ignored():  # the worker processes inherit it: Ctrl-C is for the client
+        cluster = LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True,
+                               host="127.0.0.1", dashboard_address=None,
+                               silence_logs=logging.ERROR)
     try:
         client = Client(cluster)
         try:
