@@ -68,6 +68,14 @@ outputs = ["decay_constant"]
     assert all(a[1] == b[0] for a, b in itertools.pairwise(bounds))
 
 
+def test_fixed_u_s_or_u_ws_with_u_w_on_the_grid():
+    grid = "[grid]\nu_w = [1.0, 2.0]\n[quantities.steady]\nV_hat = [1.0]\n"
+    s = _spec("[fixed]\nu_s = 0.5\n" + grid)
+    assert [s.point(i)[0].u_s for i in range(2)] == [0.5, 0.5]
+    s = _spec("[fixed]\nu_ws = 4.0\n" + grid)
+    assert [s.point(i)[0].u_ws for i in range(2)] == [4.0, 4.0]
+
+
 def test_hash_depends_on_content_only():
     a = _spec(RELAX_SPEC, "a.toml")
     b = _spec(RELAX_SPEC.replace('title = "events"', 'title = "events"  # same'), "b.toml")

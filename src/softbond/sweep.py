@@ -239,13 +239,16 @@ class SweepSpec:
     def point(self, index: int) -> tuple[StrongBondParams, float | None, float | None]:
         """Model inputs at flat grid index *index*: (params, V0, kappa).
 
-        The parameters are ``base.replace(**axis values)``, so ``u_s`` on an
-        axis sets ``u_ws = u_w/u_s`` at that point's ``u_w``.
+        The parameters are ``base.replace(**axis values)``, so ``u_s`` (on
+        an axis or fixed) sets ``u_ws = u_w/u_s`` at that point's ``u_w``;
+        a fixed ``u_ws`` keeps the ratio as ``u_w`` varies.
         """
         idx = np.unravel_index(index, self.shape)
         values = {a.name: a.values[int(i)] for a, i in zip(self.axes, idx, strict=True)}
         v0 = values.pop("V0", self.fixed.get("V0"))
         kappa = values.pop("kappa", self.fixed.get("kappa"))
+        if "u_w" in values and "u_s" in self.fixed:
+            values["u_s"] = self.fixed["u_s"]  # a fixed u_s stays fixed as u_w varies
         params = self.base.replace(**values) if values else self.base
         return params, (None if v0 is None else float(v0)), \
             (None if kappa is None else float(kappa))
