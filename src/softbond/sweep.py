@@ -416,7 +416,8 @@ def parse_spec(text: str, source: str = "<spec>") -> SweepSpec:
     outputs default to ``decay_constant``, ``sigma0_hat`` and ``event``,
     plus ``sigma_c`` if ``times`` is given and ``time_to_fraction`` if
     ``fractions`` is; ``event`` is always included when an output needs the
-    relaxation path.
+    relaxation path. An optional ``[plot]`` table (``variable``, ``x``,
+    ``y``, ``select = { dim = value }``) names the slice ``--plot`` draws.
 
     Parameters
     ----------
@@ -1047,11 +1048,15 @@ class SweepRun:
         return b - a
 
     def _key(self, k: int) -> str:
-        return f"softbond-sweep-{self.spec.hash[:16]}-{k:06d}"
+        # unique per run, so that a resumed run never meets keys of an earlier one
+        return f"softbond-sweep-{self.spec.hash[:12]}-{self._token}-{k:06d}"
 
     def _run_dask(self, client, todo: list[int]) -> Iterator[int]:
+        import uuid
+
         from distributed import as_completed
 
+        self._token = uuid.uuid4().hex[:8]
         self._in_flight: list[int] = []
         futures = {client.submit(compute_chunk, self.spec, k, key=self._key(k), pure=False): k
                    for k in todo}
