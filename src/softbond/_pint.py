@@ -23,6 +23,7 @@ DIMENSIONS = {
     "length": ("[length]", "m"),
     "stiffness": ("[mass] / [length] ** 2 / [time] ** 2", "Pa/m"),  # stress per length
     "force per length": ("[mass] / [time] ** 2", "N/m"),  # chain stiffness M
+    "friction coefficient": ("[mass] / [time]", "N*s/m"),  # chain friction gamma
     "areal density": ("1 / [length] ** 2", "1/m^2"),
     "energy": ("[mass] * [length] ** 2 / [time] ** 2", "J"),
     "temperature": ("[temperature]", "K"),
@@ -48,15 +49,15 @@ def to_si(value: Any, dimension: str, name: str) -> float:
     :class:`~softbond.errors.ParameterError` naming *name* and the dimension
     expected.
     """
-    import pint
-
     dims, si = DIMENSIONS[dimension]
-    ureg = registry()
     if isinstance(value, bool):
         raise ParameterError(f"{name} must be a {dimension} (in {si or 'no unit'}); got {value!r}")
-    if isinstance(value, numbers.Real):
+    if isinstance(value, numbers.Real):  # SI already: no need to load pint
         out = float(value)
     else:
+        import pint
+
+        ureg = registry()
         if isinstance(value, str):
             text = value.strip()
             if not text:
