@@ -8,6 +8,17 @@ for a tour; every quantity is dimensionless unless its name says otherwise.
 from __future__ import annotations
 
 from .config import dumps_config, load_config, loads_config
+from .dynamics import (
+    AgeSnapshot,
+    HoldSlideSeries,
+    Segment,
+    Simulation,
+    hold,
+    quasi_steady_validity,
+    simulate,
+    slide,
+    slide_hold_slide,
+)
 from .errors import (
     ConfigError,
     DataFileError,
@@ -43,16 +54,20 @@ __version__ = "0.1.0"
 
 __all__ = [
     "PRESETS",
+    "AgeSnapshot",
     "BondFrictionLaw",
     "ConfigError",
     "ConsistencyReport",
     "DataFileError",
     "Experiment",
     "FrictionLaw",
+    "HoldSlideSeries",
     "MolecularParameters",
     "ParameterError",
     "PhysicalSystem",
     "RelaxationResult",
+    "Segment",
+    "Simulation",
     "SoftbondError",
     "SoftbondWarning",
     "SolverError",
@@ -68,13 +83,18 @@ __all__ = [
     "experiment_names",
     "g1",
     "g1_scaled",
+    "hold",
     "k_scaled",
     "load_config",
     "loads_config",
     "physical_preset_names",
     "preset",
     "preset_names",
+    "quasi_steady_validity",
     "relax",
+    "simulate",
+    "slide",
+    "slide_hold_slide",
     "steady_extrema",
     "steady_state",
     "steady_stress",

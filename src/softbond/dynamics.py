@@ -90,6 +90,10 @@ __all__ = [
 #: Default resolution ``dt`` of :func:`simulate` (τ_w at unit velocity).
 DEFAULT_DT = 0.01
 _INITIAL_KINDS = ("rest", "empty", "steady")
+#: birth-cell width δ = _AGE_CELL dt / max(1, u_w, u_s τ_ws, |V̂c|)
+_AGE_CELL = 0.6
+#: chord deviation h²|ẍ|/8 allowed: dt²/8 times _REL_CHORD min(1, mean stretch)
+_REL_CHORD = 2.0
 _SEGMENT_KINDS = ("slide", "hold")
 
 
@@ -464,7 +468,7 @@ class _Integrator:
 
     # -- initial populations ----------------------------------------------------
     def age_cell(self, V: float) -> float:
-        return self.dt / max(self.rate_scale, abs(V))
+        return _AGE_CELL * self.dt / max(self.rate_scale, abs(V))
 
     def start(self, kind: str, V0: float | None) -> None:
         p = self.p
@@ -476,7 +480,7 @@ class _Integrator:
         delta = self.age_cell(V)
         # ages to where the survival falls below 1e-18 (never below rest)
         a_end = self._lifetime_span(V)
-        n = max(int(math.ceil(a_end / delta)), 1)
+        n = max(math.ceil(a_end / delta), 1)
         a = (np.arange(n) + 0.5) * delta
         g = np.exp(survival_log(V, a, p))
         S = delta * float(np.sum(g))
@@ -539,7 +543,7 @@ class _Integrator:
     def try_step(self, h: float, Vp: float, V_guess: float):
         """Solve a step of length h; returns (D, N_new, sigma, nsub) or None."""
         delta = self.age_cell(max(abs(V_guess), Vp))
-        nsub = max(int(math.ceil(h / delta * (1.0 - 1e-12))), 1)
+        nsub = max(math.ceil(h / delta * (1.0 - 1e-12)), 1)
         self._ensure(self.nc + nsub)
         self._ensure_nb(nsub)
         Xp_new = self.Xp + Vp * h
@@ -787,7 +791,7 @@ def _run_leg(it: _Integrator, rec: _Recorder, seg: Segment, k: int, t_end: float
         while True:
             sol = it.try_step(h, Vp, V_guess)
             if sol is not None:
-                D, N_new, sig, nsub = sol
+                D, N_new, _sig, nsub = sol
                 V_mid = D / h
                 # reject if the sub-cells were too wide for the velocity found
                 if abs(D) / nsub > 2.0 * dt and h > it.min_step:
@@ -829,13 +833,13 @@ def _run_leg(it: _Integrator, rec: _Recorder, seg: Segment, k: int, t_end: float
                 # chord deviation h²|ẍ|/8 against dt²/8 times min(1, mean stretch):
                 # absolute (rates go as e^Δ) and relative (σ = Σ m Δ) accuracy
                 stretch = min(1.0, abs(it.sigma) / it.N) if it.N > 0 else 1.0
-                h_new = min(h_new, dt * math.sqrt(max(stretch, 1e-300) / acc))
+                h_new = min(h_new, dt * math.sqrt(_REL_CHORD * max(stretch, 1e-300) / acc))
             V_guess = v2 + (v2 - v1) / (0.5 * (h1 + h2)) * 0.5 * (h2 + min(h_new, 2 * h2))
         else:
             V_guess = V_mid
         if len(hist) >= 3:
             # N'' (not N_s'': N_s moves in small jumps as cohorts pass t_wsw)
-            (h0, _, n0, _), (h1, _, n1, _), (h2, _, n2, _) = hist[-3:]
+            (_, _, n0, _), (h1, _, n1, _), (h2, _, n2, _) = hist[-3:]
             curv = abs((n2 - n1) / h2 - (n1 - n0) / h1) / (0.5 * (h1 + h2))
             if curv > 0:
                 h_new = min(h_new, dt / math.sqrt(curv))

@@ -8,7 +8,8 @@ and no window); save it with ``fig.savefig(path)``.
 from __future__ import annotations
 
 from ._common import new_figure
+from .dynamics import plot_hold_slide, plot_simulation
 from .relaxation import plot_relaxation
 from .steady import plot_steady
 
-__all__ = ["new_figure", "plot_relaxation", "plot_steady"]
+__all__ = ["new_figure", "plot_hold_slide", "plot_relaxation", "plot_simulation", "plot_steady"]

@@ -1,0 +1,97 @@
+"""Plots of time-dependent simulations and slide-hold-slide series."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ._common import new_figure
+
+
+def plot_simulation(sim, *, time: str = "t_hat", quasi_steady=None, title: str | None = None):
+    """Stress, base velocity and bond fractions against time.
+
+    Parameters
+    ----------
+    sim : softbond.Simulation
+        From :func:`softbond.simulate`.
+    time : {"t_hat", "t_relax"}
+        Time axis: t/τ_w (kinetics) or κ t̂ = t/t* (relaxation).
+    quasi_steady : softbond.RelaxationResult, optional
+        A quasi-steady relaxation (:func:`softbond.relax`) to overlay; it is
+        drawn from the start of the last hold, on the relaxation time.
+    title : str, optional
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    if time not in ("t_hat", "t_relax"):
+        raise ValueError(f"time must be 't_hat' or 't_relax'; got {time!r}")
+    t = sim.t_hat if time == "t_hat" else sim.t_relax
+    xlabel = r"time $\hat t = t/\tau_w$" if time == "t_hat" else r"time $\kappa\hat t = t/t^*$"
+    fig, axes = new_figure(1, 3, width=7.0, height=2.4, sharex=True)
+    ax0, ax1, ax2 = axes[:, 0]
+    ax0.plot(t, sim.sigma_hat, "k-", lw=1.4, label="time-dependent")
+    if quasi_steady is not None:
+        holds = [i for i, s in enumerate(sim.protocol) if s.kind == "hold"]
+        if holds:
+            t0 = sim.t_hat[sim.segment_slice(holds[-1])][0]
+            tq = np.asarray(quasi_steady.t_hat)
+            tq_axis = tq / sim.kappa + t0 if time == "t_hat" else tq + sim.kappa * t0
+            ax0.plot(tq_axis, quasi_steady.sigma_hat, "C3--", lw=1.2, label="quasi-steady")
+            ax0.legend(frameon=False)
+    ax0.set_ylabel(r"stress $\hat\sigma$")
+    v = np.asarray(sim.V_hat)
+    pos = v > 0
+    if np.any(pos) and v[pos].max() / max(v[pos].min(), 1e-300) > 100:
+        ax1.semilogy(t[pos], v[pos], "k-", lw=1.2, label=r"base $\hat V_c$")
+    else:
+        ax1.plot(t, v, "k-", lw=1.2, label=r"base $\hat V_c$")
+    ax1.plot(t, sim.puller_V_hat, "C0:", lw=1.2, label=r"puller $\hat V_p$")
+    ax1.set_ylabel("velocity")
+    ax1.legend(frameon=False, fontsize="small")
+    ax2.plot(t, sim.bonds, "k-", lw=1.4, label=r"all, $N/N_0$")
+    ax2.plot(t, sim.weak_bonds, "C0--", lw=1.2, label=r"weak, $N_w/N_0$")
+    ax2.plot(t, sim.strong_bonds, "C3-.", lw=1.2, label=r"strong, $N_s/N_0$")
+    ax2.set_ylabel("bond fraction")
+    ax2.set_ylim(bottom=0)
+    ax2.legend(frameon=False, fontsize="small")
+    ax2.set_xlabel(xlabel)
+    for ax in axes[:, 0]:
+        ax.grid(True, alpha=0.25)
+    fig.suptitle(title or rf"$\kappa$ = {sim.kappa:g}")
+    return fig
+
+
+def plot_hold_slide(series, *, title: str | None = None):
+    """Static friction against hold time: the re-slide peak, and the peak
+    minus the steady stress, on a logarithmic time axis.
+
+    Parameters
+    ----------
+    series : softbond.HoldSlideSeries
+        From :func:`softbond.slide_hold_slide`.
+    title : str, optional
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    fig, axes = new_figure(2)
+    ax0, ax1 = axes[0]
+    th = np.asarray(series.hold_t_hat)
+    ax0.semilogx(th, series.peak_sigma_hat, "ko-", lw=1.4, label="peak on re-sliding")
+    ax0.semilogx(th, series.hold_end_sigma_hat, "C0s--", lw=1.0, label="end of hold")
+    ax0.axhline(series.steady_sigma_hat, color="C3", ls=":", lw=1.2,
+                label=rf"steady $\hat\sigma_0$ = {series.steady_sigma_hat:.4g}")
+    ax0.set_xlabel(r"hold time $\hat t_h = t_h/\tau_w$")
+    ax0.set_ylabel(r"stress $\hat\sigma$")
+    ax0.legend(frameon=False, fontsize="small")
+    ax1.semilogx(th, series.peak_minus_steady, "ko-", lw=1.4)
+    ax1.set_xlabel(r"hold time $\hat t_h$")
+    ax1.set_ylabel(r"peak $-$ steady, $\Delta\hat\sigma$")
+    for ax in (ax0, ax1):
+        ax.grid(True, which="both", alpha=0.25)
+    fig.suptitle(title or rf"slide-hold-slide at $\hat V$ = {series.V_hat:g}, "
+                          rf"$\kappa$ = {series.kappa:g}")
+    return fig
