@@ -18,7 +18,7 @@ from .. import __version__
 from ..errors import SoftbondError, SoftbondWarning
 
 #: Subcommand modules, in the order ``--help`` lists them.
-SUBCOMMANDS = ("steady", "relax", "figures", "presets")
+SUBCOMMANDS = ("steady", "relax", "simulate", "figures", "presets")
 
 
 def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:

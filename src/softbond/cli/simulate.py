@@ -1,0 +1,78 @@
+"""``softbond simulate``: the time-dependent model through a protocol file."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from ..dynamics import simulate, slide_hold_slide
+from ..protocol import load_protocol
+from . import _common
+
+
+def register(sub) -> None:
+    p = sub.add_parser(
+        "simulate",
+        help="time-dependent bond population (no quasi-steady approximation) through a "
+             "protocol of slides and holds",
+        description="Integrate the strong bond model's population balance (Eq 3) coupled to "
+                    "the block through the legs of PROTOCOL.toml (format: README, section "
+                    "'Protocol files'). Writes a CSV with columns t_hat,t_relax,sigma_hat,"
+                    "V_hat,puller_V_hat,x_hat,bonds,weak_bonds,strong_bonds,births,ruptures,"
+                    "segment (t_hat in tau_w, t_relax = kappa t_hat); for a [slide_hold_slide] "
+                    "file one row per hold: hold_t_hat,hold_t_relax,peak_sigma_hat,"
+                    "peak_minus_steady,... All values dimensionless.",
+    )
+    p.add_argument("protocol", metavar="PROTOCOL.toml", help="the protocol file")
+    p.add_argument("--dt", type=_common.real, default=None, metavar="DT",
+                   help="resolution (overrides [solver] dt; error ~ dt^2)")
+    p.add_argument("--validity", action="store_true",
+                   help="add the column eq5_ratio, the quasi-steady validity measure (Eq 5)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    _common.add_output_flags(p)
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    _common.check_output_path(args.out)
+    _common.check_plot_path(args.plot)
+    spec = load_protocol(args.protocol)
+    opts = dict(spec.solver)
+    if args.dt is not None:
+        opts["dt"] = args.dt
+    from tqdm import tqdm
+
+    total = spec.total_time
+    with tqdm(total=total, unit="tau_w", file=sys.stderr, disable=args.quiet, leave=False,
+              dynamic_ncols=True, mininterval=0.5,
+              bar_format="{l_bar}{bar}| {n:.4g}/{total:.4g} tau_w [{elapsed}<{remaining}]"
+              ) as bar:
+        def progress(done: float, tot: float) -> None:
+            if bar.total != tot:
+                bar.total = tot
+            bar.update(done - bar.n)
+
+        if spec.slide_hold_slide is not None:
+            s = spec.slide_hold_slide
+            result = slide_hold_slide(s.V_hat, s.hold_times, spec.params, kappa=spec.kappa,
+                                      reslide_duration=s.reslide_duration, callback=progress,
+                                      **opts)
+        else:
+            result = simulate(spec.segments, spec.params, kappa=spec.kappa,
+                              initial=spec.initial, initial_V_hat=spec.initial_V_hat,
+                              callback=progress, **opts)
+    text = None
+    if args.validity and spec.slide_hold_slide is None:
+        from .._results import format_csv
+
+        cols = result.columns()
+        cols["eq5_ratio"] = result.eq5_ratio()
+        text = format_csv(cols)
+    if args.plot:
+        from ..plotting import plot_hold_slide, plot_simulation
+
+        fig = (plot_hold_slide(result) if spec.slide_hold_slide is not None
+               else plot_simulation(result))
+        _common.save_figure(fig, args.plot)
+    _common.emit_csv(text if text is not None else result, args.out)
+    return 0
