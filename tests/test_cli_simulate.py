@@ -1,0 +1,83 @@
+"""``softbond simulate`` through the installed console script."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import softbond as sb
+
+from clitools import run_cli
+
+SHORT = """
+kappa = 0.1
+[initial]
+state = "steady"
+V_hat = 2.0
+[[segment]]
+kind = "hold"
+duration = 5.0
+[[segment]]
+kind = "slide"
+V_hat = 2.0
+duration = 5.0
+"""
+
+
+def test_simulate_csv_and_plot(tmp_path):
+    prot = tmp_path / "p.toml"
+    prot.write_text(SHORT)
+    out, png = tmp_path / "sim.csv", tmp_path / "sim.png"
+    r = run_cli("simulate", prot, "--out", out, "--plot", png, "--validity")
+    assert r.returncode == 0, r.stderr
+    data = np.genfromtxt(out, delimiter=",", names=True)
+    assert data.dtype.names[:4] == ("t_hat", "t_relax", "sigma_hat", "V_hat")
+    assert "eq5_ratio" in data.dtype.names
+    assert data["t_hat"][-1] == pytest.approx(10.0)
+    assert np.allclose(data["t_relax"], 0.1 * data["t_hat"])
+    # starts in steady sliding at V = 2: the closed-form stress
+    assert data["sigma_hat"][0] == pytest.approx(sb.steady_stress(2.0), rel=1e-5)
+    # the library gives the same run
+    lib = sb.simulate([sb.hold(5.0), sb.slide(2.0, 5.0)], kappa=0.1, initial="steady",
+                      initial_V_hat=2.0)
+    assert np.allclose(data["sigma_hat"], lib.sigma_hat, rtol=1e-12, atol=1e-15)
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert not list(tmp_path.glob(".*tmp*"))
+
+
+def test_simulate_slide_hold_slide_to_stdout(tmp_path):
+    prot = tmp_path / "shs.toml"
+    prot.write_text("kappa = 0.05\n[slide_hold_slide]\nV_hat = 1.0\nhold_times = [2, 20]\n"
+                    "reslide_duration = 40\n[solver]\ndt = 0.02\n")
+    r = run_cli("simulate", prot, "--quiet")
+    assert r.returncode == 0, r.stderr
+    lines = r.stdout.splitlines()
+    assert lines[0].startswith("hold_t_hat,hold_t_relax,peak_sigma_hat,peak_minus_steady")
+    assert len(lines) == 3
+    assert r.stderr == ""
+
+
+@pytest.mark.parametrize("body,args,needle", [
+    ("kappa = 0\n[[segment]]\nkind='hold'\nduration=1\n", [], "kappa"),
+    ("kappa = 1\n[[segment]]\nkind='slide'\nduration=1\n", [], "segment[0].V_hat"),
+    ("kappa = 1\n[[segment]]\nkind='hold'\nduration=1\n[solver]\nmax_steps=3\n", [],
+     "max_steps"),
+    ("kappa = 1\n[[segment]]\nkind='hold'\nduration=1\n", ["--plot", "x.gif"], "--plot"),
+    ("kappa = 1\n[[segment]]\nkind='hold'\nduration=1\n", ["--dt", "-1"], "dt"),
+    ("kappa = 1\n[[segment]]\nkind='hold'\nduration=1\n",
+     ["--out", "/nonexistent/dir/x.csv"], "does not exist"),
+])
+def test_simulate_bad_input_exit_2_no_output(body, args, needle, tmp_path):
+    prot = tmp_path / "p.toml"
+    prot.write_text(body)
+    r = run_cli("simulate", "p.toml", "--out", "o.csv", "--plot", "o.png", *args,
+                cwd=tmp_path)
+    assert r.returncode == 2
+    assert needle in r.stderr
+    assert "Traceback" not in r.stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["p.toml"]
+
+
+def test_simulate_missing_file(tmp_path):
+    r = run_cli("simulate", "nope.toml", cwd=tmp_path)
+    assert r.returncode == 2 and "nope.toml" in r.stderr and "Traceback" not in r.stderr

@@ -1,0 +1,111 @@
+"""Protocol files (softbond.protocol)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+import softbond as sb
+from softbond.protocol import load_protocol, loads_protocol
+
+EXAMPLES = Path(__file__).parent.parent / "examples"
+
+GOOD = """
+kappa = 1e-3
+preset = "gelatin-5pct"
+[bonds]
+gamma_hat = 0.0
+[initial]
+state = "steady"
+V_hat = 5.0
+[solver]
+dt = 0.02
+max_steps = 1000
+[[segment]]
+kind = "slide"
+V_hat = 2.0
+duration = 10.0
+[[segment]]
+kind = "hold"
+duration_relax = 0.5
+"""
+
+
+def test_good_protocol_parses():
+    spec = loads_protocol(GOOD, "p.toml")
+    assert spec.kappa == 1e-3
+    assert spec.params == sb.preset("gelatin-5pct").replace(gamma_hat=0.0)
+    assert spec.initial == "steady" and spec.initial_V_hat == 5.0
+    assert spec.segments == (sb.slide(2.0, 10.0), sb.hold(500.0))   # 0.5 t* = 500 tau_w
+    assert spec.solver == {"dt": 0.02, "max_steps": 1000}
+    assert spec.total_time == pytest.approx(510.0)
+    assert spec.slide_hold_slide is None
+
+
+def test_slide_hold_slide_protocol():
+    spec = loads_protocol("""
+kappa = 0.01
+[slide_hold_slide]
+V_hat = 1.0
+hold_times_relax = [0.01, 0.1]
+reslide_duration = 30
+""")
+    s = spec.slide_hold_slide
+    assert s.V_hat == 1.0 and s.hold_times == pytest.approx((1.0, 10.0))
+    assert s.reslide_duration == 30.0
+    assert spec.params == sb.preset("base") and spec.initial == "steady"
+
+
+@pytest.mark.parametrize("name", ["stop-and-relax.toml", "slide-hold-slide.toml",
+                                  "load-from-rest.toml"])
+def test_examples_parse(name):
+    spec = load_protocol(EXAMPLES / name)
+    assert spec.total_time > 0
+
+
+def _edit(text, old, new):
+    assert old in text
+    return text.replace(old, new, 1)
+
+
+@pytest.mark.parametrize("text,needle", [
+    (GOOD.replace("kappa = 1e-3\n", ""), "kappa: missing"),
+    (_edit(GOOD, "kappa = 1e-3", "kappa = -1"), "kappa: must be > 0"),
+    (_edit(GOOD, "kappa = 1e-3", "kappa = 'x'"), "kappa: must be a number"),
+    (_edit(GOOD, 'preset = "gelatin-5pct"', 'preset = "nope"'), "unknown preset"),
+    (_edit(GOOD, "gamma_hat = 0.0", "gama_hat = 0.0"), "gama_hat"),
+    (_edit(GOOD, "gamma_hat = 0.0", "gamma_hat = -1.0"), "gamma_hat"),
+    (_edit(GOOD, 'state = "steady"', 'state = "moving"'), "initial.state"),
+    (_edit(GOOD, "V_hat = 5.0", "V_hat = 0"), "initial.V_hat: must be > 0"),
+    (_edit(GOOD, "dt = 0.02", "dtt = 0.02"), "solver.dtt: unknown key (did you mean 'dt'?)"),
+    (_edit(GOOD, "max_steps = 1000", "max_steps = 1.5"), "solver.max_steps"),
+    (_edit(GOOD, 'kind = "slide"', 'kind = "push"'), "segment[0].kind"),
+    (_edit(GOOD, "V_hat = 2.0", "V_hat = -2.0"), "segment[0].V_hat: must be >= 0"),
+    (_edit(GOOD, "duration = 10.0", "duration = 0"), "segment[0].duration: must be > 0"),
+    (_edit(GOOD, "duration_relax = 0.5", "duration_relax = 0.5\nV_hat = 1.0"), "segment[1].V_hat"),
+    (_edit(GOOD, "duration_relax = 0.5", "duration_relax = 0.5\nduration = 3"),
+     "segment[1].duration: give duration"),
+    (_edit(GOOD, "duration = 10.0", "durations = 10.0"), "segment[0].durations"),
+    (GOOD + "\n[slide_hold_slide]\nV_hat = 1.0\nhold_times = [1]\n", "not both"),
+    ("kappa = 1\n", "either [[segment]]"),
+    ("kappa = 1\n[slide_hold_slide]\nV_hat = 1.0\nhold_times = []\n", "hold_times"),
+    ("kappa = 1\n[slide_hold_slide]\nV_hat = 1.0\nhold_times = [1, -2]\n", "hold_times[1]"),
+    ("kappa = 1\nfoo = 2\n", "foo: unknown key"),
+    ("kappa = = 1\n", "not valid TOML"),
+])
+def test_bad_protocols_name_file_and_key(text, needle):
+    with pytest.raises(sb.ConfigError) as exc:
+        loads_protocol(text, "bad.toml")
+    msg = str(exc.value)
+    assert msg.startswith("bad.toml: ")
+    assert needle in msg
+
+
+def test_missing_and_binary_files(tmp_path):
+    with pytest.raises(sb.ConfigError, match="cannot read"):
+        load_protocol(tmp_path / "none.toml")
+    f = tmp_path / "bin.toml"
+    f.write_bytes(b"\xff\xfe\x00")
+    with pytest.raises(sb.ConfigError, match="UTF-8"):
+        load_protocol(f)
