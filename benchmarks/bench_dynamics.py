@@ -9,7 +9,6 @@ the new base position.
 
 from __future__ import annotations
 
-
 import numpy as np
 
 import softbond as sb
@@ -38,7 +37,7 @@ def _reference(h: float = 0.05):
     """First-order explicit cohort scheme, fixed step h (numpy)."""
     cw, cs = P.weak_rest_rate, P.strong_rest_rate
     lam, g, tw = P.lambda_ws, P.gamma_hat, P.t_wsw
-    n_steps = int(round((T_LOAD + T_RELAX) / h))
+    n_steps = round((T_LOAD + T_RELAX) / h)
     cap = n_steps + 5000
     tb = np.empty(cap)
     xi = np.empty(cap)
