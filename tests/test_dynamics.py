@@ -73,6 +73,20 @@ def test_bonds_conserved_through_a_protocol():
         assert np.max(np.abs(tr - r.births)) < 1e-4 * r.births[-1]
 
 
+def test_weak_bond_limit_does_not_depend_on_t_wsw():
+    """u_ws = τ_ws = λ_ws = 1: weak and strong bonds are the same, so t_wsw = 0
+    (all strong), 2 and ∞ (all weak) are one model (MODEL.md)."""
+    prot = [slide(3.0, 20.0), hold(30.0), slide(1.0, 10.0)]
+    runs = [simulate(prot, sb.preset("weak").replace(t_wsw=tw), kappa=0.05)
+            for tw in (0.0, 2.0, np.inf)]
+    grid = np.linspace(0, 60, 121)
+    ref = np.interp(grid, runs[0].t_hat, runs[0].sigma_hat)
+    for r in runs[1:]:
+        assert np.max(np.abs(np.interp(grid, r.t_hat, r.sigma_hat) - ref)) < 1e-9
+    assert runs[0].strong_bonds[-1] == pytest.approx(runs[0].bonds[-1])
+    assert runs[2].strong_bonds[-1] == 0.0
+
+
 def test_initial_steady_state_stays_put():
     r = simulate([slide(5.0, 20.0)], BASE, kappa=0.3, initial="steady", initial_V_hat=5.0)
     s0 = sb.steady_stress(5.0, BASE)

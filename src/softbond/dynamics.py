@@ -623,15 +623,21 @@ class _Kahan:
 
 
 class _Recorder:
+    """One row per step in a growing float array (10 columns)."""
+
     def __init__(self) -> None:
-        self.rows: list[tuple[float, ...]] = []
+        self.buf = np.empty((1024, 10))
+        self.n = 0
 
     def add(self, it: _Integrator, V_mid: float, Vp: float, seg: int) -> None:
-        self.rows.append((it.t, it.sigma, V_mid, Vp, it.x, it.N, it.Ns, it.births.s,
-                          it.ruptures.s, float(seg)))
+        if self.n == self.buf.shape[0]:
+            self.buf = np.concatenate([self.buf, np.empty_like(self.buf)])
+        self.buf[self.n] = (it.t, it.sigma, V_mid, Vp, it.x, it.N, it.Ns, it.births.s,
+                            it.ruptures.s, seg)
+        self.n += 1
 
     def arrays(self) -> NDArray[np.float64]:
-        return np.array(self.rows, dtype=float).reshape(-1, 10)
+        return self.buf[:self.n].copy()
 
 
 def simulate(protocol: Sequence[Segment] | Segment, params: StrongBondParams | None = None, *,
@@ -752,7 +758,6 @@ def _velocity_at_nodes(t, V_mid, seg):
     """Chord velocities (one per step, at the step midpoints) interpolated
     linearly to the step ends within each leg; first row kept as given."""
     out = V_mid.copy()
-    n = t.size
     for s in np.unique(seg[1:]):
         rows = np.flatnonzero(seg == s)
         if rows.size < 2:
@@ -764,7 +769,6 @@ def _velocity_at_nodes(t, V_mid, seg):
         out[rows] = np.interp(te, tm, vm)
         slope = (vm[-1] - vm[-2]) / (tm[-1] - tm[-2])
         out[rows[-1]] = vm[-1] + slope * (te[-1] - tm[-1])
-    del n
     return out
 
 
