@@ -87,6 +87,16 @@ def test_weak_bond_limit_does_not_depend_on_t_wsw():
     assert runs[2].strong_bonds[-1] == 0.0
 
 
+def test_memory_cap_merges_cohorts():
+    prot = [slide(2.0, 10.0), hold(20.0)]
+    free = simulate(prot, BASE, kappa=0.1)
+    capped = simulate(prot, BASE, kappa=0.1, max_cohorts=1000)
+    assert free.stats["max_cohorts"] > 2000 and free.stats["forced_merges"] == 0
+    assert capped.stats["max_cohorts"] <= 1000 and capped.stats["forced_merges"] > 0
+    assert np.max(np.abs(capped.bonds - capped.bonds[0] - capped.births + capped.ruptures)) < 1e-10
+    assert np.max(np.abs(capped.sigma_hat[-1] / free.sigma_hat[-1] - 1)) < 1e-2
+
+
 def test_initial_steady_state_stays_put():
     r = simulate([slide(5.0, 20.0)], BASE, kappa=0.3, initial="steady", initial_V_hat=5.0)
     s0 = sb.steady_stress(5.0, BASE)

@@ -426,7 +426,7 @@ class _Integrator:
 
     def __init__(self, p: StrongBondParams, kappa: float, dt: float, max_step: float,
                  min_step: float, prune_tol: float, max_stretch_step: float,
-                 max_steps: int):
+                 max_steps: int, max_cohorts: int = 200_000):
         self.p = p
         self.kappa = kappa
         self.dt = dt
@@ -435,6 +435,8 @@ class _Integrator:
         self.prune_tol = prune_tol
         self.max_stretch_step = max_stretch_step
         self.max_steps = max_steps
+        self.cohort_cap = max_cohorts
+        self.forced_merges = 0
         self.t_wsw = p.t_wsw
         self.ln_cw = math.log(p.weak_rest_rate)
         self.ln_cs = math.log(p.strong_rest_rate)
@@ -519,7 +521,6 @@ class _Integrator:
         self.N = float(np.sum(m))
         self.Ns = float(np.sum(m * _strong_share(-tb, w, self.t_wsw)))
         self.sigma = float(np.sum(m * stretch))
-        self.max_cohorts = n
 
     def _ensure(self, need: int) -> None:
         cap = self.C.shape[1]
@@ -571,16 +572,26 @@ class _Integrator:
         self.pruned += pruned
         self.V_mid_prev = D / h
         self.steps += 1
-        self.max_cohorts = max(self.max_cohorts, nc)
         if not (math.isfinite(sig) and math.isfinite(N) and math.isfinite(self.x)):
             raise SolverError(f"the state became non-finite at t_hat = {self.t:.6g} "
                               f"(sigma_hat = {sig!r}, N = {N!r})")
         if nc > self.merge_mark + self.merge_every:
             self.merge()
+        self.enforce_cap()
+        self.max_cohorts = max(self.max_cohorts, self.nc)
 
-    def merge(self) -> None:
+    def enforce_cap(self) -> None:
+        if self.nc > self.cohort_cap:
+            # over the memory cap: merge with ever looser criteria (less accurate)
+            factor = 2.0
+            while self.nc > 0.75 * self.cohort_cap and factor < 1e6:
+                self.merge(factor)
+                factor *= 2.0
+            self.forced_merges += 1
+
+    def merge(self, factor: float = 1.0) -> None:
         self.nc = _cohorts.merge_cohorts(self.nc, self.C, self.strong, self.x, self.t,
-                                         self.t_wsw, self.dt, self.ln_cw, self.ln_cs,
+                                         self.t_wsw, self.dt * factor, self.ln_cw, self.ln_cs,
                                          self.inv_lam)
         self.merge_mark = self.nc
 
@@ -645,6 +656,7 @@ def simulate(protocol: Sequence[Segment] | Segment, params: StrongBondParams | N
              dt: float = DEFAULT_DT, max_step: float = 5.0, min_step: float = 1e-13,
              prune_tol: float = 1e-17, max_stretch_step: float = 0.5,
              snapshot_times: Iterable[float] = (), max_steps: int = 5_000_000,
+             max_cohorts: int = 200_000,
              callback: Callable[[float, float], None] | None = None) -> Simulation:
     """Integrate the time-dependent strong bond model (Eq 3) through a protocol.
 
@@ -680,6 +692,10 @@ def simulate(protocol: Sequence[Segment] | Segment, params: StrongBondParams | N
         (:class:`AgeSnapshot`); the steps are made to land on them.
     max_steps : int
         Give up (SolverError) after this many steps.
+    max_cohorts : int
+        Memory cap: above it, neighbouring cohorts are merged with
+        progressively looser criteria (counted in ``stats["forced_merges"]``;
+        the accuracy is then no longer O(dt²)).
     callback : callable, optional
         ``callback(t_hat, t_end)`` after every step (progress bars).
 
@@ -721,9 +737,16 @@ def simulate(protocol: Sequence[Segment] | Segment, params: StrongBondParams | N
         raise ParameterError(f"snapshot_times must lie in [0, {t_total:g}] (the protocol's "
                              f"length in tau_w); got {snaps[0]:g} ... {snaps[-1]:g}")
 
-    it = _Integrator(p, kappa, dt, max_step, min_step, prune_tol, max_stretch_step, max_steps)
+    if isinstance(max_steps, bool) or not isinstance(max_steps, int) or max_steps < 1:
+        raise ParameterError(f"max_steps must be an integer >= 1; got {max_steps!r}")
+    if isinstance(max_cohorts, bool) or not isinstance(max_cohorts, int) or max_cohorts < 1000:
+        raise ParameterError(f"max_cohorts must be an integer >= 1000; got {max_cohorts!r}")
+    it = _Integrator(p, kappa, dt, max_step, min_step, prune_tol, max_stretch_step, max_steps,
+                     max_cohorts)
     it.start(initial, initial_V_hat)
     it.merge()
+    it.enforce_cap()
+    it.max_cohorts = it.nc
     rec = _Recorder()
     V0 = initial_V_hat if initial == "steady" else 0.0
     rec.add(it, V0, V0, -1)
@@ -750,7 +773,8 @@ def simulate(protocol: Sequence[Segment] | Segment, params: StrongBondParams | N
         initial=initial, initial_V_hat=initial_V_hat, dt=dt, snapshots=tuple(snapshots),
         stats={"steps": it.steps, "rejected_steps": it.rejected,
                "newton_iterations": it.newton, "max_cohorts": it.max_cohorts,
-               "final_cohorts": it.nc, "pruned_bonds": it.pruned},
+               "final_cohorts": it.nc, "pruned_bonds": it.pruned,
+               "forced_merges": it.forced_merges},
     )
 
 

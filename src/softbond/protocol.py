@@ -58,7 +58,8 @@ __all__ = ["HoldSlideSpec", "ProtocolSpec", "load_protocol", "loads_protocol"]
 
 _TOP = ("kappa", "preset", "bonds", "initial", "solver", "segment", "slide_hold_slide")
 _INITIAL = ("state", "V_hat")
-_SOLVER = ("dt", "max_step", "min_step", "prune_tol", "max_stretch_step", "max_steps")
+_SOLVER = ("dt", "max_step", "min_step", "prune_tol", "max_stretch_step", "max_steps",
+           "max_cohorts")
 _SEGMENT = ("kind", "V_hat", "duration", "duration_relax")
 _SHS = ("V_hat", "hold_times", "hold_times_relax", "reslide_duration",
         "reslide_duration_relax")
@@ -205,9 +206,10 @@ def parse_protocol(data: Mapping[str, Any], source: str = "<protocol>") -> Proto
     _check_keys(source, "solver.", solver, _SOLVER)
     opts: dict[str, Any] = {}
     for k, v in solver.items():
-        if k == "max_steps":
-            if isinstance(v, bool) or not isinstance(v, int) or v < 1:
-                raise _fail(source, "solver.max_steps", f"must be an integer >= 1; got {v!r}")
+        if k in ("max_steps", "max_cohorts"):
+            low = 1 if k == "max_steps" else 1000
+            if isinstance(v, bool) or not isinstance(v, int) or v < low:
+                raise _fail(source, f"solver.{k}", f"must be an integer >= {low}; got {v!r}")
             opts[k] = v
         else:
             opts[k] = _number(source, f"solver.{k}", v, positive=True)
