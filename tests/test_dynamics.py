@@ -129,6 +129,10 @@ def test_stop_converges_to_quasi_steady_relaxation_as_kappa_falls():
                      initial_V_hat=5.0, dt=0.02)
         diffs[kappa] = np.max(np.abs(r.sigma_hat - q.sigma_at(r.t_relax))) / s0
     assert diffs[1e-4] < 0.01
+    from softbond.plotting import plot_simulation
+
+    fig = plot_simulation(r, time="t_relax", quasi_steady=q)
+    assert len(fig.axes[0].lines) == 2   # simulation and quasi-steady curve
     assert diffs[1e-2] / diffs[1e-3] > 4 and diffs[1e-3] / diffs[1e-4] > 6
     assert 25 < diffs[1e-2] / diffs[1e-4] < 200
 
@@ -149,6 +153,7 @@ def test_eq5_validity_measure_along_a_relaxation():
                       quasi_steady_validity(q.V_at(t), kappa * dV_relax, BASE))
     sim, qs = eps[1e-3]
     assert np.allclose(sim, qs, rtol=0.1)
+    assert np.allclose(sb.relaxation_validity(q, 1e-3, t), qs, rtol=1e-3)
     assert np.all(sim < 1e-3)
     sim, qs = eps[1e-2]
     assert sim[0] > 1.5 * qs[0]
@@ -198,6 +203,10 @@ def test_slide_hold_slide_static_friction_grows_and_saturates():
     assert s.peak_sigma_hat[-1] == pytest.approx(fresh.sigma_hat.max(), rel=2e-3)
     df = s.to_dataframe()
     assert list(df["hold_t_hat"]) == holds
+    from softbond.plotting import plot_hold_slide
+
+    fig = plot_hold_slide(s)
+    assert len(fig.axes) == 2
     assert np.allclose(df["hold_t_relax"], 0.01 * np.array(holds))
 
 

@@ -44,13 +44,17 @@ Cohort tracking along characteristics. Each step [t̂, t̂ + h]:
   counted as ruptured), and neighbouring cohorts born in very short steps
   are merged (mass and stress conserved exactly), so memory stays bounded.
 
-**Order of accuracy: 2** in the step. The chord, the midpoint sub-cells and
-the birth interpolation are each second order; the step is chosen as
-:math:`h = \\mathrm{dt}/\\sqrt{|\\ddot x_b|}` and
-:math:`\\mathrm{dt}/\\sqrt{|\\ddot N|}` (and likewise for N_s), the sub-cell
-width as :math:`δ = \\mathrm{dt}/\\max(1, u_w, |\\hat V_c|)`, so every
-length the method uses scales with ``dt`` and halving ``dt`` divides the
-error by about 4 (``tests/test_dynamics.py`` measures it). At rest or in
+**Order of accuracy: 2** in the resolution ``dt``. The chord, the midpoint
+sub-cells and the birth interpolation are each second order. The step is the
+smallest of :math:`\\mathrm{dt}\\sqrt{2\\min(1, \\barΔ)/|\\ddot x_b|}` (the
+chord's deviation h²|ẍ_b|/8 kept below dt²/4 times the mean stretch
+:math:`\\barΔ = \\hatσ/N`, capped at 1: rates go as e^Δ, the stress as Δ),
+:math:`\\mathrm{dt}/\\sqrt{|\\ddot N|}`, twice the last step, ``max_step`` and
+``max_stretch_step``/|V̂c|; the sub-cell width is
+:math:`δ = 0.6\\,\\mathrm{dt}/\\max(1, u_w, u_sτ_{ws}, |\\hat V_c|)`. Every
+length the method uses scales with ``dt``, and halving ``dt`` divides the
+error by 4 (measured: 3.9-4.0 for steady sliding, 3-5 for a stop-and-relax
+transient; ``tests/test_dynamics.py``). At rest or in
 steady sliding nothing changes and the step grows to ``max_step``; in a
 slip event the acceleration is large and it shrinks.
 
@@ -82,6 +86,7 @@ __all__ = [
     "Simulation",
     "hold",
     "quasi_steady_validity",
+    "relaxation_validity",
     "simulate",
     "slide",
     "slide_hold_slide",
@@ -373,6 +378,40 @@ def quasi_steady_validity(V_hat: ArrayLike, dV_dt_hat: ArrayLike,
         vv = flat_v[i0:i0 + 256]
         flat_o[i0:i0 + 256] = flat_a[i0:i0 + 256] * _dn_dV_l1(vv, p, n_age)
     return out.reshape(np.shape(V_hat)) if np.ndim(V_hat) else out
+
+
+def relaxation_validity(relaxation, kappa: float, t_hat: ArrayLike | None = None,
+                        params: StrongBondParams | None = None) -> NDArray[np.float64]:
+    """Eq 5's ratio along a quasi-steady relaxation (:func:`softbond.relax`)
+    for a block with stiffness ratio κ.
+
+    With time in τ_w the creep velocity changes at dV̂c/dt̂ = κ dV̂c/dt̂_relax,
+    so the measure of :func:`quasi_steady_validity` is proportional to κ: it
+    says for which κ the quasi-steady solution can be trusted.
+
+    Parameters
+    ----------
+    relaxation : softbond.RelaxationResult
+    kappa : float
+        κ = K_b/(M N0), dimensionless, > 0.
+    t_hat : array_like, optional
+        Relaxation times t/t* (default the result's own grid).
+    params : StrongBondParams, optional
+        Default the relaxation's own parameters.
+
+    Returns
+    -------
+    ndarray
+        ε at each time, dimensionless.
+    """
+    kappa = _positive(kappa, "kappa (block-to-bond stiffness ratio K_b/(M N0))")
+    p = params if params is not None else relaxation.params
+    t = np.asarray(relaxation.t_hat if t_hat is None else t_hat, dtype=float)
+    h = 1e-6 * np.maximum(t, 1e-3)
+    V = np.asarray(relaxation.V_at(t), dtype=float)
+    dV = (np.asarray(relaxation.V_at(t + h)) - np.asarray(relaxation.V_at(np.maximum(t - h, 0))))
+    dV = dV / (t + h - np.maximum(t - h, 0))
+    return quasi_steady_validity(V, kappa * dV, p)
 
 
 def _dn_dV_l1(v, p, n_age):
