@@ -28,7 +28,8 @@ def test_simulate_csv_and_plot(tmp_path):
     prot = tmp_path / "p.toml"
     prot.write_text(SHORT)
     out, png = tmp_path / "sim.csv", tmp_path / "sim.png"
-    r = run_cli("simulate", prot, "--out", out, "--plot", png, "--validity")
+    r = run_cli("simulate", prot, "--out", out, "--plot", png, "--validity", "--time",
+                "t_relax")
     assert r.returncode == 0, r.stderr
     data = np.genfromtxt(out, delimiter=",", names=True)
     assert data.dtype.names[:4] == ("t_hat", "t_relax", "sigma_hat", "V_hat")

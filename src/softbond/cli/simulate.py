@@ -28,6 +28,8 @@ def register(sub) -> None:
                    help="resolution (overrides [solver] dt; error ~ dt^2)")
     p.add_argument("--validity", action="store_true",
                    help="add the column eq5_ratio, the quasi-steady validity measure (Eq 5)")
+    p.add_argument("--time", choices=("t_hat", "t_relax"), default="t_hat",
+                   help="time axis of the plot: t/tau_w (default) or kappa t_hat = t/t*")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     _common.add_output_flags(p)
     p.set_defaults(func=run)
@@ -72,7 +74,7 @@ def run(args: argparse.Namespace) -> int:
         from ..plotting import plot_hold_slide, plot_simulation
 
         fig = (plot_hold_slide(result) if spec.slide_hold_slide is not None
-               else plot_simulation(result))
+               else plot_simulation(result, time=args.time))
         _common.save_figure(fig, args.plot)
     _common.emit_csv(text if text is not None else result, args.out)
     return 0
