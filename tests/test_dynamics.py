@@ -59,6 +59,55 @@ def test_transient_is_second_order_in_dt():
     assert np.all((ratio > 3.0) & (ratio < 5.0)), ratio
 
 
+def _first_order_reference(prot, kappa, h, p=BASE):
+    """An independent, plain scheme: cohorts on a fixed step h, rupture rates
+    from the stretch at the start of the step and the previous velocity,
+    births at the old N, then the force balance (linear in the new base
+    position). First order in h. Starts from the rest distribution."""
+    cw, cs, lam, g, tw = (p.weak_rest_rate, p.strong_rest_rate, p.lambda_ws, p.gamma_hat,
+                          p.t_wsw)
+    n_steps = round(sum(s.duration for s in prot) / h)
+    a = (np.arange(round(150 / h)) + 0.5) * h
+    lng = -cw * np.minimum(a, tw) - cs * np.maximum(a - tw, 0.0)
+    m0 = h * np.exp(lng) / (1 + h * np.exp(lng).sum())
+    cap = n_steps + a.size
+    tb, xi, m = np.empty(cap), np.zeros(cap), np.empty(cap)
+    tb[:a.size], m[:a.size] = -a, m0
+    lo, hi = 0, a.size
+    ends = np.cumsum([s.duration for s in prot])
+    t = x = Xp = V = 0.0
+    out = np.empty((n_steps, 2))
+    for i in range(n_steps):
+        Vp = prot[min(np.searchsorted(ends, t + 0.5 * h), len(prot) - 1)].V_hat
+        c = slice(lo, hi)
+        f = (x - xi[c]) - g * V
+        rate = np.where(t - tb[c] >= tw, cs * np.exp(f / lam), cw * np.exp(f))
+        m[c] *= np.exp(-rate * h)
+        tb[hi], xi[hi], m[hi] = t + 0.5 * h, x, h * (1.0 - m[c].sum())
+        hi += 1
+        c = slice(lo, hi)
+        Xp += Vp * h
+        x_new = (kappa * Xp + (m[c] * xi[c]).sum()) / (kappa + m[c].sum())
+        V, x, t = (x_new - x) / h, x_new, t + h
+        out[i] = t, kappa * (Xp - x)
+        while m[lo] < 1e-17:  # the oldest bonds are gone
+            lo += 1
+    return out
+
+
+def test_transient_agrees_with_an_independent_first_order_scheme():
+    """Load from rest and stop: a plain explicit scheme converges to the
+    cohort solver at first order, and its Richardson extrapolation at second."""
+    prot = [slide(2.0, 10.0), hold(10.0)]
+    t = np.array([1.0, 3.0, 10.0, 12.0, 20.0])
+    ours = simulate(prot, BASE, kappa=0.1)
+    s_ours = np.interp(t, ours.t_hat, ours.sigma_hat)
+    ref = [np.interp(t, *_first_order_reference(prot, 0.1, h).T) for h in (0.01, 0.005)]
+    e1, e2 = (np.max(np.abs(r - s_ours)) for r in ref)
+    assert 1.8 < e1 / e2 < 2.2                      # first order, converging to ours
+    assert np.max(np.abs(2 * ref[1] - ref[0] - s_ours)) < 1e-4   # extrapolated: O(h²)
+
+
 def test_bonds_conserved_through_a_protocol():
     prot = [slide(2.0, 15.0), hold(20.0), slide(6.0, 10.0), hold(5.0)]
     for initial in ("empty", "rest"):
