@@ -354,7 +354,7 @@ def commit_step(nc, C, strong, kind, mnew, nb, t, x, D, h, nsub, N_old, N_new, p
 
 
 @njit(cache=True, fastmath=False)
-def merge_cohorts(nc, C, strong, x, t, t_wsw, dt, ln_cw, ln_cs, inv_lam):
+def merge_cohorts(nc, C, strong, x, t, t_wsw, dt, max_w_weak, ln_cw, ln_cs, inv_lam):
     """Merge neighbouring cohorts where one coarser cell does as well.
 
     Two neighbours (same kind of bond, both weak or both strong) merge when
@@ -362,8 +362,9 @@ def merge_cohorts(nc, C, strong, x, t, t_wsw, dt, ln_cw, ln_cs, inv_lam):
     a fresh cell, W²G²/24 <= dt²/24 with G the log-density gradient between
     them (|ln(n_i/n_j)| <= dt/2), and the joint stretch span stays <= dt.
     The merged cohort takes the mass-weighted birth time and birth
-    position, so bonds and stress are conserved exactly. Returns the new
-    count.
+    position, so bonds and stress are conserved exactly. Weak cohorts, which
+    still have the switch to strong ahead of them, merge only while the
+    joint cell is at most ``max_w_weak`` wide. Returns the new count.
     """
     if nc < 2:
         return nc
@@ -372,6 +373,8 @@ def merge_cohorts(nc, C, strong, x, t, t_wsw, dt, ln_cw, ln_cs, inv_lam):
     i = 1
     while i < nc:
         ok = (strong[i] == strong[j]) and ((t - C[TB, j] >= t_wsw) == (t - C[TB, i] >= t_wsw))
+        if ok and not strong[j] and C[W, j] + C[W, i] > max_w_weak:
+            ok = False
         if ok and C[DXI, j] + C[DXI, i] <= dt:
             mj = C[M, j]
             mi = C[M, i]

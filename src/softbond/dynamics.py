@@ -630,8 +630,9 @@ class _Integrator:
 
     def merge(self, factor: float = 1.0) -> None:
         self.nc = _cohorts.merge_cohorts(self.nc, self.C, self.strong, self.x, self.t,
-                                         self.t_wsw, self.dt * factor, self.ln_cw, self.ln_cs,
-                                         self.inv_lam)
+                                         self.t_wsw, self.dt * factor,
+                                         2.0 * factor * self.age_cell(0.0), self.ln_cw,
+                                         self.ln_cs, self.inv_lam)
         self.merge_mark = self.nc
 
     def snapshot(self) -> AgeSnapshot:
