@@ -8,8 +8,10 @@ and no window); save it with ``fig.savefig(path)``.
 from __future__ import annotations
 
 from ._common import new_figure
+from .dynamics import plot_hold_slide, plot_simulation
 from .relaxation import plot_relaxation
 from .steady import plot_steady
 from .sweep import plot_sweep_map
 
-__all__ = ["new_figure", "plot_relaxation", "plot_steady", "plot_sweep_map"]
+__all__ = ["new_figure", "plot_hold_slide", "plot_relaxation", "plot_simulation", "plot_steady",
+           "plot_sweep_map"]
