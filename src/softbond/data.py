@@ -1,0 +1,456 @@
+"""Measured data: relaxation curves σ(t) and steady friction curves σ(V).
+
+A data file is CSV (commas) or whitespace-separated text with one header
+line naming the columns, optional comment lines starting with ``#`` and
+blank lines. The columns are, in order, the abscissa (time for relaxation
+data, sliding velocity for steady friction data), the shear stress, and
+optionally the stress's standard uncertainty (one standard deviation, same
+kind of unit as the stress). Units come from the header, in brackets or
+after an underscore::
+
+    # relaxation of gelatin 5% on glass
+    # V0 = 0.37 mm/s
+    t [s], sigma [kPa], sigma_err [kPa]
+    0.0, 1.523, 0.015
+    ...
+
+(``t_s sigma_Pa`` works too), or from the ``*_unit`` arguments, which
+override the header. A relaxation file may give the pull velocity before
+the stop in a comment ``# V0 = 0.37 mm/s``.
+
+Every problem raises :class:`~softbond.errors.DataFileError` whose message
+starts with ``FILE:LINE:`` and says what is wrong. Datasets are frozen and
+hold SI values (s, m/s, Pa).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ._pint import DIMENSIONS, registry, to_si
+from .errors import DataFileError, ParameterError
+
+__all__ = [
+    "KINDS",
+    "RelaxationData",
+    "SteadyData",
+    "read_data",
+    "read_relaxation",
+    "read_steady",
+]
+
+#: Data kinds and their abscissa: (column role, dimension, SI unit).
+KINDS = {
+    "relaxation": ("time", "time", "s"),
+    "steady": ("velocity", "velocity", "m/s"),
+}
+
+_META = re.compile(r"^#\s*(V0|V_0|v0)\s*[=:]\s*(.+?)\s*$")
+_BRACKET = re.compile(r"^\s*(?P<name>[^\[\(]*?)\s*[\[\(](?P<unit>[^\]\)]*)[\]\)]\s*$")
+_WS_TOKEN = re.compile(r"[^\s\[\(]+\s*[\[\(][^\]\)]*[\]\)]|[\[\(][^\]\)]*[\]\)]|\S+")
+
+
+def _frozen(a: NDArray[np.float64]) -> NDArray[np.float64]:
+    a = np.array(a, dtype=np.float64)
+    a.setflags(write=False)
+    return a
+
+
+@dataclass(frozen=True)
+class _Dataset:
+    x: NDArray[np.float64]
+    sigma: NDArray[np.float64]
+    sigma_err: NDArray[np.float64] | None = None
+    source: str = "<array>"
+    name: str = ""
+
+    def __post_init__(self) -> None:
+        role = KINDS[self.kind][0]
+        x = np.asarray(self.x, dtype=np.float64)
+        s = np.asarray(self.sigma, dtype=np.float64)
+        if x.ndim != 1 or s.shape != x.shape:
+            raise DataFileError(f"{self.source}: {role} and stress must be 1-D arrays of one "
+                                f"length; got shapes {x.shape} and {s.shape}")
+        if x.size == 0:
+            raise DataFileError(f"{self.source}: no data points")
+        for label, a in ((role, x), ("stress", s)):
+            if not np.all(np.isfinite(a)):
+                i = int(np.flatnonzero(~np.isfinite(a))[0])
+                raise DataFileError(f"{self.source}: point {i + 1}: {label} is {a[i]!r}")
+        object.__setattr__(self, "x", _frozen(x))
+        object.__setattr__(self, "sigma", _frozen(s))
+        if self.sigma_err is not None:
+            e = np.asarray(self.sigma_err, dtype=np.float64)
+            if e.shape != x.shape:
+                raise DataFileError(f"{self.source}: uncertainty has shape {e.shape}, "
+                                    f"expected {x.shape}")
+            if not np.all(np.isfinite(e) & (e > 0)):
+                i = int(np.flatnonzero(~(np.isfinite(e) & (e > 0)))[0])
+                raise DataFileError(f"{self.source}: point {i + 1}: stress uncertainty must be "
+                                    f"finite and > 0; got {e[i]!r} Pa")
+            object.__setattr__(self, "sigma_err", _frozen(e))
+        if not self.name:
+            object.__setattr__(self, "name", Path(self.source).stem if self.source != "<array>"
+                               else self.kind)
+
+    kind = "relaxation"
+
+    @property
+    def n(self) -> int:
+        """Number of data points."""
+        return int(self.x.size)
+
+    @property
+    def has_uncertainty(self) -> bool:
+        """True when per-point stress uncertainties were given."""
+        return self.sigma_err is not None
+
+    def check_enough(self, n_free: int) -> None:
+        """Raise :class:`DataFileError` if there are not more points than *n_free*."""
+        if self.n <= n_free:
+            raise DataFileError(f"{self.source}: {self.n} data point(s) but {n_free} free "
+                                f"parameter(s); a fit needs more points than free parameters")
+
+    def columns(self) -> dict[str, NDArray[np.float64]]:
+        name = "t_s" if self.kind == "relaxation" else "V_m_per_s"
+        out = {name: self.x, "sigma_Pa": self.sigma}
+        if self.sigma_err is not None:
+            out["sigma_err_Pa"] = self.sigma_err
+        return out
+
+    def to_dataframe(self):
+        """The points as a :class:`pandas.DataFrame` in SI units."""
+        import pandas as pd
+
+        df = pd.DataFrame({k: np.asarray(v) for k, v in self.columns().items()})
+        df.attrs.update({"kind": self.kind, "source": self.source, "name": self.name})
+        return df
+
+
+@dataclass(frozen=True)
+class RelaxationData(_Dataset):
+    """A measured stress relaxation after the puller stops at t = 0.
+
+    Attributes
+    ----------
+    x : ndarray
+        Time since the stop, s, >= 0 and strictly increasing (also ``.t``).
+    sigma : ndarray
+        Shear stress, Pa.
+    sigma_err : ndarray or None
+        Standard uncertainty of the stress, Pa, > 0; None if not given.
+    V0 : float or None
+        Pull velocity before the stop, m/s, > 0; None if not known (give it
+        to the fit then).
+    source : str
+        File the data came from (used in messages).
+    name : str
+        Short label (file stem by default).
+    """
+
+    V0: float | None = None
+    kind = "relaxation"
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        t = self.x
+        if t[0] < 0:
+            raise DataFileError(f"{self.source}: point 1: time {t[0]!r} s is negative; "
+                                "time counts from the stop, t >= 0")
+        d = np.diff(t)
+        if np.any(d <= 0):
+            i = int(np.flatnonzero(d <= 0)[0])
+            raise DataFileError(f"{self.source}: point {i + 2}: time {t[i + 1]!r} s is not "
+                                f"greater than the previous {t[i]!r} s (time must increase)")
+        if self.V0 is not None:
+            v0 = float(self.V0)
+            if not (math.isfinite(v0) and v0 > 0):
+                raise DataFileError(f"{self.source}: V0 (pull velocity before the stop) must "
+                                    f"be finite and > 0 m/s; got {self.V0!r}")
+            object.__setattr__(self, "V0", v0)
+
+    @property
+    def t(self) -> NDArray[np.float64]:
+        """Time since the stop, s."""
+        return self.x
+
+
+@dataclass(frozen=True)
+class SteadyData(_Dataset):
+    """A measured steady friction curve σ(V).
+
+    Attributes
+    ----------
+    x : ndarray
+        Steady sliding velocity, m/s, > 0 (also ``.V``); any order.
+    sigma : ndarray
+        Steady friction stress, Pa.
+    sigma_err : ndarray or None
+        Standard uncertainty of the stress, Pa, > 0; None if not given.
+    source, name : str
+        Origin and label.
+    """
+
+    kind = "steady"
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if np.any(self.x <= 0):
+            i = int(np.flatnonzero(self.x <= 0)[0])
+            raise DataFileError(f"{self.source}: point {i + 1}: velocity {self.x[i]!r} m/s "
+                                "must be > 0")
+
+    @property
+    def V(self) -> NDArray[np.float64]:
+        """Steady sliding velocity, m/s."""
+        return self.x
+
+
+# -- reading -----------------------------------------------------------------
+
+@dataclass
+class _Column:
+    name: str
+    unit: str | None
+    factor: float = field(default=1.0)
+
+
+def _split_header(text: str, csv: bool) -> list[str]:
+    if csv:
+        return [c.strip() for c in text.split(",")]
+    return [m.group(0).strip() for m in _WS_TOKEN.finditer(text)]
+
+
+def _parse_name(token: str) -> _Column:
+    m = _BRACKET.match(token)
+    if m:
+        return _Column(m.group("name").strip() or token, m.group("unit").strip())
+    if "_" in token:
+        # sigma_err_kPa -> name sigma_err, unit kPa; t_s -> t, s; sigma_err -> no unit
+        parts = token.split("_")
+        for k in range(len(parts) - 1, 0, -1):
+            cand = "_".join(parts[k:])
+            if _is_unit(cand):
+                return _Column("_".join(parts[:k]), cand)
+        return _Column(token, None)
+    return _Column(token, None)
+
+
+def _is_unit(text: str) -> bool:
+    import pint
+
+    try:
+        registry().Unit(text)
+        return True
+    except (pint.errors.UndefinedUnitError, pint.errors.DefinitionSyntaxError, ValueError,
+            TypeError, AttributeError, SyntaxError, KeyError, AssertionError, IndexError):
+        return False
+
+
+def _unit_factor(unit: str, dimension: str, where: str, column: str) -> float:
+    si = DIMENSIONS[dimension][1]
+    try:
+        return to_si(f"1 {unit}", dimension, column)
+    except ParameterError as exc:
+        import pint
+
+        try:
+            q = registry().Quantity(f"1 {unit}")
+            known = isinstance(q, pint.Quantity)
+        except Exception:  # any parse failure means "unknown unit"
+            known = False
+        if not known:
+            raise DataFileError(f"{where}: unknown unit {unit!r} in column {column!r} "
+                                f"(expected a {dimension} unit such as {si!r})") from None
+        raise DataFileError(f"{where}: column {column!r} has unit {unit!r}, which is not a "
+                            f"{dimension} (expected units of {si}): {exc}") from None
+
+
+def _read(path: str | os.PathLike[str], kind: str, x_unit: str | None,
+          stress_unit: str | None, delimiter: str | None) -> dict[str, Any]:
+    if kind not in KINDS:
+        raise ParameterError(f"kind must be one of {', '.join(KINDS)}; got {kind!r}")
+    role, x_dim, _ = KINDS[kind]
+    src = str(path)
+    try:
+        raw = Path(path).read_text(encoding="utf-8")
+    except UnicodeDecodeError as exc:
+        raise DataFileError(f"{src}: not a UTF-8 text file ({exc.reason} at byte "
+                            f"{exc.start})") from None
+    lines = raw.splitlines()
+    header: list[_Column] | None = None
+    header_line = 0
+    csv = False
+    v0: str | None = None
+    v0_line = 0
+    rows: list[list[float]] = []
+    row_lines: list[int] = []
+    for lineno, line in enumerate(lines, start=1):
+        s = line.strip()
+        if not s:
+            continue
+        if s.startswith("#"):
+            m = _META.match(s)
+            if m:
+                v0, v0_line = m.group(2), lineno
+            continue
+        if header is None:
+            csv = ("," in s) if delimiter is None else delimiter == ","
+            tokens = _split_header(s, csv)
+            if len(tokens) not in (2, 3) or any(not t for t in tokens):
+                raise DataFileError(
+                    f"{src}:{lineno}: header must name 2 or 3 columns ({role}, stress, "
+                    f"optional stress uncertainty); found {len(tokens)}: {s!r}")
+            try:
+                [float(t) for t in tokens]
+                numeric = True
+            except ValueError:
+                numeric = False
+            if numeric:
+                raise DataFileError(f"{src}:{lineno}: the first line is numbers, not a header; "
+                                    f"name the columns, e.g. 't [s], sigma [Pa]'")
+            header = [_parse_name(t) for t in tokens]
+            header_line = lineno
+            continue
+        fields = [f.strip() for f in (s.split(",") if csv else s.split())]
+        if len(fields) != len(header):
+            raise DataFileError(f"{src}:{lineno}: expected {len(header)} values "
+                                f"({', '.join(c.name for c in header)}), found {len(fields)}")
+        vals = []
+        for f, col in zip(fields, header, strict=True):
+            try:
+                v = float(f)
+            except ValueError:
+                raise DataFileError(f"{src}:{lineno}: {f!r} in column {col.name!r} is not a "
+                                    "number") from None
+            if not math.isfinite(v):
+                raise DataFileError(f"{src}:{lineno}: {f!r} in column {col.name!r}: values "
+                                    "must be finite numbers")
+            vals.append(v)
+        rows.append(vals)
+        row_lines.append(lineno)
+    if header is None:
+        raise DataFileError(f"{src}: no header and no data (only comments or blank lines)")
+    if not rows:
+        raise DataFileError(f"{src}:{header_line}: header but no data rows")
+    where = f"{src}:{header_line}"
+    units = [x_unit, stress_unit, stress_unit]
+    dims = [x_dim, "stress", "stress"]
+    factors = []
+    for i, col in enumerate(header):
+        unit = units[i] if units[i] is not None else col.unit
+        if unit is None:
+            flag = f"{role}_unit" if i == 0 else "stress_unit"
+            raise DataFileError(f"{where}: column {col.name!r} has no unit; write it in the "
+                                f"header (e.g. '{col.name} [{DIMENSIONS[dims[i]][1]}]') or pass "
+                                f"{flag}")
+        factors.append(_unit_factor(unit, dims[i], where, col.name))
+    a = np.asarray(rows, dtype=np.float64) * np.asarray(factors)
+    lines_arr = np.asarray(row_lines)
+    err = a[:, 2] if len(header) == 3 else None
+    if err is not None and np.any(err <= 0):
+        i = int(np.flatnonzero(err <= 0)[0])
+        raise DataFileError(f"{src}:{lines_arr[i]}: stress uncertainty "
+                            f"{rows[i][2]!r} in column {header[2].name!r} must be > 0")
+    x = a[:, 0]
+    if kind == "relaxation":
+        if x[0] < 0:
+            raise DataFileError(f"{src}:{lines_arr[0]}: time {rows[0][0]!r} is negative; time "
+                                "counts from the stop, t >= 0")
+        d = np.diff(x)
+        if np.any(d <= 0):
+            i = int(np.flatnonzero(d <= 0)[0])
+            raise DataFileError(f"{src}:{lines_arr[i + 1]}: time {rows[i + 1][0]!r} is not "
+                                f"greater than {rows[i][0]!r} on line {lines_arr[i]} (time must "
+                                "increase)")
+    else:
+        if np.any(x <= 0):
+            i = int(np.flatnonzero(x <= 0)[0])
+            raise DataFileError(f"{src}:{lines_arr[i]}: velocity {rows[i][0]!r} must be > 0")
+    out: dict[str, Any] = {"x": x, "sigma": a[:, 1], "sigma_err": err, "source": src}
+    if kind == "relaxation" and v0 is not None:
+        try:
+            out["V0"] = to_si(v0, "velocity", "V0")
+        except ParameterError as exc:
+            raise DataFileError(f"{src}:{v0_line}: {exc}") from None
+        if not out["V0"] > 0:
+            raise DataFileError(f"{src}:{v0_line}: V0 must be > 0; got {v0!r}")
+    return out
+
+
+def read_relaxation(path: str | os.PathLike[str], *, time_unit: str | None = None,
+                    stress_unit: str | None = None, V0: Any = None,
+                    delimiter: str | None = None) -> RelaxationData:
+    """Read a stress-relaxation file: time since the stop, stress, [uncertainty].
+
+    Parameters
+    ----------
+    path : path-like
+        The file (format: see the module docstring).
+    time_unit, stress_unit : str, optional
+        Units of the columns (pint syntax: ``"ms"``, ``"kPa"``); override the
+        header's. The uncertainty column takes the stress unit.
+    V0 : float or str, optional
+        Pull velocity before the stop: m/s, or a string with a unit
+        (``"0.37 mm/s"``). Overrides a ``# V0 = ...`` comment in the file.
+    delimiter : {None, ",", " "}
+        Force CSV (``","``) or whitespace; default: CSV if the header has a comma.
+
+    Returns
+    -------
+    RelaxationData
+        In SI units (s, Pa; V0 in m/s).
+
+    Raises
+    ------
+    DataFileError
+        Naming the file, the line and the problem.
+    """
+    d = _read(path, "relaxation", time_unit, stress_unit, delimiter)
+    if V0 is not None:
+        try:
+            d["V0"] = to_si(V0, "velocity", "V0")
+        except ParameterError as exc:
+            raise DataFileError(f"{path}: {exc}") from None
+    return RelaxationData(**d)
+
+
+def read_steady(path: str | os.PathLike[str], *, velocity_unit: str | None = None,
+                stress_unit: str | None = None, delimiter: str | None = None) -> SteadyData:
+    """Read a steady friction file: sliding velocity, stress, [uncertainty].
+
+    Parameters are as for :func:`read_relaxation` (``velocity_unit`` for the
+    first column). Velocities must be > 0; any order.
+
+    Returns
+    -------
+    SteadyData
+        In SI units (m/s, Pa).
+    """
+    return SteadyData(**_read(path, "steady", velocity_unit, stress_unit, delimiter))
+
+
+def read_data(path: str | os.PathLike[str], kind: str, *, x_unit: str | None = None,
+              stress_unit: str | None = None, V0: Any = None,
+              delimiter: str | None = None) -> RelaxationData | SteadyData:
+    """Read a data file of the given *kind* (``"relaxation"`` or ``"steady"``).
+
+    *x_unit* is the unit of the first column (time or velocity).
+    """
+    if kind == "relaxation":
+        return read_relaxation(path, time_unit=x_unit, stress_unit=stress_unit, V0=V0,
+                               delimiter=delimiter)
+    if kind == "steady":
+        if V0 is not None:
+            raise ParameterError("V0 applies to relaxation data only")
+        return read_steady(path, velocity_unit=x_unit, stress_unit=stress_unit,
+                           delimiter=delimiter)
+    raise ParameterError(f"kind must be one of {', '.join(KINDS)}; got {kind!r}")
