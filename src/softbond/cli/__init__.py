@@ -17,7 +17,7 @@ from .. import __version__
 from ..errors import SoftbondError
 
 #: Subcommand modules, in the order ``--help`` lists them.
-SUBCOMMANDS = ("steady",)
+SUBCOMMANDS = ("steady", "fit")
 
 
 class _Parser(argparse.ArgumentParser):

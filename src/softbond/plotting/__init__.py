@@ -8,6 +8,7 @@ and no window); save it with ``fig.savefig(path)``.
 from __future__ import annotations
 
 from ._common import new_figure
+from .fit import plot_corner, plot_fit
 from .steady import plot_steady
 
-__all__ = ["new_figure", "plot_steady"]
+__all__ = ["new_figure", "plot_corner", "plot_fit", "plot_steady"]
