@@ -36,6 +36,7 @@ from numpy.typing import NDArray
 from scipy.optimize import least_squares
 from scipy.stats import qmc
 
+from ._fastrelax import RelaxationEnded, relaxation_stress
 from ._pint import to_si
 from ._results import jsonable
 from .data import RelaxationData, SteadyData
@@ -102,8 +103,17 @@ def _scales(v: Mapping[str, float], need_time: bool) -> tuple[float, float, floa
     return s, V, t, K
 
 
-def _relaxation_stress_hat(V0_hat: float, p: StrongBondParams,
-                           t_hat: NDArray[np.float64]) -> NDArray[np.float64]:
+ENGINES = ("fast", "exact")
+
+
+def _relaxation_stress_hat(V0_hat: float, p: StrongBondParams, t_hat: NDArray[np.float64],
+                           engine: str = "fast") -> NDArray[np.float64]:
+    """σ̂c at *t_hat*; raises _Rejected if the relaxation ends before the last time."""
+    if engine == "fast":
+        try:
+            return relaxation_stress(V0_hat, p, t_hat)
+        except RelaxationEnded as exc:
+            raise _Rejected(str(exc)) from None
     from .relaxation import relax
 
     t_end = float(t_hat[-1])
@@ -113,8 +123,8 @@ def _relaxation_stress_hat(V0_hat: float, p: StrongBondParams,
     return np.asarray(r.sigma_at(t_hat), dtype=np.float64)
 
 
-def model_stress(kind: str, x: Any, values: Mapping[str, float], V0: float | None = None
-                 ) -> NDArray[np.float64]:
+def model_stress(kind: str, x: Any, values: Mapping[str, float], V0: float | None = None,
+                 *, engine: str = "fast") -> NDArray[np.float64]:
     """The model's stress, Pa, for a dataset of *kind* at abscissae *x*.
 
     Parameters
@@ -131,6 +141,10 @@ def model_stress(kind: str, x: Any, values: Mapping[str, float], V0: float | Non
         (``sigma_star`` Pa; ``V_star`` m/s or ``t_star`` s; ``K_b`` Pa/m).
     V0 : float, optional
         Pull velocity, m/s (relaxation only).
+    engine : {"fast", "exact"}
+        Relaxation solver: ``"fast"``, the fixed-grid quadrature of
+        :mod:`softbond._fastrelax` (about 1 ms a curve, within ~2e-7 of the
+        exact one), or ``"exact"``, :func:`softbond.relax` (about 20 ms).
 
     Returns
     -------
@@ -146,7 +160,7 @@ def model_stress(kind: str, x: Any, values: Mapping[str, float], V0: float | Non
         if V0 is None:
             raise ParameterError("relaxation model needs V0 (pull velocity before the stop, m/s)")
         try:
-            return s * _relaxation_stress_hat(V0 / V, p, x / t)
+            return s * _relaxation_stress_hat(V0 / V, p, x / t, engine)
         except _Rejected as exc:
             raise SoftbondError(str(exc)) from None
     raise ParameterError(f"kind must be 'relaxation' or 'steady'; got {kind!r}")
@@ -577,8 +591,9 @@ def _as_datasets(data: Any) -> list[Dataset]:
 class _Objective:
     """Weighted residuals of all datasets as a function of internal coordinates."""
 
-    def __init__(self, datasets, space: _Space, fixed: dict[str, float]):
+    def __init__(self, datasets, space: _Space, fixed: dict[str, float], engine: str = "fast"):
         self.datasets = datasets
+        self.engine = engine
         self.space = space
         self.fixed = fixed
         self.need_time = any(d.kind == "relaxation" for d in datasets)
@@ -605,7 +620,7 @@ class _Objective:
             if d.kind == "steady":
                 m = s * np.asarray(steady_stress(d.x / V, p), dtype=np.float64)
             else:
-                m = s * _relaxation_stress_hat(d.V0 / V, p, d.x / t)
+                m = s * _relaxation_stress_hat(d.V0 / V, p, d.x / t, self.engine)
             out.append(m)
         return np.concatenate(out)
 
@@ -650,7 +665,8 @@ def fit(data: Any, free: Sequence[str] | str, *, params: StrongBondParams | None
         n_starts: int = 4, n_screen: int | None = None, spread: float = 2.0, seed: int = 0,
         scale_covar: bool | None = None, max_nfev: int | None = None,
         sample: bool = False, n_walkers: int | None = None, n_steps: int = 2000,
-        burn: int | None = None, thin: int = 1, progress: bool = False) -> FitResult:
+        burn: int | None = None, thin: int = 1, progress: bool = False,
+        engine: str = "fast") -> FitResult:
     """Fit the strong bond model to relaxation and/or steady friction data.
 
     Parameters
@@ -704,6 +720,8 @@ def fit(data: Any, free: Sequence[str] | str, *, params: StrongBondParams | None
         3 × the longest autocorrelation time).
     progress : bool
         Show emcee's tqdm progress bar on stderr.
+    engine : {"fast", "exact"}
+        Relaxation solver (see :func:`model_stress`).
 
     Returns
     -------
@@ -747,6 +765,8 @@ def fit(data: Any, free: Sequence[str] | str, *, params: StrongBondParams | None
         raise ParameterError(f"n_starts must be >= 1; got {n_starts}")
     if not spread > 1:
         raise ParameterError(f"spread must be > 1; got {spread}")
+    if engine not in ENGINES:
+        raise ParameterError(f"engine must be one of {', '.join(ENGINES)}; got {engine!r}")
 
     vals: dict[str, float] = params.to_dict()
     for n, v in values.items():
@@ -797,7 +817,7 @@ def fit(data: Any, free: Sequence[str] | str, *, params: StrongBondParams | None
         scl.append(1.0 if lg else (abs(v) if v != 0 else 1.0))
     space = _Space(free, tuple(logs), tuple(scl), tuple(bnds[n][0] for n in free),
                    tuple(bnds[n][1] for n in free))
-    obj = _Objective(datasets, space, fixed)
+    obj = _Objective(datasets, space, fixed, engine)
     if auto_sigma:
         m = obj.model(vals)
         ww = 1.0 / obj.w**2
