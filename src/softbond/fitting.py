@@ -1019,7 +1019,10 @@ def _sample(obj: _Objective, th, lo, hi, cov_int, noise_var, n_walkers, n_steps,
     c = cov_int * noise_var if np.all(np.isfinite(cov_int)) else np.eye(k) * 1e-6
     sd = np.sqrt(np.clip(np.diag(c), 1e-16, None))
     p0 = th + rng.standard_normal((nw, k)) * np.minimum(sd, 0.1) * 0.5
-    p0 = np.clip(p0, lo + 1e-12 * (1 + np.abs(lo)), hi - 1e-12 * (1 + np.abs(hi)))
+    with np.errstate(invalid="ignore"):
+        lo_in = np.where(np.isfinite(lo), lo + 1e-9 * (1 + np.abs(lo)), -np.inf)
+        hi_in = np.where(np.isfinite(hi), hi - 1e-9 * (1 + np.abs(hi)), np.inf)
+    p0 = np.clip(p0, lo_in, hi_in)
     sampler = emcee.EnsembleSampler(nw, k, log_prob,
                                     moves=None)
     sampler.random_state = np.random.RandomState(seed).get_state()

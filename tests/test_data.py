@@ -1,0 +1,105 @@
+"""Reading measured data files: formats, units, and precise errors."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from softbond.data import RelaxationData, SteadyData, read_data, read_relaxation, read_steady
+from softbond.errors import DataFileError
+
+
+def write(tmp_path, text, name="d.csv"):
+    p = tmp_path / name
+    p.write_text(text)
+    return p
+
+
+class TestFormats:
+    def test_csv_with_bracket_units_and_comments(self, tmp_path):
+        p = write(tmp_path, "# a comment\n\n# V0 = 0.37 mm/s\nt [ms], sigma [kPa], "
+                            "sigma_err [kPa]\n0, 1.5, 0.01\n# mid comment\n250, 1.25, 0.02\n")
+        d = read_relaxation(p)
+        np.testing.assert_allclose(d.t, [0.0, 0.25])
+        np.testing.assert_allclose(d.sigma, [1500.0, 1250.0])
+        np.testing.assert_allclose(d.sigma_err, [10.0, 20.0])
+        assert d.V0 == pytest.approx(3.7e-4)
+        assert d.n == 2 and d.has_uncertainty
+
+    def test_whitespace_with_underscore_units(self, tmp_path):
+        p = write(tmp_path, "t_s   sigma_Pa\n0   100\n1.5 90\n", "d.txt")
+        d = read_relaxation(p, V0="1 um/s")
+        np.testing.assert_allclose(d.sigma, [100.0, 90.0])
+        assert d.V0 == pytest.approx(1e-6)
+        assert d.sigma_err is None
+
+    def test_whitespace_with_bracket_units_containing_spaces(self, tmp_path):
+        p = write(tmp_path, "V [mm/s]  sigma [kPa]\n0.1 1\n0.01 0.5\n", "s.txt")
+        d = read_steady(p)
+        np.testing.assert_allclose(d.V, [1e-4, 1e-5])
+        np.testing.assert_allclose(d.sigma, [1000.0, 500.0])
+
+    def test_units_from_arguments_override(self, tmp_path):
+        p = write(tmp_path, "t,sigma\n0,2\n60,1\n")
+        d = read_data(p, "relaxation", x_unit="min", stress_unit="MPa")
+        np.testing.assert_allclose(d.t, [0.0, 3600.0])
+        np.testing.assert_allclose(d.sigma, [2e6, 1e6])
+
+    def test_datasets_are_frozen(self, tmp_path):
+        d = read_relaxation(write(tmp_path, "t [s], sigma [Pa]\n0, 1\n1, 0.5\n"))
+        with pytest.raises(ValueError):
+            d.sigma[0] = 3.0
+        with pytest.raises(AttributeError):
+            d.V0 = 1.0
+        assert list(d.to_dataframe().columns) == ["t_s", "sigma_Pa"]
+
+    def test_array_constructors_validate(self):
+        with pytest.raises(DataFileError, match="time must increase"):
+            RelaxationData(np.array([0.0, 2.0, 1.0]), np.ones(3))
+        with pytest.raises(DataFileError, match="must be > 0"):
+            SteadyData(np.array([0.0, 1.0]), np.ones(2))
+
+
+# (file text, the problem the message must state, the line it must name)
+MALFORMED = {
+    "non-numeric": ("t [s], sigma [kPa]\n0, 1\n1, abc\n", r"'abc' in column 'sigma' is not a "
+                                                          "number", 3),
+    "nan": ("t [s], sigma [kPa]\n0, 1\n1, nan\n2, 0.5\n", "must be finite", 3),
+    "wrong-field-count": ("t [s], sigma [kPa]\n0, 1\n1, 0.9, 7\n", "expected 2 values", 3),
+    "time-not-increasing": ("t [s], sigma [kPa]\n0, 1\n2, 0.9\n2, 0.8\n",
+                            "time 2.0 is not greater than 2.0 on line 3", 4),
+    "unknown-unit": ("t [s], sigma [kPascal]\n0, 1\n1, 0.9\n", "unknown unit 'kPascal'", 1),
+    "wrong-dimension": ("t [s], sigma [mm]\n0, 1\n1, 0.9\n", "which is not a stress", 1),
+    "time-with-velocity-unit": ("t [m/s], sigma [Pa]\n0, 1\n1, 0.9\n", "not a time", 1),
+    "no-unit": ("t [s], sigma\n0, 1\n1, 0.9\n", "column 'sigma' has no unit", 1),
+    "header-is-numbers": ("0, 1\n1, 0.9\n", "not a header", 1),
+    "negative-uncertainty": ("t [s], sigma [Pa], err [Pa]\n0, 1, 0.1\n1, 0.9, -0.1\n",
+                             "uncertainty", 3),
+    "no-data": ("# only a comment\n", "no header and no data", None),
+    "bad-V0": ("# V0 = 3 kPa\nt [s], sigma [Pa]\n0, 1\n1, 0.9\n", "not a velocity", 1),
+}
+
+
+@pytest.mark.parametrize("case", list(MALFORMED))
+def test_malformed_file_names_file_line_and_problem(tmp_path, case):
+    text, problem, line = MALFORMED[case]
+    p = write(tmp_path, text, f"{case}.csv")
+    with pytest.raises(DataFileError) as exc:
+        read_relaxation(p)
+    msg = str(exc.value)
+    assert msg.startswith(str(p))
+    if line is not None:
+        assert msg.startswith(f"{p}:{line}:"), msg
+    assert problem in msg
+
+
+def test_steady_velocity_must_be_positive(tmp_path):
+    p = write(tmp_path, "V [m/s], sigma [Pa]\n1e-3, 1\n0, 0.9\n")
+    with pytest.raises(DataFileError, match=rf"{p.name}:3: velocity 0.0 must be > 0"):
+        read_steady(p)
+
+
+def test_too_few_points_for_the_free_parameters(tmp_path):
+    d = read_relaxation(write(tmp_path, "t [s], sigma [Pa]\n0, 1\n1, 0.9\n"), V0=1e-3)
+    with pytest.raises(DataFileError, match=r"2 data point.* but 3 free parameter"):
+        d.check_enough(3)
