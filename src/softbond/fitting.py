@@ -34,7 +34,6 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 from scipy.optimize import least_squares
-from scipy.stats import qmc
 
 from ._fastrelax import RelaxationEnded, relaxation_stress
 from ._pint import to_si
@@ -653,6 +652,8 @@ def _starts(x0, lo, hi, space: _Space, n: int, spread: float, rng) -> list[NDArr
     half = np.array([math.log(spread) if lg else (spread - 1.0) for lg in space.log])
     a = np.maximum(x0 - half, lo)
     b = np.minimum(x0 + half, hi)
+    from scipy.stats import qmc  # imported here: scipy.stats costs ~0.3 s to import
+
     sampler = qmc.LatinHypercube(d=k, seed=rng)
     u = sampler.random(n)
     pts = a + u * (b - a)
@@ -839,25 +840,11 @@ def fit(data: Any, free: Sequence[str] | str, *, params: StrongBondParams | None
 
     # multi-start: screen, then local fits from the initial point and the best screened
     rng = np.random.default_rng(seed)
-    starts = [x0]
-    if n_starts > 1:
-        n_scr = n_screen if n_screen is not None else 8 * k
-        cand = _starts(x0, lo, hi, space, max(n_scr, n_starts - 1), spread, rng)
-        costs = np.array([obj.cost(c) for c in cand])
-        order = np.argsort(costs)
-        starts += [cand[i] for i in order[: n_starts - 1]]
     per_fit = max_nfev if max_nfev is not None else 100 * (k + 1)
-    fits = []
-    for s0 in starts:
-        s0 = np.clip(s0, lo, hi)
-        r = least_squares(obj, s0, bounds=(lo, hi), method="trf", jac="2-point",
-                          x_scale=1.0, max_nfev=per_fit)
-        fits.append(r)
-    costs = np.array([2 * r.cost for r in fits])
-    best = fits[int(np.argmin(costs))]
+    best, costs = _search(obj, x0, lo, hi, space, n_starts, n_screen, spread, rng, per_fit)
+    th, active = best.x, best.active_mask
     chisqr = float(costs.min())
     n_best = int(np.sum(costs <= chisqr * (1 + 1e-6) + 1e-300))
-    th = best.x
     resid = obj(th)
     if np.all(resid == obj.penalty):
         raise SoftbondError("the fit found no parameter set for which the model gives a valid "
@@ -875,7 +862,7 @@ def fit(data: Any, free: Sequence[str] | str, *, params: StrongBondParams | None
     cov_int, singular = _covariance(J)
     for i in singular:
         flags[free[i]] = "singular Jacobian: the data do not determine it"
-    at_bound = [i for i in range(k) if (best.active_mask[i] != 0
+    at_bound = [i for i in range(k) if (active[i] != 0
                                          or th[i] - lo[i] < 1e-7 * (1 + abs(lo[i]))
                                          or hi[i] - th[i] < 1e-7 * (1 + abs(hi[i])))]
     for i in at_bound:
@@ -920,9 +907,9 @@ def fit(data: Any, free: Sequence[str] | str, *, params: StrongBondParams | None
     if obj.rejections:
         notes.append(f"{obj.rejections} trial parameter set(s) gave no valid model curve and "
                      f"were rejected (last: {obj.last_rejection})")
-    if n_best < len(fits) and len(fits) > 1:
+    if n_best < len(costs) and len(costs) > 1:
         others = np.sort(costs)[n_best:]
-        notes.append(f"{len(fits) - n_best} of {len(fits)} starts ended at a higher chi-square "
+        notes.append(f"{len(costs) - n_best} of {len(costs)} starts ended at a higher chi-square "
                      f"(lowest other: {others[0]:.6g}); the best is reported")
     ds = []
     model_all = resid * obj.w + obj.y
@@ -940,7 +927,7 @@ def fit(data: Any, free: Sequence[str] | str, *, params: StrongBondParams | None
         bounds=bnds, covariance=cov, correlation=corr, chisqr=chisqr, redchi=redchi,
         aic=aic, bic=bic, ndata=ndata, nvarys=k, nfree=nfree, errors_scaled=bool(scale_covar),
         success=bool(best.success), message=str(best.message), nfev=obj.nfev,
-        n_starts=len(fits), n_best=n_best, flags=flags, datasets=tuple(ds),
+        n_starts=len(costs), n_best=n_best, flags=flags, datasets=tuple(ds),
         notes=tuple(notes))
     if sample:
         post = _sample(obj, th, lo, hi, cov_int, redchi if not has_err else 1.0,
@@ -951,6 +938,48 @@ def fit(data: Any, free: Sequence[str] | str, *, params: StrongBondParams | None
     import dataclasses
 
     return dataclasses.replace(result, elapsed=time.perf_counter() - t_start)
+
+
+def _search(obj: _Objective, x0, lo, hi, space: _Space, n_starts: int, n_screen: int | None,
+            spread: float, rng, per_fit: int):
+    """Multi-start local least squares; returns (best local fit, χ² of each local fit).
+
+    Screens Latin-hypercube points by one evaluation each, then runs local fits from
+    *x0* and from the best ``n_starts - 1`` screened points. (Stopping early once two
+    fits agree was tried and rejected: on a plateau where some parameters have no
+    effect, e.g. t_wsw beyond every bond's lifetime, two starts agree on a wrong answer.)
+    """
+    k = x0.size
+    r0 = obj(x0)
+    if obj.rejections:
+        raise ParameterError("the model has no valid curve at the initial values "
+                             f"({obj.last_rejection}); change them")
+    worst = float(np.max(np.abs(r0)))
+    starts = [x0]
+    if n_starts > 1:
+        n_scr = n_screen if n_screen is not None else 8 * k
+        cand = _starts(x0, lo, hi, space, max(n_scr, n_starts - 1), spread, rng)
+        costs = []
+        for c in cand:
+            before = obj.rejections
+            r = obj(c)
+            if obj.rejections > before:
+                costs.append(math.inf)  # no valid curve here: never a starting point
+            else:
+                costs.append(float(r @ r))
+                worst = max(worst, float(np.max(np.abs(r))))
+        order = [i for i in np.argsort(costs) if math.isfinite(costs[i])]
+        starts += [cand[i] for i in order[: n_starts - 1]]
+    # a rejected trial must cost more than anything seen at a valid one, so the
+    # optimiser always steps back from it (the residuals there are constant)
+    obj.penalty = max(obj.penalty, 10.0 * worst)
+    fits = []
+    for s0 in starts:
+        r = least_squares(obj, np.clip(s0, lo, hi), bounds=(lo, hi), method="trf",
+                          jac="2-point", x_scale="jac", max_nfev=per_fit)
+        fits.append(r)
+    chi = np.array([2 * f.cost for f in fits])
+    return fits[int(np.argmin(chi))], chi
 
 
 def _jacobian(obj: _Objective, th, lo, hi, h: float = 1e-5) -> NDArray[np.float64]:

@@ -123,8 +123,6 @@ def _read_all(args: argparse.Namespace):
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..fitting import fit
-
     _common.check_output_path(args.out)
     _common.check_plot_path(args.plot)
     _common.check_plot_path(args.corner)
@@ -141,6 +139,8 @@ def run(args: argparse.Namespace) -> int:
     if not_free:
         raise ParameterError(f"--init: {', '.join(not_free)} not named in --free (use --fix)")
     datasets = _read_all(args)
+    from ..fitting import fit
+
     result = fit(datasets, free, params=params, values={**fixed, **init},
                  bounds=_bounds(args.bounds), n_starts=args.starts, seed=args.seed,
                  sample=args.mcmc, n_steps=args.steps, n_walkers=args.walkers,

@@ -1,0 +1,69 @@
+"""Fitting: a 5-parameter joint fit to 500 points.
+
+Synthetic data (the paper's Fig 7 set for gelatin on glass, made with the
+exact solver ``softbond.relax``, 1% noise): relaxation curves after stops from
+0.37 and 0.08 mm/s (200 points each) and a steady friction curve (100 points).
+Free: sigma_star, V_star, t_wsw, gamma_hat, tau_ws, started 30% away.
+The like-for-like reference is the same single-start fit with
+``engine="exact"`` (softbond.relax at every model evaluation instead of the
+fixed-grid quadrature of softbond._fastrelax).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+import softbond as sb
+from softbond.data import RelaxationData, SteadyData
+from softbond.fitting import fit, model_stress
+
+from run import Case
+
+P = sb.preset("gelatin-5pct")
+TRUTH = {**P.to_dict(), "sigma_star": 1770.0, "V_star": 2.43e-4, "K_b": 230e3}
+FREE = ("sigma_star", "V_star", "t_wsw", "gamma_hat", "tau_ws")
+INIT = {n: TRUTH[n] * (1.3 if i % 2 == 0 else 0.7) for i, n in enumerate(FREE)}
+
+
+def _data():
+    rng = np.random.default_rng(0)
+    sets = []
+    for v0 in (0.37e-3, 0.08e-3):
+        t = np.concatenate([[0.0], np.geomspace(0.01, 300.0, 199)])
+        c = model_stress("relaxation", t, TRUTH, v0, engine="exact")
+        sets.append(RelaxationData(t, c * (1 + 0.01 * rng.standard_normal(t.size)), 0.01 * c,
+                                   V0=v0))
+    v = np.geomspace(1e-6, 3e-3, 100)
+    c = model_stress("steady", v, TRUTH)
+    sets.append(SteadyData(v, c * (1 + 0.01 * rng.standard_normal(v.size)), 0.01 * c))
+    return sets
+
+
+DATA = _data()
+_last: dict[tuple[str, int], object] = {}
+
+
+def _fit(engine: str = "fast", n_starts: int = 4):
+    r = fit(DATA, FREE, params=P, values={"K_b": 230e3, **INIT}, engine=engine,
+            n_starts=n_starts)
+    _last[engine, n_starts] = r
+    return r
+
+
+def _info(n_starts: int):
+    def info() -> str:
+        r = _last["fast", n_starts]
+        s = f"[{r.nfev} model evaluations, chi2/N = {r.chisqr / r.ndata:.3f}"
+        ref = _last.get(("exact", n_starts))
+        if ref is not None:
+            s += f"; reference: {ref.nfev} evaluations, chi2/N = {ref.chisqr / ref.ndata:.3f}"
+        return s + "]"
+    return info
+
+
+CASES = [
+    Case("fit: 5 free, 500 points, 4 starts (default)", _fit, repeat=3, info=_info(4)),
+    Case("fit: 5 free, 500 points, 1 start", lambda: _fit("fast", 1),
+         reference=lambda: _fit("exact", 1), reference_name="same fit, engine='exact'",
+         repeat=1, info=_info(1)),
+]
