@@ -24,7 +24,29 @@ from .steady import (
 
 __version__ = "0.1.0"
 
-__all__ = [
+#: Imported on first use (PEP 562): fitting pulls in scipy.optimize, data pint.
+_LAZY = {
+    "fit": "fitting",
+    "FitResult": "fitting",
+    "Posterior": "fitting",
+    "RelaxationData": "data",
+    "SteadyData": "data",
+    "read_data": "data",
+    "read_relaxation": "data",
+    "read_steady": "data",
+}
+
+
+def __getattr__(name: str):
+    if name in _LAZY:
+        import importlib
+
+        value = getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'softbond' has no attribute {name!r}")
+
+__all__ = [  # noqa: RUF022 - the lazy names are listed after the eager ones
     "PRESETS",
     "BondFrictionLaw",
     "ConfigError",
@@ -53,4 +75,12 @@ __all__ = [
     "steady_stress_slope",
     "stress_maximum",
     "zero_velocity_slope",
+    "FitResult",
+    "Posterior",
+    "RelaxationData",
+    "SteadyData",
+    "fit",
+    "read_data",
+    "read_relaxation",
+    "read_steady",
 ]
