@@ -323,7 +323,8 @@ class FitResult:
     nfev : int
         Model evaluations in total (all starts, Jacobians, error analysis).
     n_starts, n_best : int
-        Local fits run, and how many reached the best χ² (within 1e-6).
+        Local fits run, and how many reached the best χ² (within 1e-3 relative: the
+        other starts are run to a coarse tolerance, 1e-4).
     flags : dict
         Free parameter -> reason it is not identifiable.
     datasets : tuple of dict
@@ -844,7 +845,7 @@ def fit(data: Any, free: Sequence[str] | str, *, params: StrongBondParams | None
     best, costs = _search(obj, x0, lo, hi, space, n_starts, n_screen, spread, rng, per_fit)
     th, active = best.x, best.active_mask
     chisqr = float(costs.min())
-    n_best = int(np.sum(costs <= chisqr * (1 + 1e-6) + 1e-300))
+    n_best = int(np.sum(costs <= chisqr * (1 + 1e-3) + 1e-300))
     resid = obj(th)
     if np.all(resid == obj.penalty):
         raise SoftbondError("the fit found no parameter set for which the model gives a valid "
@@ -945,7 +946,8 @@ def _search(obj: _Objective, x0, lo, hi, space: _Space, n_starts: int, n_screen:
     """Multi-start local least squares; returns (best local fit, χ² of each local fit).
 
     Screens Latin-hypercube points by one evaluation each, then runs local fits from
-    *x0* and from the best ``n_starts - 1`` screened points. (Stopping early once two
+    *x0* and from the best ``n_starts - 1`` screened points to a coarse tolerance
+    (1e-4), and polishes the best of them to the default one (1e-8). (Stopping early once two
     fits agree was tried and rejected: on a plateau where some parameters have no
     effect, e.g. t_wsw beyond every bond's lifetime, two starts agree on a wrong answer.)
     """
@@ -973,13 +975,23 @@ def _search(obj: _Objective, x0, lo, hi, space: _Space, n_starts: int, n_screen:
     # a rejected trial must cost more than anything seen at a valid one, so the
     # optimiser always steps back from it (the residuals there are constant)
     obj.penalty = max(obj.penalty, 10.0 * worst)
+    # every start to a coarse tolerance; then only the best is polished
+    coarse = 1e-4 if len(starts) > 1 else 1e-8
     fits = []
     for s0 in starts:
         r = least_squares(obj, np.clip(s0, lo, hi), bounds=(lo, hi), method="trf",
-                          jac="2-point", x_scale="jac", max_nfev=per_fit)
+                          jac="2-point", x_scale="jac", max_nfev=per_fit, ftol=coarse,
+                          xtol=coarse, gtol=coarse)
         fits.append(r)
     chi = np.array([2 * f.cost for f in fits])
-    return fits[int(np.argmin(chi))], chi
+    best = fits[int(np.argmin(chi))]
+    if len(starts) > 1:
+        best = least_squares(obj, best.x, bounds=(lo, hi), method="trf", jac="2-point",
+                             x_scale="jac", max_nfev=per_fit)
+        chi = np.append(chi, 2 * best.cost)
+        chi[int(np.argmin(chi[:-1]))] = chi[-1]
+        chi = chi[:-1]
+    return best, chi
 
 
 def _jacobian(obj: _Objective, th, lo, hi, h: float = 1e-5) -> NDArray[np.float64]:
