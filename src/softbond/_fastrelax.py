@@ -13,9 +13,11 @@ with w = ln V̂ and g(w) = F(e^w) e^{-w}, F = σ̂0,
 
     \\hat t(w) = g(w_0) - g(w) + \\int_w^{w_0} g(s)\\,ds ,
 
-evaluated on 768 points from w0 down to ln 1e-9 (or w0 - 4 if lower) by
-cumulative Simpson; w(t̂) is a cubic spline through the nodes and
-σ̂c = F(e^{w(t̂)}) is evaluated exactly at the data times. Below the grid
+evaluated on 768 points from w0 down to ln 1e-9 (or w0 - 4 if lower) with
+the cubic Hermite rule (g' by fourth-order differences); w(t̂) is the cubic
+Hermite interpolant through the nodes with slopes dw/dt̂ = -1/F', and
+σ̂c = g(w) e^w with g interpolated the same way (one call of the friction law
+per curve). Below the grid
 F = cV̂ to 1e-9, so the tail is the exponential σ̂ ∝ e^{-t̂/c}. The tests hold
 this against :func:`softbond.relax` (agreement ~1e-8 relative).
 
@@ -30,13 +32,11 @@ import math
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.integrate import cumulative_simpson
-from scipy.interpolate import CubicSpline
 
 from .params import StrongBondParams
 from .steady import steady_stress, zero_velocity_slope
 
-__all__ = ["RelaxationEnded", "relaxation_stress"]
+__all__ = ["RelaxationEnded", "relaxation_from_grid", "relaxation_stress", "velocity_grid"]
 
 _N = 768
 _W_FLOOR = math.log(1e-9)
@@ -75,33 +75,77 @@ def relaxation_stress(V0_hat: float, params: StrongBondParams,
     RelaxationEnded
         If a runaway or impasse comes before the last time.
     """
-    w0 = math.log(V0_hat)
-    w_end = min(_W_FLOOR, w0 - 4.0)
-    w = np.linspace(w0, w_end, _N)
-    ev = np.exp(w)
+    ev = velocity_grid(V0_hat)
     F = np.asarray(steady_stress(ev, params), dtype=np.float64)
+    return relaxation_from_grid(V0_hat, params, t_hat, F)
+
+
+def velocity_grid(V0_hat: float) -> NDArray[np.float64]:
+    """The creep velocities V̂ at which :func:`relaxation_from_grid` needs F = σ̂0.
+
+    Several curves (and a steady curve) with the same parameters can then share
+    one call of the friction law, whose fixed cost dominates at these sizes.
+    """
+    w0 = math.log(V0_hat)
+    return np.exp(np.linspace(w0, min(_W_FLOOR, w0 - 4.0), _N))
+
+
+def relaxation_from_grid(V0_hat: float, params: StrongBondParams, t_hat: NDArray[np.float64],
+                         F: NDArray[np.float64]) -> NDArray[np.float64]:
+    """As :func:`relaxation_stress`, given F = σ̂0 on :func:`velocity_grid` (V0_hat)."""
+    w0 = math.log(V0_hat)
+    w = np.linspace(w0, min(_W_FLOOR, w0 - 4.0), _N)
+    h = w[1] - w[0]  # < 0
+    ev = np.exp(w)
     g = F / ev
-    integral = cumulative_simpson(g, x=-w, initial=0.0)  # ∫_w^{w0} g ds (w decreasing)
+    dg = _derivative(g, h)  # dg/dw
+    # ∫ g dw over each interval by the cubic Hermite rule (O(h^4))
+    step = 0.5 * h * (g[:-1] + g[1:]) + h * h / 12.0 * (dg[:-1] - dg[1:])
+    integral = np.concatenate([[0.0], -np.cumsum(step)])  # ∫_w^{w0} g ds
     t = g[0] - g + integral
     t[0] = 0.0
+    slope = dg + g  # F'(V) = dt/d(-w)
     t_max = float(t_hat[-1]) if t_hat.size else 0.0
-    dt = np.diff(t)
-    bad = np.flatnonzero(dt <= 0)
+    bad = np.flatnonzero((np.diff(t) <= 0) | (slope[1:] <= 0))
+    if slope[0] <= 0:
+        raise RelaxationEnded("runaway", 0.0, V0_hat)
     if bad.size:
         j = int(bad[0])
         if j == 0:
             raise RelaxationEnded("runaway", 0.0, V0_hat)
         if t_max >= t[j]:
             raise RelaxationEnded("impasse", float(t[j]), V0_hat)
-        t, w, F = t[: j + 1], w[: j + 1], F[: j + 1]
-    spline = CubicSpline(t, w)
+        t, w, F, slope = t[: j + 1], w[: j + 1], F[: j + 1], slope[: j + 1]
+        g, dg = g[: j + 1], dg[: j + 1]
     out = np.empty_like(t_hat)
     inside = t_hat <= t[-1]
     if np.any(inside):
-        wi = spline(t_hat[inside])
+        wi = _hermite(t, w, -1.0 / slope, t_hat[inside])
         wi = np.clip(wi, w[-1], w0)
-        out[inside] = steady_stress(np.exp(wi), params)
+        # σ̂ = g(w) e^w with g by Hermite interpolation in -w (nodes ascending)
+        out[inside] = _hermite(-w, g, -dg, -wi) * np.exp(wi)
     if np.any(~inside):  # F = c V below the grid: exponential tail
         c = zero_velocity_slope(params)
         out[~inside] = F[-1] * np.exp(-(t_hat[~inside] - t[-1]) / c)
     return out
+
+
+def _derivative(f: NDArray[np.float64], h: float) -> NDArray[np.float64]:
+    """df/dx on a uniform grid of step h, fourth order everywhere."""
+    d = np.empty_like(f)
+    d[2:-2] = (f[:-4] - 8.0 * f[1:-3] + 8.0 * f[3:-1] - f[4:]) / (12.0 * h)
+    d[0] = (-25.0 * f[0] + 48.0 * f[1] - 36.0 * f[2] + 16.0 * f[3] - 3.0 * f[4]) / (12.0 * h)
+    d[1] = (-3.0 * f[0] - 10.0 * f[1] + 18.0 * f[2] - 6.0 * f[3] + f[4]) / (12.0 * h)
+    d[-1] = (25.0 * f[-1] - 48.0 * f[-2] + 36.0 * f[-3] - 16.0 * f[-4] + 3.0 * f[-5]) / (12.0 * h)
+    d[-2] = (3.0 * f[-1] + 10.0 * f[-2] - 18.0 * f[-3] + 6.0 * f[-4] - f[-5]) / (12.0 * h)
+    return d
+
+
+def _hermite(x, y, m, xq):
+    """Cubic Hermite interpolation through (x, y) with slopes m (x increasing)."""
+    i = np.clip(np.searchsorted(x, xq, side="right") - 1, 0, x.size - 2)
+    dx = x[i + 1] - x[i]
+    s = (xq - x[i]) / dx
+    s2, s3 = s * s, s * s * s
+    return ((2 * s3 - 3 * s2 + 1) * y[i] + (s3 - 2 * s2 + s) * dx * m[i]
+            + (-2 * s3 + 3 * s2) * y[i + 1] + (s3 - s2) * dx * m[i + 1])

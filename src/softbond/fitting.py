@@ -35,7 +35,12 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.optimize import least_squares
 
-from ._fastrelax import RelaxationEnded, relaxation_stress
+from ._fastrelax import (
+    RelaxationEnded,
+    relaxation_from_grid,
+    relaxation_stress,
+    velocity_grid,
+)
 from ._pint import to_si
 from ._results import jsonable
 from .data import RelaxationData, SteadyData
@@ -615,6 +620,23 @@ class _Objective:
     def model(self, v: Mapping[str, float]) -> NDArray[np.float64]:
         p = StrongBondParams(**{n: v[n] for n in DIMENSIONLESS})
         s, V, t, _ = _scales(v, self.need_time)
+        if self.engine == "fast":
+            # one call of the friction law for every curve: its fixed cost dominates
+            parts = [d.x / V if d.kind == "steady" else velocity_grid(d.V0 / V)
+                     for d in self.datasets]
+            F = np.asarray(steady_stress(np.concatenate(parts), p), dtype=np.float64)
+            out, off = [], 0
+            for d, part in zip(self.datasets, parts, strict=True):
+                f = F[off:off + part.size]
+                off += part.size
+                if d.kind == "steady":
+                    out.append(s * f)
+                else:
+                    try:
+                        out.append(s * relaxation_from_grid(d.V0 / V, p, d.x / t, f))
+                    except RelaxationEnded as exc:
+                        raise _Rejected(str(exc)) from None
+            return np.concatenate(out)
         out = []
         for d in self.datasets:
             if d.kind == "steady":
