@@ -7,7 +7,7 @@ import scipy.special as sc
 
 import softbond as sb
 
-from run import Case
+from run import Case, _median_time
 
 X = np.logspace(-10, 2.8, 1_000_000)  # scipy's exp(x)*exp1(x) is NaN beyond x ~ 715
 V = np.logspace(-8, 5, 10_000)
@@ -20,13 +20,30 @@ def _scipy_pair():
     return np.exp(X) * e
 
 
+X_MP = np.logspace(-10, 2.8, 200)
+
+
+def _mpmath_pair():
+    import mpmath as mp
+
+    mp.mp.dps = 17
+    return [(mp.e1(x), mp.diff(lambda s, x=x: mp.gammainc(s, x), 0)) for x in X_MP]
+
+
 CASES = [
+    Case("g1_scaled, 1e6 points", lambda: sb.g1_scaled(X), reference=lambda: sc.exp1(X),
+         reference_name="scipy exp1 (target: ratio >= 0.5)", repeat=5,
+         info=lambda: f"{1e6 / _median_time(lambda: sb.g1_scaled(X), 3) / 1e6:.1f} Mpts/s"),
+    Case("e1 + g1 together, 200 points", lambda: sb.e1_g1(X_MP), reference=_mpmath_pair,
+         reference_name="mpmath e1 + diff(gammainc) at 17 digits", repeat=5,
+         reference_repeat=1),
     Case("e1_scaled, 1e6 points", lambda: sb.e1_scaled(X), reference=_scipy_pair,
          reference_name="scipy exp(x)*exp1(x)", repeat=5),
     Case("e1 + g1 together, 1e6 points", lambda: sb.e1_g1(X), reference=lambda: sc.exp1(X),
          reference_name="scipy exp1 alone", repeat=5),
     Case("steady_stress closed form, 1e4 velocities", lambda: sb.steady_stress(V, P),
-         repeat=7),
+         repeat=7,
+         info=lambda: f"{1e4 / _median_time(lambda: sb.steady_stress(V, P), 3) / 1e6:.2f}e6 V/s"),
     Case("steady_stress, 100 velocities", lambda: sb.steady_stress(V_SMALL, P),
          reference=lambda: sb.steady_stress(V_SMALL, P, method="quadrature"),
          reference_name="direct quadrature (scipy.quad)", repeat=3),

@@ -128,10 +128,21 @@ def run(args: argparse.Namespace) -> int:
     _common.check_plot_path(args.corner)
     if args.corner and not args.mcmc:
         raise ParameterError("--corner needs --mcmc")
-    params = _common.params_from_args(args)
+    exp = _common.experiment_from_args(args)
+    params = exp.params
     free = [f.strip() for f in args.free.split(",") if f.strip()]
     fixed = {k: _number_or_text(v) for k, v in _pairs(args.fix, "--fix").items()}
     init = {k: _number_or_text(v) for k, v in _pairs(args.init, "--init").items()}
+    # scales from --params FILE / --preset / --sigma-star ... as defaults (initial values
+    # of free scales, fixed values of the others); --fix and --init override them
+    defaults: dict[str, float] = {}
+    if exp.system is not None:
+        defaults = {"sigma_star": exp.system.sigma_star, "V_star": exp.system.V_star}
+        if exp.system.K_b is not None:
+            defaults["K_b"] = exp.system.K_b
+        given = set(free) | set(fixed) | set(init)
+        if "t_star" in given:  # t* = sigma*/(K_b V*): derive whichever is not given
+            defaults.pop("V_star" if "V_star" not in given else "K_b", None)
     clash = sorted(set(fixed) & set(free))
     if clash:
         raise ParameterError(f"--fix: {', '.join(clash)} also named in --free")
@@ -139,9 +150,14 @@ def run(args: argparse.Namespace) -> int:
     if not_free:
         raise ParameterError(f"--init: {', '.join(not_free)} not named in --free (use --fix)")
     datasets = _read_all(args)
+    if exp.V0 is not None:  # files without V0 take the experiment's
+        import dataclasses
+
+        datasets = [dataclasses.replace(d, V0=exp.V0)
+                    if d.kind == "relaxation" and d.V0 is None else d for d in datasets]
     from ..fitting import fit
 
-    result = fit(datasets, free, params=params, values={**fixed, **init},
+    result = fit(datasets, free, params=params, values={**defaults, **fixed, **init},
                  bounds=_bounds(args.bounds), n_starts=args.starts, seed=args.seed,
                  sample=args.mcmc, n_steps=args.steps, n_walkers=args.walkers,
                  progress=args.mcmc and not args.no_progress, engine=args.engine)

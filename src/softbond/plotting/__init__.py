@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from ._common import new_figure
 from .fit import plot_corner, plot_fit
+from .relaxation import plot_relaxation
 from .steady import plot_steady
 
-__all__ = ["new_figure", "plot_corner", "plot_fit", "plot_steady"]
+__all__ = ["new_figure", "plot_corner", "plot_fit", "plot_relaxation", "plot_steady"]
