@@ -108,3 +108,21 @@ def test_bad_arguments_exit_2(tmp_path, args, message):
     r = run_cli("fit", EXAMPLE, "--fix", "V_star=2.43e-4", *args)
     assert r.returncode == 2
     assert message in r.stderr and "Traceback" not in r.stderr
+
+
+def test_scales_and_V0_from_a_parameter_file(tmp_path):
+    # the file has no '# V0' comment: V0 and the scales come from examples/gelatin.toml
+    lines = [ln for ln in EXAMPLE.read_text().splitlines() if not ln.startswith("# V0")]
+    data = tmp_path / "no_v0.csv"
+    data.write_text("\n".join(lines) + "\n")
+    out = tmp_path / "fit.json"
+    toml = EXAMPLE.parent / "gelatin.toml"
+    r = run_cli("fit", data, "--params", toml, "--free", "sigma_star,V_star,t_wsw",
+                "--init", "V_star=3e-4", "--init", "t_wsw=2", "--out", out, "--starts", "2")
+    assert r.returncode == 0, r.stderr
+    d = json.loads(out.read_text())
+    assert d["datasets"][0]["V0"] == pytest.approx(3.7e-4, rel=1e-3)
+    assert d["parameters"]["K_b"]["role"] == "fixed"
+    for n, true in TRUTH.items():
+        p = d["parameters"][n]
+        assert abs(p["value"] - true) < 3 * p["stderr"]
