@@ -1,7 +1,7 @@
 """A fast quasi-steady relaxation curve for fitting (many model evaluations).
 
 :func:`softbond.relax` solves the quasi-steady relaxation to full accuracy
-with adaptive spectral panels and Newton inversion, about 20 ms a curve. A
+with adaptive spectral panels and Newton inversion, about 3 ms a curve. A
 fit evaluates the model hundreds of times, so here the same quadrature
 (MODEL.md, "Quasi-steady relaxation") is done on one fixed grid, which also
 makes the curve a smooth function of the parameters (no adaptive choices

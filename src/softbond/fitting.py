@@ -147,8 +147,8 @@ def model_stress(kind: str, x: Any, values: Mapping[str, float], V0: float | Non
         Pull velocity, m/s (relaxation only).
     engine : {"fast", "exact"}
         Relaxation solver: ``"fast"``, the fixed-grid quadrature of
-        :mod:`softbond._fastrelax` (about 1 ms a curve, within ~2e-7 of the
-        exact one), or ``"exact"``, :func:`softbond.relax` (about 20 ms).
+        :mod:`softbond._fastrelax` (about 0.5 ms a curve, within ~1e-7 of the
+        exact one), or ``"exact"``, :func:`softbond.relax` (about 3 ms).
 
     Returns
     -------
