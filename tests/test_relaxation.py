@@ -161,3 +161,23 @@ def test_tables_and_times_argument(tmp_path):
     back = np.genfromtxt(tmp_path / "r.csv", delimiter=",", names=True)
     assert np.array_equal(back["sigma_hat"], r.sigma_hat)
     assert np.allclose(r.bonds, sb.steady_state(r.V_hat, r.params).bonds, rtol=0, atol=0)
+
+
+def test_random_parameter_sets_never_fail():
+    # the parameter box of the steady-state checks; every relaxation either
+    # completes or reports its event, with finite, decreasing output
+    rng = np.random.default_rng(1)
+    for _ in range(150):
+        p = sb.StrongBondParams(
+            u_w=float(np.exp(rng.uniform(np.log(0.01), np.log(100)))),
+            u_ws=float(np.exp(rng.uniform(0, np.log(1e3)))),
+            t_wsw=float(rng.uniform(0, 50)),
+            tau_ws=float(np.exp(rng.uniform(np.log(0.01), np.log(100)))),
+            lambda_ws=float(np.exp(rng.uniform(np.log(0.1), np.log(20)))),
+            gamma_hat=float(rng.uniform(0, 5)))
+        v0 = float(np.exp(rng.uniform(np.log(1e-3), np.log(100))))
+        r = sb.relax(v0, p, t_end=20.0, n=40)
+        assert r.event in ("completed", "runaway", "impasse")
+        assert np.all(np.isfinite(r.sigma_hat)) and np.all(np.diff(r.sigma_hat) <= 0)
+        if r.event == "runaway":
+            assert sb.steady_stress_slope(v0, p) <= 1e-9 * sb.steady_stress(v0, p) / v0

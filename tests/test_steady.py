@@ -178,3 +178,12 @@ def test_finite_and_no_warnings_over_parameter_box():
         assert np.all(s.bonds < 1) and math.isfinite(c) and c > 0
 
     check()
+
+
+def test_linear_regime_continuous_through_asymptotic_branch():
+    # z = u_w/V passes 1e130 (asymptotic special-function branch) and 1e154
+    # (where the continued fraction's K would be subnormal): F/V stays = c
+    for p in (PARAM_SETS["base"], PARAM_SETS["gelatin"]):
+        v = np.logspace(-170, -120, 200)
+        ratio = sb.steady_stress(v, p) / v
+        assert np.max(np.abs(ratio / sb.zero_velocity_slope(p) - 1)) < 1e-13

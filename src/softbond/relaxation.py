@@ -62,6 +62,7 @@ _XN = np.cos(np.pi * np.arange(_M) / (_M - 1))  # from +1 down to -1
 _VINV = np.linalg.inv(cheb.chebvander(_XN, _M - 1))
 _TAIL_TOL = 1e-14  # accept a panel when its last coefficients are below this (relative)
 _H_START, _H_MAX, _H_MIN = 0.25, 8.0, 1e-4
+_H_NOISE, _TAIL_TOL_NOISE = 1.0 / 128, 1e-10  # panels narrower than this: noise tolerance
 _U_FLOOR = math.log(1e-300)
 _SIGN_X = np.linspace(1.0, -1.0, 65)  # where F' is checked on each panel
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(10)
@@ -182,7 +183,10 @@ def _fit_panel(law: FrictionLaw, hi: float, h: float):
                               f"{math.exp(hi):.6g}")
         coef = _VINV @ vals
         scale = np.max(np.abs(coef))
-        if np.max(np.abs(coef[-3:])) <= _TAIL_TOL * scale or h <= _H_MIN:
+        # on narrow panels the tail is rounding noise of F (up to ~1e-12 where the
+        # closed form cancels), not missing resolution: accept it there
+        tol = _TAIL_TOL if h > _H_NOISE else _TAIL_TOL_NOISE
+        if np.max(np.abs(coef[-3:])) <= tol * scale or h <= _H_MIN:
             if h <= _H_MIN:
                 raise SolverError(f"the friction law is not smooth near V_hat = "
                                   f"{math.exp(hi):.6g}: panels of width {h:g} in ln V "

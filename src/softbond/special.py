@@ -190,8 +190,10 @@ def _core_kernel(x):
 def scaled_log_scalar(x: float, lx: float):
     """Mantissa/log-scale form of (e^x E1, K) at one point; see
     :func:`scaled_log_form`."""
-    if lx > 690.0:  # x > 1e299: asymptotic, error ~ 1/x
-        return 1.0, -lx, 1.0, -2.0 * lx
+    if lx > 300.0:  # x > 1e130: asymptotic series (K = (1 - 3/x + ...)/x²), error ~ 1/x²;
+        # the continued fraction's dC/da ~ 1/x² would be subnormal beyond x ~ 1e154
+        inv = 1.0 / x if x < np.inf else 0.0
+        return 1.0 - inv, -lx, 1.0 - 3.0 * inv, -2.0 * lx
     if lx > 0.0:
         c, dc = _cf_scalar(x)
         return x * c, -lx, (x * dc) * x, -2.0 * lx
