@@ -12,8 +12,11 @@ values, and the quantities to compute at every grid point:
   from V̂0 (Eqs 43-45; :func:`softbond.relax`): the decay constant c,
   σ̂0(V̂0), σ̂c at given times, the times to fall to given fractions of
   σ̂0, the tail amplitude and how it ended (the *event*);
-- ``[quantities.reslide]``: the re-slide peak of the time-dependent model
-  (pending: needs ``softbond.dynamics``).
+- ``[quantities.reslide]``: slide-hold-slide in the time-dependent model
+  (:func:`softbond.slide_hold_slide`, which needs κ = ``kappa``): per hold
+  time the peak stress on re-sliding, the peak minus σ̂0(V̂), whether the
+  peak lies inside the re-slide, and how the simulation ended
+  (``reslide_event``).
 
 The grid is flattened in C order and cut into contiguous *chunks* of
 ``chunk_size`` points; one chunk is one task (:func:`compute_chunk`), so a
@@ -30,7 +33,8 @@ Points where the relaxation runs away, hits an impasse or the solver fails
 are data, not errors: the ``event`` variable (int8 with CF
 ``flag_values``/``flag_meanings``) says what happened and the quantities
 that do not exist there are masked (NaN in memory, ``_FillValue`` in the
-file; the file holds no NaN). Every masked value has a non-zero event.
+file; the file holds no NaN). Every masked value has a non-zero event
+(``reslide_event`` for the re-slide outputs).
 """
 
 from __future__ import annotations
@@ -52,6 +56,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ._io import atomic_path, atomic_write
+from .dynamics import DEFAULT_DT, slide_hold_slide
 from .errors import ConfigError, ParameterError, SoftbondError, SolverError
 from .params import StrongBondParams, preset, preset_names
 from .relaxation import relax
@@ -60,6 +65,8 @@ from .steady import steady_state, steady_stress, zero_velocity_slope
 __all__ = [
     "EVENT_CODES",
     "FILL_VALUE",
+    "INTERIOR_PEAK_CODES",
+    "RESLIDE_EVENT_CODES",
     "Axis",
     "ChunkDone",
     "PlotOptions",
@@ -84,6 +91,12 @@ FILL_VALUE = 9.969209968386869e36
 
 #: Event codes of the ``event`` variable.
 EVENT_CODES = {"completed": 0, "runaway": 1, "impasse": 2, "solver_error": 3}
+
+#: Event codes of the ``reslide_event`` variable (same numbers as EVENT_CODES).
+RESLIDE_EVENT_CODES = {"completed": 0, "solver_error": 3}
+
+#: Codes of the ``interior_peak`` variable (-1 where the simulation failed).
+INTERIOR_PEAK_CODES = {"not_computed": -1, "rising_at_end": 0, "interior_peak": 1}
 
 _PARAM_AXES = ("u_w", "u_ws", "u_s", "t_wsw", "tau_ws", "lambda_ws", "gamma_hat")
 _OTHER_AXES = ("V0", "kappa")
@@ -114,8 +127,28 @@ _RELAX_OUTPUTS = {
 #: relaxation outputs that need a full relax() call (the others are closed forms)
 _NEEDS_PATH = ("tail_amplitude", "sigma_c", "time_to_fraction", "event", "event_t_hat")
 
+_RESLIDE_OUTPUTS = {
+    # spec name = variable name: long name (all but reslide_event have a hold_time dimension)
+    "peak_sigma_hat": "peak stress sigma/sigma* on re-sliding after the hold (static friction)",
+    "peak_minus_steady": "re-slide peak minus the steady stress sigma0(V_hat)/sigma* "
+                         "(the overshoot)",
+    "peak_delay_t_hat": "time t/tau_w from the start of the re-slide to its peak",
+    "hold_end_sigma_hat": "stress sigma/sigma* at the end of the hold",
+    "hold_end_strong_bonds": "strong bond fraction N_s/N0 at the end of the hold",
+    "interior_peak": "whether the re-slide peak lies inside the re-slide (an overshoot) "
+                     "or the stress was still rising at its end",
+    "reslide_event": "how the slide-hold-slide simulation ended",
+}
+_RESLIDE_DEFAULT = ("peak_sigma_hat", "peak_minus_steady", "interior_peak", "reslide_event")
+#: integer-valued variables and their codes
+_FLAG_VARIABLES = {"event": EVENT_CODES, "reslide_event": RESLIDE_EVENT_CODES,
+                   "interior_peak": INTERIOR_PEAK_CODES}
+
 #: rough cost per grid point, in seconds, for the default chunk size
 _COST_RELAX, _COST_STEADY_PER_V, _COST_CHEAP = 0.025, 3e-4, 2e-5
+#: slide_hold_slide, per hold: (_COST_HOLD + _COST_RESLIDE_PER_T * reslide_duration) / dt
+#: (measured: 25-290 ms a hold at dt = 0.01 for re-slides of 20-1700 tau_w, ~1/dt)
+_COST_HOLD, _COST_RESLIDE_PER_T = 1e-3, 1e-6
 _CHUNK_SECONDS, _MIN_CHUNKS = 2.0, 16
 
 
@@ -173,6 +206,36 @@ class RelaxationQuery:
 
 
 @dataclass(frozen=True)
+class ReslideQuery:
+    """Slide-hold-slide at every grid point (:func:`softbond.slide_hold_slide`).
+
+    ``V_hat`` is the sliding velocity before and after each hold. The hold
+    times and the re-slide duration are in τ_w, or in the relaxation scale
+    κ t̂ = t/t* when ``relax_units`` (then divided by each point's κ);
+    ``reslide_duration`` None is slide_hold_slide's default. ``dt`` is the
+    resolution of :func:`softbond.simulate`.
+    """
+
+    V_hat: float
+    hold_times: tuple[float, ...]
+    outputs: tuple[str, ...]
+    relax_units: bool = False
+    reslide_duration: float | None = None
+    reslide_relax_units: bool = False
+    dt: float = DEFAULT_DT
+
+    def inputs(self, kappa: float) -> tuple[NDArray[np.float64], float | None]:
+        """Hold times and re-slide duration in τ_w at stiffness ratio *kappa*."""
+        holds = np.asarray(self.hold_times, dtype=np.float64)
+        if self.relax_units:
+            holds = holds / kappa
+        re = self.reslide_duration
+        if re is not None and self.reslide_relax_units:
+            re = re / kappa
+        return holds, re
+
+
+@dataclass(frozen=True)
 class SweepSpec:
     """A parsed sweep specification (see :func:`parse_spec` for the format).
 
@@ -186,7 +249,7 @@ class SweepSpec:
     fixed : dict
         The ``[fixed]`` table as given (``preset``, parameters, ``V0``,
         ``kappa``).
-    steady, relaxation : query or None
+    steady, relaxation, reslide : query or None
         What to compute.
     chunk_size : int
         Grid points per task.
@@ -205,6 +268,7 @@ class SweepSpec:
     relaxation: RelaxationQuery | None
     chunk_size: int
     title: str = ""
+    reslide: ReslideQuery | None = None
     source: str = "<spec>"
     text: str = field(default="", compare=False)
 
@@ -264,10 +328,13 @@ class SweepSpec:
             for o in self.relaxation.outputs:
                 extra = {"sigma_c": ("t_hat",), "time_to_fraction": ("fraction",)}.get(o, ())
                 out[o] = extra
+        if self.reslide is not None:
+            for o in self.reslide.outputs:
+                out[o] = () if o == "reslide_event" else ("hold_time",)
         return out
 
     def extra_coords(self) -> dict[str, tuple[float, ...]]:
-        """Coordinates of the non-grid dimensions (V_hat, t_hat, fraction)."""
+        """Coordinates of the non-grid dimensions (V_hat, t_hat, fraction, hold_time)."""
         out: dict[str, tuple[float, ...]] = {}
         if self.steady is not None:
             out["V_hat"] = self.steady.V_hat
@@ -276,12 +343,14 @@ class SweepSpec:
                 out["t_hat"] = self.relaxation.times
             if "time_to_fraction" in self.relaxation.outputs:
                 out["fraction"] = self.relaxation.fractions
+        if self.reslide is not None:
+            out["hold_time"] = self.reslide.hold_times
         return out
 
     # -- identity ---------------------------------------------------------
     def to_dict(self) -> dict[str, Any]:
         """The normalised spec as plain data (what the hash is taken of)."""
-        return {
+        out = {
             "format": FORMAT_VERSION,
             "title": self.title,
             "axes": [{"name": a.name, "spacing": a.spacing, "values": [repr(v) for v in a.values]}
@@ -299,6 +368,14 @@ class SweepSpec:
                 "t_end": repr(self.relaxation.t_end)},
             "chunk_size": self.chunk_size,
         }
+        if self.reslide is not None:  # absent otherwise: older specs keep their hash
+            r = self.reslide
+            out["reslide"] = {
+                "V_hat": repr(r.V_hat), "hold_times": [repr(v) for v in r.hold_times],
+                "outputs": list(r.outputs), "relax_units": r.relax_units,
+                "reslide_duration": repr(r.reslide_duration),
+                "reslide_relax_units": r.reslide_relax_units, "dt": repr(r.dt)}
+        return out
 
     @property
     def hash(self) -> str:
@@ -411,12 +488,24 @@ def parse_spec(text: str, source: str = "<spec>") -> SweepSpec:
         fractions = [0.5, 0.1]       # of sigma0, for time_to_fraction
         t_end = 50.0                 # optional: end of the solved path
 
+        [quantities.reslide]         # slide-hold-slide; needs kappa (fixed or grid)
+        V_hat = 1.0                  # sliding velocity before and after each hold
+        hold_times = [1.0, 10.0, 100.0]   # tau_w ... or hold_times_relax (t/t*)
+        reslide_duration = 60.0      # optional, tau_w (or reslide_duration_relax)
+        dt = 0.02                    # optional resolution of simulate (default 0.01)
+        outputs = ["peak_sigma_hat", "peak_minus_steady", "interior_peak",
+                   "reslide_event"]  # default; also peak_delay_t_hat,
+                                     # hold_end_sigma_hat, hold_end_strong_bonds
+
     All values are dimensionless. A parameter is either fixed or a grid
     axis, not both; ``u_ws`` and ``u_s`` are alternatives. Relaxation
     outputs default to ``decay_constant``, ``sigma0_hat`` and ``event``,
     plus ``sigma_c`` if ``times`` is given and ``time_to_fraction`` if
     ``fractions`` is; ``event`` is always included when an output needs the
-    relaxation path. An optional ``[plot]`` table (``variable``, ``x``,
+    relaxation path. Re-slide outputs have a ``hold_time`` dimension (its
+    coordinates as given, in τ_w or, for ``hold_times_relax``, in κ t̂ =
+    t/t*, divided by each point's κ for the simulation); ``reslide_event``
+    is always included. An optional ``[plot]`` table (``variable``, ``x``,
     ``y``, ``select = { dim = value }``) names the slice ``--plot`` draws.
 
     Parameters
@@ -505,11 +594,7 @@ def parse_spec(text: str, source: str = "<spec>") -> SweepSpec:
     _check_keys(source, "quantities", quantities, ("steady", "relaxation", "reslide"))
     if not quantities:
         raise _cfg(source, "quantities", "name at least one of [quantities.steady], "
-                                          "[quantities.relaxation]")
-    if "reslide" in quantities:
-        raise _cfg(source, "quantities.reslide",
-                   "the re-slide peak needs the time-dependent model (softbond.dynamics), "
-                   "which is not available in this version yet")
+                                          "[quantities.relaxation], [quantities.reslide]")
     steady = None
     if "steady" in quantities:
         q = _table(source, "quantities.steady", quantities["steady"])
@@ -528,10 +613,18 @@ def parse_spec(text: str, source: str = "<spec>") -> SweepSpec:
         if "V0" not in given:
             raise _cfg(source, "fixed.V0", "missing: the relaxation needs the pulling "
                                             "velocity V0/V* (in [fixed] or [grid])")
-    if "kappa" in given:
+    reslide = None
+    if "reslide" in quantities:
+        reslide = _parse_reslide(source, _table(source, "quantities.reslide",
+                                                quantities["reslide"]))
+        if "kappa" not in given:
+            raise _cfg(source, "fixed.kappa", "missing: the re-slide needs the stiffness "
+                                               "ratio kappa = K_b/(M N0) (in [fixed] or "
+                                               "[grid])")
+    elif "kappa" in given:
         key = "grid.kappa" if "kappa" in grid_in else "fixed.kappa"
-        raise _cfg(source, key, "no requested quantity depends on kappa (only the re-slide "
-                                "peak of the time-dependent model does)")
+        raise _cfg(source, key, "no requested quantity depends on kappa (only "
+                                "[quantities.reslide] does)")
     if "V0" in grid_in and relaxation is None:
         raise _cfg(source, "grid.V0", "no requested quantity depends on V0 "
                                       "(only [quantities.relaxation] does)")
@@ -539,11 +632,13 @@ def parse_spec(text: str, source: str = "<spec>") -> SweepSpec:
     n_points = math.prod(len(a) for a in axes)
     chunk = sweep.get("chunk_size")
     if chunk is None:
-        chunk = _default_chunk_size(n_points, steady, relaxation)
+        chunk = _default_chunk_size(n_points, steady, relaxation,
+                                    _reslide_cost(reslide, axes, base, fixed))
     elif isinstance(chunk, bool) or not isinstance(chunk, int) or chunk < 1:
         raise _cfg(source, "sweep.chunk_size", f"must be an integer >= 1; got {chunk!r}")
     spec = SweepSpec(axes=axes, base=base, fixed=fixed, steady=steady, relaxation=relaxation,
-                     chunk_size=int(chunk), title=title, source=source, text=text)
+                     chunk_size=int(chunk), title=title, source=source, text=text,
+                     reslide=reslide)
     if "plot" in doc:
         plot_options(spec, doc["plot"])  # validate now, not after the computation
     return spec
@@ -595,9 +690,67 @@ def _parse_relaxation(source: str, q: dict[str, Any]) -> RelaxationQuery:
     return RelaxationQuery(tuple(outs), times, fractions, t_end)
 
 
+_RESLIDE_KEYS = ("V_hat", "hold_times", "hold_times_relax", "reslide_duration",
+                 "reslide_duration_relax", "dt", "outputs")
+
+
+def _parse_reslide(source: str, q: dict[str, Any]) -> ReslideQuery:
+    sec = "quantities.reslide"
+    _check_keys(source, sec, q, _RESLIDE_KEYS)
+    if "V_hat" not in q:
+        raise _cfg(source, f"{sec}.V_hat", "missing: the sliding velocity V/V* before and "
+                                            "after each hold")
+    v = _number(source, f"{sec}.V_hat", q["V_hat"], positive=True)
+    hk = [k for k in ("hold_times", "hold_times_relax") if k in q]
+    if len(hk) != 1:
+        raise _cfg(source, f"{sec}.hold_times", "give hold_times (tau_w) or hold_times_relax "
+                                                 "(kappa t_hat = t/t*), one of them")
+    holds = _number_list(source, f"{sec}.{hk[0]}", q[hk[0]], positive=True)
+    if len(set(holds)) != len(holds):
+        raise _cfg(source, f"{sec}.{hk[0]}", "values must be distinct")
+    rk = [k for k in ("reslide_duration", "reslide_duration_relax") if k in q]
+    if len(rk) > 1:
+        raise _cfg(source, f"{sec}.reslide_duration", "give reslide_duration (tau_w) or "
+                                                       "reslide_duration_relax (t/t*), not both")
+    re = _number(source, f"{sec}.{rk[0]}", q[rk[0]], positive=True) if rk else None
+    dt = _number(source, f"{sec}.dt", q["dt"], positive=True) if "dt" in q else DEFAULT_DT
+    outs = list(_outputs(source, f"{sec}.outputs", q.get("outputs"), tuple(_RESLIDE_OUTPUTS),
+                         _RESLIDE_DEFAULT))
+    if "reslide_event" not in outs:
+        outs.append("reslide_event")  # masked values need their explanation
+    return ReslideQuery(v, holds, tuple(outs), relax_units=hk[0].endswith("_relax"),
+                        reslide_duration=re,
+                        reslide_relax_units=bool(rk) and rk[0].endswith("_relax"), dt=dt)
+
+
+def _reslide_cost(q: ReslideQuery | None, axes: Sequence[Axis], base: StrongBondParams,
+                  fixed: Mapping[str, Any]) -> float:
+    """Rough seconds per grid point of a slide-hold-slide query (0 if none).
+
+    The re-slide duration, when not given, is slide_hold_slide's default
+    ``max(20, 3 sigma0/(kappa V))``, taken at the base parameters and the
+    smallest kappa of the grid (the longest re-slide).
+    """
+    if q is None:
+        return 0.0
+    kappas = [float(fixed["kappa"])] if "kappa" in fixed else \
+        [v for a in axes if a.name == "kappa" for v in a.values]
+    kappa = min(kappas)
+    re = q.reslide_duration
+    if re is None:
+        try:
+            sigma0 = float(steady_state(q.V_hat, base).sigma_hat)
+        except SoftbondError:  # only an estimate
+            sigma0 = 1.0
+        re = max(20.0, 3.0 * sigma0 / (kappa * q.V_hat))
+    elif q.reslide_relax_units:
+        re = re / kappa
+    return len(q.hold_times) * (_COST_HOLD + _COST_RESLIDE_PER_T * re) / q.dt
+
+
 def _default_chunk_size(n_points: int, steady: SteadyQuery | None,
-                        relaxation: RelaxationQuery | None) -> int:
-    cost = _COST_CHEAP
+                        relaxation: RelaxationQuery | None, reslide_cost: float = 0.0) -> int:
+    cost = _COST_CHEAP + reslide_cost
     if steady is not None:
         cost += _COST_STEADY_PER_V * len(steady.V_hat)
     if relaxation is not None and relaxation.needs_path:
@@ -707,17 +860,20 @@ def evaluate_point(spec: SweepSpec, index: int) -> dict[str, Any]:
     :func:`softbond.steady_state`, :func:`softbond.zero_velocity_slope`,
     :func:`softbond.steady_stress` and :func:`softbond.relax` (with
     ``RelaxationResult.sigma_at`` and ``time_to_fraction`` at each time and
-    fraction). A value that does not exist (past a runaway or impasse, or
-    the solver failed) is NaN and the ``event`` entry says why.
+    fraction), and one :func:`softbond.slide_hold_slide` call for all the
+    hold times. A value that does not exist (past a runaway or impasse, or
+    the solver failed) is NaN and the ``event`` (``reslide_event``) entry
+    says why.
 
     Returns
     -------
     dict
-        Variable name -> float, 1-D array (for the V_hat, t_hat and
-        fraction dimensions) or int (``event``); ``"message"`` holds the
-        solver's message on a solver error, else "".
+        Variable name -> float, 1-D array (for the V_hat, t_hat, fraction
+        and hold_time dimensions) or int (``event``, ``reslide_event``;
+        ``interior_peak`` is an int array); ``"message"`` holds the
+        solvers' messages on a solver error, else "".
     """
-    params, v0, _ = spec.point(index)
+    params, v0, kappa = spec.point(index)
     out: dict[str, Any] = {"message": ""}
     if spec.steady is not None:
         vs = np.asarray(spec.steady.V_hat, dtype=np.float64)
@@ -765,7 +921,40 @@ def evaluate_point(spec: SweepSpec, index: int) -> dict[str, Any]:
                     out["message"] = "relaxation: a summary came out non-finite"
         for o in q.outputs:
             out[o] = res[o]
+    if spec.reslide is not None:
+        out.update(_evaluate_reslide(spec.reslide, params, kappa, out))
     return out
+
+
+def _evaluate_reslide(q: ReslideQuery, params: StrongBondParams, kappa: float | None,
+                      out: dict[str, Any]) -> dict[str, Any]:
+    assert kappa is not None  # parse_spec requires it
+    holds, re = q.inputs(kappa)
+    n = holds.size
+    res: dict[str, Any] = {name: np.full(n, np.nan) for name in _RESLIDE_OUTPUTS}
+    res["interior_peak"] = np.full(n, INTERIOR_PEAK_CODES["not_computed"], dtype=np.int8)
+    res["reslide_event"] = RESLIDE_EVENT_CODES["completed"]
+    message = ""
+    try:
+        r = slide_hold_slide(q.V_hat, holds, params, kappa=kappa, reslide_duration=re, dt=q.dt)
+    except SolverError as exc:
+        r = None
+        message = f"reslide: {exc}"
+    if r is not None:
+        res.update(peak_sigma_hat=r.peak_sigma_hat, peak_minus_steady=r.peak_minus_steady,
+                   peak_delay_t_hat=r.peak_delay_t_hat,
+                   hold_end_sigma_hat=r.hold_end_sigma_hat,
+                   hold_end_strong_bonds=r.hold_end_strong_bonds,
+                   interior_peak=r.interior_peak.astype(np.int8))
+        if not all(np.all(np.isfinite(res[o])) for o in q.outputs
+                   if o not in ("interior_peak", "reslide_event")):
+            message = "reslide: a result came out non-finite"
+    if message:
+        res = {name: np.full(n, np.nan) for name in _RESLIDE_OUTPUTS}
+        res["interior_peak"] = np.full(n, INTERIOR_PEAK_CODES["not_computed"], dtype=np.int8)
+        res["reslide_event"] = RESLIDE_EVENT_CODES["solver_error"]
+        out["message"] = "; ".join(m for m in (out["message"], message) if m)
+    return {o: res[o] for o in q.outputs}
 
 
 def compute_chunk(spec: SweepSpec, chunk: int) -> dict[str, Any]:
@@ -789,7 +978,8 @@ def compute_chunk(spec: SweepSpec, chunk: int) -> dict[str, Any]:
     arrays: dict[str, NDArray] = {}
     for name, edims in spec.variables().items():
         shape = (n, *(len(extra[d]) for d in edims))
-        arrays[name] = np.zeros(n, dtype=np.int8) if name == "event" else np.empty(shape)
+        arrays[name] = np.zeros(shape, dtype=np.int8) if name in _FLAG_VARIABLES \
+            else np.empty(shape)
     messages: list[tuple[int, str]] = []
     for j in range(n):
         vals = evaluate_point(spec, start + j)
@@ -1124,12 +1314,15 @@ class SweepRun:
         """The result as an :class:`xarray.Dataset` from the chunk files (all present).
 
         Dimensions: the grid axes in spec order, then ``V_hat`` (steady
-        velocities), ``t_hat`` (observation times) or ``fraction`` as the
-        variable needs. Float variables are NaN where the quantity does
-        not exist; ``event`` says why. Attributes: ``units = "1"``
-        (dimensionless) and ``long_name`` on every variable and
-        coordinate, the spec (TOML and normalised JSON) and its hash, and
-        counts of each event.
+        velocities), ``t_hat`` (observation times), ``fraction`` or
+        ``hold_time`` (re-slide hold durations) as the variable needs.
+        Float variables are NaN where the quantity does not exist;
+        ``event`` (``reslide_event`` for the re-slide outputs) says why.
+        Attributes: ``units = "1"`` (dimensionless) and ``long_name`` on
+        every variable and coordinate (``flag_values``/``flag_meanings`` on
+        the int8 ``event``, ``reslide_event`` and ``interior_peak``), the
+        spec (TOML and normalised JSON) and its hash, and counts of each
+        event (``n_completed``, ..., ``n_reslide_completed``, ...).
 
         Raises
         ------
@@ -1147,7 +1340,8 @@ class SweepRun:
         flat = {}
         for name, edims in variables.items():
             shape = (spec.n_points, *(len(extra[d]) for d in edims))
-            flat[name] = np.zeros(shape, np.int8) if name == "event" else np.empty(shape)
+            flat[name] = np.zeros(shape, np.int8) if name in _FLAG_VARIABLES \
+                else np.empty(shape)
         covered = np.zeros(spec.n_points, dtype=np.int64)
         for k in range(spec.n_chunks):
             path = self._part(k)
@@ -1176,19 +1370,24 @@ class SweepRun:
         long_extra = {"V_hat": "steady sliding velocity V/V*",
                       "t_hat": "time since the stop t/t*",
                       "fraction": "fraction of sigma0(V0)"}
+        if spec.reslide is not None:
+            long_extra["hold_time"] = ("hold duration kappa t_h = t_h/t* (relaxation time)"
+                                       if spec.reslide.relax_units
+                                       else "hold duration t_h/tau_w")
         for d, vals in extra.items():
             coords[d] = xr.Variable(d, np.asarray(vals), {"long_name": long_extra[d],
                                                           "units": "1"})
         data_vars = {}
         for name, edims in variables.items():
             arr = flat[name].reshape((*spec.shape, *flat[name].shape[1:]))
-            long = _RELAX_OUTPUTS.get(name) or next(
+            long = _RELAX_OUTPUTS.get(name) or _RESLIDE_OUTPUTS.get(name) or next(
                 ln for (v, ln) in _STEADY_OUTPUTS.values() if v == name)
             attrs = {"long_name": long, "units": "1"}
-            if name == "event":
+            if name in _FLAG_VARIABLES:
+                codes = _FLAG_VARIABLES[name]
                 attrs = {"long_name": long,
-                         "flag_values": np.array(list(EVENT_CODES.values()), np.int8),
-                         "flag_meanings": " ".join(EVENT_CODES)}
+                         "flag_values": np.array(list(codes.values()), np.int8),
+                         "flag_meanings": " ".join(codes)}
             data_vars[name] = xr.Variable((*spec.dims, *edims), arr, attrs)
         attrs = {
             "title": spec.title or "softbond parameter sweep",
@@ -1209,6 +1408,10 @@ class SweepRun:
             ev = flat["event"]
             for name, code in EVENT_CODES.items():
                 attrs[f"n_{name}"] = int(np.count_nonzero(ev == code))
+        if "reslide_event" in variables:
+            ev = flat["reslide_event"]
+            for name, code in RESLIDE_EVENT_CODES.items():
+                attrs[f"n_reslide_{name}"] = int(np.count_nonzero(ev == code))
         errs = [f"{i}: {m}" for i, m in self._all_messages()[:5]]
         if errs:
             attrs["solver_errors"] = "\n".join(errs)

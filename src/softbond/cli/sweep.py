@@ -22,7 +22,8 @@ def register(sub) -> None:
         "sweep",
         help="parameter sweep from a TOML spec to netCDF, on dask (local or a cluster)",
         description="Evaluate the quantities a TOML spec names (steady stress and bond "
-                    "fractions, relaxation summaries) over its grid and write an xarray "
+                    "fractions, relaxation summaries, slide-hold-slide re-slide peaks) over "
+                    "its grid and write an xarray "
                     "Dataset to netCDF. By default a LocalCluster with one worker process "
                     "per core runs the chunks; --scheduler uses a running cluster. Finished "
                     "chunks are kept in OUT.parts/ so that an interrupted sweep, run again "
@@ -88,6 +89,10 @@ def run(args: argparse.Namespace) -> int:
         counts = ", ".join(f"{n} {ds.attrs[f'n_{n}']}" for n in sw.EVENT_CODES
                            if f"n_{n}" in ds.attrs)
         line += f"; events: {counts}"
+    if "n_reslide_completed" in ds.attrs:
+        counts = ", ".join(f"{n} {ds.attrs[f'n_reslide_{n}']}" for n in sw.RESLIDE_EVENT_CODES
+                           if f"n_reslide_{n}" in ds.attrs)
+        line += f"; re-slide: {counts}"
     print(line, file=sys.stderr)
     if ds.attrs.get("solver_errors"):
         print(f"softbond: solver errors (first few, by flat index):\n"

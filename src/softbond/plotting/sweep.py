@@ -56,7 +56,8 @@ def plot_sweep_map(ds, variable: str, x: str, y: str, *,
     -------
     matplotlib.figure.Figure
         Masked cells (no value: runaway, impasse, solver error) are grey;
-        for ``event`` the cells are coloured by event.
+        for a flag variable (``event``, ``reslide_event``, ``interior_peak``)
+        the cells are coloured by its flag meanings.
     """
     from matplotlib.colors import BoundaryNorm, ListedColormap, LogNorm, Normalize
 
@@ -78,13 +79,18 @@ def plot_sweep_map(ds, variable: str, x: str, y: str, *,
     fig, axes = new_figure(1, width=6.4, height=4.8)
     ax = axes[0][0]
     xe, ye = _edges(xs, xlog), _edges(ys, ylog)
-    if variable == "event":
+    if "flag_meanings" in ds[variable].attrs:  # event, reslide_event, interior_peak
         names = str(ds[variable].attrs.get("flag_meanings", "")).split()
         codes = list(np.asarray(ds[variable].attrs.get("flag_values", range(len(names)))))
-        cmap = ListedColormap(["#4c9be8", "#e8744c", "#9b4ce8", "#555555"][: len(codes)])
+        palette = {"completed": "#4c9be8", "runaway": "#e8744c", "impasse": "#9b4ce8",
+                   "solver_error": "#555555", "not_computed": "#555555",
+                   "rising_at_end": "#e8c84c", "interior_peak": "#4c9be8"}
+        cmap = ListedColormap([palette.get(n, f"C{i}") for i, n in enumerate(names)])
         norm = BoundaryNorm(np.arange(len(codes) + 1) - 0.5, cmap.N)
-        mesh = ax.pcolormesh(xe, ye, vals, cmap=cmap, norm=norm)
-        cb = fig.colorbar(mesh, ax=ax, ticks=codes)
+        # colour by position in flag_values (codes need not be 0, 1, 2, ...)
+        index = np.searchsorted(np.asarray(codes), vals)
+        mesh = ax.pcolormesh(xe, ye, index, cmap=cmap, norm=norm)
+        cb = fig.colorbar(mesh, ax=ax, ticks=range(len(codes)))
         cb.ax.set_yticklabels(names)
     else:
         finite = vals[np.isfinite(vals)]
