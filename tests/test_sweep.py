@@ -97,7 +97,35 @@ def test_hash_depends_on_content_only():
     ("[fixed]\nu_w = 2.0\n[grid]\nu_w = [1.0, 2.0]\n[quantities.steady]\nV_hat = [1.0]\n",
      "grid.u_w"),
     ("[grid]\nkappa = [1.0, 2.0]\n[quantities.steady]\nV_hat = [1.0]\n", "grid.kappa"),
-    ("[grid]\nu_w = [1.0, 2.0]\n[quantities.reslide]\n", "quantities.reslide"),
+    ("[fixed]\nkappa = 0.1\n[grid]\nu_w = [1.0, 2.0]\n[quantities.reslide]\n",
+     "quantities.reslide.V_hat"),
+    ("[grid]\nu_w = [1.0, 2.0]\n[quantities.reslide]\nV_hat = 1.0\nhold_times = [1.0]\n",
+     "fixed.kappa"),
+    ("[grid]\nkappa = [0.1, -1.0]\n[quantities.reslide]\nV_hat = 1.0\nhold_times = [1.0]\n",
+     "grid.kappa"),
+    ("[fixed]\nkappa = 0.0\n[grid]\nu_w = [1.0]\n[quantities.reslide]\nV_hat = 1.0\n"
+     "hold_times = [1.0]\n", "fixed.kappa"),
+    ("[fixed]\nkappa = 0.1\n[grid]\nu_w = [1.0]\n[quantities.reslide]\nV_hat = 1.0\n",
+     "quantities.reslide.hold_times"),
+    ("[fixed]\nkappa = 0.1\n[grid]\nu_w = [1.0]\n[quantities.reslide]\nV_hat = 1.0\n"
+     "hold_times = [1.0]\nhold_times_relax = [0.1]\n", "quantities.reslide.hold_times"),
+    ("[fixed]\nkappa = 0.1\n[grid]\nu_w = [1.0]\n[quantities.reslide]\nV_hat = 1.0\n"
+     "hold_times = [1.0, -2.0]\n", "quantities.reslide.hold_times[1]"),
+    ("[fixed]\nkappa = 0.1\n[grid]\nu_w = [1.0]\n[quantities.reslide]\nV_hat = 1.0\n"
+     "hold_times = [1.0, 1.0]\n", "quantities.reslide.hold_times"),
+    ("[fixed]\nkappa = 0.1\n[grid]\nu_w = [1.0]\n[quantities.reslide]\nV_hat = 1.0\n"
+     "hold_times = [1.0]\ndt = 0\n", "quantities.reslide.dt"),
+    ("[fixed]\nkappa = 0.1\n[grid]\nu_w = [1.0]\n[quantities.reslide]\nV_hat = 1.0\n"
+     "hold_times = [1.0]\nreslide_duration = 5.0\nreslide_duration_relax = 0.5\n",
+     "quantities.reslide.reslide_duration"),
+    ("[fixed]\nkappa = 0.1\n[grid]\nu_w = [1.0]\n[quantities.reslide]\nV_hat = 1.0\n"
+     "hold_times = [1.0]\noutputs = ['peak']\n", "quantities.reslide.outputs"),
+    ("[fixed]\nkappa = 0.1\n[grid]\nu_w = [1.0]\n[quantities.reslide]\nV_hat = 1.0\n"
+     "hold_times = [1.0]\nhold = 3\n", "quantities.reslide.hold"),
+    ("[fixed]\nkappa = 0.1\n[grid]\nu_w = [1.0]\n[quantities.reslide]\nV_hat = [1.0]\n"
+     "hold_times = [1.0]\n", "quantities.reslide.V_hat"),
+    ("[fixed]\nkappa = 0.1\n[grid]\nV0 = [1.0, 2.0]\n[quantities.reslide]\nV_hat = 1.0\n"
+     "hold_times = [1.0]\n", "grid.V0"),
     ("[grid]\nu_w = [1.0, 2.0]\n[quantities.steady]\nV_hat = [1.0]\noutputs = ['x']\n",
      "quantities.steady.outputs"),
     ("[fixed]\nV0 = 5.0\n[grid]\nu_w = [1.0, 2.0]\n[quantities.relaxation]\n"
@@ -287,6 +315,146 @@ def test_heat_map_returns_figure(tmp_path):
     assert isinstance(fig, Figure)
     assert "t_hat = 1" in fig.axes[0].get_title()
     assert isinstance(plot_sweep_map(ds, "event", "V0", "u_s"), Figure)
+
+
+# -- re-slide (time-dependent model) ---------------------------------------------------
+RESLIDE_SPEC = """
+[sweep]
+title = "re-slide peaks"
+
+[fixed]
+preset = "base"
+
+[grid]
+kappa = [0.1, 1.0]
+u_s = [0.5, 0.66]
+
+[quantities.reslide]
+V_hat = 1.0
+hold_times = [1.0, 10.0]
+reslide_duration = 10.0
+dt = 0.1
+outputs = ["peak_sigma_hat", "peak_minus_steady", "interior_peak", "peak_delay_t_hat",
+           "hold_end_sigma_hat", "hold_end_strong_bonds"]
+"""
+
+
+def _expected_reslide(spec: sw.SweepSpec, index: int, *, relax: bool = False):
+    """slide_hold_slide at one grid point, its inputs written out independently."""
+    idx = np.unravel_index(index, spec.shape)
+    vals = {a.name: a.values[int(i)] for a, i in zip(spec.axes, idx, strict=True)}
+    kappa = vals.pop("kappa", spec.fixed.get("kappa"))
+    p = sb.preset("base").replace(**vals)
+    holds = np.array(spec.reslide.hold_times)
+    if relax:
+        holds = holds / kappa
+    return sb.slide_hold_slide(1.0, holds, p, kappa=kappa, reslide_duration=10.0, dt=0.1)
+
+
+def test_reslide_grid_equals_point_by_point_calls(tmp_path):
+    spec = _spec(RESLIDE_SPEC)
+    assert spec.dims == ("kappa", "u_s") and spec.extra_coords()["hold_time"] == (1.0, 10.0)
+    ds = sw.run_sweep(spec, tmp_path / "r.nc")
+    for index in range(spec.n_points):
+        idx = dict(zip(spec.dims, np.unravel_index(index, spec.shape), strict=True))
+        r = _expected_reslide(spec, index)
+        for name in ("peak_sigma_hat", "peak_minus_steady", "peak_delay_t_hat",
+                     "hold_end_sigma_hat", "hold_end_strong_bonds"):
+            got = ds[name].isel(idx).values
+            assert np.array_equal(got, getattr(r, name)), (name, idx, got)
+        assert np.array_equal(ds.interior_peak.isel(idx).values, r.interior_peak.astype(int))
+        assert int(ds.reslide_event.isel(idx)) == 0
+    assert ds.peak_sigma_hat.dims == ("kappa", "u_s", "hold_time")
+    assert ds.reslide_event.dims == ("kappa", "u_s")
+    assert ds.interior_peak.dtype == np.int8 and ds.reslide_event.dtype == np.int8
+    for name in (*ds.data_vars, *ds.coords):
+        assert ds[name].attrs["long_name"], name
+    assert ds.peak_sigma_hat.attrs["units"] == "1"
+    assert ds.hold_time.attrs["long_name"] == "hold duration t_h/tau_w"
+    assert list(ds.reslide_event.attrs["flag_values"]) == [0, 3]
+    assert ds.attrs["n_reslide_completed"] == 4 and ds.attrs["n_reslide_solver_error"] == 0
+    # the static friction grows with the hold, and with kappa (a stiffer block)
+    assert np.all(ds.peak_sigma_hat.diff("hold_time") > 0)
+    assert np.all(ds.peak_sigma_hat.diff("kappa") > 0)
+
+
+def test_reslide_hold_times_in_relaxation_units_follow_kappa(tmp_path):
+    text = RESLIDE_SPEC.replace("hold_times = [1.0, 10.0]", "hold_times_relax = [0.2, 1.0]")
+    text = text.replace("u_s = [0.5, 0.66]\n", "").replace("outputs = [", "# outputs = [")
+    text = text.replace('"hold_end_sigma_hat"', '# "hold_end_sigma_hat"')
+    spec = _spec(text)
+    assert spec.reslide.outputs == ("peak_sigma_hat", "peak_minus_steady", "interior_peak",
+                                    "reslide_event")
+    ds = sw.run_sweep(spec, tmp_path / "rr.nc")
+    assert "relaxation" in ds.hold_time.attrs["long_name"]
+    for i in range(spec.n_points):
+        r = _expected_reslide(spec, i, relax=True)
+        assert np.array_equal(ds.peak_sigma_hat.isel(kappa=i).values, r.peak_sigma_hat)
+        assert np.array_equal(ds.peak_minus_steady.isel(kappa=i).values, r.peak_minus_steady)
+
+
+def test_reslide_solver_error_is_an_event_with_fill_values(tmp_path, monkeypatch):
+    import h5netcdf
+
+    real = sw.slide_hold_slide
+
+    def flaky(V_hat, holds, params, **kw):
+        if kw["kappa"] == 1.0 and params.u_s == 0.5:
+            raise sb.SolverError("step cannot be solved (test)")
+        return real(V_hat, holds, params, **kw)
+
+    monkeypatch.setattr(sw, "slide_hold_slide", flaky)
+    text = RESLIDE_SPEC.replace("dt = 0.1", "dt = 0.2")
+    ds = sw.run_sweep(_spec(text), tmp_path / "e.nc")
+    ev = ds.reslide_event.values
+    assert ev.tolist() == [[0, 0], [3, 0]]
+    assert np.all(np.isnan(ds.peak_sigma_hat.values[1, 0]))
+    assert np.all(ds.interior_peak.values[1, 0] == -1)
+    assert np.all(np.isfinite(ds.peak_sigma_hat.values[ev == 0]))
+    assert ds.attrs["n_reslide_solver_error"] == 1
+    assert "step cannot be solved" in ds.attrs["solver_errors"]
+    with h5netcdf.File(tmp_path / "e.nc", "r") as f:
+        for name in f.variables:
+            if f[name].dtype.kind == "f":
+                assert not np.any(np.isnan(f[name][...])), name
+        assert np.all(f["peak_sigma_hat"][1, 0] == sw.FILL_VALUE)
+        assert f["peak_sigma_hat"].attrs["_FillValue"] == sw.FILL_VALUE
+    back = sw.open_result(tmp_path / "e.nc")
+    assert np.array_equal(back.peak_minus_steady.values, ds.peak_minus_steady.values,
+                          equal_nan=True)
+
+
+def test_reslide_chunks_stay_small():
+    grid = "[fixed]\nkappa = 0.1\n[grid]\nu_s = { log = [0.5, 1.0, 40] }\n" \
+           "t_wsw = { linear = [1.0, 3.0, 40] }\n"
+    q = "[quantities.reslide]\nV_hat = 1.0\nhold_times = [1, 10, 100]\n"
+    steady = _spec(grid.replace("kappa = 0.1\n", "") + "[quantities.steady]\nV_hat = [1.0]\n")
+    reslide = _spec(grid + q)
+    # ~0.1 s a hold at dt = 0.01 here: a handful of points per 2 s task, not 100
+    assert 2 <= reslide.chunk_size <= 20 < steady.chunk_size
+    assert _spec(grid + q + "dt = 0.1\n").chunk_size > reslide.chunk_size
+    # long-lived strong bonds (small u_s somewhere on the grid) cost more ...
+    assert _spec(grid.replace("0.5, 1.0, 40", "0.1, 1.0, 40") + q).chunk_size \
+        < reslide.chunk_size
+    # ... and so does a longer re-slide (small kappa on the grid: 3 sigma0/(kappa V))
+    small_k = _spec(grid.replace("[fixed]\nkappa = 0.1\n", "").replace(
+        "[grid]\n", "[grid]\nkappa = [1e-3, 1e-1]\n") + q)
+    assert small_k.chunk_size < reslide.chunk_size
+
+
+def test_reslide_hash_and_plot(tmp_path):
+    from matplotlib.figure import Figure
+
+    from softbond.plotting import plot_sweep_map
+
+    a = _spec(RESLIDE_SPEC)
+    assert a.hash != _spec(RESLIDE_SPEC.replace("dt = 0.1", "dt = 0.05")).hash
+    assert a.hash != _spec(RESLIDE_SPEC.replace("V_hat = 1.0", "V_hat = 2.0")).hash
+    # specs without a re-slide keep the hash they had before it existed
+    assert "reslide" not in _spec(RELAX_SPEC).to_dict()
+    ds = sw.run_sweep(_spec(RESLIDE_SPEC.replace("dt = 0.1", "dt = 0.2")), tmp_path / "p.nc")
+    for var in ("peak_minus_steady", "reslide_event", "interior_peak"):
+        assert isinstance(plot_sweep_map(ds, var, "kappa", "u_s"), Figure)
 
 
 EXAMPLES = sorted((Path(__file__).parent.parent / "examples").glob("sweep_*.toml"))

@@ -42,6 +42,7 @@ from __future__ import annotations
 import contextlib
 import datetime as _dt
 import hashlib
+import itertools
 import json
 import math
 import os
@@ -146,9 +147,11 @@ _FLAG_VARIABLES = {"event": EVENT_CODES, "reslide_event": RESLIDE_EVENT_CODES,
 
 #: rough cost per grid point, in seconds, for the default chunk size
 _COST_RELAX, _COST_STEADY_PER_V, _COST_CHEAP = 0.025, 3e-4, 2e-5
-#: slide_hold_slide, per hold: (_COST_HOLD + _COST_RESLIDE_PER_T * reslide_duration) / dt
-#: (measured: 25-290 ms a hold at dt = 0.01 for re-slides of 20-1700 tau_w, ~1/dt)
-_COST_HOLD, _COST_RESLIDE_PER_T = 1e-3, 1e-6
+#: slide_hold_slide, seconds per hold at dt = 0.01 (see _reslide_cost): a constant, a
+#: term in the re-slide duration times the strong-bond lifetime 1/(u_s tau_ws) (cohorts
+#: live that long), and one in the hold time; fitted to 0.02-2.5 s a hold measured over
+#: u_s = 0.1...1, kappa = 1e-3...0.1, holds of 1-1e4 tau_w (within about 2x)
+_COST_HOLD, _COST_RESLIDE_LIFETIME, _COST_HOLD_PER_T = 0.05, 2e-4, 1.5e-4
 _CHUNK_SECONDS, _MIN_CHUNKS = 2.0, 16
 
 
@@ -727,25 +730,40 @@ def _reslide_cost(q: ReslideQuery | None, axes: Sequence[Axis], base: StrongBond
                   fixed: Mapping[str, Any]) -> float:
     """Rough seconds per grid point of a slide-hold-slide query (0 if none).
 
-    The re-slide duration, when not given, is slide_hold_slide's default
-    ``max(20, 3 sigma0/(kappa V))``, taken at the base parameters and the
-    smallest kappa of the grid (the longest re-slide).
+    The largest estimate over the corners of the grid (each axis at its
+    smallest and largest value), so that the most expensive chunks stay
+    near the target length. Per hold, with r = 0.01/dt::
+
+        _COST_HOLD r + _COST_RESLIDE_LIFETIME r² T_re/(u_s tau_ws)
+        + _COST_HOLD_PER_T r t_h
+
+    with T_re the re-slide duration (default ``max(20, 3 sigma0/(kappa V))``
+    as in slide_hold_slide), all in τ_w.
     """
     if q is None:
         return 0.0
-    kappas = [float(fixed["kappa"])] if "kappa" in fixed else \
-        [v for a in axes if a.name == "kappa" for v in a.values]
-    kappa = min(kappas)
-    re = q.reslide_duration
-    if re is None:
+    ranges = [(a.name, sorted({min(a.values), max(a.values)})) for a in axes
+              if a.name != "V0"]
+    r = 0.01 / q.dt
+    worst = 0.0
+    for combo in itertools.product(*(vals for _, vals in ranges)):
+        values = dict(zip((n for n, _ in ranges), combo, strict=True))
+        kappa = float(values.pop("kappa", fixed.get("kappa", 1.0)))
+        if "u_w" in values and "u_s" in fixed:
+            values["u_s"] = fixed["u_s"]
         try:
-            sigma0 = float(steady_state(q.V_hat, base).sigma_hat)
+            p = base.replace(**values) if values else base
+            sigma0 = float(steady_state(q.V_hat, p).sigma_hat)
         except SoftbondError:  # only an estimate
-            sigma0 = 1.0
-        re = max(20.0, 3.0 * sigma0 / (kappa * q.V_hat))
-    elif q.reslide_relax_units:
-        re = re / kappa
-    return len(q.hold_times) * (_COST_HOLD + _COST_RESLIDE_PER_T * re) / q.dt
+            continue
+        holds, re = q.inputs(kappa)
+        if re is None:
+            re = max(20.0, 3.0 * sigma0 / (kappa * q.V_hat))
+        lifetime = 1.0 / p.strong_rest_rate if math.isfinite(p.t_wsw) else 1.0
+        cost = holds.size * (_COST_HOLD * r + _COST_RESLIDE_LIFETIME * r * r * re * lifetime) \
+            + _COST_HOLD_PER_T * r * float(np.sum(holds))
+        worst = max(worst, cost)
+    return worst if worst > 0 else len(q.hold_times) * _COST_HOLD * r
 
 
 def _default_chunk_size(n_points: int, steady: SteadyQuery | None,
