@@ -182,12 +182,37 @@ select = { V_hat = 0.5 }
     _assert_same(ds, _reference(spec, tmp_path))
 
 
+def test_reslide_sweep_on_one_worker(tmp_path):
+    spec = tmp_path / "r.toml"
+    spec.write_text("""
+[grid]
+kappa = [0.1, 1.0]
+[quantities.reslide]
+V_hat = 1.0
+hold_times_relax = [0.5, 2.0]
+reslide_duration = 10.0
+dt = 0.2
+[plot]
+variable = "peak_sigma_hat"
+""")
+    r = run_cli("sweep", spec, "--out", tmp_path / "r.nc", "--workers", "1", "--plot",
+                tmp_path / "map.png", "--no-progress", cwd=tmp_path, timeout=120)
+    assert r.returncode == 0, r.stderr
+    assert "re-slide: completed 2, solver_error 0" in r.stderr and "Traceback" not in r.stderr
+    assert (tmp_path / "map.png").stat().st_size > 1000
+    ds = sw.open_result(tmp_path / "r.nc")
+    assert ds.peak_sigma_hat.dims == ("kappa", "hold_time")
+    _assert_same(ds, _reference(spec, tmp_path))
+
+
 @pytest.mark.parametrize("spec_text, extra, message", [
     (None, [], "no such spec file"),
     ("[grid]\nu_w = [1.0]\n[quantities.steady]\nV_hat = [0.0]\n", [],
      "quantities.steady.V_hat[0]: must be > 0"),
     ("[grid]\nu_w = {log = [1, 2]}\n[quantities.steady]\nV_hat = [1.0]\n", [],
      "grid.u_w.log: must be [start, stop, num]"),
+    ("[grid]\nu_w = [1.0, 2.0]\n[quantities.reslide]\nV_hat = 1.0\nhold_times = [1.0]\n",
+     [], "fixed.kappa: missing"),
     ("[grid]\nu_w = [1.0, 2.0]\n[quantities.steady]\nV_hat = [1.0]\n",
      ["--plot", "m.png", "--plot-var", "nope"], "plot.variable: unknown variable"),
     ("[grid]\nu_w = [1.0, 2.0]\n[quantities.steady]\nV_hat = [1.0]\n",
