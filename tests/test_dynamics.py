@@ -298,3 +298,14 @@ def test_bad_segments():
 def test_solver_gives_up_with_a_reason():
     with pytest.raises(sb.SolverError, match="max_steps"):
         simulate([slide(5.0, 10.0)], BASE, kappa=1.0, max_steps=20)
+
+
+def test_long_hold_to_rounding_level_stress_does_not_fail():
+    # κ = 1: during a 100 τ_w hold the stress relaxes to ~1e-14, where the
+    # force balance is at its rounding floor; the solver must go on
+    p = sb.StrongBondParams().replace(u_s=1.0)
+    r = sb.slide_hold_slide(1.0, [100.0], p, kappa=1.0, reslide_duration=30.0, dt=0.02)
+    assert np.all(np.isfinite(r.peak_sigma_hat))
+    assert r.hold_end_sigma_hat[0] < 1e-10
+    # re-sliding reloads: the peak exceeds the relaxed stress by far
+    assert r.peak_sigma_hat[0] > 0.1 * sb.steady_stress(1.0, p)

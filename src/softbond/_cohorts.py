@@ -262,7 +262,11 @@ def solve_step(D0, nc, C, strong, kind, mnew, nb, t, x, Xp_new, h, nsub, N_old, 
         bracketed = math.isfinite(lo) and math.isfinite(hi)
         # the derivative is exact, so convergence is quadratic: once the
         # correction is 1e-7 of the scale, D carries ~1e-14 of it
-        if abs(step) <= 1e-7 * scale or (bracketed and hi - lo <= 4e-16 * (abs(lo) + abs(hi))):
+        # below the rounding floor of R itself (block and bond terms carry the
+        # positions, ~eps |x| each) no further Newton step can mean anything
+        noise = 4.5e-16 * (kappa + 1.0) * (abs(Xp_new) + abs(x) + abs(D) + 1.0)
+        if abs(step) <= 1e-7 * scale or abs(R) <= noise or (
+                bracketed and hi - lo <= 4e-16 * (abs(lo) + abs(hi))):
             if not (math.isfinite(R) and math.isfinite(N_new)):
                 return D, N_new, sig, STATUS_NOT_FINITE, it + 1
             return D, N_new, sig, STATUS_OK, it + 1

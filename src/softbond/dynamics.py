@@ -98,6 +98,7 @@ _INITIAL_KINDS = ("rest", "empty", "steady")
 #: birth-cell width δ = _AGE_CELL dt / max(1, u_w, u_s τ_ws, |V̂c|)
 _AGE_CELL = 0.6
 #: chord deviation h²|ẍ|/8 allowed: dt²/8 times _REL_CHORD min(1, mean stretch)
+_STRETCH_FLOOR = 1e-9
 _REL_CHORD = 2.0
 _SEGMENT_KINDS = ("slide", "hold")
 
@@ -901,7 +902,11 @@ def _run_leg(it: _Integrator, rec: _Recorder, seg: Segment, k: int, t_end: float
                 # chord deviation h²|ẍ|/8 against dt²/8 times min(1, mean stretch):
                 # absolute (rates go as e^Δ) and relative (σ = Σ m Δ) accuracy
                 stretch = min(1.0, abs(it.sigma) / it.N) if it.N > 0 else 1.0
-                h_new = min(h_new, dt * math.sqrt(_REL_CHORD * max(stretch, 1e-300) / acc))
+                # relative accuracy only down to a stress of _STRETCH_FLOOR per bond:
+                # below it the stress has relaxed to rounding level and its
+                # velocity is noise, which must not drive the step to zero
+                h_new = min(h_new, dt * math.sqrt(_REL_CHORD * max(stretch, _STRETCH_FLOOR)
+                                                  / acc))
             V_guess = v2 + (v2 - v1) / (0.5 * (h1 + h2)) * 0.5 * (h2 + min(h_new, 2 * h2))
         else:
             V_guess = V_mid
