@@ -46,7 +46,7 @@ from numpy.typing import ArrayLike, NDArray
 from ._results import TableResult
 from .errors import ParameterError, SolverError
 from .params import StrongBondParams
-from .steady import steady_state, steady_stress, zero_velocity_slope
+from .steady import closed_form_stress, steady_state, zero_velocity_slope
 
 __all__ = [
     "BondFrictionLaw",
@@ -108,7 +108,7 @@ class BondFrictionLaw(FrictionLaw):
 
     def __init__(self, params: StrongBondParams) -> None:
         self.params = params
-        super().__init__(lambda v: steady_stress(v, params), name="strong bond model")
+        super().__init__(closed_form_stress(params), name="strong bond model")
 
     def zero_velocity_slope(self) -> float:
         return zero_velocity_slope(self.params)

@@ -155,6 +155,24 @@ def _closed_integrals(v: NDArray[np.float64], p: StrongBondParams) -> _Integrals
     return _Integrals(*out)
 
 
+def closed_form_stress(params: StrongBondParams):
+    """A fast σ̂0(V̂) for trusted input: 1-D float arrays of V̂ > 0, no checks.
+
+    For solvers that call the steady law many times on arrays they built
+    themselves (the relaxation's panels); users call :func:`steady_stress`.
+    """
+    t = params.t_wsw
+    args = (params.u_w, math.log(params.u_s / params.beta), params.lambda_ws,
+            t if math.isfinite(t) else 0.0, math.isfinite(t), params.gamma_hat)
+
+    def stress(v: NDArray[np.float64]) -> NDArray[np.float64]:
+        v = np.ascontiguousarray(v, dtype=np.float64)
+        i_w, i_s, j_w, j_s = _closed_kernel(v, *args)
+        return v * (j_w + j_s) / (1.0 + i_w + i_s)
+
+    return stress
+
+
 @numba.njit(cache=True, nogil=True)
 def _log_expm1_scalar(x: float) -> float:
     if x > 30.0:
