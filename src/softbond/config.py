@@ -46,12 +46,12 @@ import difflib
 import math
 import numbers
 import os
-import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from . import _toml
 from ._pint import DIMENSIONS, to_si
 from .errors import ConfigError, ParameterError
 from .params import StrongBondParams
@@ -325,25 +325,14 @@ def loads_config(text: str, source: str = "<string>") -> Experiment:
 
 
 def _loads_toml(text: str, source: str) -> dict[str, Any]:
-    try:
-        return tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(f"{source}: not valid TOML: {exc}") from None
+    return _toml.loads(text, source)
 
 
 def read_spec(path: str | os.PathLike[str]) -> ParameterSpec:
     """Read and check a parameter file without combining it with its preset
     (so that command-line values can override it first)."""
     source = os.fspath(path)
-    try:
-        raw = Path(path).read_bytes()
-    except OSError as exc:
-        raise ConfigError(f"{source}: cannot read parameter file: "
-                          f"{exc.strerror or exc}") from None
-    try:
-        text = raw.decode("utf-8")
-    except UnicodeDecodeError:
-        raise ConfigError(f"{source}: not a UTF-8 text file") from None
+    text = _toml.read_text(path, "parameter file")
     return parse_config(_loads_toml(text, source), source)
 
 

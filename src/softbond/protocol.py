@@ -44,12 +44,11 @@ import difflib
 import math
 import numbers
 import os
-import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any
 
+from . import _toml
 from .dynamics import Segment
 from .errors import ConfigError, ParameterError
 from .params import StrongBondParams, preset
@@ -264,11 +263,7 @@ def parse_protocol(data: Mapping[str, Any], source: str = "<protocol>") -> Proto
 
 def loads_protocol(text: str, source: str = "<string>") -> ProtocolSpec:
     """Parse protocol TOML text (see the module docstring)."""
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(f"{source}: not valid TOML: {exc}") from None
-    return parse_protocol(data, source)
+    return parse_protocol(_toml.loads(text, source), source)
 
 
 def load_protocol(path: str | os.PathLike[str]) -> ProtocolSpec:
@@ -279,14 +274,4 @@ def load_protocol(path: str | os.PathLike[str]) -> ProtocolSpec:
     ConfigError
         Naming the file, the key and the reason.
     """
-    source = str(path)
-    try:
-        raw = Path(path).read_bytes()
-    except OSError as exc:
-        raise ConfigError(f"{source}: cannot read protocol file: "
-                          f"{exc.strerror or exc}") from None
-    try:
-        text = raw.decode("utf-8")
-    except UnicodeDecodeError:
-        raise ConfigError(f"{source}: not a UTF-8 text file") from None
-    return loads_protocol(text, source)
+    return loads_protocol(_toml.read_text(path, "protocol file"), str(path))

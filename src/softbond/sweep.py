@@ -56,6 +56,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from . import _toml
 from ._io import atomic_path, atomic_write
 from .dynamics import DEFAULT_DT, slide_hold_slide
 from .errors import ConfigError, ParameterError, SoftbondError, SolverError
@@ -527,10 +528,7 @@ def parse_spec(text: str, source: str = "<spec>") -> SweepSpec:
     ConfigError
         Naming *source* and the offending key.
     """
-    try:
-        doc = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(f"{source}: not valid TOML: {exc}") from None
+    doc = _toml.loads(text, source)
     _check_keys(source, "", doc, ("sweep", "fixed", "grid", "quantities", "plot"))
     sweep = _table(source, "sweep", doc.get("sweep", {}))
     _check_keys(source, "sweep", sweep, ("title", "chunk_size"))
@@ -786,14 +784,7 @@ def load_spec(path: str | os.PathLike[str]) -> SweepSpec:
     ConfigError
         If the file cannot be read or is malformed (names the file and key).
     """
-    p = Path(path)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise ConfigError(f"{p}: no such spec file") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ConfigError(f"{p}: cannot read the spec: {exc}") from None
-    return parse_spec(text, source=str(p))
+    return parse_spec(_toml.read_text(path, "spec file"), source=str(path))
 
 
 @dataclass(frozen=True)
