@@ -121,7 +121,7 @@ def test_scales_and_V0_from_a_parameter_file(tmp_path):
                 "--init", "V_star=3e-4", "--init", "t_wsw=2", "--out", out, "--starts", "2")
     assert r.returncode == 0, r.stderr
     d = json.loads(out.read_text())
-    assert d["datasets"][0]["V0"] == pytest.approx(3.7e-4, rel=1e-3)
+    assert d["datasets"][0]["V0"] == pytest.approx(3.7e-4, rel=1e-3, abs=0)
     assert d["parameters"]["K_b"]["role"] == "fixed"
     for n, true in TRUTH.items():
         p = d["parameters"][n]

@@ -53,7 +53,7 @@ def test_flags_override_file(tmp_path):
     p = sb.preset("gelatin-5pct").replace(u_ws=3.0)
     assert data[0, 1] == pytest.approx(sb.steady_stress(2.0, p, method="quadrature"),
                                        rel=1e-10)
-    assert data[0, 5] == pytest.approx(2e-3, rel=1e-15)      # V_m_per_s with the new V*
+    assert data[0, 5] == pytest.approx(2e-3, rel=1e-15, abs=0)      # V_m_per_s with the new V*
     # --preset replaces the file's base set; the file's [bonds] still apply on top
     f = tmp_path / "p.toml"
     f.write_text('preset = "gelatin-5pct"\n[bonds]\nu_w = 2.0\n')
@@ -62,7 +62,7 @@ def test_flags_override_file(tmp_path):
     header, data = _table(r.stdout)
     assert header == DIMLESS_COLS
     ref = sb.steady_stress(2.0, sb.preset("base").replace(u_w=2.0), method="quadrature")
-    assert data[0, 1] == pytest.approx(ref, rel=1e-10)
+    assert data[0, 1] == pytest.approx(ref, rel=1e-10, abs=0)
 
 
 def test_molecular_file_scales_and_warning(tmp_path):
@@ -70,8 +70,8 @@ def test_molecular_file_scales_and_warning(tmp_path):
     assert r.returncode == 0, r.stderr
     kT = const.k * 298.15
     _, data = _table(r.stdout)
-    assert data[0, 5] == pytest.approx(kT / (1e-6 * 1e-9 * 1e-4), rel=1e-14)
-    assert data[0, 6] == pytest.approx(data[0, 1] * kT * 1e16 / 1e-9, rel=1e-14)
+    assert data[0, 5] == pytest.approx(kT / (1e-6 * 1e-9 * 1e-4), rel=1e-14, abs=0)
+    assert data[0, 6] == pytest.approx(data[0, 1] * kT * 1e16 / 1e-9, rel=1e-14, abs=0)
     assert r.stderr == ""                 # scales made from molecular values: consistent
     # molecular estimates beside fitted scales: each mismatch warned, still exit 0
     f = tmp_path / "both.toml"

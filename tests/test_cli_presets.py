@@ -32,9 +32,9 @@ def test_presets_json_values_by_hand():
     assert g["params"] == sb.preset("gelatin-5pct").to_dict()
     s = g["system"]
     assert (s["sigma_star"], s["V_star"], s["K_b"]) == (1770.0, 2.43e-4, 230e3)
-    assert s["t_star"] == pytest.approx(1770 / (230e3 * 2.43e-4), rel=1e-15)
-    assert g["V0"] == pytest.approx(0.37e-3, rel=1e-15)
-    assert g["V0_hat"] == pytest.approx(0.37e-3 / 2.43e-4, rel=1e-15)
+    assert s["t_star"] == pytest.approx(1770 / (230e3 * 2.43e-4), rel=1e-15, abs=0)
+    assert g["V0"] == pytest.approx(0.37e-3, rel=1e-15, abs=0)
+    assert g["V0_hat"] == pytest.approx(0.37e-3 / 2.43e-4, rel=1e-15, abs=0)
     kT = const.k * 298.15
     checks = {c["quantity"]: c for c in g["consistency"]["checks"]}
     assert checks["V_star"]["ratio"] == pytest.approx(kT / (1e-6 * 1e-9 * 1e-4) / 2.43e-4,
@@ -50,7 +50,7 @@ def test_presets_toml_reads_back(tmp_path):
     e = sb.load_config(out)
     g = sb.experiment("gelatin-5pct")
     assert e.params == g.params and e.system == g.system
-    assert e.V0_hat == pytest.approx(g.V0_hat, rel=1e-15)
+    assert e.V0_hat == pytest.approx(g.V0_hat, rel=1e-15, abs=0)
 
 
 @pytest.mark.parametrize("args,needle", [

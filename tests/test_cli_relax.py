@@ -71,7 +71,7 @@ def test_figures_command(tmp_path):
     rows = list(csv.DictReader(open(out / "fig1.csv")))
     first = {row["curve"]: float(row["sigma_hat"]) for row in reversed(rows)}
     for v0 in (5, 9, 14):
-        assert first[f"V0_hat={v0}"] == pytest.approx(sb.steady_stress(v0), rel=1e-14)
+        assert first[f"V0_hat={v0}"] == pytest.approx(sb.steady_stress(v0), rel=1e-14, abs=0)
 
 
 def test_relax_gelatin_si_columns(tmp_path):
@@ -83,7 +83,7 @@ def test_relax_gelatin_si_columns(tmp_path):
     assert r.returncode == 0, r.stderr
     d = np.genfromtxt(out, delimiter=",", names=True)
     assert d.dtype.names[-3:] == ("t_s", "sigma_Pa", "V_m_per_s")
-    assert d["V_hat"][0] == pytest.approx(v0 / v_star, rel=1e-15)
+    assert d["V_hat"][0] == pytest.approx(v0 / v_star, rel=1e-15, abs=0)
     assert np.allclose(d["t_s"], d["t_hat"] * t_star, rtol=1e-14, atol=0)
     assert np.allclose(d["sigma_Pa"], d["sigma_hat"] * sigma_star, rtol=1e-14, atol=0)
     assert np.allclose(d["V_m_per_s"], d["V_hat"] * v_star, rtol=1e-14, atol=0)
@@ -100,6 +100,6 @@ def test_gelatin_figure_in_seconds_and_pascals():
     for t_s in (0.0, 1.0, 10.0, 30.0):
         want = sigma_star * float(ref.sigma_at(t_s / t_star))
         got = float(g.experiment.system.stress_from_hat(g.result.sigma_at(t_s / t_star)))
-        assert got == pytest.approx(want, rel=1e-10)
+        assert got == pytest.approx(want, rel=1e-10, abs=0)
     assert np.allclose(g.sigma_Pa, g.result.sigma_hat * sigma_star, rtol=1e-14)
     assert np.allclose(g.t_s, g.result.t_hat * t_star, rtol=1e-14)

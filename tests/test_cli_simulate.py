@@ -37,7 +37,7 @@ def test_simulate_csv_and_plot(tmp_path):
     assert data["t_hat"][-1] == pytest.approx(10.0)
     assert np.allclose(data["t_relax"], 0.1 * data["t_hat"])
     # starts in steady sliding at V = 2: the closed-form stress
-    assert data["sigma_hat"][0] == pytest.approx(sb.steady_stress(2.0), rel=1e-5)
+    assert data["sigma_hat"][0] == pytest.approx(sb.steady_stress(2.0), rel=1e-5, abs=0)
     # the library gives the same run
     lib = sb.simulate([sb.hold(5.0), sb.slide(2.0, 5.0)], kappa=0.1, initial="steady",
                       initial_V_hat=2.0)

@@ -41,8 +41,8 @@ def test_good_file_by_hand(tmp_path):
     assert e.params == sb.StrongBondParams(u_w=1, u_ws=1.5, t_wsw=2.85, tau_ws=1,
                                            lambda_ws=2.5, gamma_hat=0.1895)
     assert (e.system.sigma_star, e.system.V_star, e.system.K_b) == (1770.0, 2.43e-4, 230e3)
-    assert e.V0_hat == pytest.approx(0.37e-3 / 2.43e-4, rel=1e-15)
-    assert e.system.t_star == pytest.approx(1770 / (230e3 * 2.43e-4), rel=1e-15)
+    assert e.V0_hat == pytest.approx(0.37e-3 / 2.43e-4, rel=1e-15, abs=0)
+    assert e.system.t_star == pytest.approx(1770 / (230e3 * 2.43e-4), rel=1e-15, abs=0)
 
 
 def test_example_gelatin_equals_preset():
@@ -58,8 +58,8 @@ def test_example_molecular_scales_by_hand():
     e = load_config(EXAMPLES / "molecular.toml")
     kT = const.k * (25 + 273.15)
     assert e.system.origin == "molecular"
-    assert e.system.sigma_star == pytest.approx(kT * 1e16 / 1e-9, rel=1e-14)
-    assert e.system.V_star == pytest.approx(kT / (1e-6 * 1e-9 * 1e-4), rel=1e-14)
+    assert e.system.sigma_star == pytest.approx(kT * 1e16 / 1e-9, rel=1e-14, abs=0)
+    assert e.system.V_star == pytest.approx(kT / (1e-6 * 1e-9 * 1e-4), rel=1e-14, abs=0)
     assert e.V0_hat == pytest.approx(0.37e-3 / (kT / (1e-6 * 1e-9 * 1e-4)), rel=1e-14)
     assert e.params == sb.preset("gelatin-5pct")
 
@@ -68,7 +68,7 @@ def test_example_molecular_scales_by_hand():
                                    '"0.01770 bar"'])
 def test_any_unit(sigma):
     e = loads_config(GOOD.replace('"1.77 kPa"', sigma))
-    assert e.system.sigma_star == pytest.approx(1770.0, rel=1e-14)
+    assert e.system.sigma_star == pytest.approx(1770.0, rel=1e-14, abs=0)
 
 
 def test_preset_base_and_overrides():
@@ -77,9 +77,9 @@ def test_preset_base_and_overrides():
     assert e.params == g.params.replace(u_ws=3.0)
     assert e.system.K_b == 1e6 and e.system.sigma_star == 1770.0
     # the measured V0 is kept; V0_hat follows the (unchanged) V*
-    assert e.V0 == pytest.approx(0.37e-3, rel=1e-15)
+    assert e.V0 == pytest.approx(0.37e-3, rel=1e-15, abs=0)
     e = loads_config('preset = "gelatin-5pct"\n[system]\nV_star = "1 mm/s"')
-    assert e.V0_hat == pytest.approx(0.37, rel=1e-14)
+    assert e.V0_hat == pytest.approx(0.37, rel=1e-14, abs=0)
     e = loads_config('preset = "base"\n[experiment]\nV0_hat = 9')
     assert e.system is None and e.V0_hat == 9.0 and e.params == sb.preset("base")
     e = loads_config('preset = "base"')
@@ -96,7 +96,10 @@ def test_dump_and_read_back(name, tmp_path):
     back = load_config(_write(tmp_path, dumps_config(e)))
     assert back.params == e.params
     assert back.system == e.system
-    assert back.V0_hat == pytest.approx(e.V0_hat, rel=1e-15) if e.V0_hat else back.V0_hat is None
+    if e.V0_hat:
+        assert back.V0_hat == pytest.approx(e.V0_hat, rel=1e-15, abs=0)
+    else:
+        assert back.V0_hat is None
 
 
 def test_molecular_file_read_back(tmp_path):
@@ -173,4 +176,5 @@ def test_molecular_without_K_b_read_back():
     text = dumps_config(e)
     assert "[system]" not in text
     back = loads_config(text)
-    assert back.system == m and back.V0_hat == pytest.approx(1e-3 / (4e-21 / 1e-19), rel=1e-14)
+    assert back.system == m
+    assert back.V0_hat == pytest.approx(1e-3 / (4e-21 / 1e-19), rel=1e-14, abs=0)

@@ -229,10 +229,10 @@ def test_velocity_weakening_loading_stick_slip_and_steady_slip(tmp_path):
     assert soft.V_hat[late].max() > 100 * V            # slips far faster than the puller
     # while stuck, the block loads at κ V̂ (base at rest, dσ/dt = κ dX_p/dt)
     rate = np.diff(soft.sigma_hat) / np.diff(soft.t_hat)
-    assert np.max(rate) == pytest.approx(0.01 * V, rel=0.05)
+    assert np.max(rate) == pytest.approx(0.01 * V, rel=0.05, abs=0)
     assert np.all(np.isfinite(soft.sigma_hat)) and np.all(soft.bonds <= 1)
     stiff = simulate([slide(V, 40.0)], p, kappa=0.1, initial="rest", dt=0.02)
-    assert stiff.sigma_hat[-1] == pytest.approx(s0, rel=2e-5)
+    assert stiff.sigma_hat[-1] == pytest.approx(s0, rel=2e-5, abs=0)
     from softbond.plotting import plot_simulation
 
     fig = plot_simulation(soft, title="stick-slip, gamma_hat = 0, V_hat = 8")
@@ -249,7 +249,7 @@ def test_slide_hold_slide_static_friction_grows_and_saturates():
     assert s.steady_sigma_hat == pytest.approx(sb.steady_stress(V, BASE))
     # after a long hold the bonds are at rest: the peak is that of loading from rest
     fresh = simulate([slide(V, 60.0)], BASE, kappa=0.01, initial="rest", dt=0.02)
-    assert s.peak_sigma_hat[-1] == pytest.approx(fresh.sigma_hat.max(), rel=2e-3)
+    assert s.peak_sigma_hat[-1] == pytest.approx(fresh.sigma_hat.max(), rel=2e-3, abs=0)
     df = s.to_dataframe()
     assert list(df["hold_t_hat"]) == holds
     from softbond.plotting import plot_hold_slide

@@ -67,7 +67,7 @@ class TestFastRelaxation:
         with pytest.raises(RelaxationEnded) as exc:
             relaxation_stress(3.0, p, np.linspace(0, 10, 50))
         assert exc.value.event == "impasse" == r.event
-        assert exc.value.t_hat == pytest.approx(r.event_t_hat, rel=1e-3)
+        assert exc.value.t_hat == pytest.approx(r.event_t_hat, rel=1e-3, abs=0)
         # times before the impasse are fine
         t = np.linspace(0, 0.9 * r.event_t_hat, 20)
         np.testing.assert_allclose(relaxation_stress(3.0, p, t), r.sigma_at(t), rtol=1e-6)
@@ -172,7 +172,7 @@ class TestIdentifiability:
         r = fit(d, ("sigma_star", "u_ws"), params=P, values={**SCALES, "u_ws": 2.0},
                 bounds={"u_ws": (1.7, 3.0)}, n_starts=2)
         assert r.flags.get("u_ws", "").startswith("at its bound")
-        assert r.values["u_ws"] == pytest.approx(1.7, rel=1e-6)
+        assert r.values["u_ws"] == pytest.approx(1.7, rel=1e-6, abs=0)
 
     def test_strong_correlation_is_flagged(self):
         # a steady curve over a narrow velocity window cannot separate the scales
@@ -201,7 +201,7 @@ class TestResult:
     def test_statistics_follow_their_definitions(self, result):
         d = result.datasets[0]
         r = (np.asarray(d["sigma"]) - np.asarray(d["model"])) / np.asarray(d["sigma_err"])
-        assert result.chisqr == pytest.approx(float(r @ r), rel=1e-9)
+        assert result.chisqr == pytest.approx(float(r @ r), rel=1e-9, abs=0)
         n, k = result.ndata, result.nvarys
         assert result.redchi == pytest.approx(result.chisqr / (n - k))
         assert result.aic == pytest.approx(n * math.log(result.chisqr / n) + 2 * k)

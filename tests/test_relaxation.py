@@ -68,9 +68,9 @@ def test_exact_law_linear_plus_quadratic():
     V = np.geomspace(1e-5, 3.9, 40)
     t = c * np.log(V0 / V) + 2 * b * (V0 - V)
     assert np.max(np.abs(r.sigma_at(t) / (c * V + b * V * V) - 1)) < 1e-12
-    assert r.decay_constant == pytest.approx(c, rel=1e-10)
+    assert r.decay_constant == pytest.approx(c, rel=1e-10, abs=0)
     # tail amplitude: σ ≈ C e^{-t/c} with C = c V0 e^{2 b V0 / c}
-    assert r.tail_amplitude == pytest.approx(c * V0 * math.exp(2 * b * V0 / c), rel=1e-9)
+    assert r.tail_amplitude == pytest.approx(c * V0 * math.exp(2 * b * V0 / c), rel=1e-9, abs=0)
 
 
 def test_impasse_of_test_law_at_predicted_time():
@@ -83,9 +83,9 @@ def test_impasse_of_test_law_at_predicted_time():
 
     r = sb.relax(V0, law)
     assert r.event == "impasse"
-    assert r.event_t_hat == pytest.approx(prim(V0) - prim(b), rel=1e-6)
-    assert r.event_V_hat == pytest.approx(b, rel=1e-6)
-    assert r.t_hat[-1] == pytest.approx(r.event_t_hat, rel=1e-12)
+    assert r.event_t_hat == pytest.approx(prim(V0) - prim(b), rel=1e-6, abs=0)
+    assert r.event_V_hat == pytest.approx(b, rel=1e-6, abs=0)
+    assert r.t_hat[-1] == pytest.approx(r.event_t_hat, rel=1e-12, abs=0)
     with pytest.raises(sb.ParameterError, match="past the end"):
         r.sigma_at(r.event_t_hat * 1.01)
 
@@ -96,8 +96,8 @@ def test_impasse_of_bond_model_gamma_zero():
     minimum = next(e for e in sb.steady_extrema(p) if e.kind == "minimum")
     r = sb.relax(3.0, p)
     assert r.event == "impasse"
-    assert r.event_V_hat == pytest.approx(minimum.V_hat, rel=1e-6)
-    assert r.event_t_hat == pytest.approx(_t_reference(minimum.V_hat, 3.0, p), rel=1e-6)
+    assert r.event_V_hat == pytest.approx(minimum.V_hat, rel=1e-6, abs=0)
+    assert r.event_t_hat == pytest.approx(_t_reference(minimum.V_hat, 3.0, p), rel=1e-6, abs=0)
 
 
 def test_runaway_base_gamma_zero():
@@ -112,7 +112,7 @@ def test_decay_constant_and_tail():
         p = PARAM_SETS[name]
         r = sb.relax(5.0, p, t_end=60.0)
         c_steady = sb.steady_stress(1e-10, p) / 1e-10
-        assert r.decay_constant == pytest.approx(c_steady, rel=1e-8)
+        assert r.decay_constant == pytest.approx(c_steady, rel=1e-8, abs=0)
         t = np.array([30.0, 40.0, 60.0, 200.0])
         amp = r.sigma_at(t) * np.exp(t / r.decay_constant)
         assert np.allclose(amp, r.tail_amplitude, rtol=1e-8, atol=0)
@@ -122,13 +122,13 @@ def test_summary_and_time_to_fraction():
     p = PARAM_SETS["base"]
     r = sb.relax(5.0, p)
     t_half = r.time_to_fraction(0.5)
-    assert r.sigma_at(t_half) == pytest.approx(0.5 * r.sigma0_hat, rel=1e-12)
+    assert r.sigma_at(t_half) == pytest.approx(0.5 * r.sigma0_hat, rel=1e-12, abs=0)
     s = r.summary()
-    assert s["sigma_at_5"] == pytest.approx(r.sigma_at(5.0), rel=0)
+    assert s["sigma_at_5"] == pytest.approx(r.sigma_at(5.0), rel=0, abs=0)
     assert s["time_to_0.5"] == t_half
     # far fraction, reached in the exponential tail
     t_tiny = r.time_to_fraction(1e-30)
-    assert r.sigma_at(t_tiny) == pytest.approx(1e-30 * r.sigma0_hat, rel=1e-8)
+    assert r.sigma_at(t_tiny) == pytest.approx(1e-30 * r.sigma0_hat, rel=1e-8, abs=0)
 
 
 def test_strong_bonds_strengthen_tail():

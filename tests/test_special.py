@@ -89,8 +89,8 @@ def test_scaled_finite_to_1e300():
         v = f(x)
         assert np.all(np.isfinite(v))
     # asymptotics e^x E1 ~ 1/x, e^x G1 ~ ln x / x
-    assert sb.e1_scaled(1e300) * 1e300 == pytest.approx(1.0, rel=1e-15)
-    assert sb.g1_scaled(1e300) * 1e300 / np.log(1e300) == pytest.approx(1.0, rel=1e-15)
+    assert sb.e1_scaled(1e300) * 1e300 == pytest.approx(1.0, rel=1e-15, abs=0)
+    assert sb.g1_scaled(1e300) * 1e300 / np.log(1e300) == pytest.approx(1.0, rel=1e-15, abs=0)
 
 
 def test_endpoints():
@@ -123,9 +123,10 @@ def test_derivatives_are_elementary():
         h = 1e-5 * x
         de = (sb.e1(x + h) - sb.e1(x - h)) / (2 * h)
         dg = (sb.g1(x + h) - sb.g1(x - h)) / (2 * h)
-        assert de == pytest.approx(-np.exp(-x) / x, rel=1e-8)
+        # central difference: truncation error (h x)^2 |E1'''|/6 ~ 4e-8 at x = 50
+        assert de == pytest.approx(-np.exp(-x) / x, rel=1e-7, abs=0)
         if x != 1.0:
-            assert dg == pytest.approx(-np.exp(-x) * np.log(x) / x, rel=1e-6)
+            assert dg == pytest.approx(-np.exp(-x) * np.log(x) / x, rel=1e-6, abs=0)
 
 
 def test_scaled_log_form_matches_plain_forms():
@@ -137,4 +138,4 @@ def test_scaled_log_form_matches_plain_forms():
     assert np.all(np.abs(m_k * np.exp(s_k) / sb.k_scaled(x) - 1) <= tol)
     # an argument that underflowed to 0 is evaluated from its logarithm
     m_e, s_e, m_k, s_k = scaled_log_form(np.array([0.0]), np.array([-5000.0]))
-    assert m_e[0] == pytest.approx(-np.euler_gamma + 5000.0, rel=1e-15)
+    assert m_e[0] == pytest.approx(-np.euler_gamma + 5000.0, rel=1e-15, abs=0)

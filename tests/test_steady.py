@@ -26,7 +26,7 @@ def test_closed_form_matches_quadrature(param_set):
 def test_closed_form_matches_mpmath(name, V):
     p = PARAM_SETS[name]
     ref = float(mp_steady_stress(V, p))
-    assert sb.steady_stress(V, p) == pytest.approx(ref, rel=1e-13)
+    assert sb.steady_stress(V, p) == pytest.approx(ref, rel=1e-13, abs=0)
 
 
 def test_bond_fractions_against_mpmath():
@@ -34,8 +34,8 @@ def test_bond_fractions_against_mpmath():
     for V in [1e-6, 0.5, 3.0]:
         i_w, i_s, _, _ = (float(x) for x in mp_steady_integrals(V, p))
         s = sb.steady_state(V, p)
-        assert float(s.weak_bonds) == pytest.approx(i_w / (1 + i_w + i_s), rel=1e-13)
-        assert float(s.strong_bonds) == pytest.approx(i_s / (1 + i_w + i_s), rel=1e-12)
+        assert float(s.weak_bonds) == pytest.approx(i_w / (1 + i_w + i_s), rel=1e-13, abs=0)
+        assert float(s.strong_bonds) == pytest.approx(i_s / (1 + i_w + i_s), rel=1e-12, abs=0)
 
 
 def test_fractions_consistent(param_set):
@@ -65,10 +65,10 @@ def test_weak_limit_two_routes():
 def test_zero_velocity_slope_limit(param_set):
     c = sb.zero_velocity_slope(param_set)
     for v in (1e-8, 1e-9, 1e-12):
-        assert sb.steady_stress(v, param_set) / v == pytest.approx(c, rel=1e-6)
+        assert sb.steady_stress(v, param_set) / v == pytest.approx(c, rel=1e-6, abs=0)
     # and from the quadrature of the rest survival function
     i_w, i_s, j_w, j_s = (float(x) for x in mp_steady_integrals(1e-14, param_set))
-    assert c == pytest.approx((j_w + j_s) / (1 + i_w + i_s), rel=1e-10)
+    assert c == pytest.approx((j_w + j_s) / (1 + i_w + i_s), rel=1e-10, abs=0)
 
 
 def test_extreme_velocities_finite():
@@ -77,7 +77,7 @@ def test_extreme_velocities_finite():
     s = sb.steady_state(v, p)
     assert np.all(np.isfinite(s.sigma_hat)) and s.sigma_hat[0] == 0.0
     c = sb.zero_velocity_slope(p)
-    assert s.sigma_hat[1] / 1e-300 == pytest.approx(c, rel=1e-12)
+    assert s.sigma_hat[1] / 1e-300 == pytest.approx(c, rel=1e-12, abs=0)
 
 
 def test_gamma_zero_high_velocity_weakening():
@@ -108,7 +108,7 @@ def test_slope_against_difference_of_mpmath():
     for v in (0.1, 2.0, 9.0):
         h = 1e-4 * v
         ref = float((mp_steady_stress(v + h, p, 30) - mp_steady_stress(v - h, p, 30)) / (2 * h))
-        assert sb.steady_stress_slope(v, p) == pytest.approx(ref, rel=1e-7)
+        assert sb.steady_stress_slope(v, p) == pytest.approx(ref, rel=1e-7, abs=0)
     assert sb.steady_stress_slope(0.0, p) == sb.zero_velocity_slope(p)
 
 
@@ -119,8 +119,8 @@ def test_age_density_integrates_to_fractions():
     s = sb.steady_state(0.5, p)
     nw = quad(lambda a: s.age_density(a)[0], 0, p.t_wsw, epsrel=1e-12)[0]
     ns = quad(lambda a: s.age_density(a)[1], p.t_wsw, np.inf, epsrel=1e-12)[0]
-    assert nw == pytest.approx(float(s.weak_bonds), rel=1e-9)
-    assert ns == pytest.approx(float(s.strong_bonds), rel=1e-9)
+    assert nw == pytest.approx(float(s.weak_bonds), rel=1e-9, abs=0)
+    assert ns == pytest.approx(float(s.strong_bonds), rel=1e-9, abs=0)
     n_w, n_s = s.age_density(np.array([0.0, 1.0, 3.0]))
     assert n_w[0] == pytest.approx(1 - float(s.bonds))  # births at rate 1 - N
     assert n_s[0] == 0.0 and n_w[2] == 0.0

@@ -62,22 +62,22 @@ def test_round_trip_molecular_system(kind):
 def test_scales_by_hand(gel):
     # each conversion against the defining formula, computed here
     t_star = SIGMA / (KB * VSTAR)
-    assert gel.velocity_to_hat(1e-3) == pytest.approx(1e-3 / VSTAR, rel=1e-15)
-    assert gel.stress_from_hat(2.0) == pytest.approx(2 * SIGMA, rel=1e-15)
-    assert gel.time_from_hat(3.0) == pytest.approx(3 * t_star, rel=1e-15)
-    assert gel.length_from_hat(1.0) == pytest.approx(SIGMA / KB, rel=1e-15)
-    assert gel.length_star == pytest.approx(VSTAR * t_star, rel=1e-15)
-    assert gel.age_from_hat(2.85) == pytest.approx(2.85e-6, rel=1e-15)
+    assert gel.velocity_to_hat(1e-3) == pytest.approx(1e-3 / VSTAR, rel=1e-15, abs=0)
+    assert gel.stress_from_hat(2.0) == pytest.approx(2 * SIGMA, rel=1e-15, abs=0)
+    assert gel.time_from_hat(3.0) == pytest.approx(3 * t_star, rel=1e-15, abs=0)
+    assert gel.length_from_hat(1.0) == pytest.approx(SIGMA / KB, rel=1e-15, abs=0)
+    assert gel.length_star == pytest.approx(VSTAR * t_star, rel=1e-15, abs=0)
+    assert gel.age_from_hat(2.85) == pytest.approx(2.85e-6, rel=1e-15, abs=0)
 
 
 def test_gelatin_t_star_and_V0_hat():
     e = experiment("gelatin-5pct")
     t_star = 1770 / (230e3 * 2.43e-4)
-    assert e.system.t_star == pytest.approx(t_star, rel=1e-15)
+    assert e.system.t_star == pytest.approx(t_star, rel=1e-15, abs=0)
     assert round(e.system.t_star, 2) == 31.67           # the 31.67 s
-    assert e.V0_hat == pytest.approx(0.37e-3 / 2.43e-4, rel=1e-15)
+    assert e.V0_hat == pytest.approx(0.37e-3 / 2.43e-4, rel=1e-15, abs=0)
     assert round(e.V0_hat, 4) == 1.5226                 # the 1.5226
-    assert e.V0 == pytest.approx(V0, rel=1e-15)
+    assert e.V0 == pytest.approx(V0, rel=1e-15, abs=0)
     assert e.params == sb.preset("gelatin-5pct")
 
 
@@ -89,8 +89,8 @@ def test_units_strings_quantities_and_si_agree(gel):
     b = gel.velocity_to_hat(ureg.Quantity(0.37, "mm/s"))
     c = gel.velocity_to_hat(0.37e-3)
     d = gel.velocity_to_hat("1.332 m/h")
-    assert a == b == pytest.approx(c, rel=1e-15)
-    assert d == pytest.approx(1.332 / 3600 / VSTAR, rel=1e-14)
+    assert a == b == pytest.approx(c, rel=1e-15, abs=0)
+    assert d == pytest.approx(1.332 / 3600 / VSTAR, rel=1e-14, abs=0)
     arr = gel.stress_to_hat(ureg.Quantity(np.array([1.0, 2.0]), "kPa"))
     assert np.allclose(arr, [1000 / SIGMA, 2000 / SIGMA], rtol=1e-15, atol=0)
     # a quantity from a different registry is accepted too
@@ -169,11 +169,11 @@ def test_scales_from_molecular_by_hand(thermal):
     kT = const.k * 300.0
     sigma = kT * N0 / LAMBDA_W
     vstar = kT / (TAU_W * LAMBDA_W * M)
-    assert s.sigma_star == pytest.approx(sigma, rel=1e-14)
-    assert s.V_star == pytest.approx(vstar, rel=1e-14)
-    assert s.t_star == pytest.approx(sigma / (KB * vstar), rel=1e-14)
-    assert s.kappa == pytest.approx(KB / (M * N0), rel=1e-14)
-    assert s.kappa == pytest.approx(TAU_W / s.t_star, rel=1e-14)
+    assert s.sigma_star == pytest.approx(sigma, rel=1e-14, abs=0)
+    assert s.V_star == pytest.approx(vstar, rel=1e-14, abs=0)
+    assert s.t_star == pytest.approx(sigma / (KB * vstar), rel=1e-14, abs=0)
+    assert s.kappa == pytest.approx(KB / (M * N0), rel=1e-14, abs=0)
+    assert s.kappa == pytest.approx(TAU_W / s.t_star, rel=1e-14, abs=0)
     assert s.origin == "molecular"
     # scales made from molecular values are consistent with them
     with warnings.catch_warnings():
@@ -183,7 +183,7 @@ def test_scales_from_molecular_by_hand(thermal):
 
 def test_gamma_hat_from_molecular():
     m = MolecularParameters.create(tau_w="1 us", M="0.1 mN/m", gamma="2e-11 N*s/m")
-    assert m.gamma_hat == pytest.approx(2e-11 / (1e-6 * 1e-4), rel=1e-15)
+    assert m.gamma_hat == pytest.approx(2e-11 / (1e-6 * 1e-4), rel=1e-15, abs=0)
     with pytest.raises(ParameterError, match="gamma"):
         MolecularParameters.create(gamma="1 N/m")
 
@@ -201,10 +201,10 @@ def test_paper_estimates_are_inconsistent_with_fitted_scales():
     msgs = [str(w.message) for w in rec]
     assert len(msgs) == len(report.mismatches) == 3
     assert {c.quantity for c in report.mismatches} == {"V_star", "sigma_star", "kappa"}
-    assert report["V_star"].ratio == pytest.approx(v_ratio, rel=1e-12)
-    assert report["sigma_star"].ratio == pytest.approx(s_ratio, rel=1e-12)
-    assert report["kappa"].implied == pytest.approx(KB / (M * N0), rel=1e-12)
-    assert report["kappa"].given == pytest.approx(TAU_W * KB * VSTAR / SIGMA, rel=1e-12)
+    assert report["V_star"].ratio == pytest.approx(v_ratio, rel=1e-12, abs=0)
+    assert report["sigma_star"].ratio == pytest.approx(s_ratio, rel=1e-12, abs=0)
+    assert report["kappa"].implied == pytest.approx(KB / (M * N0), rel=1e-12, abs=0)
+    assert report["kappa"].given == pytest.approx(TAU_W * KB * VSTAR / SIGMA, rel=1e-12, abs=0)
     assert any("169.4" in m and "V_star" in m for m in msgs)
     assert any("23.26" in m and "sigma_star" in m for m in msgs)
     # the dimensionless ratios the paper quotes (tau_s, lambda_s, t_ws) do agree
