@@ -165,9 +165,8 @@ class RelaxationData(_Dataset):
         if t[0] < 0:
             raise DataFileError(f"{self.source}: point 1: time {t[0]!r} s is negative; "
                                 "time counts from the stop, t >= 0")
-        d = np.diff(t)
-        if np.any(d <= 0):
-            i = int(np.flatnonzero(d <= 0)[0])
+        i = _first_not_increasing(t)
+        if i is not None:
             raise DataFileError(f"{self.source}: point {i + 2}: time {t[i + 1]!r} s is not "
                                 f"greater than the previous {t[i]!r} s (time must increase)")
         if self.V0 is not None:
@@ -365,9 +364,8 @@ def _read(path: str | os.PathLike[str], kind: str, x_unit: str | None,
         if x[0] < 0:
             raise DataFileError(f"{src}:{lines_arr[0]}: time {rows[0][0]!r} is negative; time "
                                 "counts from the stop, t >= 0")
-        d = np.diff(x)
-        if np.any(d <= 0):
-            i = int(np.flatnonzero(d <= 0)[0])
+        i = _first_not_increasing(x)
+        if i is not None:
             raise DataFileError(f"{src}:{lines_arr[i + 1]}: time {rows[i + 1][0]!r} is not "
                                 f"greater than {rows[i][0]!r} on line {lines_arr[i]} (time must "
                                 "increase)")
@@ -454,3 +452,9 @@ def read_data(path: str | os.PathLike[str], kind: str, *, x_unit: str | None = N
         return read_steady(path, velocity_unit=x_unit, stress_unit=stress_unit,
                            delimiter=delimiter)
     raise ParameterError(f"kind must be one of {', '.join(KINDS)}; got {kind!r}")
+
+
+def _first_not_increasing(t: np.ndarray) -> int | None:
+    """Index i of the first pair with t[i+1] <= t[i], or None if t increases."""
+    bad = np.flatnonzero(np.diff(t) <= 0)
+    return int(bad[0]) if bad.size else None
