@@ -652,7 +652,10 @@ def _tail_amplitude(law: FrictionLaw, w0: float, g0: float, c: float) -> float:
     half = 0.5 * (ub - ua)
     mid = 0.5 * (ub + ua)
     w = mid[:, None] + half[:, None] * _GL_X
-    vals = law.stress(np.exp(w).ravel()).reshape(w.shape) * np.exp(-w) - c
+    # below V̂ = 1e-300, F = cV̂ to rounding (g - c = 0), and e^{-w} would overflow
+    ok = w >= _U_FLOOR
+    vals = np.zeros_like(w)
+    vals[ok] = law.stress(np.exp(w[ok])) * np.exp(-w[ok]) - c
     integral = float(np.sum(half * (vals @ _GL_W)))
     a = g0 - c + integral
     return math.exp(min(math.log(c) + w0 + a / c, 700.0))

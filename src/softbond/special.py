@@ -30,9 +30,10 @@ Algorithm
 * Near the zero of G1, :math:`x_0 = 0.53963143810154912872…`, G1 is the
   integral of its derivative from :math:`x_0`,
   :math:`G_1(x) = -\\int_{x_0}^{x} e^{-s}\\ln s / s\\,ds`, by 16-point
-  Gauss-Legendre quadrature, on 0.35 <= x <= 0.75; this keeps the relative
-  error small right up to the zero (the series loses it to cancellation
-  there).
+  Gauss-Legendre quadrature (truncation below 1e-22), on 0.25 <= x <= 1;
+  this keeps the relative error small right up to the zero (the series
+  loses it to cancellation there, and the switch at 0.75 it once had left
+  a 9-ulp step).
 
 The loops are compiled by numba (cached on disk after the first import).
 All functions accept scalars or arrays of real ``x >= 0`` (``x = inf``
@@ -63,7 +64,7 @@ _G1_CONST = 0.98905599532797255540
 G1_ZERO = 0.53963143810154912872
 
 _N_SERIES = 26  # terms of the ascending series; 1e-19 at x = 1
-_ZERO_BAND = (0.35, 0.75)  # G1 by quadrature from its zero on this band of x
+_ZERO_BAND = (0.25, 1.0)  # G1 by quadrature from its zero on this band of x
 _GL_NODES, _GL_WEIGHTS = np.polynomial.legendre.leggauss(16)
 
 # Depth of the backward continued fraction by band of x, chosen so that the
@@ -194,14 +195,17 @@ def scaled_log_scalar(x: float, lx: float):
         # the continued fraction's dC/da ~ 1/x² would be subnormal beyond x ~ 1e154
         inv = 1.0 / x if x < np.inf else 0.0
         return 1.0 - inv, -lx, 1.0 - 3.0 * inv, -2.0 * lx
-    if lx > 0.0:
+    if x > 1.0:  # the same switch as _core_scalar, so both give one value at x = 1
         c, dc = _cf_scalar(x)
         return x * c, -lx, (x * dc) * x, -2.0 * lx
-    if x > 0.0:
+    if x > 1e-300:
         es, kk, _, _ = _core_scalar(x)
         return es, 0.0, kk, 0.0
-    e, k = _series_scalar(0.0, lx)  # x underflowed: evaluate from its logarithm
-    return e, 0.0, k, 0.0
+    # x <= 1e-300, perhaps subnormal (imprecise) or underflowed to 0: from L =
+    # ln x alone, E1 = -γ - L and K = C + γL + L²/2 to rounding (the series'
+    # remaining terms are below x); K is carried as (K/L²)·exp(2 ln(-L)) since
+    # L² overflows once -L > 1.3e154 (a fast slide with γ̂ > 0: ln z ≈ -γ̂V̂).
+    return -EULER_GAMMA - lx, 0.0, (_G1_CONST / lx + EULER_GAMMA) / lx + 0.5, 2.0 * np.log(-lx)
 
 
 @_njit
@@ -361,7 +365,10 @@ def scaled_log_form(x: NDArray[np.float64], logx: NDArray[np.float64]):
     ``(m_e, s_e, m_k, s_k)`` with ``e^x E1(x) = m_e·exp(s_e)`` and
     ``K(x) = m_k·exp(s_k)``. For ``x > 1``, ``m_e = x e^x E1(x)`` and
     ``m_k = x² K(x)`` (both → 1 as x → ∞) with ``s_e = -ln x``,
-    ``s_k = -2 ln x``; for ``x <= 1`` the scales are 0. *logx* must be
+    ``s_k = -2 ln x``; for ``x <= 1`` the scales are 0, except for
+    ``x <= 1e-300`` (subnormal or underflowed to 0), evaluated from ln x
+    alone: there ``m_k = K/ln²x``, ``s_k = 2 ln(-ln x)``
+    (K ≈ ln²x/2 would overflow once -ln x > 1.3e154). *logx* must be
     ``ln x`` computed independently of *x* (so it stays finite where *x*
     has underflowed to 0 or overflowed to inf). 1-D arrays of equal shape;
     no input checks (private to the package).

@@ -67,6 +67,8 @@ def _check_params(params: Any) -> StrongBondParams:
 
 
 def _check_velocity(V_hat: ArrayLike, name: str = "V_hat") -> NDArray[np.float64]:
+    if V_hat is None:
+        raise ParameterError(f"{name} (dimensionless sliding velocity) is required; got None")
     try:
         v = np.asarray(V_hat, dtype=np.float64)
     except (TypeError, ValueError):
@@ -81,6 +83,25 @@ def _check_velocity(V_hat: ArrayLike, name: str = "V_hat") -> NDArray[np.float64
             f"{name} (dimensionless sliding velocity) must be finite and >= 0; got {bad!r}"
         )
     return v
+
+
+def _check_finite(sigma: NDArray[np.float64], v: NDArray[np.float64],
+                  p: StrongBondParams) -> NDArray[np.float64]:
+    """σ̂0 as computed, or ParameterError where it is not a finite double.
+
+    σ̂0 ≈ V̂γ̂²/(2(1 + γ̂)) at the fastest slides, so with a large γ̂ the true
+    value itself exceeds the largest double before V̂ does; say so rather
+    than return inf or NaN.
+    """
+    bad = ~np.isfinite(sigma)
+    if np.any(bad):
+        vb = float(np.asarray(v)[bad].flat[0])
+        raise ParameterError(
+            f"the steady stress at V_hat = {vb:.6g} (gamma_hat = {p.gamma_hat:g}) exceeds the "
+            "largest double (1.8e308); velocities up to 1e300 are supported with "
+            "gamma_hat <= 5 (see the README's table of tested ranges)"
+        )
+    return sigma
 
 
 def _log_expm1(x: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -101,12 +122,16 @@ def _log1p_exp(r: float) -> float:
 
 @dataclass(frozen=True)
 class _Integrals:
-    """Î_w, Î_s, Ĵ_w, Ĵ_s (dimensionless) at each V̂, and ln g_w(t_wsw)."""
+    """Î_w, Î_s, V̂·Ĵ_w, V̂·Ĵ_s (dimensionless) at each V̂.
+
+    Ĵ is carried times V̂: at large V̂ Ĵ itself underflows (Ĵ_w ≈ ln²V̂/2V̂²
+    with γ̂ = 0) where σ̂0 = V̂Ĵ/(1 + Î) is still a normal number.
+    """
 
     I_w: NDArray[np.float64]
     I_s: NDArray[np.float64]
-    J_w: NDArray[np.float64]
-    J_s: NDArray[np.float64]
+    VJ_w: NDArray[np.float64]
+    VJ_s: NDArray[np.float64]
 
 
 def rest_integrals(params: StrongBondParams) -> tuple[float, float, float, float]:
@@ -167,8 +192,8 @@ def closed_form_stress(params: StrongBondParams):
 
     def stress(v: NDArray[np.float64]) -> NDArray[np.float64]:
         v = np.ascontiguousarray(v, dtype=np.float64)
-        i_w, i_s, j_w, j_s = _closed_kernel(v, *args)
-        return v * (j_w + j_s) / (1.0 + i_w + i_s)
+        i_w, i_s, vj_w, vj_s = _closed_kernel(v, *args)
+        return (vj_w + vj_s) / (1.0 + i_w + i_s)
 
     return stress
 
@@ -183,28 +208,74 @@ def _log_expm1_scalar(x: float) -> float:
 
 
 @numba.njit(cache=True, nogil=True)
+def _v_times(m, e, v, lnv):
+    """v·m·exp(e) with no intermediate under- or overflow.
+
+    Where exp(e) is a normal double the product is formed directly (exact
+    v, so σ̂0/V̂ = c to rounding as V̂ → 0); otherwise exp(e + ln v), which
+    costs |ln v|·ε relative but cannot under- or overflow on the way.
+    """
+    if -700.0 < e < 700.0:
+        return v * (m * math.exp(e))
+    return m * math.exp(e + lnv)
+
+
+_SHORT_X, _SHORT_W = np.polynomial.legendre.leggauss(10)
+#: the weak segment is integrated directly when V̂ t_wsw and its hazard are below these
+_SHORT_VT = 0.05
+_SHORT_HAZARD = 1.0
+
+
+@numba.njit(cache=True, nogil=True)
+def _weak_segment_quadrature(v, ln_z, t):
+    """Î_w and Ĵ_w = ∫_0^t (1, â) exp(-z(e^{V̂â} - 1)) dâ for a short segment.
+
+    Used where V̂t <= 0.05 and the hazard z(e^{V̂t} - 1) <= 1: there the
+    closed form's difference e^z E1(z) - g_w e^Z E1(Z) cancels (Z → z as
+    V̂t → 0), losing ~ln(1/z)/(V̂t) ulp, while the integrand is within a
+    factor e of constant and nearly exponential, so 10 Gauss-Legendre nodes
+    give it to ~1e-19 relative.
+    """
+    z = math.exp(ln_z)
+    half = 0.5 * t
+    i_w = 0.0
+    j_w = 0.0
+    for k in range(_SHORT_X.shape[0]):
+        a = half * (1.0 + _SHORT_X[k])
+        gk = _SHORT_W[k] * math.exp(-z * math.expm1(v * a))
+        i_w += gk
+        j_w += a * gk
+    return half * i_w, half * j_w
+
+
+@numba.njit(cache=True, nogil=True)
 def _closed_scalar(v, u_w, ln_us_over_beta, lam, t, finite_t, g):
-    """Î_w, Î_s, Ĵ_w, Ĵ_s at one v > 0 (MODEL.md closed form, log space)."""
+    """Î_w, Î_s, V̂Ĵ_w, V̂Ĵ_s at one v > 0 (MODEL.md closed form, log space)."""
     lnv = math.log(v)
     # weak segment: z = (u_w/V) e^{-γV}, Z = z e^{V t}, g_w(t) = exp(-(Z - z))
     ln_z = math.log(u_w) - lnv - g * v
-    z = math.exp(min(ln_z, 800.0))
-    me_z, se_z, mk_z, sk_z = scaled_log_scalar(z, ln_z)
-    # Î_w = [e^z E1(z) - g_w e^Z E1(Z)]/V ; Ĵ_w V² = K(z) - g_w [K(Z) + V t e^Z E1(Z)]
-    i_w = me_z * math.exp(se_z - lnv)
-    j_w = mk_z * math.exp(sk_z - 2.0 * lnv)
-    if not finite_t:
-        return i_w, 0.0, j_w, 0.0
-    if t == 0.0:
-        ln_gw = 0.0
-        ln_Z = ln_z
+    ln_h = -math.inf  # ln of the weak hazard at t_wsw, and ln g_w = -hazard
+    ln_gw = 0.0
+    if finite_t:
+        ln_h = ln_z + _log_expm1_scalar(v * t)
+        ln_gw = -math.exp(min(ln_h, 800.0))
+    if finite_t and v * t <= _SHORT_VT and ln_h <= math.log(_SHORT_HAZARD):
+        i_w, j_w = _weak_segment_quadrature(v, ln_z, t)
+        vj_w = v * j_w
     else:
-        ln_gw = -math.exp(min(ln_z + _log_expm1_scalar(v * t), 800.0))
+        z = math.exp(min(ln_z, 800.0))
+        me_z, se_z, mk_z, sk_z = scaled_log_scalar(z, ln_z)
+        # Î_w = [e^z E1(z) - g_w e^Z E1(Z)]/V ; Ĵ_w V² = K(z) - g_w [K(Z) + V t e^Z E1(Z)]
+        i_w = me_z * math.exp(se_z - lnv)
+        vj_w = _v_times(mk_z, sk_z - 2.0 * lnv, v, lnv)
+        if not finite_t:
+            return i_w, 0.0, vj_w, 0.0
         ln_Z = ln_z + v * t
-    Z = math.exp(min(ln_Z, 800.0))
-    me_Z, se_Z, mk_Z, sk_Z = scaled_log_scalar(Z, ln_Z)
-    i_w -= me_Z * math.exp(se_Z + ln_gw - lnv)
-    j_w -= mk_Z * math.exp(sk_Z + ln_gw - 2.0 * lnv) + t * me_Z * math.exp(se_Z + ln_gw - lnv)
+        Z = math.exp(min(ln_Z, 800.0))
+        me_Z, se_Z, mk_Z, sk_Z = scaled_log_scalar(Z, ln_Z)
+        i_w -= me_Z * math.exp(se_Z + ln_gw - lnv)
+        vj_w -= (_v_times(mk_Z, sk_Z + ln_gw - 2.0 * lnv, v, lnv)
+                 + t * _v_times(me_Z, se_Z + ln_gw - lnv, v, lnv))
     # strong segment: z_s = (u_s/(βV)) e^{-γV/λ}, Y = z_s e^{V t/λ}, a = V/λ
     # Î_s = g_w e^Y E1(Y)/a ;  Ĵ_s a² = g_w [K(Y) + a t e^Y E1(Y)]
     ln_a = lnv - math.log(lam)
@@ -212,8 +283,9 @@ def _closed_scalar(v, u_w, ln_us_over_beta, lam, t, finite_t, g):
     Y = math.exp(min(ln_Y, 800.0))
     me_Y, se_Y, mk_Y, sk_Y = scaled_log_scalar(Y, ln_Y)
     i_s = me_Y * math.exp(se_Y + ln_gw - ln_a)
-    j_s = mk_Y * math.exp(sk_Y + ln_gw - 2.0 * ln_a) + t * i_s
-    return i_w, i_s, j_w, j_s
+    vj_s = (_v_times(mk_Y, sk_Y + ln_gw - 2.0 * ln_a, v, lnv)
+            + t * _v_times(me_Y, se_Y + ln_gw - ln_a, v, lnv))
+    return i_w, i_s, vj_w, vj_s
 
 
 @numba.njit(cache=True, nogil=True)
@@ -238,6 +310,7 @@ def _quadrature_integrals(v: NDArray[np.float64], p: StrongBondParams) -> _Integ
     out = np.empty((4, v.size))
     for i, vi in enumerate(v):
         out[:, i] = _quadrature_one(float(vi), p, quad)
+    out[2:] *= v  # V̂·Ĵ
     return _Integrals(*out)
 
 
@@ -308,12 +381,13 @@ def _integrals(v: NDArray[np.float64], p: StrongBondParams, method: str) -> _Int
     flat = v.ravel()
     pos = flat > 0
     res = np.empty((4, flat.size))
-    if np.any(~pos):
-        res[:, ~pos] = np.array(rest_integrals(p))[:, None]
+    if np.any(~pos):  # at rest: Î from the elementary forms, V̂·Ĵ = 0
+        i_w, i_s, _, _ = rest_integrals(p)
+        res[:, ~pos] = np.array([i_w, i_s, 0.0, 0.0])[:, None]
     if np.any(pos):
         fn = _closed_integrals if method == "closed" else _quadrature_integrals
         r = fn(flat[pos], p)
-        res[:, pos] = np.vstack([r.I_w, r.I_s, r.J_w, r.J_s])
+        res[:, pos] = np.vstack([r.I_w, r.I_s, r.VJ_w, r.VJ_s])
     res = res.reshape((4, *v.shape))
     return _Integrals(*res)
 
@@ -342,7 +416,8 @@ def steady_stress(V_hat: ArrayLike, params: StrongBondParams | None = None, *,
     p = _check_params(params)
     v = _check_velocity(V_hat)
     r = _integrals(v, p, method)
-    sigma = v * (r.J_w + r.J_s) / (1.0 + r.I_w + r.I_s)
+    sigma = (r.VJ_w + r.VJ_s) / (1.0 + r.I_w + r.I_s)
+    _check_finite(sigma, v, p)
     return float(sigma) if np.ndim(sigma) == 0 else sigma
 
 
@@ -543,7 +618,7 @@ def steady_state(V_hat: ArrayLike, params: StrongBondParams | None = None, *,
     denom = 1.0 + r.I_w + r.I_s
     return SteadyState(
         V_hat=v,
-        sigma_hat=v * (r.J_w + r.J_s) / denom,
+        sigma_hat=_check_finite((r.VJ_w + r.VJ_s) / denom, v, p),
         bonds=(r.I_w + r.I_s) / denom,
         weak_bonds=r.I_w / denom,
         strong_bonds=r.I_s / denom,
@@ -597,7 +672,7 @@ def steady_extrema(params: StrongBondParams | None = None, *,
     lo, hi = (float(x) for x in V_range)
     if not (0 < lo < hi and math.isfinite(hi)):
         raise ParameterError(f"V_range must satisfy 0 < min < max < inf; got {V_range!r}")
-    n = max(int(points_per_decade * math.log10(hi / lo)) + 1, 8)
+    n = max(int(points_per_decade * (math.log10(hi) - math.log10(lo))) + 1, 8)
     u = np.linspace(math.log(lo), math.log(hi), n)
     f = steady_stress(np.exp(u), p)
     df = np.diff(f)
