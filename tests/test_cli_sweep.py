@@ -270,7 +270,9 @@ def test_sweep_through_external_scheduler_survives_killing_a_worker(tmp_path):
 
 
 def test_interrupted_sweep_recomputes_at_most_the_chunks_in_flight(tmp_path):
-    spec = _write_spec(tmp_path, nv=12)
+    # 100 chunks: enough that the sweep is still running when Ctrl-C arrives
+    # (with 30 it once finished first on a loaded machine)
+    spec = _write_spec(tmp_path, nv=40)
     n_chunks = sw.load_spec(spec).n_chunks
     out = tmp_path / "i.nc"
     parts = tmp_path / "i.nc.parts"

@@ -1545,7 +1545,7 @@ def open_client(scheduler: str | None = None, n_workers: int | None = None,
     with _sigint_ignored():  # the worker processes inherit it: Ctrl-C is for the client
         cluster = LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True,
                                host="127.0.0.1", dashboard_address=None,
-                               silence_logs=logging.ERROR)
+                               silence_logs=logging.CRITICAL)
     try:
         client = Client(cluster)
         try:

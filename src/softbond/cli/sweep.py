@@ -105,8 +105,11 @@ def _compute(job, args: argparse.Namespace):
 
     from .. import sweep as sw
 
+    # Ctrl-C tears the cluster down mid-flight; distributed and tornado log the
+    # aborted callbacks with tracebacks, which are noise to the user
     for name in ("distributed", "distributed.client", "distributed.worker",
-                 "distributed.scheduler", "distributed.nanny", "distributed.core"):
+                 "distributed.scheduler", "distributed.nanny", "distributed.core",
+                 "tornado", "tornado.application", "tornado.general"):
         logging.getLogger(name).setLevel(logging.CRITICAL)
     spec = job.spec
     done = set() if args.fresh else job.done_chunks()
