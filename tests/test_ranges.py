@@ -229,3 +229,18 @@ def test_slope_is_finite_at_the_extremes(V):
     g = p.gamma_hat
     ref = float(mp_rest_slope(p)) if V < 1 else g * g / (2 * (1 + g))
     assert sb.steady_stress_slope(V, p) == pytest.approx(ref, rel=1e-8, abs=0)
+
+
+@pytest.mark.parametrize("bad", [-1.0, -1e-300, math.nan, None, "abc", [1.0, "x"]], ids=repr)
+@pytest.mark.parametrize("fn", [sb.e1, sb.g1, sb.e1_scaled, sb.g1_scaled, sb.k_scaled, sb.e1_g1])
+def test_special_function_bad_argument_is_a_parameter_error(fn, bad):
+    with pytest.raises(sb.ParameterError, match="x must be"):
+        fn(bad)
+
+
+def test_special_functions_at_the_ends_of_their_domain():
+    # x = 0: E1 = inf, G1 = -inf (log singularities); x = inf: all 0
+    assert sb.e1(0.0) == math.inf and sb.g1(0.0) == -math.inf
+    assert sb.e1(math.inf) == 0.0 and sb.g1_scaled(math.inf) == 0.0
+    # scaled forms stay finite to the largest double: e^x E1 ~ 1/x
+    assert sb.e1_scaled(1e300) == pytest.approx(1e-300, rel=1e-15, abs=0)

@@ -38,7 +38,7 @@ Algorithm
 The loops are compiled by numba (cached on disk after the first import).
 All functions accept scalars or arrays of real ``x >= 0`` (``x = inf``
 allowed) and return float64 of the same shape; negative or NaN input raises
-``ValueError``.
+:class:`~softbond.errors.ParameterError` (a ``ValueError``).
 """
 
 from __future__ import annotations
@@ -46,6 +46,8 @@ from __future__ import annotations
 import numba as _numba
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+
+from .errors import ParameterError
 
 __all__ = [
     "G1_ZERO",
@@ -89,12 +91,18 @@ _CF_BANDS = (
 
 
 def _as_argument(x: ArrayLike, name: str = "x") -> NDArray[np.float64]:
-    arr = np.asarray(x, dtype=np.float64)
+    if x is None:
+        raise ParameterError(f"{name} must be a real number >= 0; got None")
+    try:
+        arr = np.asarray(x, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ParameterError(f"{name} must be a real number >= 0 or an array of them; "
+                             f"got {x!r}") from None
     if np.any(np.isnan(arr)):
-        raise ValueError(f"{name} must be a real number >= 0; got NaN")
+        raise ParameterError(f"{name} must be a real number >= 0; got NaN")
     if np.any(arr < 0):
         bad = float(arr[arr < 0].flat[0])
-        raise ValueError(f"{name} must be >= 0 (E1 and G1 are real only there); got {bad!r}")
+        raise ParameterError(f"{name} must be >= 0 (E1 and G1 are real only there); got {bad!r}")
     return arr
 
 
