@@ -24,7 +24,7 @@ import warnings
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import HealthCheck, assume, event, given, settings
 from hypothesis import strategies as st
 
 import softbond as sb
@@ -205,7 +205,7 @@ def _switch_velocities(p: sb.StrongBondParams) -> list[float]:
     return found
 
 
-@cfg(40)
+@cfg(150)
 @given(p=PARAMS)
 def test_steady_stress_continuous_across_branch_switches(p):
     # at each V̂ where an argument of E1/G1 sits on a switch, σ̂0 at V̂(1 ± 5e-10)
@@ -243,7 +243,7 @@ def test_steady_state_is_finite_and_conserves_bonds(p, v):
     assert np.all(1 - s.bonds > 0)
 
 
-@cfg(40)
+@cfg(200)
 @given(p=PARAMS, v=VELOCITY)
 def test_closed_form_equals_quadrature(p, v):
     closed = sb.steady_state(v, p)
@@ -259,12 +259,13 @@ def test_closed_form_equals_quadrature(p, v):
 
 # -- relaxation ----------------------------------------------------------------
 
-@cfg(60)
+@cfg(250)
 @given(p=PARAMS, v0=_logu(1e-3, 100.0))
 def test_relaxation_decreases_from_sigma0_and_ends_as_the_slope_says(p, v0):
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         r = sb.relax(v0, p, t_end=20.0, n=200)
+    event(r.event)  # --hypothesis-show-statistics: all three ends occur
     s = r.sigma_hat
     assert np.all(np.isfinite(s)) and np.all(s >= 0)
     assert s[0] == pytest.approx(float(sb.steady_stress(v0, p)), rel=1e-14, abs=0)
