@@ -281,3 +281,21 @@ class TestPosterior:
         assert not short.posterior.converged
         assert "chain too short" in short.posterior.message
         assert "chain too short" in short.report()
+
+
+@pytest.mark.parametrize(("scale", "err", "match"), [
+    (0.0, None, "every stress is 0"),
+    (1e300, None, "largest stress in Pa is 1e\\+300"),
+    (1e-300, None, "largest stress in Pa is 1e-300"),
+    (1.0, 1e-120, "largest stress/uncertainty"),
+])
+def test_stresses_a_fit_cannot_handle_are_rejected_before_fitting(scale, err, match):
+    # these gave NaN standard errors (chi2 or the Jacobian's singular values
+    # over- or underflowed) where they should have said the unit looks wrong
+    t = np.linspace(0.0, 100.0, 40)
+    s = scale * np.linspace(1.0, 0.5, 40)
+    e = None if err is None else np.full(40, err)
+    d = RelaxationData(t, s, e, V0=3.7e-4)
+    with pytest.raises(DataFileError, match=match):
+        fit(d, ["sigma_star", "V_star"], params=sb.preset("gelatin-5pct"),
+            values={"K_b": 230e3, "V_star": 3e-4})

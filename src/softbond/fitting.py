@@ -75,6 +75,10 @@ _DESCRIPTIONS = {
 Dataset = RelaxationData | SteadyData
 
 
+#: accepted range of max |σ| (Pa) or max |σ/σ_err| of a dataset
+_MIN_WEIGHTED, _MAX_WEIGHTED = 1e-100, 1e100
+
+
 class _Rejected(Exception):
     """A trial parameter set for which the model has no valid curve."""
 
@@ -816,6 +820,19 @@ def fit(data: Any, free: Sequence[str] | str, *, params: StrongBondParams | None
                             + ", ".join(f"{d.source} ({'with' if e else 'without'})"
                                         for d, e in zip(datasets, with_err, strict=True)))
     has_err = all(with_err)
+    for d in datasets:
+        # weighted stresses (Pa, or Pa per Pa of uncertainty) far from 1 make χ²
+        # and the Jacobian's singular values over- or underflow: almost always a
+        # unit mistake, and never something least squares can report honestly
+        mag = np.abs(d.sigma / d.sigma_err) if d.has_uncertainty else np.abs(d.sigma)
+        top = float(np.max(mag))
+        if top == 0:
+            raise DataFileError(f"{d.source}: every stress is 0: nothing to fit")
+        if not (_MIN_WEIGHTED <= top <= _MAX_WEIGHTED):
+            what = "stress/uncertainty" if d.has_uncertainty else "stress in Pa"
+            raise DataFileError(
+                f"{d.source}: the largest {what} is {top:.3g}; a fit needs it between "
+                f"{_MIN_WEIGHTED:g} and {_MAX_WEIGHTED:g} (check the stress unit)")
     if scale_covar is None:
         scale_covar = not has_err
 
