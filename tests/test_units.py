@@ -260,3 +260,20 @@ def test_with_si_columns(gel):
     assert np.allclose(out["V_m_per_s"], [1.5 * VSTAR, 0.1 * VSTAR], rtol=1e-15, atol=0)
     with pytest.raises(ParameterError, match="K_b"):
         PhysicalSystem.from_scales(1.0, 1.0).with_si_columns({"t_hat": [1.0]})
+
+
+def test_conversions_that_leave_the_doubles_are_errors_not_inf():
+    # 1e308 x 1 kPa used to come back as inf with a RuntimeWarning
+    P = sb.PhysicalSystem.from_scales("1 kPa", "1 mm/s", "1 kPa/m")
+    with pytest.raises(sb.ParameterError, match=r"sigma_hat = 1e\+308 .*largest double"):
+        P.stress_from_hat(np.array([1.0, 1e308]))
+    with pytest.raises(sb.ParameterError, match=r"V = 1e\+307"):
+        P.velocity_to_hat("1e307 m/s")
+    assert P.time_from_hat([1.0, 2.0]) == pytest.approx([1000.0, 2000.0], rel=1e-15, abs=0)
+
+
+def test_scales_whose_derived_time_is_not_a_double_are_an_error():
+    # K_b V* underflowed to 0: t* = sigma*/(K_b V*) was a ZeroDivisionError
+    P = sb.PhysicalSystem.from_scales("1e300 kPa", "1e-300 mm/s", "1e-300 kPa/m")
+    with pytest.raises(sb.ParameterError, match=r"t_star .* not a positive finite double"):
+        _ = P.t_star

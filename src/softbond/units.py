@@ -110,6 +110,26 @@ def _positive(value: Any, dimension: str, name: str) -> float:
     return v
 
 
+def _scale(x: float | np.ndarray, factor: float, name: str) -> float | np.ndarray:
+    """x·factor, or ParameterError naming *name* where that leaves the doubles."""
+    with np.errstate(over="ignore", under="ignore"):
+        y = np.multiply(x, factor)
+    if not np.all(np.isfinite(y)):
+        bad = float(np.asarray(x)[~np.isfinite(y)].flat[0])
+        raise ParameterError(f"{name} = {bad:g} converted with the scale {factor:g} exceeds "
+                             "the largest double (1.8e308)")
+    return y
+
+
+def _derived_scale(num: float, den: float, name: str) -> float:
+    """num/den for a derived scale, or ParameterError if it is not a positive double."""
+    q = num / den if den > 0 and math.isfinite(den) else math.nan
+    if not (math.isfinite(q) and q > 0):
+        raise ParameterError(f"{name} = {num:g}/{den:g} is not a positive finite double: "
+                             "the scales are too far apart (check their units)")
+    return q
+
+
 def _out(x: float | np.ndarray, dimension: str, as_quantity: bool):
     if isinstance(x, np.ndarray) and x.ndim == 0:
         x = float(x)
@@ -401,13 +421,13 @@ class PhysicalSystem:
     @property
     def t_star(self) -> float:
         """Relaxation time scale t* = σ*/(K_b V*) [s] (Eq 41)."""
-        return self.sigma_star / (self._need_K_b("t_star") * self.V_star)
+        return _derived_scale(self.sigma_star, self._need_K_b("t_star") * self.V_star, "t_star")
 
     @property
     def length_star(self) -> float:
         """Creep length scale ℓ* = σ*/K_b = V* t* [m]: base displacement per
         unit σ̂ of relaxed stress (dσ/dt = −K_b V_c, Eq 2)."""
-        return self.sigma_star / self._need_K_b("length_star")
+        return _derived_scale(self.sigma_star, self._need_K_b("length_star"), "length_star")
 
     @property
     def tau_w(self) -> float | None:
@@ -450,40 +470,46 @@ class PhysicalSystem:
     # -- conversions ---------------------------------------------------------
     def velocity_to_hat(self, V: Any) -> float | np.ndarray:
         """V̂ = V/V*, dimensionless. *V*: velocity (str/Quantity, or SI m/s)."""
-        return _out(_to_si_array(V, "velocity", "V (velocity)") / self.V_star,
+        return _out(_scale(_to_si_array(V, "velocity", "V (velocity)"), 1 / self.V_star, "V"),
                     "dimensionless", False)
 
     def velocity_from_hat(self, V_hat: Any, *, as_quantity: bool = False):
         """V = V̂ V* [m/s] (a pint Quantity in m/s if *as_quantity*)."""
-        return _out(_dimensionless(V_hat, "V_hat") * self.V_star, "velocity", as_quantity)
+        return _out(_scale(_dimensionless(V_hat, "V_hat"), self.V_star, "V_hat"), "velocity",
+                    as_quantity)
 
     def stress_to_hat(self, sigma: Any) -> float | np.ndarray:
         """σ̂ = σ/σ*, dimensionless. *sigma*: stress (str/Quantity, or SI Pa)."""
-        return _out(_to_si_array(sigma, "stress", "sigma (stress)") / self.sigma_star,
+        return _out(_scale(_to_si_array(sigma, "stress", "sigma (stress)"), 1 / self.sigma_star,
+                           "sigma"),
                     "dimensionless", False)
 
     def stress_from_hat(self, sigma_hat: Any, *, as_quantity: bool = False):
         """σ = σ̂ σ* [Pa] (a pint Quantity in Pa if *as_quantity*)."""
-        return _out(_dimensionless(sigma_hat, "sigma_hat") * self.sigma_star, "stress",
+        return _out(_scale(_dimensionless(sigma_hat, "sigma_hat"), self.sigma_star, "sigma_hat"),
+                    "stress",
                     as_quantity)
 
     def time_to_hat(self, t: Any) -> float | np.ndarray:
         """Relaxation time t̂ = t/t*, dimensionless. *t*: time (or SI s)."""
-        return _out(_to_si_array(t, "time", "t (time)") / self.t_star, "dimensionless", False)
+        return _out(_scale(_to_si_array(t, "time", "t (time)"), 1 / self.t_star, "t"),
+                    "dimensionless", False)
 
     def time_from_hat(self, t_hat: Any, *, as_quantity: bool = False):
         """t = t̂ t* [s] (a pint Quantity in s if *as_quantity*)."""
-        return _out(_dimensionless(t_hat, "t_hat") * self.t_star, "time", as_quantity)
+        return _out(_scale(_dimensionless(t_hat, "t_hat"), self.t_star, "t_hat"), "time",
+                    as_quantity)
 
     def length_to_hat(self, x: Any) -> float | np.ndarray:
         """Creep distance x̂ = x/ℓ* = x K_b/σ*, dimensionless (x̂ = ∫V̂ dt̂).
         *x*: length (or SI m)."""
-        return _out(_to_si_array(x, "length", "x (length)") / self.length_star,
+        return _out(_scale(_to_si_array(x, "length", "x (length)"), 1 / self.length_star, "x"),
                     "dimensionless", False)
 
     def length_from_hat(self, x_hat: Any, *, as_quantity: bool = False):
         """x = x̂ ℓ* = x̂ σ*/K_b [m] (a pint Quantity in m if *as_quantity*)."""
-        return _out(_dimensionless(x_hat, "x_hat") * self.length_star, "length", as_quantity)
+        return _out(_scale(_dimensionless(x_hat, "x_hat"), self.length_star, "x_hat"), "length",
+                    as_quantity)
 
     def _need_tau_w(self) -> float:
         if self.tau_w is None:
@@ -493,12 +519,14 @@ class PhysicalSystem:
 
     def age_to_hat(self, t_a: Any) -> float | np.ndarray:
         """Bond age (or kinetics time) â = t_a/τ_w, dimensionless. *t_a*: time (or SI s)."""
-        return _out(_to_si_array(t_a, "time", "t_a (bond age)") / self._need_tau_w(),
+        return _out(_scale(_to_si_array(t_a, "time", "t_a (bond age)"), 1 / self._need_tau_w(),
+                           "t_a"),
                     "dimensionless", False)
 
     def age_from_hat(self, a_hat: Any, *, as_quantity: bool = False):
         """t_a = â τ_w [s] (a pint Quantity in s if *as_quantity*)."""
-        return _out(_dimensionless(a_hat, "a_hat") * self._need_tau_w(), "time", as_quantity)
+        return _out(_scale(_dimensionless(a_hat, "a_hat"), self._need_tau_w(), "a_hat"), "time",
+                    as_quantity)
 
     def with_si_columns(self, columns: Mapping[str, Any]) -> dict[str, np.ndarray]:
         """*columns* followed by their SI versions, for tables and CSV files.
