@@ -309,3 +309,21 @@ def test_long_hold_to_rounding_level_stress_does_not_fail():
     assert r.hold_end_sigma_hat[0] < 1e-10
     # re-sliding reloads: the peak exceeds the relaxed stress by far
     assert r.peak_sigma_hat[0] > 0.1 * sb.steady_stress(1.0, p)
+
+
+def test_long_lived_strong_bonds_start_from_rest_within_the_cohort_cap():
+    # u_s tau_ws = 6e-5: the rest population spans ages to 6e5 tau_w; on a
+    # uniform birth-cell grid that was 1.6e8 cohorts (MemoryError, or the OOM
+    # killer). The bond numbers at t = 0 must still be the rest state's,
+    # N = I/(1 + I) from the elementary rest integrals.
+    from softbond.steady import rest_integrals
+
+    p = sb.StrongBondParams(u_w=0.25, u_ws=184.0, t_wsw=3.27, tau_ws=0.046,
+                            lambda_ws=0.434, gamma_hat=2.75)
+    r = simulate([slide(1.7, 5.0), hold(5.0)], p, kappa=0.03, initial="rest")
+    i_w, i_s, _, _ = rest_integrals(p)
+    assert r.bonds[0] == pytest.approx((i_w + i_s) / (1 + i_w + i_s), rel=1e-8, abs=0)
+    assert r.strong_bonds[0] == pytest.approx(i_s / (1 + i_w + i_s), rel=1e-8, abs=0)
+    assert r.stats["max_cohorts"] <= 200_000
+    balance = r.bonds - r.bonds[0] - (r.births - r.ruptures)
+    assert np.max(np.abs(balance)) < 1e-12

@@ -291,3 +291,24 @@ def test_relaxation_decreases_from_sigma0_and_ends_as_the_slope_says(p, v0):
         sig_ev = float(sb.steady_stress(r.event_V_hat, p))
         assert abs(float(sb.steady_stress_slope(r.event_V_hat, p))) <= 1e-5 * sig_ev / r.event_V_hat
         assert float(sb.steady_stress(r.event_V_hat * 0.99, p)) >= sig_ev * (1 - 1e-12)
+
+
+# -- time-dependent model ---------------------------------------------------------
+
+@cfg(50)
+@given(p=PARAMS, v=_logu(1e-2, 1e2), kappa=_logu(1e-3, 1.0))
+def test_slide_hold_slide_stays_physical_over_the_box(p, v, kappa):
+    # from rest: slide, hold, re-slide. Bonds stay in [0, 1] and balance
+    # births against ruptures; the stress is finite; memory stays under the
+    # cohort cap (a long-lived strong population once needed 1.6e8 cohorts)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        r = sb.simulate([sb.slide(v, 10.0), sb.hold(10.0), sb.slide(v, 3.0)], p,
+                        kappa=kappa, initial="rest")
+    assert np.all(np.isfinite(r.sigma_hat))
+    assert np.all(r.bonds >= 0) and np.all(r.bonds <= 1)
+    assert np.all(r.strong_bonds >= 0) and np.all(r.strong_bonds <= r.bonds * (1 + 4 * EPS))
+    balance = r.bonds - r.bonds[0] - (r.births - r.ruptures)
+    # rounding accumulates with the bonds turned over (compensated sums)
+    assert np.max(np.abs(balance)) <= 1e-13 * (1 + r.births[-1])
+    assert r.stats["max_cohorts"] <= 200_000

@@ -519,22 +519,59 @@ class _Integrator:
             self.Xp = 0.0
             return
         V = 0.0 if kind == "rest" else float(V0)
-        delta = self.age_cell(V)
-        # ages to where the survival falls below 1e-18 (never below rest)
-        a_end = self._lifetime_span(V)
-        n = max(math.ceil(a_end / delta), 1)
-        a = (np.arange(n) + 0.5) * delta
+        edges = self._initial_edges(V)
+        a = 0.5 * (edges[:-1] + edges[1:])
+        w = np.diff(edges)
         g = np.exp(survival_log(V, a, p))
-        S = delta * float(np.sum(g))
+        S = float(np.sum(w * g))
         N = S / (1.0 + S)
-        m = delta * (1.0 - N) * g
+        m = w * (1.0 - N) * g
         keep = m >= self.prune_tol
-        a, m = a[keep], m[keep]
+        a, m, w = a[keep], m[keep], w[keep]
         order = np.argsort(-a)  # oldest first
-        a, m = a[order], m[order]
-        self._load(-a, -V * a, m, np.full(a.size, delta), np.full(a.size, V * delta))
+        a, m, w = a[order], m[order], w[order]
+        self._load(-a, -V * a, m, w, V * w)
         self.Xp = self.sigma / self.kappa
         self.V_mid_prev = V
+
+    def _initial_edges(self, V: float) -> NDArray[np.float64]:
+        """Age-cell edges of the steady (or rest) population at V, 0 … lifetime.
+
+        Cells of the birth-cell width δ where that takes at most the cohort
+        cap. Otherwise (long-lived strong bonds: u_s τ_ws = 6e-5 gave 1.6e8
+        cells and ran out of memory) weak bonds (â < t_wsw, the switch still
+        ahead) keep width δ and strong bonds get the cells :meth:`merge`
+        would leave: ln g falls by at most dt/2 and the stretch V̂·width stays
+        <= dt across each, so the midpoint rule is as accurate as in a fresh
+        cell.
+        """
+        p = self.p
+        delta = self.age_cell(V)
+        a_end = self._lifetime_span(V)  # survival below 1e-18 beyond it
+        if a_end / delta <= self.cohort_cap:
+            return np.linspace(0.0, a_end, max(math.ceil(a_end / delta), 1) + 1)
+        weak_end = min(p.t_wsw, a_end)
+        edges = [np.linspace(0.0, weak_end, max(math.ceil(weak_end / delta), 1) + 1)]
+        if weak_end < a_end:
+            half = 0.5 * self.dt
+            l0 = float(survival_log(V, weak_end, p))
+            n_lev = math.ceil((l0 - math.log(1e-18)) / half)
+            levels = l0 - half * np.arange(1, n_lev + 1)
+            lo = np.full(n_lev, weak_end)
+            hi = np.full(n_lev, a_end)
+            for _ in range(200):  # bisection: ln g is decreasing in age
+                mid = 0.5 * (lo + hi)
+                above = survival_log(V, mid, p) > levels
+                lo = np.where(above, mid, lo)
+                hi = np.where(above, hi, mid)
+                if np.all(hi - lo <= 1e-12 * hi):
+                    break
+            edges.append(hi)
+            if V > 0:
+                edges.append(np.arange(weak_end, a_end, self.dt / V))
+            edges.append(np.array([a_end]))
+        out = np.unique(np.concatenate(edges))
+        return out[out <= a_end]
 
     def _lifetime_span(self, V: float) -> float:
         """Age beyond which a steady-state cohort at V has survival < 1e-18."""
