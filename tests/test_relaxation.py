@@ -181,3 +181,18 @@ def test_random_parameter_sets_never_fail():
         assert np.all(np.isfinite(r.sigma_hat)) and np.all(np.diff(r.sigma_hat) <= 0)
         if r.event == "runaway":
             assert sb.steady_stress_slope(v0, p) <= 1e-9 * sb.steady_stress(v0, p) / v0
+
+
+@pytest.mark.parametrize(("law", "match"), [
+    (lambda v: np.ones(3), "returned shape"),
+    (lambda v: None, "did not return numbers|returned shape"),
+    (lambda v: ["a"] * len(v), "did not return numbers"),
+])
+def test_a_friction_law_that_returns_the_wrong_thing_is_named(law, match):
+    with pytest.raises(sb.SolverError, match=match):
+        sb.relax(2.0, FrictionLaw(law, name="mine"), t_end=5.0)
+
+
+def test_a_friction_law_must_be_callable():
+    with pytest.raises(sb.ParameterError, match="callable"):
+        FrictionLaw(3.0)

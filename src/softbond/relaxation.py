@@ -44,7 +44,7 @@ from numpy.polynomial import chebyshev as cheb
 from numpy.typing import ArrayLike, NDArray
 
 from ._results import TableResult
-from .errors import ParameterError, SolverError
+from .errors import ParameterError, SoftbondError, SolverError
 from .params import StrongBondParams
 from .steady import closed_form_stress, steady_state, zero_velocity_slope
 
@@ -82,12 +82,27 @@ class FrictionLaw:
 
     def __init__(self, stress: Callable[[NDArray[np.float64]], NDArray[np.float64]],
                  name: str = "custom friction law") -> None:
+        if not callable(stress):
+            raise ParameterError(f"a FrictionLaw needs a callable F(V_hat); got "
+                                 f"{type(stress).__name__}")
         self._stress = stress
         self.name = name
 
     def stress(self, V_hat: ArrayLike) -> NDArray[np.float64]:
         """F(V̂), dimensionless."""
-        return np.asarray(self._stress(np.asarray(V_hat, dtype=np.float64)), dtype=np.float64)
+        v = np.asarray(V_hat, dtype=np.float64)
+        try:
+            out = np.asarray(self._stress(v), dtype=np.float64)
+        except (TypeError, ValueError) as exc:
+            if isinstance(exc, SoftbondError):
+                raise
+            raise SolverError(f"the friction law {self.name!r} did not return numbers: "
+                              f"{exc}") from exc
+        if out.shape != v.shape:
+            raise SolverError(f"the friction law {self.name!r} returned shape {out.shape} for "
+                              f"V_hat of shape {v.shape}; it must be vectorised (one stress "
+                              "per velocity)")
+        return out
 
     def zero_velocity_slope(self) -> float:
         """c = lim F(V̂)/V̂ as V̂ → 0 (here F(1e-12)/1e-12)."""
