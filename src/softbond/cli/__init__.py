@@ -79,4 +79,8 @@ def _main(argv: Sequence[str] | None) -> int:
 
 
 def run() -> None:  # pragma: no cover - console entry point
-    sys.exit(main())
+    """``python -m softbond``: the console script's entry point (which
+    installs the Ctrl-C handler before importing the package)."""
+    from _softbond_cli import run as _run
+
+    _run()
