@@ -62,6 +62,8 @@ def _main(argv: Sequence[str] | None) -> int:
         args = parser.parse_args(argv)
         if not getattr(args, "command", None):
             parser.print_help(sys.stderr)
+            print(f"softbond: error: a COMMAND is required ({', '.join(SUBCOMMANDS)})",
+                  file=sys.stderr)
             return 2
         return int(args.func(args) or 0)
     except SoftbondError as exc:
@@ -73,8 +75,13 @@ def _main(argv: Sequence[str] | None) -> int:
     except BrokenPipeError:
         return 1
     except OSError as exc:  # unwritable output path, missing input file
-        print(f"softbond: error: {exc.strerror or exc}: {exc.filename or ''}".rstrip(": "),
-              file=sys.stderr)
+        what = exc.strerror or str(exc)
+        print(f"softbond: error: {exc.filename}: {what}" if exc.filename else
+              f"softbond: error: {what}", file=sys.stderr)
+        return 2
+    except MemoryError as exc:  # e.g. a resolution or number of points far too large
+        print(f"softbond: error: not enough memory ({exc or 'MemoryError'}); ask for fewer "
+              "points or a coarser resolution", file=sys.stderr)
         return 2
 
 

@@ -50,6 +50,24 @@ def positive_int(text: str) -> int:
     return v
 
 
+def nonnegative_int(text: str) -> int:
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
+    if v < 0:
+        raise argparse.ArgumentTypeError(f"must be >= 0; got {v}")
+    return v
+
+
+def positive_finite(text: str) -> float:
+    """argparse type: a finite real number > 0."""
+    v = real(text)
+    if not 0 < v < math.inf:
+        raise argparse.ArgumentTypeError(f"must be finite and > 0; got {text!r}")
+    return v
+
+
 def add_param_flags(parser: argparse.ArgumentParser) -> None:
     """--params FILE, --preset NAME, one flag per dimensionless parameter and
     the physical-scale flags (--sigma-star, --v-star, --k-b)."""
@@ -83,6 +101,8 @@ def experiment_from_args(args: argparse.Namespace) -> Experiment:
 
     path = getattr(args, "params", None)
     name = getattr(args, "preset", None)
+    if path is not None and not path.strip():
+        raise ParameterError("--params: empty file name")
     spec = read_spec(path) if path else ParameterSpec(source="command line",
                                                       preset=None if name else "base")
     bonds = {f: getattr(args, f) for f in PARAM_FLAGS if getattr(args, f, None) is not None}
@@ -146,12 +166,12 @@ def check_output_path(path: str | None, what: str = "--out") -> None:
         raise ParameterError(f"{what}: {path!r} is a directory, not a file")
 
 
-def check_plot_path(path: str | None) -> None:
+def check_plot_path(path: str | None, what: str = "--plot") -> None:
     if path is None:
         return
-    check_output_path(path, "--plot")
+    check_output_path(path, what)
     if Path(path).suffix.lower() not in (".png", ".pdf", ".svg"):
-        raise ParameterError(f"--plot: {path!r} must end in .png, .pdf or .svg")
+        raise ParameterError(f"{what}: {path!r} must end in .png, .pdf or .svg")
 
 
 def emit_csv(result_or_text, out: str | None) -> None:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import sys
 from pathlib import Path
 
@@ -33,21 +34,41 @@ def register(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..paper import paper_figures, report_markdown
-    from ..plotting import plot_relaxation
-
     StrongBondParams(gamma_hat=args.gamma_hat)  # validate before any work
+    if not args.out.strip():
+        raise ParameterError("--out: empty directory name")
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise ParameterError(f"--out: {str(out)!r} exists and is not a directory")
     if not out.parent.exists():
         raise ParameterError(f"--out: parent directory {str(out.parent)!r} does not exist")
 
+    # made before the work so that an unwritable place fails at once; removed
+    # again if the run fails or is interrupted before writing anything into it
+    created = not out.exists()
+    try:
+        out.mkdir(exist_ok=True)
+    except OSError as exc:
+        raise ParameterError(f"--out: cannot create directory {str(out)!r} "
+                             f"({exc.strerror})") from None
+    try:
+        return _make(out, args)
+    except BaseException:
+        if created:
+            with contextlib.suppress(OSError):
+                out.rmdir()  # only if still empty
+        raise
+
+
+def _make(out: Path, args: argparse.Namespace) -> int:
+    """Compute and write the figures into the existing directory *out*."""
+    from ..paper import paper_figures, report_markdown
+    from ..plotting import plot_relaxation
+
     def progress(done: int, total: int) -> None:
         print(f"softbond figures: {done}/{total} computed", file=sys.stderr, flush=True)
 
     figs = paper_figures(args.gamma_hat, n=max(args.n, 2), progress=progress)
-    out.mkdir(exist_ok=True)
     for f in figs:
         fig = plot_relaxation(list(f.results), f.labels,
                               title=f"Fig {f.number}: {f.title} "

@@ -40,7 +40,8 @@ def register(sub) -> None:
                    help="unit of the stress columns, overriding the header")
     p.add_argument("--starts", type=_common.positive_int, default=4, metavar="N",
                    help="local fits from different starting points (default 4)")
-    p.add_argument("--seed", type=int, default=0, help="seed of the starting points / sampler")
+    p.add_argument("--seed", type=_common.nonnegative_int, default=0,
+                   help="seed of the starting points / sampler (an integer >= 0)")
     p.add_argument("--engine", choices=("fast", "exact"), default="fast",
                    help="relaxation solver: fast fixed-grid quadrature (default) or softbond.relax")
     p.add_argument("--out", metavar="FILE.json", default=None,
@@ -125,7 +126,7 @@ def _read_all(args: argparse.Namespace):
 def run(args: argparse.Namespace) -> int:
     _common.check_output_path(args.out)
     _common.check_plot_path(args.plot)
-    _common.check_plot_path(args.corner)
+    _common.check_plot_path(args.corner, "--corner")
     if args.corner and not args.mcmc:
         raise ParameterError("--corner needs --mcmc")
     exp = _common.experiment_from_args(args)

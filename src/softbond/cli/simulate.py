@@ -46,7 +46,7 @@ def run(args: argparse.Namespace) -> int:
 
     total = spec.total_time
     with tqdm(total=total, unit="tau_w", file=sys.stderr, disable=args.quiet, leave=False,
-              dynamic_ncols=True, mininterval=0.5,
+              dynamic_ncols=True, mininterval=0.5, delay=0.5,
               bar_format="{l_bar}{bar}| {n:.4g}/{total:.4g} tau_w [{elapsed}<{remaining}]"
               ) as bar:
         def progress(done: float, tot: float) -> None:

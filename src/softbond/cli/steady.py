@@ -38,9 +38,13 @@ def velocities(args: argparse.Namespace) -> np.ndarray:
         return np.asarray(args.v, dtype=float)
     lo, hi, n = args.v_range
     try:
-        lo, hi, n = float(lo), float(hi), int(n)
+        lo, hi = float(lo), float(hi)
     except ValueError:
         raise ParameterError(f"--v-range needs MIN MAX N as numbers; got {args.v_range}") from None
+    try:
+        n = int(n)
+    except ValueError:
+        raise ParameterError(f"--v-range: N must be an integer; got {n!r}") from None
     if not (0 < lo < hi < np.inf) or n < 2:
         raise ParameterError(f"--v-range needs 0 < MIN < MAX and N >= 2; got {lo} {hi} {n}")
     return np.logspace(np.log10(lo), np.log10(hi), n)

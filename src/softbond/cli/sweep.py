@@ -36,7 +36,7 @@ def register(sub) -> None:
     g = p.add_argument_group("execution")
     g.add_argument("--scheduler", metavar="tcp://HOST:PORT", default=None,
                    help="address of a running dask scheduler (default: start a LocalCluster)")
-    g.add_argument("--timeout", type=_common.real, default=20.0, metavar="S",
+    g.add_argument("--timeout", type=_common.positive_finite, default=20.0, metavar="S",
                    help="seconds to wait when connecting to --scheduler (default 20)")
     g.add_argument("--workers", type=_common.positive_int, default=None, metavar="N",
                    help="worker processes of the LocalCluster (default: one per core)")
@@ -63,8 +63,6 @@ def run(args: argparse.Namespace) -> int:
     spec = sw.load_spec(args.spec)
     _common.check_output_path(args.out)
     _common.check_plot_path(args.plot)
-    if not args.timeout > 0:
-        raise ParameterError(f"--timeout must be > 0 seconds; got {args.timeout!r}")
     if args.scheduler is not None and args.workers is not None:
         raise ParameterError("--workers sets the size of the LocalCluster; it cannot be "
                              "used with --scheduler")
