@@ -223,6 +223,18 @@ def _value(name: str, v: Any) -> float:
     return v
 
 
+def _check_fixed(fixed: Mapping[str, float], params: StrongBondParams) -> None:
+    """Fixed values must lie in their parameter's range (a scale: finite, > 0)."""
+    for n, v in fixed.items():
+        if n in SCALES and not 0 < v < math.inf:
+            raise ParameterError(f"fixed {n} ({_DESCRIPTIONS[n]}) must be finite and > 0; "
+                                 f"got {v!r}")
+    try:
+        params.replace(**{n: v for n, v in fixed.items() if n in DIMENSIONLESS})
+    except ParameterError as exc:
+        raise ParameterError(f"fixed value: {exc}") from None
+
+
 def _parse_bounds(name: str, b: Any) -> tuple[float, float]:
     try:
         lo, hi = b
@@ -832,6 +844,7 @@ def fit(data: Any, free: Sequence[str] | str, *, params: StrongBondParams | None
     for n in free:
         bnds[n] = _parse_bounds(n, bounds[n]) if n in bounds else _default_bounds(n)
     fixed = {n: v for n, v in vals.items() if n not in free}
+    _check_fixed(fixed, params)
     logs, scl = [], []
     for n in free:
         lo, _ = bnds[n]
