@@ -327,3 +327,9 @@ def test_long_lived_strong_bonds_start_from_rest_within_the_cohort_cap():
     assert r.stats["max_cohorts"] <= 200_000
     balance = r.bonds - r.bonds[0] - (r.births - r.ruptures)
     assert np.max(np.abs(balance)) < 1e-12
+
+
+def test_a_resolution_whose_initial_population_exceeds_the_cap_is_an_error():
+    # dt = 1e-7 asked for 8e8 initial age cells: the OOM killer, before
+    with pytest.raises(sb.ParameterError, match=r"age cells at dt = 1e-07, more than max_cohorts"):
+        simulate([slide(1.0, 0.01)], BASE, kappa=0.03, initial="rest", dt=1e-7)

@@ -466,3 +466,11 @@ def test_example_specs_parse(path):
     assert spec.n_points > 1 and spec.title
     opts = sw.plot_options(spec, sw.plot_table(spec))
     assert opts.variable in spec.variables()
+
+
+@pytest.mark.parametrize("n", [0, -1, 100_000])
+def test_local_cluster_size_is_checked_before_starting_it(n):
+    # 100000 workers used to start (and had to be killed by hand)
+    with pytest.raises(sb.ParameterError, match="n_workers must be between 1 and"), \
+            sw.open_client(n_workers=n):
+        pass

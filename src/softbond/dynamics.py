@@ -551,11 +551,18 @@ class _Integrator:
         if a_end / delta <= self.cohort_cap:
             return np.linspace(0.0, a_end, max(math.ceil(a_end / delta), 1) + 1)
         weak_end = min(p.t_wsw, a_end)
-        edges = [np.linspace(0.0, weak_end, max(math.ceil(weak_end / delta), 1) + 1)]
+        half = 0.5 * self.dt
+        l0 = float(survival_log(V, weak_end, p)) if weak_end < a_end else 0.0
+        n_weak = max(math.ceil(weak_end / delta), 1)
+        n_lev = math.ceil((l0 - math.log(1e-18)) / half) if weak_end < a_end else 0
+        n_stretch = math.ceil((a_end - weak_end) * V / self.dt) if weak_end < a_end else 0
+        if n_weak + n_lev + n_stretch > self.cohort_cap:
+            raise ParameterError(
+                f"the initial bond population needs {n_weak + n_lev + n_stretch:,} age cells "
+                f"at dt = {self.dt:g}, more than max_cohorts = {self.cohort_cap:,}; use a "
+                "larger dt or a larger max_cohorts")
+        edges = [np.linspace(0.0, weak_end, n_weak + 1)]
         if weak_end < a_end:
-            half = 0.5 * self.dt
-            l0 = float(survival_log(V, weak_end, p))
-            n_lev = math.ceil((l0 - math.log(1e-18)) / half)
             levels = l0 - half * np.arange(1, n_lev + 1)
             lo = np.full(n_lev, weak_end)
             hi = np.full(n_lev, a_end)

@@ -1537,11 +1537,15 @@ def open_client(scheduler: str | None = None, n_workers: int | None = None,
         finally:
             client.close()
         return
+    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") \
+        else (os.cpu_count() or 1)
     if n_workers is None:
-        n_workers = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") \
-            else (os.cpu_count() or 1)
-    if n_workers < 1:
-        raise ParameterError(f"n_workers must be >= 1; got {n_workers!r}")
+        n_workers = cores
+    if not 1 <= n_workers <= 4 * cores:
+        # each worker is a process of ~200 MB; beyond a few per core they only compete
+        raise ParameterError(f"n_workers must be between 1 and {4 * cores} (4 per core on this "
+                             f"machine) for a local cluster; got {n_workers!r} (use "
+                             "--scheduler for a larger cluster)")
     with _sigint_ignored():  # the worker processes inherit it: Ctrl-C is for the client
         cluster = LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True,
                                host="127.0.0.1", dashboard_address=None,
