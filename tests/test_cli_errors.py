@@ -135,7 +135,7 @@ CASES = [
     P("simulate", "locked.toml", needle="locked.toml", marks=unreadable),
     P("simulate", "p.toml", "--dt", "nan", needle="--dt: NaN is not allowed"),
     P("simulate", "p.toml", "--dt", "inf", needle="dt (resolution, tau_w) must be finite"),
-    P("simulate", "p.toml", "--dt", "1e-15", "--quiet", needle="not enough memory"),
+    P("simulate", "p.toml", "--dt", "1e-15", "--quiet", needle="age cells"),
     P("simulate", "p.toml", "--time", "t", needle="argument --time: invalid choice"),
     P("simulate", "p.toml", "extra", needle="unrecognized arguments: extra"),
     P("simulate", "p.toml", "--out", "adir", needle="--out: 'adir' is a directory"),
@@ -224,7 +224,9 @@ SENTINEL = b"earlier results, not to be damaged\n"
 @pytest.mark.parametrize("args, outputs", [
     # failures during the computation, after the output paths were accepted
     (["simulate", "slow.toml", "--out", "o.csv", "--plot", "o.png"], ["o.csv", "o.png"]),
-    (["relax", "--v0", "1e300", "--out", "o.csv", "--plot", "o.png"], ["o.csv", "o.png"]),
+    # (sigma0 beyond the largest double)
+    (["relax", "--v0", "1.7e308", "--gamma-hat", "5", "--out", "o.csv", "--plot", "o.png"],
+     ["o.csv", "o.png"]),
     (["fit", *GELATIN, "--free", "u_ws", "--init", "u_ws=inf", "--out", "o.json", "--plot",
       "o.png"], ["o.json", "o.png"]),
     # bad input given after the output path

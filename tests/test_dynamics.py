@@ -331,5 +331,5 @@ def test_long_lived_strong_bonds_start_from_rest_within_the_cohort_cap():
 
 def test_a_resolution_whose_initial_population_exceeds_the_cap_is_an_error():
     # dt = 1e-7 asked for 8e8 initial age cells: the OOM killer, before
-    with pytest.raises(sb.ParameterError, match=r"age cells at dt = 1e-07, more than max_cohorts"):
+    with pytest.raises(sb.ParameterError, match=r"age cells at dt = 1e-07, more than 2,000,000"):
         simulate([slide(1.0, 0.01)], BASE, kappa=0.03, initial="rest", dt=1e-7)

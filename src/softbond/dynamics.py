@@ -97,6 +97,8 @@ DEFAULT_DT = 0.01
 _INITIAL_KINDS = ("rest", "empty", "steady")
 #: birth-cell width δ = _AGE_CELL dt / max(1, u_w, u_s τ_ws, |V̂c|)
 _AGE_CELL = 0.6
+#: most initial age cells built (~100 MB) before the cohort cap merges them
+_INITIAL_CELLS_LIMIT = 2_000_000
 #: chord deviation h²|ẍ|/8 allowed: dt²/8 times _REL_CHORD min(1, mean stretch)
 _STRETCH_FLOOR = 1e-9
 _REL_CHORD = 2.0
@@ -556,11 +558,13 @@ class _Integrator:
         n_weak = max(math.ceil(weak_end / delta), 1)
         n_lev = math.ceil((l0 - math.log(1e-18)) / half) if weak_end < a_end else 0
         n_stretch = math.ceil((a_end - weak_end) * V / self.dt) if weak_end < a_end else 0
-        if n_weak + n_lev + n_stretch > self.cohort_cap:
+        n_cells = n_weak + n_lev + n_stretch
+        limit = max(self.cohort_cap, _INITIAL_CELLS_LIMIT)
+        if n_cells > limit:  # (up to the limit, the cap's forced merges thin them out)
             raise ParameterError(
-                f"the initial bond population needs {n_weak + n_lev + n_stretch:,} age cells "
-                f"at dt = {self.dt:g}, more than max_cohorts = {self.cohort_cap:,}; use a "
-                "larger dt or a larger max_cohorts")
+                f"the initial bond population needs {n_cells:,} age cells at dt = "
+                f"{self.dt:g}, more than {limit:,} (max_cohorts = {self.cohort_cap:,}); use "
+                "a larger dt or a larger max_cohorts")
         edges = [np.linspace(0.0, weak_end, n_weak + 1)]
         if weak_end < a_end:
             levels = l0 - half * np.arange(1, n_lev + 1)

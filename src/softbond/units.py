@@ -118,7 +118,7 @@ def _scale(x: float | np.ndarray, factor: float, name: str) -> float | np.ndarra
         bad = float(np.asarray(x)[~np.isfinite(y)].flat[0])
         raise ParameterError(f"{name} = {bad:g} converted with the scale {factor:g} exceeds "
                              "the largest double (1.8e308)")
-    return y
+    return float(y) if np.ndim(y) == 0 else y
 
 
 def _derived_scale(num: float, den: float, name: str) -> float:
