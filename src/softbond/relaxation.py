@@ -195,7 +195,8 @@ def _fit_panel(law: FrictionLaw, hi: float, h: float):
         vals = law.stress(v) / v
         if not np.all(np.isfinite(vals)):
             raise SolverError(f"the friction law gave a non-finite stress near V_hat = "
-                              f"{math.exp(hi):.6g}")
+                              f"{math.exp(hi):.6g} (a stress beyond the largest double, "
+                              "1.8e308, or a law that is not defined there)")
         coef = _VINV @ vals
         scale = np.max(np.abs(coef))
         # on narrow panels the tail is rounding noise of F (up to ~1e-12 where the
