@@ -260,3 +260,34 @@ def test_with_si_columns(gel):
     assert np.allclose(out["V_m_per_s"], [1.5 * VSTAR, 0.1 * VSTAR], rtol=1e-15, atol=0)
     with pytest.raises(ParameterError, match="K_b"):
         PhysicalSystem.from_scales(1.0, 1.0).with_si_columns({"t_hat": [1.0]})
+
+
+# -- untrusted quantity strings (found by fuzz/fuzz_readers.py) --------------------------
+@pytest.mark.parametrize("text,reason", [
+    ("10**10**10 s", "out of the floating-point range"),  # used to build a huge int: a hang
+    ("2**99999999999 s", "out of the floating-point range"),
+    ("(2 s)**99999999999", "out of the floating-point range"),
+    ("((9**64)**64)**64 s", "out of the floating-point range"),
+    ("1 (s", "unbalanced brackets"),  # used to raise tokenize.TokenError
+    ("1 s)", "unbalanced brackets"),
+    ("1 0**-1 s", "division by zero"),
+    ("1 s**nan", "exponent is not finite"),  # used to raise pint's DimensionalityError
+    ("1 " + "s*" * 300 + "s", "too long"),  # used to raise RecursionError
+    ("10**400 s", "int too large"),  # used to raise OverflowError on conversion
+])
+def test_malicious_quantity_strings_are_parameter_errors(text, reason):
+    from softbond._pint import to_si
+
+    with pytest.raises(ParameterError, match=r"^V0: cannot (read|convert) ") as exc:
+        to_si(text, "time", "V0")
+    assert reason in str(exc.value)
+    assert len(str(exc.value)) < 300  # a long input is cut in the message
+
+
+def test_safe_parser_agrees_with_pint():
+    from softbond._pint import parse_quantity
+
+    ureg = registry()
+    for text in ("0.37 mm/s", "1.77e3 N/m^2", "25 degC", "1e16 m^-2", "kg m / s**2", "1/s",
+                 "2 * 3 Pa", "-5 Pa", "3.2", "1 µm/s", "2**10 Pa", "(2 s)**3"):
+        assert parse_quantity(text) == ureg.parse_expression(text), text

@@ -9,11 +9,20 @@ from __future__ import annotations
 import functools
 import math
 import numbers
+import operator
 from typing import Any
 
 from .errors import ParameterError
 
-__all__ = ["DIMENSIONS", "registry", "to_si"]
+__all__ = [
+    "DIMENSIONS",
+    "MAX_QUANTITY_LENGTH",
+    "QuantitySyntaxError",
+    "describe",
+    "parse_quantity",
+    "registry",
+    "to_si",
+]
 
 #: Dimension names used in messages -> pint dimensionality strings, and SI unit.
 DIMENSIONS = {
@@ -40,12 +49,114 @@ def registry():
     return ureg
 
 
+#: Longest quantity or unit string read (pint's parser is recursive; real
+#: quantities are a few dozen characters).
+MAX_QUANTITY_LENGTH = 200
+
+#: An integer power whose result would have more bits than this is computed in
+#: floating point (a float cannot hold more anyway), so ``"10**10**10 s"``
+#: overflows at once instead of building a gigantic integer.
+_MAX_INT_POWER_BITS = 4096
+
+
+def _safe_power(left: Any, right: Any) -> Any:
+    import pint
+
+    exponent = right
+    if isinstance(exponent, pint.Quantity) and exponent.unitless:
+        exponent = exponent.magnitude
+    base = left.magnitude if isinstance(left, pint.Quantity) else left
+    if (isinstance(exponent, numbers.Integral) and isinstance(base, numbers.Integral)
+            and abs(int(exponent)) * max(1, int(base).bit_length()) > _MAX_INT_POWER_BITS):
+        left = left * 1.0  # OverflowError for an integer beyond the float range
+        right = exponent
+    return operator.pow(left, right)
+
+
+_OPERATORS = {
+    "**": _safe_power,
+    "*": operator.mul,
+    "": operator.mul,  # implicit multiplication: "kg m"
+    "/": operator.truediv,
+    "+": operator.add,
+    "-": operator.sub,
+    "%": operator.mod,
+    "//": operator.floordiv,
+}
+
+
+class QuantitySyntaxError(ValueError):
+    """A string that is not a quantity pint can read; the message says why."""
+
+
+def parse_quantity(text: str):
+    """*text* parsed by pint (``"0.37 mm/s"``, ``"kPa"``, ``"3.2"``).
+
+    The grammar of :meth:`pint.UnitRegistry.parse_expression` (pint's own
+    tokenizer, tree and token evaluator; without ``+/-``, which needs the
+    uncertainties package), made safe for untrusted text: at most
+    :data:`MAX_QUANTITY_LENGTH` characters, integer powers too large for a
+    float computed in floating point (so ``"10**10**10"`` overflows at once
+    instead of hanging), and every failure one exception type.
+
+    Returns
+    -------
+    pint.Quantity or number
+        A bare number for text without a unit.
+
+    Raises
+    ------
+    QuantitySyntaxError
+        For anything pint cannot read (unknown unit, bad syntax, division by
+        zero, overflow, too long); the message says why.
+    """
+    import tokenize
+
+    import pint
+    from pint import pint_eval
+    from pint.util import string_preprocessor
+
+    if len(text) > MAX_QUANTITY_LENGTH:
+        raise QuantitySyntaxError(f"too long ({len(text)} characters; at most "
+                                  f"{MAX_QUANTITY_LENGTH})")
+    ureg = registry()
+    try:
+        s = text
+        for p in ureg.preprocessors:
+            s = p(s)
+        s = string_preprocessor(s)
+        if not s.strip():
+            raise QuantitySyntaxError("empty")
+        tree = pint_eval.build_eval_tree(pint_eval.tokenizer(s))
+        q = tree.evaluate(ureg._eval_token, _OPERATORS)  # as parse_expression, safe "**"
+        if isinstance(q, pint.Quantity) and not all(math.isfinite(e)
+                                                    for _, e in q.unit_items()):
+            raise QuantitySyntaxError("a unit's exponent is not finite")
+        return q
+    except QuantitySyntaxError:
+        raise
+    except OverflowError:
+        raise QuantitySyntaxError("a number is out of the floating-point range") from None
+    except ZeroDivisionError:
+        raise QuantitySyntaxError("division by zero") from None
+    except RecursionError:
+        raise QuantitySyntaxError("nested too deeply") from None
+    except (pint.errors.PintError, tokenize.TokenError, SyntaxError, ArithmeticError,
+            ValueError, TypeError, AttributeError, KeyError, IndexError,
+            AssertionError) as exc:
+        reason = str(exc) or type(exc).__name__
+        if isinstance(exc, tokenize.TokenError):
+            reason = "unbalanced brackets" if "multi-line" in reason else reason
+        raise QuantitySyntaxError(reason) from None
+
+
 def to_si(value: Any, dimension: str, name: str) -> float:
     """*value* converted to the SI unit of *dimension*, as a float.
 
     Accepts a string with a unit (``"0.37 mm/s"``), a :class:`pint.Quantity`,
     or a plain real number, taken to be in SI already. A wrong dimension, a
-    missing or unknown unit, or a non-finite number raises
+    missing or unknown unit, a string pint cannot read (see
+    :func:`parse_quantity`) or a non-finite number raises
     :class:`~softbond.errors.ParameterError` naming *name* and the dimension
     expected.
     """
@@ -53,7 +164,11 @@ def to_si(value: Any, dimension: str, name: str) -> float:
     if isinstance(value, bool):
         raise ParameterError(f"{name} must be a {dimension} (in {si or 'no unit'}); got {value!r}")
     if isinstance(value, numbers.Real):  # SI already: no need to load pint
-        out = float(value)
+        try:
+            out = float(value)
+        except OverflowError:
+            raise ParameterError(f"{name} must be finite; got an integer beyond the "
+                                 "floating-point range") from None
     else:
         import pint
 
@@ -63,12 +178,10 @@ def to_si(value: Any, dimension: str, name: str) -> float:
             if not text:
                 raise ParameterError(f"{name}: empty value; expected a {dimension}")
             try:
-                q = ureg.Quantity(text)
-            except (pint.errors.UndefinedUnitError, pint.errors.DefinitionSyntaxError,
-                    ValueError, TypeError, AttributeError, SyntaxError, KeyError,
-                    AssertionError, IndexError, ZeroDivisionError, OverflowError) as exc:
+                q = parse_quantity(text)
+            except QuantitySyntaxError as exc:
                 raise ParameterError(
-                    f"{name}: cannot read {value!r} as a {dimension} ({exc})"
+                    f"{name}: cannot read {_short(value)} as a {dimension} ({exc})"
                 ) from None
         elif isinstance(value, pint.Quantity):
             q = value
@@ -79,27 +192,39 @@ def to_si(value: Any, dimension: str, name: str) -> float:
                 f"{name} must be a number or a quantity with a unit; got {type(value).__name__}"
             )
         if not isinstance(q, pint.Quantity):  # a bare number in a string: "3.2"
-            q = ureg.Quantity(float(q), "")
+            try:
+                q = ureg.Quantity(float(q), "")
+            except (TypeError, ValueError, OverflowError):
+                raise ParameterError(f"{name}: cannot read {_short(value)} as a "
+                                     f"{dimension}") from None
         if dims and q.dimensionless and q.unitless:
             raise ParameterError(
-                f"{name}: {value!r} has no unit; expected a {dimension} such as '1 {si}'"
+                f"{name}: {_short(value)} has no unit; expected a {dimension} such as '1 {si}'"
             )
         expected = ureg.get_dimensionality(dims) if dims else ureg.get_dimensionality("")
         if q.dimensionality != expected:
             raise ParameterError(
-                f"{name}: {value!r} is a {_describe(q)}, not a {dimension} (expected units of "
-                f"{si or 'nothing (dimensionless)'})"
+                f"{name}: {_short(value)} is a {describe(q)}, not a {dimension} (expected "
+                f"units of {si or 'nothing (dimensionless)'})"
             )
         try:
             out = float(q.to(si).magnitude) if si else float(q.to("").magnitude)
-        except (TypeError, ValueError) as exc:
-            raise ParameterError(f"{name}: cannot convert {value!r} ({exc})") from None
+        except (pint.errors.PintError, ArithmeticError, TypeError, ValueError) as exc:
+            raise ParameterError(f"{name}: cannot convert {_short(value)} to "
+                                 f"{si or 'a plain number'} ({exc})") from None
     if not math.isfinite(out):
-        raise ParameterError(f"{name} must be finite; got {value!r}")
+        raise ParameterError(f"{name} must be finite; got {_short(value)}")
     return out
 
 
-def _describe(q) -> str:
+def _short(value: Any, limit: int = 60) -> str:
+    """repr of *value* for a message, cut to about *limit* characters."""
+    r = repr(value)
+    return r if len(r) <= limit else f"{r[:limit]}... ({len(r)} characters)"
+
+
+def describe(q) -> str:
+    """What *q* is, for messages: a dimension's name ("velocity") or its dimensionality."""
     for dim, (dims, _) in DIMENSIONS.items():
         if dims and q.dimensionality == registry().get_dimensionality(dims):
             return dim
