@@ -103,3 +103,71 @@ def test_too_few_points_for_the_free_parameters(tmp_path):
     d = read_relaxation(write(tmp_path, "t [s], sigma [Pa]\n0, 1\n1, 0.9\n"), V0=1e-3)
     with pytest.raises(DataFileError, match=r"2 data point.* but 3 free parameter"):
         d.check_enough(3)
+
+
+# -- found by fuzz/fuzz_readers.py ------------------------------------------------------
+BAD_UNITS = {
+    # header unit -> what the message must say (each used to raise a foreign exception
+    # or hang)
+    "t (s": "unbalanced brackets",  # tokenize.TokenError
+    "0**-1 s": "division by zero",  # ZeroDivisionError
+    "10**10**10 s": "out of the floating-point range",  # a hang (a gigantic integer)
+    "s**nan": "exponent is not finite",  # pint DimensionalityError
+    "s*0": "not a positive multiple of s",  # parsed: every time 0
+    "(-1 s)": "not a positive multiple of s",  # parsed: times negated
+}
+
+
+@pytest.mark.parametrize("unit", list(BAD_UNITS))
+def test_malicious_units_are_data_file_errors(tmp_path, unit):
+    p = write(tmp_path, "t, sigma [Pa]\n0, 1\n1, 0.5\n")
+    with pytest.raises(DataFileError) as exc:
+        read_relaxation(p, time_unit=unit)
+    msg = str(exc.value)
+    assert msg.startswith(f"{p}:1: ") and BAD_UNITS[unit] in msg, msg
+
+
+def test_underscore_unit_that_does_not_parse(tmp_path):
+    p = write(tmp_path, "t_0**-1 s, sigma_Pa\n0, 1\n1, 0.5\n")  # used to raise ZeroDivisionError
+    with pytest.raises(DataFileError, match="column 't_0\\*\\*-1 s' has no unit"):
+        read_relaxation(p)
+
+
+def test_value_times_unit_beyond_float_range(tmp_path):
+    # 1e306 kPa overflows to inf: used to warn (RuntimeWarning) and fail without the line
+    p = write(tmp_path, "t [s], sigma [kPa]\n0, 1\n1, 1e306\n")
+    with pytest.raises(DataFileError, match=r":3: 1e\+306 in column 'sigma' is beyond the "
+                                            r"floating-point range in Pa"):
+        read_relaxation(p)
+
+
+def test_byte_order_mark_is_not_part_of_the_text(tmp_path):
+    p = tmp_path / "bom.csv"  # Excel writes UTF-8 with a BOM; the comment used to be a header
+    p.write_bytes("# from a spreadsheet\nt [s], sigma [Pa]\n0, 1\n1, 0.5\n".encode("utf-8-sig"))
+    d = read_relaxation(p)
+    np.testing.assert_allclose(d.sigma, [1.0, 0.5])
+
+
+@pytest.mark.parametrize("header", ["t [s]  sigma (kg/(m*s^2))", "t [s], sigma (kg/(m*s^2))",
+                                    "t [s]  sigma [kg/(m*s^2)]", "t [s], sigma [kg/(m*s^2)]"])
+def test_units_with_parentheses_in_the_header(tmp_path, header):
+    sep = "," if "," in header else " "
+    p = write(tmp_path, f"{header}\n0{sep}1\n1{sep}0.5\n")  # used to lose the unit
+    np.testing.assert_allclose(read_relaxation(p).sigma, [1.0, 0.5])
+
+
+@pytest.mark.parametrize("line", [
+    "t" + " " * 30000 + "x [s], sigma [Pa]",  # quadratic backtracking in the header pattern
+    "t [s] " + "a (" * 10000,  # ... in the whitespace tokenizer
+    "t [s] " + "_" * 30000 + "x",  # ... in the underscore-unit search
+    "# V0 = 1" + " " * 30000 + "mm/s\nt [s], sigma [Pa]",  # ... in the V0 comment pattern
+])
+def test_long_lines_are_read_in_linear_time(tmp_path, line):
+    import contextlib
+    import time
+
+    p = write(tmp_path, f"{line}\n0, 1\n1, 0.5\n")
+    t0 = time.perf_counter()
+    with contextlib.suppress(DataFileError):
+        read_relaxation(p)
+    assert time.perf_counter() - t0 < 0.5  # each took seconds (30 000 characters)

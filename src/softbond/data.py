@@ -35,7 +35,15 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ._pint import DIMENSIONS, registry, to_si
+from ._pint import (
+    DIMENSIONS,
+    MAX_QUANTITY_LENGTH,
+    QuantitySyntaxError,
+    describe,
+    parse_quantity,
+    registry,
+    to_si,
+)
 from .errors import DataFileError, ParameterError
 
 __all__ = [
@@ -53,9 +61,11 @@ KINDS = {
     "steady": ("velocity", "velocity", "m/s"),
 }
 
-_META = re.compile(r"^#\s*(V0|V_0|v0)\s*[=:]\s*(.+?)\s*$")
-_BRACKET = re.compile(r"^\s*(?P<name>[^\[\(]*?)\s*[\[\(](?P<unit>[^\]\)]*)[\]\)]\s*$")
-_WS_TOKEN = re.compile(r"[^\s\[\(]+\s*[\[\(][^\]\)]*[\]\)]|[\[\(][^\]\)]*[\]\)]|\S+")
+# (linear-time patterns: no two adjacent quantifiers that can match the same
+# characters, so a long run of spaces cannot make them backtrack quadratically)
+_META = re.compile(r"^#\s*(V0|V_0|v0)\s*[=:]\s*(.+)$")
+# name [unit] or name (unit); a unit in parentheses may hold parentheses itself
+_BRACKET = re.compile(r"^(?P<name>[^\[\(]*)(?:\[(?P<square>[^\]]*)\]|\((?P<round>.*)\))\s*$")
 
 
 def _frozen(a: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -225,52 +235,112 @@ class _Column:
 def _split_header(text: str, csv: bool) -> list[str]:
     if csv:
         return [c.strip() for c in text.split(",")]
-    return [m.group(0).strip() for m in _WS_TOKEN.finditer(text)]
+    return _whitespace_tokens(text)
+
+
+def _whitespace_tokens(text: str) -> list[str]:
+    """Split a whitespace-separated header into column tokens.
+
+    A token is a name followed by a unit in brackets (``sigma [kPa]``,
+    ``sigma (kg/(m*s^2))``; spaces allowed before and inside the brackets),
+    a bracketed unit alone, or any other run of non-space characters. A
+    scanner rather than a regular expression, so that it stays linear in
+    the line's length (a pattern backtracks quadratically over a long line
+    of unclosed brackets).
+    """
+    n = len(text)
+    close = [n] * (n + 1)  # close[i]: end of the bracket opened at i (n if it never closes)
+    next_square = n
+    for i in range(n - 1, -1, -1):
+        if text[i] == "]":
+            next_square = i
+        elif text[i] == "[":
+            close[i] = next_square
+    depth_open: list[int] = []
+    for i, ch in enumerate(text):
+        if ch == "(":
+            depth_open.append(i)
+        elif ch == ")" and depth_open:
+            close[depth_open.pop()] = i
+    tokens, i = [], 0
+    while i < n:
+        if text[i].isspace():
+            i += 1
+            continue
+        j = i
+        while j < n and not text[j].isspace() and text[j] not in "[(":
+            j += 1
+        k = j
+        while k < n and text[k].isspace():
+            k += 1
+        end = None
+        if k < n and text[k] in "[(" and close[k] < n:
+            end = close[k] + 1  # name, spaces, [unit]
+        if end is None:
+            end = i
+            while end < n and not text[end].isspace():
+                end += 1
+        tokens.append(text[i:end].strip())
+        i = end
+    return tokens
 
 
 def _parse_name(token: str) -> _Column:
     m = _BRACKET.match(token)
     if m:
-        return _Column(m.group("name").strip() or token, m.group("unit").strip())
+        unit = m.group("square") if m.group("square") is not None else m.group("round")
+        return _Column(m.group("name").strip() or token, unit.strip())
     if "_" in token:
         # sigma_err_kPa -> name sigma_err, unit kPa; t_s -> t, s; sigma_err -> no unit
+        # (the candidates grow from the right; none longer than a unit can be)
         parts = token.split("_")
+        cand = ""
         for k in range(len(parts) - 1, 0, -1):
-            cand = "_".join(parts[k:])
-            if _is_unit(cand):
+            cand = parts[k] if k == len(parts) - 1 else f"{parts[k]}_{cand}"
+            if len(cand) > MAX_QUANTITY_LENGTH:
+                break
+            if cand and _is_unit(cand):
                 return _Column("_".join(parts[:k]), cand)
         return _Column(token, None)
     return _Column(token, None)
 
 
 def _is_unit(text: str) -> bool:
+    """True if *text* is a unit name or expression (``"kPa"``, ``"mm/s"``)."""
     import pint
 
     try:
-        registry().Unit(text)
-        return True
-    except (pint.errors.UndefinedUnitError, pint.errors.DefinitionSyntaxError, ValueError,
-            TypeError, AttributeError, SyntaxError, KeyError, AssertionError, IndexError):
+        q = parse_quantity(text)
+    except QuantitySyntaxError:
         return False
+    return isinstance(q, pint.Quantity) and not q.unitless and q.magnitude == 1
 
 
 def _unit_factor(unit: str, dimension: str, where: str, column: str) -> float:
-    si = DIMENSIONS[dimension][1]
-    try:
-        return to_si(f"1 {unit}", dimension, column)
-    except ParameterError as exc:
-        import pint
+    """SI value of one *unit*: a finite number > 0, or a DataFileError."""
+    import pint
 
-        try:
-            q = registry().Quantity(f"1 {unit}")
-            known = isinstance(q, pint.Quantity)
-        except Exception:  # any parse failure means "unknown unit"
-            known = False
-        if not known:
-            raise DataFileError(f"{where}: unknown unit {unit!r} in column {column!r} "
-                                f"(expected a {dimension} unit such as {si!r})") from None
+    dims, si = DIMENSIONS[dimension]
+    text = f"1 {unit.strip()}"
+    try:
+        q = parse_quantity(text)
+    except QuantitySyntaxError as exc:
+        raise DataFileError(f"{where}: unknown unit {unit!r} in column {column!r} ({exc}; "
+                            f"expected a {dimension} unit such as {si!r})") from None
+    if not isinstance(q, pint.Quantity) or q.unitless:
         raise DataFileError(f"{where}: column {column!r} has unit {unit!r}, which is not a "
-                            f"{dimension} (expected units of {si}): {exc}") from None
+                            f"{dimension} but a plain number (expected units of {si})")
+    if q.dimensionality != registry().get_dimensionality(dims):
+        raise DataFileError(f"{where}: column {column!r} has unit {unit!r}, which is not a "
+                            f"{dimension} but a {describe(q)} (expected units of {si})")
+    try:
+        factor = to_si(text, dimension, column)
+    except ParameterError as exc:
+        raise DataFileError(f"{where}: column {column!r}: unit {unit!r}: {exc}") from None
+    if not factor > 0:
+        raise DataFileError(f"{where}: column {column!r}: unit {unit!r} is not a positive "
+                            f"multiple of {si} (1 {unit} = {factor!r} {si})")
+    return factor
 
 
 def _read(path: str | os.PathLike[str], kind: str, x_unit: str | None,
@@ -280,7 +350,7 @@ def _read(path: str | os.PathLike[str], kind: str, x_unit: str | None,
     role, x_dim, _ = KINDS[kind]
     src = str(path)
     try:
-        raw = Path(path).read_text(encoding="utf-8")
+        raw = Path(path).read_text(encoding="utf-8-sig")  # a byte-order mark is no text
     except UnicodeDecodeError as exc:
         raise DataFileError(f"{src}: not a UTF-8 text file ({exc.reason} at byte "
                             f"{exc.start})") from None
@@ -299,7 +369,7 @@ def _read(path: str | os.PathLike[str], kind: str, x_unit: str | None,
         if s.startswith("#"):
             m = _META.match(s)
             if m:
-                v0, v0_line = m.group(2), lineno
+                v0, v0_line = m.group(2).strip(), lineno
             continue
         if header is None:
             csv = ("," in s) if delimiter is None else delimiter == ","
@@ -352,8 +422,14 @@ def _read(path: str | os.PathLike[str], kind: str, x_unit: str | None,
                                 f"header (e.g. '{col.name} [{DIMENSIONS[dims[i]][1]}]') or pass "
                                 f"{flag}")
         factors.append(_unit_factor(unit, dims[i], where, col.name))
-    a = np.asarray(rows, dtype=np.float64) * np.asarray(factors)
+    with np.errstate(over="ignore"):
+        a = np.asarray(rows, dtype=np.float64) * np.asarray(factors)
     lines_arr = np.asarray(row_lines)
+    if not np.all(np.isfinite(a)):  # a finite number times a large unit
+        i, j = (int(k) for k in np.argwhere(~np.isfinite(a))[0])
+        raise DataFileError(f"{src}:{lines_arr[i]}: {rows[i][j]!r} in column "
+                            f"{header[j].name!r} is beyond the floating-point range in "
+                            f"{DIMENSIONS[dims[j]][1]}")
     err = a[:, 2] if len(header) == 3 else None
     if err is not None and np.any(err <= 0):
         i = int(np.flatnonzero(err <= 0)[0])
