@@ -295,6 +295,11 @@ def test_bad_segments():
         simulate([], BASE, kappa=1.0)
 
 
+def test_integer_beyond_the_float_range_is_a_parameter_error():
+    with pytest.raises(sb.ParameterError, match="duration"):  # was OverflowError
+        hold(10**400)
+
+
 def test_solver_gives_up_with_a_reason():
     with pytest.raises(sb.SolverError, match="max_steps"):
         simulate([slide(5.0, 10.0)], BASE, kappa=1.0, max_steps=20)

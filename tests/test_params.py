@@ -60,3 +60,12 @@ def test_presets():
     assert (g.t_wsw, g.tau_ws, g.lambda_ws, g.gamma_hat) == (2.85, 1.0, 2.5, 0.1895)
     with pytest.raises(sb.ParameterError, match="unknown preset 'nope'; available: base"):
         sb.preset("nope")
+
+
+@pytest.mark.parametrize("field", ["u_w", "t_wsw", "gamma_hat"])
+def test_integer_beyond_the_float_range_is_a_parameter_error(field):
+    # a TOML integer of 400 digits used to raise OverflowError from float()
+    with pytest.raises(sb.ParameterError, match=rf"^{field} .*integer too large for a float"):
+        sb.StrongBondParams(**{field: 10**400})
+    with pytest.raises(sb.ParameterError, match=r"^u_s .*integer too large"):
+        sb.StrongBondParams().replace(u_s=-(10**400))

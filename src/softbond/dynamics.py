@@ -157,7 +157,7 @@ def _real(value: Any, name: str) -> float:
         raise ParameterError(f"{name} must be a real number; got {value!r}")
     try:
         v = float(value)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         raise ParameterError(f"{name} must be a real number; got {value!r}") from None
     if math.isnan(v):
         raise ParameterError(f"{name} must be a number; got NaN")

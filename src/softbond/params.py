@@ -46,7 +46,11 @@ def _check_number(name: str, value: Any) -> float:
         raise ParameterError(
             f"{name} ({_DESCRIPTIONS[name]}) must be a real number; got {value!r}"
         )
-    v = float(value)
+    try:
+        v = float(value)
+    except OverflowError:  # an int beyond the float range
+        raise ParameterError(f"{name} ({_DESCRIPTIONS[name]}) must be a real number; got an "
+                             "integer too large for a float") from None
     if math.isnan(v):
         raise ParameterError(f"{name} ({_DESCRIPTIONS[name]}) must be a number; got NaN")
     return v
