@@ -178,3 +178,27 @@ def test_molecular_without_K_b_read_back():
     back = loads_config(text)
     assert back.system == m
     assert back.V0_hat == pytest.approx(1e-3 / (4e-21 / 1e-19), rel=1e-14, abs=0)
+
+
+# -- found by fuzz/fuzz_readers.py ------------------------------------------------------
+@pytest.mark.parametrize("text,reason", [
+    ("preset = " + "9" * 4400 + "\n", "a number is too long"),  # tomllib's ValueError
+    ("bonds = " + "[" * 3000 + "]" * 3000 + "\n", "nested too deeply"),  # RecursionError
+    (GOOD.replace("u_w = 1.0", "u_w = 1" + "0" * 400), "[bonds] u_w: must be a number in the "
+                                                       "floating-point range"),  # OverflowError
+    ('preset = "base"\n[bonds]\nu_s = -1' + "0" * 400 + "\n", "integer too large"),
+    (GOOD.replace('"1.77 kPa"', '"s]"'), "[system] sigma_star: cannot read"),  # TokenError
+    (GOOD.replace('"1.77 kPa"', '"2**99999999999 Pa"'), "out of the floating-point range"),
+])
+def test_fuzzed_files_are_config_errors(tmp_path, text, reason):
+    path = _write(tmp_path, text, name="fuzzed.toml")
+    with pytest.raises(ConfigError) as info:
+        load_config(path)
+    msg = str(info.value)
+    assert msg.startswith(f"{path}: ") and reason in msg, msg
+
+
+def test_byte_order_mark_is_accepted(tmp_path):
+    path = tmp_path / "bom.toml"  # as Notepad writes it; used to be "not valid TOML"
+    path.write_bytes(GOOD.encode("utf-8-sig"))
+    assert load_config(path).V0 == pytest.approx(3.7e-4)

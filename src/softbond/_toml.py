@@ -29,14 +29,28 @@ def read_text(path: str | os.PathLike[str], what: str) -> str:
     except OSError as exc:
         raise ConfigError(f"{source}: cannot read {what}: {exc.strerror or exc}") from None
     try:
-        return raw.decode("utf-8")
-    except UnicodeDecodeError:
-        raise ConfigError(f"{source}: not a UTF-8 text file") from None
+        return raw.decode("utf-8-sig")  # a byte-order mark (Windows editors) is no text
+    except UnicodeDecodeError as exc:
+        raise ConfigError(f"{source}: not a UTF-8 text file ({exc.reason} at byte "
+                          f"{exc.start})") from None
 
 
 def loads(text: str, source: str) -> dict[str, Any]:
-    """Parse TOML *text*; a syntax error names *source*."""
+    """Parse TOML *text*; a syntax error names *source*.
+
+    Besides TOML syntax errors, :mod:`tomllib` raises ``ValueError`` for an
+    integer of more than 4300 digits (Python's limit on converting strings
+    to int) and ``RecursionError`` for arrays or inline tables nested
+    about a thousand deep; both are "not valid TOML" here too.
+    """
     try:
         return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(f"{source}: not valid TOML: {exc}") from None
+    except RecursionError:
+        raise ConfigError(f"{source}: not valid TOML: arrays or tables nested too "
+                          "deeply") from None
+    except ValueError as exc:  # int("1" * 5000): Python's 4300-digit limit
+        reason = str(exc).split(";")[0]
+        raise ConfigError(f"{source}: not valid TOML: a number is too long ({reason})") \
+            from None

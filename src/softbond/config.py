@@ -142,7 +142,11 @@ def _read_value(source: str, table: str, key: str, value: Any) -> float:
     if dim == "dimensionless":
         if isinstance(value, bool) or not isinstance(value, numbers.Real):
             raise _fail(source, where, f"must be a plain number (dimensionless); got {value!r}")
-        v = float(value)
+        try:
+            v = float(value)
+        except OverflowError:
+            raise _fail(source, where, "must be a number in the floating-point range; got an "
+                                       "integer too large for a float") from None
         if math.isnan(v):
             raise _fail(source, where, "must be a number, not nan")
         return v
