@@ -109,3 +109,40 @@ def test_missing_and_binary_files(tmp_path):
     f.write_bytes(b"\xff\xfe\x00")
     with pytest.raises(sb.ConfigError, match="UTF-8"):
         load_protocol(f)
+
+
+# -- found by fuzz/fuzz_readers.py ------------------------------------------------------
+@pytest.mark.parametrize("text,needle", [
+    # TypeError (a keyword argument of StrongBondParams.replace itself)
+    ("kappa = 1\n[bonds]\n_source = 1\n[[segment]]\nkind = 'hold'\nduration = 1\n",
+     "bonds._source: unknown key"),
+    ("kappa = 1\n[bonds]\nself = 1\n[[segment]]\nkind = 'hold'\nduration = 1\n",
+     "bonds.self: unknown key"),
+    # OverflowError
+    ("kappa = 1" + "0" * 400 + "\n[[segment]]\nkind = 'hold'\nduration = 1\n",
+     "kappa: must be finite"),
+    ("kappa = 1\n[[segment]]\nkind = 'hold'\nduration = 1" + "0" * 400 + "\n",
+     "segment[0].duration: must be finite"),
+    # a duration of inf tau_w: ParameterError without the file's name
+    ("kappa = 1e-300\n[[segment]]\nkind = 'hold'\nduration_relax = 1e300\n",
+     "segment[0].duration_relax: 1e+300 / kappa = inf tau_w"),
+    # hold times and re-slide duration of inf tau_w: accepted
+    ("kappa = 1e-300\n[slide_hold_slide]\nV_hat = 1\nhold_times_relax = [1, 1e300]\n",
+     "slide_hold_slide.hold_times_relax[1]: 1e+300 / kappa = inf tau_w"),
+    ("kappa = 1e-300\n[slide_hold_slide]\nV_hat = 1\nhold_times = [1]\n"
+     "reslide_duration_relax = 1e300\n", "slide_hold_slide.reslide_duration_relax"),
+    # a total time of inf tau_w: accepted
+    ("kappa = 1\n[[segment]]\nkind = 'hold'\nduration = 1e308\n[[segment]]\nkind = 'hold'\n"
+     "duration = 1e308\n", "total time overflows"),
+])
+def test_fuzzed_protocols_are_config_errors(text, needle):
+    with pytest.raises(sb.ConfigError) as exc:
+        loads_protocol(text, "fuzzed.toml")
+    msg = str(exc.value)
+    assert msg.startswith("fuzzed.toml: ") and needle in msg, msg
+
+
+def test_byte_order_mark_is_accepted(tmp_path):
+    f = tmp_path / "bom.toml"
+    f.write_bytes(GOOD.encode("utf-8-sig"))
+    assert load_protocol(f).kappa == 1e-3

@@ -137,7 +137,11 @@ def _number(source: str, where: str, value: Any, *, positive: bool = False,
             nonneg: bool = False) -> float:
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
         raise _fail(source, where, f"must be a number; got {value!r}")
-    v = float(value)
+    try:
+        v = float(value)
+    except OverflowError:
+        raise _fail(source, where, "must be finite; got an integer too large for a "
+                                   "float") from None
     if not math.isfinite(v):
         raise _fail(source, where, f"must be finite; got {value!r}")
     if positive and not v > 0:
@@ -145,6 +149,15 @@ def _number(source: str, where: str, value: Any, *, positive: bool = False,
     if nonneg and not v >= 0:
         raise _fail(source, where, f"must be >= 0; got {value!r}")
     return v
+
+
+def _relax_to_tau_w(source: str, where: str, value: float, kappa: float) -> float:
+    """*value* (kappa t_hat) in tau_w, which must stay a finite number."""
+    t = value / kappa
+    if not math.isfinite(t):
+        raise _fail(source, where, f"{value!r} / kappa = {t!r} tau_w; the time in tau_w must "
+                                   "be finite (kappa is too small for it)")
+    return t
 
 
 def _duration(source: str, where: str, table: Mapping[str, Any], key: str, kappa: float,
@@ -156,8 +169,9 @@ def _duration(source: str, where: str, table: Mapping[str, Any], key: str, kappa
     if has_t:
         return _number(source, f"{where}{key}", table[key], positive=True)
     if has_r:
-        return _number(source, f"{where}{key}_relax", table[f"{key}_relax"],
-                       positive=True) / kappa
+        return _relax_to_tau_w(source, f"{where}{key}_relax",
+                               _number(source, f"{where}{key}_relax", table[f"{key}_relax"],
+                                       positive=True), kappa)
     if required:
         raise _fail(source, f"{where}{key}", f"missing ({key} in tau_w or {key}_relax in "
                                              "kappa t_hat)")
@@ -178,6 +192,7 @@ def parse_protocol(data: Mapping[str, Any], source: str = "<protocol>") -> Proto
         params = preset(name)
         bonds = _table(source, data, "bonds")
         if bonds:
+            _check_keys(source, "bonds.", bonds, (*StrongBondParams.field_names(), "u_s"))
             bad = [k for k, v in bonds.items()
                    if isinstance(v, bool) or not isinstance(v, numbers.Real)]
             if bad:
@@ -231,12 +246,15 @@ def parse_protocol(data: Mapping[str, Any], source: str = "<protocol>") -> Proto
         raw = shs[hk[0]]
         if not isinstance(raw, list) or not raw:
             raise _fail(source, w + hk[0], f"must be a non-empty list of numbers; got {raw!r}")
-        scale = 1.0 / kappa if hk[0].endswith("_relax") else 1.0
-        holds = tuple(_number(source, f"{w}{hk[0]}[{i}]", v, positive=True) * scale
+        holds = tuple(_number(source, f"{w}{hk[0]}[{i}]", v, positive=True)
                       for i, v in enumerate(raw))
+        if hk[0].endswith("_relax"):
+            holds = tuple(_relax_to_tau_w(source, f"{w}{hk[0]}[{i}]", h, kappa)
+                          for i, h in enumerate(holds))
         re = _duration(source, w, shs, "reslide_duration", kappa, required=False)
-        return ProtocolSpec(source, kappa, params, "steady", V, (),
+        spec = ProtocolSpec(source, kappa, params, "steady", V, (),
                             HoldSlideSpec(V, holds, re), opts)
+        return _finite_total(spec, w + hk[0])
 
     legs = data["segment"]
     if not isinstance(legs, list) or not legs or not all(isinstance(s, Mapping) for s in legs):
@@ -257,8 +275,20 @@ def parse_protocol(data: Mapping[str, Any], source: str = "<protocol>") -> Proto
             if "V_hat" in leg:
                 raise _fail(source, w + "V_hat", "a hold has no velocity (the puller stops)")
             V = 0.0
-        segs.append(Segment(kind, dur, V))
-    return ProtocolSpec(source, kappa, params, state, init_v, tuple(segs), None, opts)
+        try:
+            segs.append(Segment(kind, dur, V))
+        except ParameterError as exc:
+            raise _fail(source, f"segment[{i}]", str(exc)) from None
+    return _finite_total(ProtocolSpec(source, kappa, params, state, init_v, tuple(segs), None,
+                                      opts), "segment")
+
+
+def _finite_total(spec: ProtocolSpec, where: str) -> ProtocolSpec:
+    """*spec*, if its total simulated time is a finite number of tau_w."""
+    if not math.isfinite(spec.total_time):
+        raise _fail(spec.source, where, "the protocol's total time overflows (the durations "
+                                        "add up to more than the largest float)")
+    return spec
 
 
 def loads_protocol(text: str, source: str = "<string>") -> ProtocolSpec:
