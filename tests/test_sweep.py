@@ -5,6 +5,7 @@ from __future__ import annotations
 import itertools
 import json
 import time
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -466,3 +467,45 @@ def test_example_specs_parse(path):
     assert spec.n_points > 1 and spec.title
     opts = sw.plot_options(spec, sw.plot_table(spec))
     assert opts.variable in spec.variables()
+
+
+# -- found by fuzz/fuzz_readers.py ------------------------------------------------------
+_STEADY_Q = "[quantities.steady]\nV_hat = [1.0]\n"
+_RESLIDE_Q = "[quantities.reslide]\nV_hat = 1.0\nhold_times = [1.0]\n"
+
+
+@pytest.mark.parametrize("text,key", [
+    # TypeError / ValueError in plot_options
+    ("plot = [1]\n[grid]\nu_w = [1.0, 2.0]\n" + _STEADY_Q, "plot: must be a table"),
+    ("plot = 'ab'\n[grid]\nu_w = [1.0, 2.0]\n" + _STEADY_Q, "plot: must be a table"),
+    ("[grid]\nu_w = [1.0, 2.0]\n" + _STEADY_Q + "[plot]\nvariable = ['a']\n",
+     "plot.variable: must be a name"),
+    ("[grid]\nu_w = [1.0, 2.0]\n" + _STEADY_Q + "[plot]\nselect = 5.0\n",
+     "plot.select: must be a table"),
+    # OverflowError
+    ("[fixed]\nV0 = 1" + "0" * 400 + "\n[grid]\nu_w = [1.0]\n[quantities.relaxation]\n",
+     "fixed.V0: must be finite"),
+    # a hang / MemoryError (np.linspace with 10**12 points)
+    ("[grid]\nu_w = { linear = [1.0, 2.0, 1000000000000] }\n" + _STEADY_Q,
+     "grid.u_w.linear[2]: num must be an integer from 1 to 100000"),
+    # RuntimeWarning and NaN values (stop - start overflows)
+    ("[grid]\ngamma_hat = { linear = [-1e308, 1e308, 3] }\n" + _STEADY_Q,
+     "grid.gamma_hat.linear: the range from -1e+308 to 1e+308 overflows"),
+])
+def test_fuzzed_specs_are_config_errors(text, key):
+    with pytest.raises(sb.ConfigError) as exc:
+        _spec(text, "fuzzed.toml")
+    msg = str(exc.value)
+    assert msg.startswith("fuzzed.toml: ") and key in msg, msg
+
+
+@pytest.mark.parametrize("fixed", [
+    "kappa = 1e-200\n",  # ZeroDivisionError: kappa * V_hat rounds to 0 in the cost estimate
+    "kappa = 1e-200\nu_ws = 1e200\ntau_ws = 1e-200\n",  # ... and u_s tau_ws rounds to 0
+])
+def test_reslide_cost_estimate_survives_extreme_values(fixed):
+    text = f"[fixed]\n{fixed}[grid]\nu_w = [1.0, 2.0]\n{_RESLIDE_Q.replace('1.0', '1e-200', 1)}"
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", RuntimeWarning)
+        spec = _spec(text)
+    assert spec.chunk_size >= 1 and spec.reslide.V_hat == 1e-200

@@ -48,6 +48,7 @@ import math
 import os
 import shutil
 import tomllib
+import warnings
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -154,6 +155,9 @@ _COST_RELAX, _COST_STEADY_PER_V, _COST_CHEAP = 0.025, 3e-4, 2e-5
 #: u_s = 0.1...1, kappa = 1e-3...0.1, holds of 1-1e4 tau_w (within about 2x)
 _COST_HOLD, _COST_RESLIDE_LIFETIME, _COST_HOLD_PER_T = 0.05, 2e-4, 1.5e-4
 _CHUNK_SECONDS, _MIN_CHUNKS = 2.0, 16
+
+#: Most values a ``{ linear = [...] }`` or ``{ log = [...] }`` axis may have.
+MAX_AXIS_POINTS = 100_000
 
 
 # --------------------------------------------------------------------------- spec
@@ -401,7 +405,11 @@ def _cfg(source: str, key: str, message: str) -> ConfigError:
 def _number(source: str, key: str, value: Any, *, positive: bool = False) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise _cfg(source, key, f"must be a number; got {value!r}")
-    v = float(value)
+    try:
+        v = float(value)
+    except OverflowError:
+        raise _cfg(source, key, "must be finite; got an integer too large for a float") \
+            from None
     if not math.isfinite(v) and not (key.endswith("t_wsw") and v == math.inf):
         raise _cfg(source, key, f"must be finite; got {value!r}")
     if positive and not v > 0:
@@ -448,10 +456,15 @@ def _parse_axis(source: str, name: str, value: Any) -> Axis:
         start = _number(source, f"{key}[0]", rng[0], positive=spacing == "log")
         stop = _number(source, f"{key}[1]", rng[1], positive=spacing == "log")
         num = rng[2]
-        if isinstance(num, bool) or not isinstance(num, int) or num < 1:
-            raise _cfg(source, f"{key}[2]", f"num must be an integer >= 1; got {num!r}")
-        arr = np.linspace(start, stop, num) if spacing == "linear" \
-            else np.geomspace(start, stop, num)
+        if isinstance(num, bool) or not isinstance(num, int) or not 1 <= num <= MAX_AXIS_POINTS:
+            raise _cfg(source, f"{key}[2]", f"num must be an integer from 1 to "
+                                            f"{MAX_AXIS_POINTS}; got {num!r}")
+        with np.errstate(over="ignore", invalid="ignore"):
+            arr = np.linspace(start, stop, num) if spacing == "linear" \
+                else np.geomspace(start, stop, num)
+        if not np.all(np.isfinite(arr)):  # stop - start beyond the float range
+            raise _cfg(source, key, f"the range from {start!r} to {stop!r} overflows the "
+                                    "floating-point range")
         values = tuple(float(v) for v in arr)
     else:
         raise _cfg(source, key, "must be a list of values or a range table "
@@ -749,18 +762,29 @@ def _reslide_cost(q: ReslideQuery | None, axes: Sequence[Axis], base: StrongBond
         kappa = float(values.pop("kappa", fixed.get("kappa", 1.0)))
         if "u_w" in values and "u_s" in fixed:
             values["u_s"] = fixed["u_s"]
-        try:
-            p = base.replace(**values) if values else base
-            sigma0 = float(steady_state(q.V_hat, p).sigma_hat)
-        except SoftbondError:  # only an estimate
-            continue
-        holds, re = q.inputs(kappa)
-        if re is None:
-            re = max(20.0, 3.0 * sigma0 / (kappa * q.V_hat))
-        lifetime = 1.0 / p.strong_rest_rate if math.isfinite(p.t_wsw) else 1.0
-        cost = holds.size * (_COST_HOLD * r + _COST_RESLIDE_LIFETIME * r * r * re * lifetime) \
-            + _COST_HOLD_PER_T * r * float(np.sum(holds))
-        worst = max(worst, cost)
+        # only an estimate: extreme but valid values (kappa * V_hat or u_s * tau_ws
+        # rounding to 0, hold times overflowing) give an infinite cost, not an error,
+        # and a corner where the steady state cannot be computed is skipped
+        # (steady_state raises ValueError from math.log when u_s/beta rounds to 0)
+        with warnings.catch_warnings(), np.errstate(all="ignore"):
+            warnings.simplefilter("ignore", RuntimeWarning)
+            try:
+                p = base.replace(**values) if values else base
+                sigma0 = float(steady_state(q.V_hat, p).sigma_hat)
+            except (SoftbondError, ArithmeticError, ValueError):
+                continue
+            holds, re = q.inputs(kappa)
+            if re is None:
+                rate = kappa * q.V_hat
+                re = max(20.0, 3.0 * sigma0 / rate) if rate > 0 else math.inf
+            rate = p.strong_rest_rate
+            lifetime = (1.0 / rate if rate > 0 else math.inf) if math.isfinite(p.t_wsw) \
+                else 1.0
+            cost = holds.size * (_COST_HOLD * r
+                                 + _COST_RESLIDE_LIFETIME * r * r * re * lifetime) \
+                + _COST_HOLD_PER_T * r * float(np.sum(holds))
+        if not math.isnan(cost):
+            worst = max(worst, cost)
     return worst if worst > 0 else len(q.hold_times) * _COST_HOLD * r
 
 
@@ -813,10 +837,16 @@ def plot_options(spec: SweepSpec, table: Mapping[str, Any] | None = None, *,
         If a name is not an output variable or a dimension of it.
     """
     src = spec.source
+    if table is not None and not isinstance(table, Mapping):
+        raise _cfg(src, "plot", f"must be a table; got {table!r}")
     table = dict(table or {})
-    if not isinstance(table, dict):
-        raise _cfg(src, "plot", "must be a table")
     _check_keys(src, "plot", table, ("variable", "x", "y", "select"))
+    for key in ("variable", "x", "y"):
+        if key in table and not isinstance(table[key], str):
+            raise _cfg(src, f"plot.{key}", f"must be a name (a string); got {table[key]!r}")
+    if not isinstance(table.get("select", {}), Mapping):
+        raise _cfg(src, "plot.select", f"must be a table {{ dim = value }}; got "
+                                       f"{table['select']!r}")
     variables = spec.variables()
     var = variable or table.get("variable") or next(iter(variables))
     if var not in variables:
