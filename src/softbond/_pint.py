@@ -127,8 +127,13 @@ def parse_quantity(text: str):
         s = string_preprocessor(s)
         if not s.strip():
             raise QuantitySyntaxError("empty")
-        tree = pint_eval.build_eval_tree(pint_eval.tokenizer(s))
-        q = tree.evaluate(ureg._eval_token, _OPERATORS)  # as parse_expression, safe "**"
+        eval_token = getattr(ureg, "_eval_token", None)  # pint's private API (0.23 ... 0.25)
+        tokenize_ = getattr(pint_eval, "tokenizer", None)
+        if eval_token is None or tokenize_ is None:  # a pint without it: its public parser
+            q = ureg.parse_expression(s)
+        else:
+            tree = pint_eval.build_eval_tree(tokenize_(s))
+            q = tree.evaluate(eval_token, _OPERATORS)  # as parse_expression, safe "**"
         if isinstance(q, pint.Quantity) and not all(math.isfinite(e)
                                                     for _, e in q.unit_items()):
             raise QuantitySyntaxError("a unit's exponent is not finite")
