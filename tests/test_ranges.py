@@ -244,3 +244,22 @@ def test_special_functions_at_the_ends_of_their_domain():
     assert sb.e1(math.inf) == 0.0 and sb.g1_scaled(math.inf) == 0.0
     # scaled forms stay finite to the largest double: e^x E1 ~ 1/x
     assert sb.e1_scaled(1e300) == pytest.approx(1e-300, rel=1e-15, abs=0)
+
+
+def test_strong_bonds_that_never_rupture_at_rest_are_reported_not_nan():
+    # u_s/β = u_w λ τ/u_ws = 1e-400 underflows: ln of it was a math domain error
+    # (ValueError) in steady_state; at rest the bond numbers are infinite
+    p = P(u_ws=1e200, tau_ws=1e-200)
+    s = sb.steady_state(np.array([1e-3, 1.0, 10.0]), p)
+    assert np.all(np.isfinite(s.sigma_hat)) and np.all(s.bonds < 1)
+    # sliding, they rupture once stretched: the closed form = direct quadrature
+    quad = sb.steady_state(np.array([1e-3, 1.0, 10.0]), p, method="quadrature")
+    assert np.allclose(s.sigma_hat, quad.sigma_hat, rtol=1e-10, atol=0)
+    for call in (lambda: sb.steady_stress(0.0, p), lambda: sb.zero_velocity_slope(p),
+                 lambda: sb.relax(1.0, p)):
+        with pytest.raises(sb.ParameterError, match="never rupture"):
+            call()
+    with pytest.raises(sb.SolverError, match="initial='empty'"):
+        sb.simulate([sb.slide(1.0, 1.0)], p, kappa=0.1, initial="rest")
+    r = sb.simulate([sb.slide(1.0, 1.0)], p, kappa=0.1, initial="empty")
+    assert np.all(np.isfinite(r.sigma_hat))

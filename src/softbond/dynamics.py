@@ -481,7 +481,8 @@ class _Integrator:
         self.forced_merges = 0
         self.t_wsw = p.t_wsw
         self.ln_cw = math.log(p.weak_rest_rate)
-        self.ln_cs = math.log(p.strong_rest_rate)
+        # ln(u_s τ_ws) as a sum: the rate itself underflows for extreme sets
+        self.ln_cs = math.log(p.u_w) - math.log(p.u_ws) + math.log(p.tau_ws)
         self.inv_lam = 1.0 / p.lambda_ws
         self.g = p.gamma_hat
         self.rate_scale = max(1.0, p.weak_rest_rate,
@@ -592,7 +593,8 @@ class _Integrator:
             if survival_log(V, a_hi, p) < math.log(1e-18):
                 return a_hi
             a_hi *= 1.5
-        raise SolverError("bonds never rupture in the initial state; cannot build it")
+        raise SolverError("bonds never rupture in the initial state (their survival stays "
+                          "above 1e-18 at every age); start from initial='empty'")
 
     def _load(self, tb, xi, m, w, dxi) -> None:
         self._ensure(tb.size + 64)

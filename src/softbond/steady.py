@@ -104,6 +104,13 @@ def _check_finite(sigma: NDArray[np.float64], v: NDArray[np.float64],
     return sigma
 
 
+def _ln_us_over_beta(p: StrongBondParams) -> float:
+    """ln(u_s/β) = ln(u_w λ_ws τ_ws/u_ws), as a sum of logarithms: the ratio
+    itself underflows for extreme sets (u_ws = 1e200, τ_ws = 1e-200)."""
+    return (math.log(p.u_w) - math.log(p.u_ws) + math.log(p.lambda_ws)
+            + math.log(p.tau_ws))
+
+
 def _log_expm1(x: NDArray[np.float64]) -> NDArray[np.float64]:
     """ln(e^x - 1) for x >= 0 without overflow (-inf at 0)."""
     x = np.asarray(x, dtype=np.float64)
@@ -143,15 +150,28 @@ def rest_integrals(params: StrongBondParams) -> tuple[float, float, float, float
     k1 = params.weak_rest_rate
     k2 = params.strong_rest_rate
     t = params.t_wsw
-    if math.isinf(t):
-        return 1.0 / k1, 0.0, 1.0 / k1**2, 0.0
-    gw = math.exp(-k1 * t)
-    i_w = -math.expm1(-k1 * t) / k1
-    i_s = gw / k2
-    # ∫0^t â e^{-k1 â} dâ = [1 - e^{-k1 t}(1 + k1 t)]/k1², written without cancellation
-    j_w = _one_minus_exp_poly(k1 * t) / k1**2
-    j_s = gw * (t / k2 + 1.0 / k2**2)
-    return i_w, i_s, j_w, j_s
+    try:
+        if math.isinf(t):
+            out = (1.0 / k1, 0.0, 1.0 / k1**2, 0.0)
+        else:
+            gw = math.exp(-k1 * t)
+            i_w = -math.expm1(-k1 * t) / k1
+            # ∫0^t â e^{-k1 â} dâ = [1 - e^{-k1 t}(1 + k1 t)]/k1², without cancellation
+            j_w = _one_minus_exp_poly(k1 * t) / k1**2
+            if gw == 0.0:  # no bond lives to turn strong
+                i_s = j_s = 0.0
+            else:
+                i_s = gw / k2
+                j_s = gw * (t / k2 + 1.0 / k2**2)
+            out = (i_w, i_s, j_w, j_s)
+    except (ZeroDivisionError, OverflowError):
+        out = (math.inf,) * 4
+    if not all(math.isfinite(q) for q in out):
+        raise ParameterError(
+            f"bonds at rest practically never rupture with these parameters (rest rupture "
+            f"rates u_w = {k1:.3g} and u_s tau_ws = {k2:.3g} per tau_w): the bond numbers "
+            "at V_hat = 0, and the relaxation's decay constant c, exceed the largest double")
+    return out
 
 
 def _one_minus_exp_poly(y: float) -> float:
@@ -175,7 +195,7 @@ def _closed_integrals(v: NDArray[np.float64], p: StrongBondParams) -> _Integrals
     """
     t = p.t_wsw
     out = _closed_kernel(np.ascontiguousarray(v, dtype=np.float64), p.u_w,
-                         math.log(p.u_s / p.beta), p.lambda_ws, t if math.isfinite(t) else 0.0,
+                         _ln_us_over_beta(p), p.lambda_ws, t if math.isfinite(t) else 0.0,
                          math.isfinite(t), p.gamma_hat)
     return _Integrals(*out)
 
@@ -187,7 +207,7 @@ def closed_form_stress(params: StrongBondParams):
     themselves (the relaxation's panels); users call :func:`steady_stress`.
     """
     t = params.t_wsw
-    args = (params.u_w, math.log(params.u_s / params.beta), params.lambda_ws,
+    args = (params.u_w, _ln_us_over_beta(params), params.lambda_ws,
             t if math.isfinite(t) else 0.0, math.isfinite(t), params.gamma_hat)
 
     def stress(v: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -320,7 +340,7 @@ def _quadrature_one(v: float, p: StrongBondParams, quad) -> tuple[float, float, 
     lam = p.lambda_ws
     ln_z = math.log(p.u_w) - math.log(v) - g * v  # H_w(â) = z (e^{Vâ} - 1)
     a = v / lam
-    ln_Y = math.log(p.u_s / p.beta) - math.log(v) - g * v / lam
+    ln_Y = _ln_us_over_beta(p) - math.log(v) - g * v / lam
     ln_Y += v * t / lam if math.isfinite(t) else math.inf
 
     def h_weak(s: float) -> float:
@@ -582,7 +602,7 @@ def survival_log(V_hat: ArrayLike, a_hat: ArrayLike,
             hw = np.exp(math.log(k1) - np.log(vp) - g * vp + _log_expm1_safe(vp * awp))
             if math.isfinite(t):
                 s = np.maximum(ap - t, 0.0)
-                ln_y = (math.log(k2 * lam) - np.log(vp) - g * vp / lam + vp * t / lam)
+                ln_y = (_ln_us_over_beta(p) - np.log(vp) - g * vp / lam + vp * t / lam)
                 hs = np.exp(np.minimum(ln_y + _log_expm1_safe(vp * s / lam), 709.0))
             else:
                 hs = 0.0
