@@ -143,8 +143,8 @@ CASES = [
     # fit
     P("fit", needle="required: DATA, --free"),
     P("fit", "data.csv", needle="required: --free"),
-    P("fit", "missing.csv", "--free", "u_ws", needle="missing.csv: No such file"),
-    P("fit", "adir", "--free", "u_ws", needle="adir: Is a directory"),
+    P("fit", "missing.csv", "--free", "u_ws", needle="missing.csv: cannot read data file"),
+    P("fit", "adir", "--free", "u_ws", needle="adir: cannot read data file: Is a directory"),
     P("fit", "locked.csv", "--free", "u_ws", needle="locked.csv", marks=unreadable),
     P("fit", "bad.csv", "--free", "u_ws", needle="bad.csv:3: "),
     P("fit", *GELATIN, "--free", "", needle="name at least one parameter"),

@@ -171,3 +171,11 @@ def test_long_lines_are_read_in_linear_time(tmp_path, line):
     with contextlib.suppress(DataFileError):
         read_relaxation(p)
     assert time.perf_counter() - t0 < 0.5  # each took seconds (30 000 characters)
+
+
+def test_missing_or_unreadable_data_file_is_a_data_file_error(tmp_path):
+    # was a bare FileNotFoundError / IsADirectoryError, unlike the TOML readers
+    with pytest.raises(DataFileError, match=r"nope\.csv: cannot read data file \(no such file\)"):
+        read_relaxation(tmp_path / "nope.csv")
+    with pytest.raises(DataFileError, match="cannot read data file"):
+        read_relaxation(tmp_path)

@@ -354,6 +354,10 @@ def _read(path: str | os.PathLike[str], kind: str, x_unit: str | None,
     except UnicodeDecodeError as exc:
         raise DataFileError(f"{src}: not a UTF-8 text file ({exc.reason} at byte "
                             f"{exc.start})") from None
+    except FileNotFoundError:
+        raise DataFileError(f"{src}: cannot read data file (no such file)") from None
+    except OSError as exc:  # a directory, no permission
+        raise DataFileError(f"{src}: cannot read data file: {exc.strerror or exc}") from None
     lines = raw.splitlines()
     header: list[_Column] | None = None
     header_line = 0
