@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 import softbond as sb
+from softbond.steady import survival_log
 
 from clitools import run_cli
 
@@ -82,3 +83,45 @@ def test_simulate_bad_input_exit_2_no_output(body, args, needle, tmp_path):
 def test_simulate_missing_file(tmp_path):
     r = run_cli("simulate", "nope.toml", cwd=tmp_path)
     assert r.returncode == 2 and "nope.toml" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_simulate_writes_age_snapshots(tmp_path):
+    prot = tmp_path / "p.toml"
+    prot.write_text(SHORT)
+    out, snaps, png = tmp_path / "sim.csv", tmp_path / "snap.csv", tmp_path / "snap.png"
+    r = run_cli("simulate", prot, "--out", out, "--snapshot-times", "0", "5", "10",
+                "--snapshots", snaps, "--snapshot-plot", png, "--quiet")
+    assert r.returncode == 0, r.stderr
+    sim = np.genfromtxt(out, delimiter=",", names=True)
+    sn = np.genfromtxt(snaps, delimiter=",", names=True)
+    assert sn.dtype.names == ("t_hat", "a_hat", "stretch", "bonds", "width", "density",
+                              "strong", "strong_share")
+    assert sorted(set(sn["t_hat"])) == [0.0, 5.0, 10.0]
+    for t in (0.0, 5.0, 10.0):
+        rows = sn["t_hat"] == t
+        # the cohorts hold all the bonds: their sum is N/N0 of the main table then
+        n_at = np.interp(t, sim["t_hat"], sim["bonds"])
+        assert np.sum(sn["bonds"][rows]) == pytest.approx(n_at, rel=1e-9, abs=0)
+        assert np.all(np.diff(sn["a_hat"][rows]) > 0)
+    # at t = 0 the population is steady sliding at V = 2 (initial state "steady"):
+    # density = (1 - N) g(a), g the closed-form survival at V = 2
+    rows = sn["t_hat"] == 0.0
+    n0 = float(sb.steady_state(2.0).bonds)
+    g = np.exp(survival_log(2.0, sn["a_hat"][rows], sb.StrongBondParams()))
+    big = sn["density"][rows] > 1e-6
+    # (measured 1.6e-7: the midpoint rule of the initial cells)
+    assert np.allclose(sn["density"][rows][big], ((1 - n0) * g)[big], rtol=1e-6, atol=0)
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+@pytest.mark.parametrize(("args", "needle"), [
+    (["--snapshots", "s.csv"], "need --snapshot-times"),
+    (["--snapshot-times", "99", "--snapshots", "s.csv"], "snapshot_times must lie in"),
+    (["--snapshot-times", "1", "--snapshot-plot", "s.txt"], "must end in .png"),
+])
+def test_simulate_snapshot_options_checked(tmp_path, args, needle):
+    prot = tmp_path / "p.toml"
+    prot.write_text(SHORT)
+    r = run_cli("simulate", prot, "--quiet", *args, cwd=tmp_path)
+    assert r.returncode == 2 and needle in r.stderr and "Traceback" not in r.stderr
+    assert not (tmp_path / "s.csv").exists()

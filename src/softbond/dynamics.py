@@ -308,6 +308,24 @@ class Simulation(TableResult):
             "segment": self.segment,
         }
 
+    def snapshot_columns(self) -> dict[str, NDArray[Any]]:
+        """The age snapshots as one long table, a row per cohort.
+
+        Columns ``t_hat`` (time of the snapshot, τ_w), ``a_hat`` (cohort
+        age, τ_w), ``stretch`` (ΔL̂), ``bonds`` (fraction of N0 in the
+        cohort), ``width`` (its birth cell, τ_w), ``density`` (n̂ ≈
+        bonds/width), ``strong`` (1 if strong now, else 0) and
+        ``strong_share``; all dimensionless. Empty without snapshots.
+        """
+        names = ("t_hat", "a_hat", "stretch", "bonds", "width", "density", "strong",
+                 "strong_share")
+        if not self.snapshots:
+            return {n: np.zeros(0) for n in names}
+        parts = [(np.full(sn.a_hat.size, sn.t_hat), sn.a_hat, sn.stretch, sn.bonds, sn.width,
+                  sn.density, sn.strong.astype(np.int64), sn.strong_share)
+                 for sn in self.snapshots]
+        return {n: np.concatenate([q[i] for q in parts]) for i, n in enumerate(names)}
+
     def metadata(self) -> dict[str, Any]:
         return {"kappa": self.kappa, "params": self.params.to_dict(),
                 "protocol": [s.to_dict() for s in self.protocol],

@@ -6,6 +6,7 @@ import argparse
 import sys
 
 from ..dynamics import simulate, slide_hold_slide
+from ..errors import ParameterError
 from ..protocol import load_protocol
 from . import _common
 
@@ -30,6 +31,14 @@ def register(sub) -> None:
                    help="add the column eq5_ratio, the quasi-steady validity measure (Eq 5)")
     p.add_argument("--time", choices=("t_hat", "t_relax"), default="t_hat",
                    help="time axis of the plot: t/tau_w (default) or kappa t_hat = t/t*")
+    p.add_argument("--snapshot-times", type=_common.real, nargs="+", default=None,
+                   metavar="T", help="times (tau_w, from the start) at which to record the bond "
+                   "age distribution")
+    p.add_argument("--snapshots", default=None, metavar="FILE.csv",
+                   help="write the age distributions, a row per cohort: t_hat,a_hat,stretch,"
+                        "bonds,width,density,strong,strong_share (needs --snapshot-times)")
+    p.add_argument("--snapshot-plot", default=None, metavar="FILE.png",
+                   help="plot the age distributions (needs --snapshot-times)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     _common.add_output_flags(p)
     p.set_defaults(func=run)
@@ -38,8 +47,18 @@ def register(sub) -> None:
 def run(args: argparse.Namespace) -> int:
     _common.check_output_path(args.out)
     _common.check_plot_path(args.plot)
+    _common.check_output_path(args.snapshots, "--snapshots")
+    _common.check_plot_path(args.snapshot_plot, "--snapshot-plot")
+    wants = args.snapshots is not None or args.snapshot_plot is not None
+    if wants and not args.snapshot_times:
+        raise ParameterError("--snapshots and --snapshot-plot need --snapshot-times T [T ...]")
     spec = load_protocol(args.protocol)
+    if args.snapshot_times and spec.slide_hold_slide is not None:
+        raise ParameterError("--snapshot-times: a [slide_hold_slide] file runs many "
+                             "simulations; snapshots are for a protocol of legs")
     opts = dict(spec.solver)
+    if args.snapshot_times:
+        opts["snapshot_times"] = args.snapshot_times
     if args.dt is not None:
         opts["dt"] = args.dt
     from tqdm import tqdm
@@ -76,5 +95,13 @@ def run(args: argparse.Namespace) -> int:
         fig = (plot_hold_slide(result) if spec.slide_hold_slide is not None
                else plot_simulation(result, time=args.time))
         _common.save_figure(fig, args.plot)
+    if args.snapshot_plot:
+        from ..plotting import plot_snapshots
+
+        _common.save_figure(plot_snapshots(result), args.snapshot_plot)
+    if args.snapshots:
+        from .._results import format_csv
+
+        _common.emit_csv(format_csv(result.snapshot_columns()), args.snapshots)
     _common.emit_csv(text if text is not None else result, args.out)
     return 0

@@ -63,6 +63,47 @@ def plot_simulation(sim, *, time: str = "t_hat", quasi_steady=None, title: str |
     return fig
 
 
+def plot_snapshots(sim, *, title: str | None = None):
+    """Bond age distributions of a simulation's snapshots.
+
+    Top: the age density n̂(â) ≈ bonds/width of each snapshot (log scale),
+    with t_wsw, where weak bonds turn strong, marked. Bottom: each cohort's
+    stretch ΔL̂ against its age.
+
+    Parameters
+    ----------
+    sim : softbond.Simulation
+        From :func:`softbond.simulate` with ``snapshot_times``.
+    title : str, optional
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    if not sim.snapshots:
+        raise ValueError("the simulation has no snapshots (give snapshot_times)")
+    fig, axes = new_figure(1, 2, width=6.0, height=2.6, sharex=True)
+    ax0, ax1 = axes[:, 0]
+    for i, sn in enumerate(sim.snapshots):
+        keep = sn.bonds > 0
+        label = rf"$\hat t$ = {sn.t_hat:g}"
+        ax0.semilogy(sn.a_hat[keep], sn.density[keep], "-", color=f"C{i % 10}", lw=1.2,
+                     label=label)
+        ax1.plot(sn.a_hat, sn.stretch, "-", color=f"C{i % 10}", lw=1.2)
+    t_wsw = sim.params.t_wsw
+    if np.isfinite(t_wsw):
+        for ax in (ax0, ax1):
+            ax.axvline(t_wsw, color="0.5", ls=":", lw=1.0)
+    ax0.set_ylabel(r"age density $\hat n(\hat a)$")
+    ax0.legend(frameon=False, fontsize="small")
+    ax1.set_ylabel(r"stretch $\Delta\hat L$")
+    ax1.set_xlabel(r"bond age $\hat a = a/\tau_w$")
+    for ax in (ax0, ax1):
+        ax.grid(True, alpha=0.25)
+    fig.suptitle(title or r"bond age distributions (t$_{wsw}$ dotted)")
+    return fig
+
+
 def plot_hold_slide(series, *, title: str | None = None):
     """Static friction against hold time: the re-slide peak, and the peak
     minus the steady stress, on a logarithmic time axis.
