@@ -764,14 +764,14 @@ def _reslide_cost(q: ReslideQuery | None, axes: Sequence[Axis], base: StrongBond
             values["u_s"] = fixed["u_s"]
         # only an estimate: extreme but valid values (kappa * V_hat or u_s * tau_ws
         # rounding to 0, hold times overflowing) give an infinite cost, not an error,
-        # and a corner where the steady state cannot be computed is skipped
-        # (steady_state raises ValueError from math.log when u_s/beta rounds to 0)
+        # and a corner where the steady state cannot be computed (a stress beyond
+        # the largest double, bonds that never rupture at rest) is skipped
         with warnings.catch_warnings(), np.errstate(all="ignore"):
             warnings.simplefilter("ignore", RuntimeWarning)
             try:
                 p = base.replace(**values) if values else base
                 sigma0 = float(steady_state(q.V_hat, p).sigma_hat)
-            except (SoftbondError, ArithmeticError, ValueError):
+            except (SoftbondError, ArithmeticError):
                 continue
             holds, re = q.inputs(kappa)
             if re is None:
