@@ -263,3 +263,13 @@ def test_strong_bonds_that_never_rupture_at_rest_are_reported_not_nan():
         sb.simulate([sb.slide(1.0, 1.0)], p, kappa=0.1, initial="rest")
     r = sb.simulate([sb.slide(1.0, 1.0)], p, kappa=0.1, initial="empty")
     assert np.all(np.isfinite(r.sigma_hat))
+
+
+def test_short_weak_segment_at_the_slowest_slides():
+    # V = 1e-300 with t_wsw = 1e-88: V t_wsw underflows to 0 while z = u_w/V
+    # overflows; the short-segment quadrature works from ln z (z * 0 was NaN)
+    p = P(u_w=1e10, t_wsw=1e-88)
+    v = np.array([1e-300, 1e-8, 1.0])
+    closed = sb.steady_stress(v, p)
+    assert np.all(np.isfinite(closed))
+    assert np.allclose(closed, sb.steady_stress(v, p, method="quadrature"), rtol=1e-10, atol=0)

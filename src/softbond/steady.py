@@ -256,13 +256,14 @@ def _weak_segment_quadrature(v, ln_z, t):
     factor e of constant and nearly exponential, so 10 Gauss-Legendre nodes
     give it to ~1e-19 relative.
     """
-    z = math.exp(ln_z)
     half = 0.5 * t
     i_w = 0.0
     j_w = 0.0
     for k in range(_SHORT_X.shape[0]):
         a = half * (1.0 + _SHORT_X[k])
-        gk = _SHORT_W[k] * math.exp(-z * math.expm1(v * a))
+        # the hazard z(e^{V̂â} - 1) from logarithms: z alone may overflow where V̂â
+        # underflows (V̂ = 1e-300, tiny t_wsw)
+        gk = _SHORT_W[k] * math.exp(-math.exp(min(ln_z + _log_expm1_scalar(v * a), 800.0)))
         i_w += gk
         j_w += a * gk
     return half * i_w, half * j_w
