@@ -1579,7 +1579,10 @@ def open_client(scheduler: str | None = None, n_workers: int | None = None,
     with _sigint_ignored():  # the worker processes inherit it: Ctrl-C is for the client
         cluster = LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True,
                                host="127.0.0.1", dashboard_address=None,
-                               silence_logs=logging.CRITICAL)
+                               silence_logs=logging.CRITICAL,
+                               # its HTTP server (metrics) on a free port: the default
+                               # 8787 warns whenever another cluster runs
+                               scheduler_kwargs={"dashboard_address": "127.0.0.1:0"})
     try:
         client = Client(cluster)
         try:
