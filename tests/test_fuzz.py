@@ -17,11 +17,14 @@ import fuzz_readers as fr
 
 #: examples per target: a few hundred, about 20 s for the four on two cores
 EXAMPLES = 300
+#: per-input deadline here: the harness's 2 s would make a loaded CI machine
+#: flaky (the slowest input takes ~1.4 s on a quiet one); real hangs took minutes
+DEADLINE = 10.0
 
 
 @pytest.mark.parametrize("target", list(fr.TARGETS))
 def test_reader_survives_fuzzing(target):
-    stats = fr.run_target(target, EXAMPLES, seed=2026)
+    stats = fr.run_target(target, EXAMPLES, seed=2026, deadline=DEADLINE)
     # counted at each call of the reader; hypothesis may stop a few short
     assert stats.total >= 0.9 * EXAMPLES
     rejected = sum(stats.rejected.values())
