@@ -10,8 +10,9 @@ decides how a relaxation ends.
 
 Continuity across the numerical branches is measured where it can fail:
 exactly at each switch (the series/quadrature/continued-fraction edges
-x = 0.35, 0.75, 1, the continued fraction's depth bands, the asymptotic
-branch at ln x = 300), with the two neighbours a relative 1e-9 apart. The
+x = 0.25 and 1, the continued fraction's depth bands, the asymptotic
+branch at ln x = 300, 1e-300, the subnormal edge), with the two neighbours
+a relative 1e-9 (and 1e-12) apart; and in V̂ wherever z, Z or Y sits on one. The
 difference f(b) - f(a) must equal the derivative's integral over [a, b]
 up to a few units in the last place of f: a jump between branches larger
 than that fails, however small against f itself.
@@ -238,9 +239,6 @@ def test_steady_state_is_finite_and_conserves_bonds(p, v):
     assert np.all(s.bonds < 1)
     # N = N_w + N_s: each is I_k/(1 + I_w + I_s), computed separately
     assert np.all(np.abs(s.weak_bonds + s.strong_bonds - s.bonds) <= 4 * EPS * s.bonds)
-    # σ̂0 <= V̂ N̂ ⟨â⟩ with ⟨â⟩ the mean age: at least σ̂0 <= V̂ × (mean age)
-    # bound here is the free-bond balance: 1 - N = 1/(1 + I) > 0
-    assert np.all(1 - s.bonds > 0)
 
 
 @cfg(200)
