@@ -69,3 +69,14 @@ def test_integer_beyond_the_float_range_is_a_parameter_error(field):
         sb.StrongBondParams(**{field: 10**400})
     with pytest.raises(sb.ParameterError, match=r"^u_s .*integer too large"):
         sb.StrongBondParams().replace(u_s=-(10**400))
+
+
+def test_log_strong_rest_rate_survives_underflow():
+    import math
+
+    p = sb.StrongBondParams()
+    assert p.log_strong_rest_rate == pytest.approx(math.log(p.strong_rest_rate), rel=1e-15,
+                                                   abs=0)
+    q = sb.StrongBondParams(u_ws=1e200, tau_ws=1e-200)
+    assert q.strong_rest_rate == 0.0  # underflowed
+    assert q.log_strong_rest_rate == pytest.approx(-400 * math.log(10), rel=1e-15, abs=0)

@@ -499,8 +499,7 @@ class _Integrator:
         self.forced_merges = 0
         self.t_wsw = p.t_wsw
         self.ln_cw = math.log(p.weak_rest_rate)
-        # ln(u_s τ_ws) as a sum: the rate itself underflows for extreme sets
-        self.ln_cs = math.log(p.u_w) - math.log(p.u_ws) + math.log(p.tau_ws)
+        self.ln_cs = p.log_strong_rest_rate  # the rate itself may underflow
         self.inv_lam = 1.0 / p.lambda_ws
         self.g = p.gamma_hat
         self.rate_scale = max(1.0, p.weak_rest_rate,

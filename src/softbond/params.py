@@ -135,6 +135,12 @@ class StrongBondParams:
         return self.u_s * self.tau_ws
 
     @property
+    def log_strong_rest_rate(self) -> float:
+        """ln(u_s τ_ws) = ln u_w - ln u_ws + ln τ_ws, as a sum of logarithms:
+        the rate itself underflows for extreme sets (u_ws = 1e200, τ_ws = 1e-200)."""
+        return math.log(self.u_w) - math.log(self.u_ws) + math.log(self.tau_ws)
+
+    @property
     def is_weak_limit(self) -> bool:
         """True when the model reduces to the weak-bond model: both bond kinds
         the same (u_ws = τ_ws = λ_ws = 1), or no bond ever turns strong

@@ -105,10 +105,8 @@ def _check_finite(sigma: NDArray[np.float64], v: NDArray[np.float64],
 
 
 def _ln_us_over_beta(p: StrongBondParams) -> float:
-    """ln(u_s/β) = ln(u_w λ_ws τ_ws/u_ws), as a sum of logarithms: the ratio
-    itself underflows for extreme sets (u_ws = 1e200, τ_ws = 1e-200)."""
-    return (math.log(p.u_w) - math.log(p.u_ws) + math.log(p.lambda_ws)
-            + math.log(p.tau_ws))
+    """ln(u_s/β) = ln(u_s τ_ws λ_ws), from logarithms (the ratio may underflow)."""
+    return p.log_strong_rest_rate + math.log(p.lambda_ws)
 
 
 def _log_expm1(x: NDArray[np.float64]) -> NDArray[np.float64]:
