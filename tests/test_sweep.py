@@ -397,14 +397,14 @@ def test_reslide_hold_times_in_relaxation_units_follow_kappa(tmp_path):
 def test_reslide_solver_error_is_an_event_with_fill_values(tmp_path, monkeypatch):
     import h5netcdf
 
-    real = sw.slide_hold_slide
+    real = sw.evaluate.slide_hold_slide
 
     def flaky(V_hat, holds, params, **kw):
         if kw["kappa"] == 1.0 and params.u_s == 0.5:
             raise sb.SolverError("step cannot be solved (test)")
         return real(V_hat, holds, params, **kw)
 
-    monkeypatch.setattr(sw, "slide_hold_slide", flaky)
+    monkeypatch.setattr(sw.evaluate, "slide_hold_slide", flaky)
     text = RESLIDE_SPEC.replace("dt = 0.1", "dt = 0.2")
     ds = sw.run_sweep(_spec(text), tmp_path / "e.nc")
     ev = ds.reslide_event.values

@@ -1,0 +1,163 @@
+"""Point evaluation: the definition of a sweep's numbers, one grid point and one chunk."""
+
+from __future__ import annotations
+
+import contextlib
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..dynamics import slide_hold_slide
+from ..errors import ParameterError, SolverError
+from ..params import StrongBondParams
+from ..relaxation import relax
+from ..steady import steady_state, steady_stress, zero_velocity_slope
+from .types import (
+    _FLAG_VARIABLES,
+    _RESLIDE_OUTPUTS,
+    _STEADY_OUTPUTS,
+    EVENT_CODES,
+    INTERIOR_PEAK_CODES,
+    RESLIDE_EVENT_CODES,
+    ReslideQuery,
+    SweepSpec,
+)
+
+
+def evaluate_point(spec: SweepSpec, index: int) -> dict[str, Any]:
+    """Every requested quantity at flat grid index *index*.
+
+    This is the definition of a sweep's numbers: plain calls of
+    :func:`softbond.steady_state`, :func:`softbond.zero_velocity_slope`,
+    :func:`softbond.steady_stress` and :func:`softbond.relax` (with
+    ``RelaxationResult.sigma_at`` and ``time_to_fraction`` at each time and
+    fraction), and one :func:`softbond.slide_hold_slide` call for all the
+    hold times. A value that does not exist (past a runaway or impasse, or
+    the solver failed) is NaN and the ``event`` (``reslide_event``) entry
+    says why.
+
+    Returns
+    -------
+    dict
+        Variable name -> float, 1-D array (for the V_hat, t_hat, fraction
+        and hold_time dimensions) or int (``event``, ``reslide_event``;
+        ``interior_peak`` is an int array); ``"message"`` holds the
+        solvers' messages on a solver error, else "".
+    """
+    params, v0, kappa = spec.point(index)
+    out: dict[str, Any] = {"message": ""}
+    if spec.steady is not None:
+        vs = np.asarray(spec.steady.V_hat, dtype=np.float64)
+        try:
+            s = steady_state(vs, params)
+            vals = {"sigma_hat": s.sigma_hat, "bonds": s.bonds,
+                    "weak_bonds": s.weak_bonds, "strong_bonds": s.strong_bonds}
+        except SolverError as exc:
+            vals = dict.fromkeys(_STEADY_OUTPUTS, np.full(vs.shape, np.nan))
+            out["message"] = f"steady: {exc}"
+        for o in spec.steady.outputs:
+            out[_STEADY_OUTPUTS[o][0]] = np.asarray(vals[o], dtype=np.float64)
+    q = spec.relaxation
+    if q is not None:
+        nt, nf = len(q.times), len(q.fractions)
+        res: dict[str, Any] = {
+            "decay_constant": np.nan, "sigma0_hat": np.nan, "tail_amplitude": np.nan,
+            "event_t_hat": np.nan, "event": EVENT_CODES["completed"],
+            "sigma_c": np.full(nt, np.nan), "time_to_fraction": np.full(nf, np.nan)}
+        if not q.needs_path:
+            if "decay_constant" in q.outputs:
+                res["decay_constant"] = zero_velocity_slope(params)
+            if "sigma0_hat" in q.outputs:
+                res["sigma0_hat"] = float(steady_stress(np.array([v0]), params)[0])
+        else:
+            try:
+                r = relax(v0, params, t_end=q.t_end, n=2)
+            except SolverError as exc:
+                res["event"] = EVENT_CODES["solver_error"]
+                out["message"] = f"relaxation: {exc}"
+                r = None
+            if r is not None:
+                res.update(decay_constant=r.decay_constant, sigma0_hat=r.sigma0_hat,
+                           tail_amplitude=r.tail_amplitude, event_t_hat=r.event_t_hat,
+                           event=EVENT_CODES[r.event])
+                for i, t in enumerate(q.times):
+                    with contextlib.suppress(ParameterError):
+                        res["sigma_c"][i] = float(r.sigma_at(t))
+                for i, f in enumerate(q.fractions):
+                    with contextlib.suppress(ParameterError):
+                        res["time_to_fraction"][i] = r.time_to_fraction(f)
+                finite = all(np.all(np.isfinite(res[k])) for k in q.outputs if k != "event")
+                if r.event == "completed" and not finite:
+                    res["event"] = EVENT_CODES["solver_error"]
+                    out["message"] = "relaxation: a summary came out non-finite"
+        for o in q.outputs:
+            out[o] = res[o]
+    if spec.reslide is not None:
+        out.update(_evaluate_reslide(spec.reslide, params, kappa, out))
+    return out
+
+
+def _evaluate_reslide(q: ReslideQuery, params: StrongBondParams, kappa: float | None,
+                      out: dict[str, Any]) -> dict[str, Any]:
+    assert kappa is not None  # parse_spec requires it
+    holds, re = q.inputs(kappa)
+    n = holds.size
+    res: dict[str, Any] = {name: np.full(n, np.nan) for name in _RESLIDE_OUTPUTS}
+    res["interior_peak"] = np.full(n, INTERIOR_PEAK_CODES["not_computed"], dtype=np.int8)
+    res["reslide_event"] = RESLIDE_EVENT_CODES["completed"]
+    message = ""
+    try:
+        r = slide_hold_slide(q.V_hat, holds, params, kappa=kappa, reslide_duration=re, dt=q.dt)
+    except SolverError as exc:
+        r = None
+        message = f"reslide: {exc}"
+    if r is not None:
+        res.update(peak_sigma_hat=r.peak_sigma_hat, peak_minus_steady=r.peak_minus_steady,
+                   peak_delay_t_hat=r.peak_delay_t_hat,
+                   hold_end_sigma_hat=r.hold_end_sigma_hat,
+                   hold_end_strong_bonds=r.hold_end_strong_bonds,
+                   interior_peak=r.interior_peak.astype(np.int8))
+        if not all(np.all(np.isfinite(res[o])) for o in q.outputs
+                   if o not in ("interior_peak", "reslide_event")):
+            message = "reslide: a result came out non-finite"
+    if message:
+        res = {name: np.full(n, np.nan) for name in _RESLIDE_OUTPUTS}
+        res["interior_peak"] = np.full(n, INTERIOR_PEAK_CODES["not_computed"], dtype=np.int8)
+        res["reslide_event"] = RESLIDE_EVENT_CODES["solver_error"]
+        out["message"] = "; ".join(m for m in (out["message"], message) if m)
+    return {o: res[o] for o in q.outputs}
+
+
+def compute_chunk(spec: SweepSpec, chunk: int) -> dict[str, Any]:
+    """Evaluate every grid point of chunk number *chunk* (one dask task).
+
+    Returns
+    -------
+    dict
+        ``"chunk"``, ``"start"``, ``"stop"``, ``"spec_hash"``, one array per
+        output variable of shape ``(stop - start, *extra dims)`` (NaN where
+        masked; ``event`` int8), ``"messages"``: up to five
+        ``(flat index, message)`` pairs of solver errors, and
+        ``"seconds"``: the wall time taken.
+    """
+    import time
+
+    t0 = time.perf_counter()
+    start, stop = spec.chunk_bounds(chunk)
+    n = stop - start
+    extra = spec.extra_coords()
+    arrays: dict[str, NDArray] = {}
+    for name, edims in spec.variables().items():
+        shape = (n, *(len(extra[d]) for d in edims))
+        arrays[name] = np.zeros(shape, dtype=np.int8) if name in _FLAG_VARIABLES \
+            else np.empty(shape)
+    messages: list[tuple[int, str]] = []
+    for j in range(n):
+        vals = evaluate_point(spec, start + j)
+        for name in arrays:
+            arrays[name][j] = vals[name]
+        if vals["message"] and len(messages) < 5:
+            messages.append((start + j, vals["message"]))
+    return {"chunk": chunk, "start": start, "stop": stop, "spec_hash": spec.hash,
+            **arrays, "messages": messages, "seconds": time.perf_counter() - t0}

@@ -1,0 +1,326 @@
+"""Running a sweep: the dask client, the chunks as tasks, interruption and resume."""
+
+from __future__ import annotations
+
+import contextlib
+import os
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass
+from typing import Any
+
+from ..errors import ConfigError, ParameterError, SoftbondError, SolverError
+from .evaluate import compute_chunk
+from .spec import load_spec
+from .store import PartsStore, _now, open_result
+from .types import SweepSpec
+
+
+@dataclass(frozen=True)
+class ChunkDone:
+    """Progress report of :meth:`SweepRun.iter_run`: one chunk finished and saved.
+
+    Attributes
+    ----------
+    chunk : int
+        Chunk number.
+    n_points : int
+        Grid points in it.
+    done_chunks, total_chunks : int
+        Chunks finished so far (including those reused from disk) and in all.
+    """
+
+    chunk: int
+    n_points: int
+    done_chunks: int
+    total_chunks: int
+
+
+
+def _scheduler_name(client) -> str:
+    if client is None:
+        return "in-process"
+    try:
+        return str(client.scheduler.address)
+    except Exception:  # pragma: no cover - informational only
+        return "dask"
+
+
+
+class SweepRun(PartsStore):
+    """A sweep bound to its output file, resumable through ``OUT.parts/``.
+
+    Parameters
+    ----------
+    spec : SweepSpec
+        What to compute.
+    out : path
+        The netCDF file to assemble; finished chunks live in
+        ``<out>.parts/`` (``chunk-NNNNNN.npz``, ``manifest.json`` with the
+        spec hash, ``log.jsonl`` with one line per computed chunk) until
+        :meth:`assemble` succeeds.
+    fresh : bool
+        Discard a parts directory left by an earlier run (of any spec).
+
+    Raises
+    ------
+    ConfigError
+        If ``<out>.parts/`` belongs to a different spec (and not *fresh*),
+        or another process is running a sweep into it.
+    """
+
+    # -- running ----------------------------------------------------------------
+    def iter_run(self, client=None) -> Iterator[ChunkDone]:
+        """Compute the missing chunks, yielding after each one is saved.
+
+        Parameters
+        ----------
+        client : distributed.Client, optional
+            Where to run the chunks; None computes them in this process,
+            one after another.
+
+        Yields
+        ------
+        ChunkDone
+            After each chunk's file is on disk.
+
+        Notes
+        -----
+        On an exception or interruption (KeyboardInterrupt) the chunks
+        that have already finished are saved first, the chunks still
+        running are recorded in the manifest as ``in_flight`` and
+        cancelled, and the exception propagates. Running again with the
+        same spec and *out* computes only the chunks not on disk.
+        """
+        self._open_parts()
+        try:
+            done = self.done_chunks()
+            self.reused = len(done)
+            self.run_id = _now()
+            todo = [k for k in range(self.spec.n_chunks) if k not in done]
+            self._record_run(started=self.run_id, status="running",
+                             scheduler=_scheduler_name(client), reused=len(done),
+                             to_compute=len(todo))
+            n_done = len(done)
+            total = self.spec.n_chunks
+            if client is None:
+                for k in todo:
+                    self._save(compute_chunk(self.spec, k))
+                    n_done += 1
+                    yield ChunkDone(k, self._size(k), n_done, total)
+            else:
+                for k in self._run_dask(client, todo):
+                    n_done += 1
+                    yield ChunkDone(k, self._size(k), n_done, total)
+            self._record_run(status="complete", finished=_now(), computed=len(self.computed))
+        except BaseException as exc:
+            with contextlib.suppress(Exception):
+                self._record_run(status="interrupted"
+                                 if isinstance(exc, (KeyboardInterrupt, GeneratorExit))
+                                 else "failed", finished=_now(), computed=len(self.computed),
+                                 in_flight=sorted(getattr(self, "_in_flight", [])),
+                                 error=f"{type(exc).__name__}: {exc}")
+            raise
+        finally:
+            self._release()
+
+    def _size(self, k: int) -> int:
+        a, b = self.spec.chunk_bounds(k)
+        return b - a
+
+    def _key(self, k: int) -> str:
+        # unique per run, so that a resumed run never meets keys of an earlier one
+        return f"softbond-sweep-{self.spec.hash[:12]}-{self._token}-{k:06d}"
+
+    def _run_dask(self, client, todo: list[int]) -> Iterator[int]:
+        import uuid
+
+        from distributed import as_completed
+
+        self._token = uuid.uuid4().hex[:8]
+        self._in_flight: list[int] = []
+        futures = {client.submit(compute_chunk, self.spec, k, key=self._key(k), pure=False): k
+                   for k in todo}
+        saved: set[int] = set()
+        try:
+            for fut in as_completed(list(futures)):
+                k = futures[fut]
+                self._save(self._result(fut, k))
+                saved.add(k)
+                fut.release()
+                yield k
+        except BaseException:
+            # keep what has finished; note what was still running
+            for fut, k in futures.items():
+                if k not in saved and fut.status == "finished":
+                    with contextlib.suppress(Exception):
+                        self._save(fut.result(timeout=5))
+                        saved.add(k)
+            with contextlib.suppress(Exception):
+                self._in_flight = self._running(client, futures.values(), saved)
+            with contextlib.suppress(Exception):
+                client.cancel([f for f, k in futures.items() if k not in saved])
+            raise
+
+    def _running(self, client, chunks, saved: set[int]) -> list[int]:
+        """Chunks of this run that workers are executing now (not yet saved)."""
+        keys = {self._key(k): k for k in chunks if k not in saved}
+        try:
+            per_worker = client.run(_executing_keys)
+            running = {key for ks in per_worker.values() for key in ks}
+        except Exception:  # fall back to what the scheduler has assigned
+            running = {str(key) for ks in client.processing().values() for key in ks}
+        return sorted(keys[r] for r in running if r in keys)
+
+    def _result(self, fut, k: int) -> dict[str, Any]:
+        try:
+            return fut.result()
+        except SoftbondError:
+            raise
+        except Exception as exc:
+            name = type(exc).__name__
+            if name == "KilledWorker":
+                raise SolverError(
+                    f"chunk {k}: the workers running it died repeatedly ({exc}); finished "
+                    "chunks are kept: run the same command again to resume") from None
+            raise SolverError(f"chunk {k} failed on a worker: {name}: {exc}") from None
+
+    def run(self, client=None, progress: Callable[[ChunkDone], None] | None = None):
+        """Compute the missing chunks and assemble the result.
+
+        Returns
+        -------
+        xarray.Dataset
+            See :meth:`assemble`.
+        """
+        if not self.fresh and self.is_up_to_date():
+            return open_result(self.out)
+        for ev in self.iter_run(client):
+            if progress is not None:
+                progress(ev)
+        return self.assemble()
+
+def _executing_keys(dask_worker) -> list[str]:
+    """On a worker: keys of the tasks it is executing (for the interruption record)."""
+    return [str(ts.key) for ts in dask_worker.state.executing]
+
+
+@contextlib.contextmanager
+def _sigint_ignored():
+    """Ignore SIGINT while child processes are started (main thread only).
+
+    A terminal's Ctrl-C goes to the whole process group; worker processes
+    that inherit the ignored signal leave it to the client, which saves the
+    finished chunks and shuts the cluster down in order.
+    """
+    import signal
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    old = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, old)
+
+
+@contextlib.contextmanager
+def open_client(scheduler: str | None = None, n_workers: int | None = None,
+                *, timeout: float = 20.0):
+    """A dask.distributed client: an existing cluster or a new LocalCluster.
+
+    Parameters
+    ----------
+    scheduler : str, optional
+        Address of a running scheduler, ``tcp://HOST:PORT``. None starts a
+        :class:`distributed.LocalCluster` on 127.0.0.1 with *n_workers*
+        worker processes of one thread each (no dashboard), closed on exit.
+    n_workers : int, optional
+        Workers of the LocalCluster; default one per available core.
+    timeout : float
+        Seconds to wait when connecting, s.
+
+    Raises
+    ------
+    ConfigError
+        If the address is malformed or nothing answers there.
+    """
+    import logging
+
+    from distributed import Client, LocalCluster
+
+    if scheduler is not None:
+        if "://" not in scheduler:
+            scheduler = f"tcp://{scheduler}"
+        proto, _, rest = scheduler.partition("://")
+        host, _, port = rest.rpartition(":")
+        if proto not in ("tcp", "tls") or not host or not port.isdigit():
+            raise ConfigError(f"--scheduler: {scheduler!r} is not an address like "
+                              "tcp://HOST:PORT")
+        try:
+            client = Client(scheduler, timeout=f"{timeout}s")
+        except (OSError, TimeoutError) as exc:
+            raise ConfigError(f"--scheduler: cannot connect to {scheduler}: {exc}") from None
+        try:
+            yield client
+        finally:
+            client.close()
+        return
+    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") \
+        else (os.cpu_count() or 1)
+    if n_workers is None:
+        n_workers = cores
+    if not 1 <= n_workers <= 4 * cores:
+        # each worker is a process of ~200 MB; beyond a few per core they only compete
+        raise ParameterError(f"n_workers must be between 1 and {4 * cores} (4 per core on this "
+                             f"machine) for a local cluster; got {n_workers!r} (use "
+                             "--scheduler for a larger cluster)")
+    with _sigint_ignored():  # the worker processes inherit it: Ctrl-C is for the client
+        cluster = LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True,
+                               host="127.0.0.1", dashboard_address=None,
+                               silence_logs=logging.CRITICAL,
+                               # its HTTP server (metrics) on a free port: the default
+                               # 8787 warns whenever another cluster runs
+                               scheduler_kwargs={"dashboard_address": "127.0.0.1:0"})
+    try:
+        client = Client(cluster)
+        try:
+            yield client
+        finally:
+            client.close()
+    finally:
+        cluster.close()
+
+
+def run_sweep(spec: SweepSpec | str | os.PathLike[str], out: str | os.PathLike[str], *,
+              client=None, fresh: bool = False, keep_parts: bool = False,
+              progress: Callable[[ChunkDone], None] | None = None):
+    """Run a sweep (resuming from ``<out>.parts/``) and write *out*.
+
+    Parameters
+    ----------
+    spec : SweepSpec or path
+        The spec, or a TOML file to load it from.
+    out : path
+        netCDF file to write.
+    client : distributed.Client, optional
+        None computes in this process (see :func:`open_client` for a cluster).
+    fresh, keep_parts : bool
+        See :class:`SweepRun` and :meth:`SweepRun.assemble`.
+    progress : callable, optional
+        Called with each :class:`ChunkDone`.
+
+    Returns
+    -------
+    xarray.Dataset
+    """
+    if not isinstance(spec, SweepSpec):
+        spec = load_spec(spec)
+    run = SweepRun(spec, out, fresh=fresh)
+    if run.is_up_to_date() and not fresh:
+        return open_result(out)
+    for ev in run.iter_run(client):
+        if progress is not None:
+            progress(ev)
+    return run.assemble(keep_parts=keep_parts)

@@ -1,0 +1,558 @@
+"""Sweep specs: the TOML format parsed into a :class:`SweepSpec`, and plot-slice options.
+
+See :func:`parse_spec` for the format. Every error is a ConfigError naming
+the file and the key.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+import os
+import tomllib
+import warnings
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from .. import _toml
+from ..dynamics import DEFAULT_DT
+from ..errors import ConfigError, ParameterError, SoftbondError
+from ..params import StrongBondParams, preset, preset_names
+from ..steady import steady_state
+from .types import (
+    _CHUNK_SECONDS,
+    _COST_CHEAP,
+    _COST_HOLD,
+    _COST_HOLD_PER_T,
+    _COST_RELAX,
+    _COST_RESLIDE_LIFETIME,
+    _COST_STEADY_PER_V,
+    _MIN_CHUNKS,
+    _NEEDS_PATH,
+    _PARAM_AXES,
+    _RELAX_OUTPUTS,
+    _RESLIDE_DEFAULT,
+    _RESLIDE_OUTPUTS,
+    _STEADY_OUTPUTS,
+    AXIS_NAMES,
+    MAX_AXIS_POINTS,
+    Axis,
+    RelaxationQuery,
+    ReslideQuery,
+    SteadyQuery,
+    SweepSpec,
+)
+
+
+def _cfg(source: str, key: str, message: str) -> ConfigError:
+    return ConfigError(f"{source}: {key}: {message}")
+
+
+def _number(source: str, key: str, value: Any, *, positive: bool = False) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise _cfg(source, key, f"must be a number; got {value!r}")
+    try:
+        v = float(value)
+    except OverflowError:
+        raise _cfg(source, key, "must be finite; got an integer too large for a float") \
+            from None
+    if not math.isfinite(v) and not (key.endswith("t_wsw") and v == math.inf):
+        raise _cfg(source, key, f"must be finite; got {value!r}")
+    if positive and not v > 0:
+        raise _cfg(source, key, f"must be > 0; got {value!r}")
+    return v
+
+
+def _number_list(source: str, key: str, value: Any, *, positive: bool = False,
+                 allow_empty: bool = False) -> tuple[float, ...]:
+    if not isinstance(value, list):
+        raise _cfg(source, key, f"must be a list of numbers; got {value!r}")
+    if not value and not allow_empty:
+        raise _cfg(source, key, "must not be empty")
+    return tuple(_number(source, f"{key}[{i}]", v, positive=positive)
+                 for i, v in enumerate(value))
+
+
+def _check_keys(source: str, section: str, table: Mapping[str, Any],
+                allowed: Sequence[str]) -> None:
+    unknown = [k for k in table if k not in allowed]
+    if unknown:
+        raise _cfg(source, f"{section}.{unknown[0]}" if section else unknown[0],
+                   f"unknown key; allowed: {', '.join(allowed)}")
+
+
+def _table(source: str, key: str, value: Any) -> dict[str, Any]:
+    if not isinstance(value, dict):
+        raise _cfg(source, key, f"must be a table; got {value!r}")
+    return value
+
+
+def _parse_axis(source: str, name: str, value: Any) -> Axis:
+    key = f"grid.{name}"
+    if isinstance(value, list):
+        values, spacing = _number_list(source, key, value), "list"
+    elif isinstance(value, dict):
+        if len(value) != 1 or next(iter(value)) not in ("linear", "log"):
+            raise _cfg(source, key, "a range is { linear = [start, stop, num] } or "
+                                    "{ log = [start, stop, num] }")
+        spacing, rng = next(iter(value.items()))
+        key = f"{key}.{spacing}"
+        if not (isinstance(rng, list) and len(rng) == 3):
+            raise _cfg(source, key, f"must be [start, stop, num]; got {rng!r}")
+        start = _number(source, f"{key}[0]", rng[0], positive=spacing == "log")
+        stop = _number(source, f"{key}[1]", rng[1], positive=spacing == "log")
+        num = rng[2]
+        if isinstance(num, bool) or not isinstance(num, int) or not 1 <= num <= MAX_AXIS_POINTS:
+            raise _cfg(source, f"{key}[2]", f"num must be an integer from 1 to "
+                                            f"{MAX_AXIS_POINTS}; got {num!r}")
+        with np.errstate(over="ignore", invalid="ignore"):
+            arr = np.linspace(start, stop, num) if spacing == "linear" \
+                else np.geomspace(start, stop, num)
+        if not np.all(np.isfinite(arr)):  # stop - start beyond the float range
+            raise _cfg(source, key, f"the range from {start!r} to {stop!r} overflows the "
+                                    "floating-point range")
+        values = tuple(float(v) for v in arr)
+    else:
+        raise _cfg(source, key, "must be a list of values or a range table "
+                                "({ linear = [start, stop, num] } or { log = [...] }); "
+                                "single values belong in [fixed]")
+    if len(set(values)) != len(values):
+        raise _cfg(source, key, "values must be distinct")
+    return Axis(name, values, spacing)
+
+
+def parse_spec(text: str, source: str = "<spec>") -> SweepSpec:
+    """Parse a sweep spec from TOML text.
+
+    The format::
+
+        [sweep]                      # optional
+        title = "c over u_s and t_wsw"
+        chunk_size = 200             # grid points per task (default: automatic)
+
+        [fixed]                      # values shared by every point
+        preset = "base"              # optional starting parameter set
+        gamma_hat = 0.1895           # any of u_w u_ws u_s t_wsw tau_ws lambda_ws gamma_hat
+        V0 = 5.0                     # pulling velocity V0/V* (relaxation)
+
+        [grid]                       # one dimension per key, in this order
+        u_s = { log = [0.1, 1.0, 100] }       # geometric: start, stop, num
+        t_wsw = { linear = [1.0, 3.0, 100] }  # linear: start, stop, num
+        lambda_ws = [1.0, 2.0, 4.0]           # explicit values
+
+        [quantities.steady]
+        V_hat = [0.5, 5.0, 14.0]
+        outputs = ["sigma_hat", "bonds", "weak_bonds", "strong_bonds"]  # default: all
+
+        [quantities.relaxation]
+        outputs = ["decay_constant", "sigma0_hat", "sigma_c", "time_to_fraction",
+                   "event", "event_t_hat", "tail_amplitude"]
+        times = [1.0, 5.0, 20.0]     # t/t* for sigma_c
+        fractions = [0.5, 0.1]       # of sigma0, for time_to_fraction
+        t_end = 50.0                 # optional: end of the solved path
+
+        [quantities.reslide]         # slide-hold-slide; needs kappa (fixed or grid)
+        V_hat = 1.0                  # sliding velocity before and after each hold
+        hold_times = [1.0, 10.0, 100.0]   # tau_w ... or hold_times_relax (t/t*)
+        reslide_duration = 60.0      # optional, tau_w (or reslide_duration_relax)
+        dt = 0.02                    # optional resolution of simulate (default 0.01)
+        outputs = ["peak_sigma_hat", "peak_minus_steady", "interior_peak",
+                   "reslide_event"]  # default; also peak_delay_t_hat,
+                                     # hold_end_sigma_hat, hold_end_strong_bonds
+
+    All values are dimensionless. A parameter is either fixed or a grid
+    axis, not both; ``u_ws`` and ``u_s`` are alternatives. Relaxation
+    outputs default to ``decay_constant``, ``sigma0_hat`` and ``event``,
+    plus ``sigma_c`` if ``times`` is given and ``time_to_fraction`` if
+    ``fractions`` is; ``event`` is always included when an output needs the
+    relaxation path. Re-slide outputs have a ``hold_time`` dimension (its
+    coordinates as given, in τ_w or, for ``hold_times_relax``, in κ t̂ =
+    t/t*, divided by each point's κ for the simulation); ``reslide_event``
+    is always included. An optional ``[plot]`` table (``variable``, ``x``,
+    ``y``, ``select = { dim = value }``) names the slice ``--plot`` draws.
+
+    Parameters
+    ----------
+    text : str
+        The TOML text.
+    source : str
+        Name used in error messages (the file name).
+
+    Returns
+    -------
+    SweepSpec
+
+    Raises
+    ------
+    ConfigError
+        Naming *source* and the offending key.
+    """
+    doc = _toml.loads(text, source)
+    _check_keys(source, "", doc, ("sweep", "fixed", "grid", "quantities", "plot"))
+    sweep = _table(source, "sweep", doc.get("sweep", {}))
+    _check_keys(source, "sweep", sweep, ("title", "chunk_size"))
+    title = sweep.get("title", "")
+    if not isinstance(title, str):
+        raise _cfg(source, "sweep.title", f"must be a string; got {title!r}")
+    fixed_in = _table(source, "fixed", doc.get("fixed", {}))
+    grid_in = _table(source, "grid", doc.get("grid", {}))
+    base, fixed = _parse_fixed(source, fixed_in, grid_in)
+    axes = _parse_grid(source, grid_in, base)
+    steady, relaxation, reslide = _parse_quantities(
+        source, _table(source, "quantities", doc.get("quantities", {})), fixed_in, grid_in)
+    n_points = math.prod(len(a) for a in axes)
+    chunk = sweep.get("chunk_size")
+    if chunk is None:
+        chunk = _default_chunk_size(n_points, steady, relaxation,
+                                    _reslide_cost(reslide, axes, base, fixed))
+    elif isinstance(chunk, bool) or not isinstance(chunk, int) or chunk < 1:
+        raise _cfg(source, "sweep.chunk_size", f"must be an integer >= 1; got {chunk!r}")
+    spec = SweepSpec(axes=axes, base=base, fixed=fixed, steady=steady, relaxation=relaxation,
+                     chunk_size=int(chunk), title=title, source=source, text=text,
+                     reslide=reslide)
+    if "plot" in doc:
+        plot_options(spec, doc["plot"])  # validate now, not after the computation
+    return spec
+
+
+def _parse_fixed(source: str, fixed_in: dict[str, Any], grid_in: dict[str, Any]
+                 ) -> tuple[StrongBondParams, dict[str, Any]]:
+    """The base parameters and the ``[fixed]`` values, checked against ``[grid]``."""
+    _check_keys(source, "fixed", fixed_in, ("preset", *AXIS_NAMES))
+    _check_keys(source, "grid", grid_in, AXIS_NAMES)
+    if not grid_in:
+        raise _cfg(source, "grid", f"give at least one axis ({', '.join(AXIS_NAMES)})")
+    for name in grid_in:
+        if name in fixed_in:
+            raise _cfg(source, f"grid.{name}", "is also in [fixed]; give it in one place")
+    given = set(grid_in) | set(fixed_in)
+    if {"u_ws", "u_s"} <= given:
+        key = "grid.u_s" if "u_s" in grid_in else "fixed.u_s"
+        raise _cfg(source, key, "give u_ws or u_s, not both")
+
+    fixed: dict[str, Any] = {}
+    name = fixed_in.get("preset")
+    if name is not None:
+        if not isinstance(name, str) or name not in preset_names():
+            raise _cfg(source, "fixed.preset",
+                       f"unknown preset {name!r}; available: {', '.join(preset_names())}")
+        fixed["preset"] = name
+    base = preset(name) if name else StrongBondParams()
+    changes = {}
+    for key, value in fixed_in.items():
+        if key == "preset":
+            continue
+        v = _number(source, f"fixed.{key}", value, positive=key in ("V0", "kappa"))
+        fixed[key] = v
+        if key in _PARAM_AXES:
+            changes[key] = v
+    try:
+        # u_w first so that u_s = u_w/u_ws uses the fixed u_w
+        if "u_w" in changes:
+            base = base.replace(u_w=changes.pop("u_w"))
+        base = base.replace(**changes)
+    except ParameterError as exc:
+        raise ConfigError(f"{source}: fixed: {exc}") from None
+
+    return base, fixed
+
+
+def _parse_grid(source: str, grid_in: dict[str, Any], base: StrongBondParams
+                ) -> tuple[Axis, ...]:
+    """The grid axes, each value checked on its own against *base*."""
+    axes = tuple(_parse_axis(source, n, v) for n, v in grid_in.items())
+    for axis in axes:  # each value must be valid on its own (the ranges are independent)
+        for v in axis.values:
+            if axis.name in ("V0", "kappa"):
+                if not v > 0:
+                    raise _cfg(source, f"grid.{axis.name}", f"values must be > 0; got {v!r}")
+                continue
+            try:
+                if axis.name == "u_s" and "u_w" in grid_in:
+                    base.replace(u_s=v)
+                else:
+                    base.replace(**{axis.name: v})
+            except ParameterError as exc:
+                raise ConfigError(f"{source}: grid.{axis.name}: {exc}") from None
+
+    return axes
+
+
+def _parse_quantities(source: str, quantities: dict[str, Any], fixed_in: dict[str, Any],
+                      grid_in: dict[str, Any]):
+    """The steady, relaxation and re-slide queries (None where not requested)."""
+    given = set(grid_in) | set(fixed_in)
+    _check_keys(source, "quantities", quantities, ("steady", "relaxation", "reslide"))
+    if not quantities:
+        raise _cfg(source, "quantities", "name at least one of [quantities.steady], "
+                                          "[quantities.relaxation], [quantities.reslide]")
+    steady = None
+    if "steady" in quantities:
+        q = _table(source, "quantities.steady", quantities["steady"])
+        _check_keys(source, "quantities.steady", q, ("V_hat", "outputs"))
+        if "V_hat" not in q:
+            raise _cfg(source, "quantities.steady.V_hat",
+                       "missing: the sliding velocities V/V* to evaluate at")
+        vs = _number_list(source, "quantities.steady.V_hat", q["V_hat"], positive=True)
+        outs = _outputs(source, "quantities.steady.outputs", q.get("outputs"),
+                        tuple(_STEADY_OUTPUTS), tuple(_STEADY_OUTPUTS))
+        steady = SteadyQuery(vs, outs)
+    relaxation = None
+    if "relaxation" in quantities:
+        relaxation = _parse_relaxation(source, _table(source, "quantities.relaxation",
+                                                      quantities["relaxation"]))
+        if "V0" not in given:
+            raise _cfg(source, "fixed.V0", "missing: the relaxation needs the pulling "
+                                            "velocity V0/V* (in [fixed] or [grid])")
+    reslide = None
+    if "reslide" in quantities:
+        reslide = _parse_reslide(source, _table(source, "quantities.reslide",
+                                                quantities["reslide"]))
+        if "kappa" not in given:
+            raise _cfg(source, "fixed.kappa", "missing: the re-slide needs the stiffness "
+                                               "ratio kappa = K_b/(M N0) (in [fixed] or "
+                                               "[grid])")
+    elif "kappa" in given:
+        key = "grid.kappa" if "kappa" in grid_in else "fixed.kappa"
+        raise _cfg(source, key, "no requested quantity depends on kappa (only "
+                                "[quantities.reslide] does)")
+    if "V0" in grid_in and relaxation is None:
+        raise _cfg(source, "grid.V0", "no requested quantity depends on V0 "
+                                      "(only [quantities.relaxation] does)")
+    return steady, relaxation, reslide
+
+
+def _outputs(source, key, value, allowed, default) -> tuple[str, ...]:
+    if value is None:
+        return default
+    if not isinstance(value, list) or not value:
+        raise _cfg(source, key, f"must be a non-empty list of names ({', '.join(allowed)})")
+    for v in value:
+        if v not in allowed:
+            raise _cfg(source, key, f"unknown output {v!r}; allowed: {', '.join(allowed)}")
+    if len(set(value)) != len(value):
+        raise _cfg(source, key, "names must be distinct")
+    return tuple(value)
+
+
+def _parse_relaxation(source: str, q: dict[str, Any]) -> RelaxationQuery:
+    sec = "quantities.relaxation"
+    _check_keys(source, sec, q, ("outputs", "times", "fractions", "t_end"))
+    times = _number_list(source, f"{sec}.times", q.get("times", []), allow_empty=True)
+    if any(t < 0 for t in times):
+        raise _cfg(source, f"{sec}.times", "times t/t* must be >= 0")
+    fractions = _number_list(source, f"{sec}.fractions", q.get("fractions", []),
+                             allow_empty=True)
+    if any(not 0 < f < 1 for f in fractions):
+        raise _cfg(source, f"{sec}.fractions", "fractions of sigma0 must be in (0, 1)")
+    for key, vals in (("times", times), ("fractions", fractions)):
+        if len(set(vals)) != len(vals):
+            raise _cfg(source, f"{sec}.{key}", "values must be distinct")
+    t_end = q.get("t_end")
+    if t_end is not None:
+        t_end = _number(source, f"{sec}.t_end", t_end, positive=True)
+    default = ["decay_constant", "sigma0_hat", "event"]
+    if times:
+        default.append("sigma_c")
+    if fractions:
+        default.append("time_to_fraction")
+    outs = list(_outputs(source, f"{sec}.outputs", q.get("outputs"), tuple(_RELAX_OUTPUTS),
+                         tuple(default)))
+    if "sigma_c" in outs and not times:
+        raise _cfg(source, f"{sec}.times", "missing: output sigma_c needs times t/t*")
+    if "time_to_fraction" in outs and not fractions:
+        raise _cfg(source, f"{sec}.fractions",
+                   "missing: output time_to_fraction needs fractions of sigma0")
+    if any(o in _NEEDS_PATH for o in outs) and "event" not in outs:
+        outs.append("event")  # masked values need their explanation
+    return RelaxationQuery(tuple(outs), times, fractions, t_end)
+
+
+_RESLIDE_KEYS = ("V_hat", "hold_times", "hold_times_relax", "reslide_duration",
+                 "reslide_duration_relax", "dt", "outputs")
+
+
+def _parse_reslide(source: str, q: dict[str, Any]) -> ReslideQuery:
+    sec = "quantities.reslide"
+    _check_keys(source, sec, q, _RESLIDE_KEYS)
+    if "V_hat" not in q:
+        raise _cfg(source, f"{sec}.V_hat", "missing: the sliding velocity V/V* before and "
+                                            "after each hold")
+    v = _number(source, f"{sec}.V_hat", q["V_hat"], positive=True)
+    hk = [k for k in ("hold_times", "hold_times_relax") if k in q]
+    if len(hk) != 1:
+        raise _cfg(source, f"{sec}.hold_times", "give hold_times (tau_w) or hold_times_relax "
+                                                 "(kappa t_hat = t/t*), one of them")
+    holds = _number_list(source, f"{sec}.{hk[0]}", q[hk[0]], positive=True)
+    if len(set(holds)) != len(holds):
+        raise _cfg(source, f"{sec}.{hk[0]}", "values must be distinct")
+    rk = [k for k in ("reslide_duration", "reslide_duration_relax") if k in q]
+    if len(rk) > 1:
+        raise _cfg(source, f"{sec}.reslide_duration", "give reslide_duration (tau_w) or "
+                                                       "reslide_duration_relax (t/t*), not both")
+    re = _number(source, f"{sec}.{rk[0]}", q[rk[0]], positive=True) if rk else None
+    dt = _number(source, f"{sec}.dt", q["dt"], positive=True) if "dt" in q else DEFAULT_DT
+    outs = list(_outputs(source, f"{sec}.outputs", q.get("outputs"), tuple(_RESLIDE_OUTPUTS),
+                         _RESLIDE_DEFAULT))
+    if "reslide_event" not in outs:
+        outs.append("reslide_event")  # masked values need their explanation
+    return ReslideQuery(v, holds, tuple(outs), relax_units=hk[0].endswith("_relax"),
+                        reslide_duration=re,
+                        reslide_relax_units=bool(rk) and rk[0].endswith("_relax"), dt=dt)
+
+
+def _reslide_cost(q: ReslideQuery | None, axes: Sequence[Axis], base: StrongBondParams,
+                  fixed: Mapping[str, Any]) -> float:
+    """Rough seconds per grid point of a slide-hold-slide query (0 if none).
+
+    The largest estimate over the corners of the grid (each axis at its
+    smallest and largest value), so that the most expensive chunks stay
+    near the target length. Per hold, with r = 0.01/dt::
+
+        _COST_HOLD r + _COST_RESLIDE_LIFETIME r² T_re/(u_s tau_ws)
+        + _COST_HOLD_PER_T r t_h
+
+    with T_re the re-slide duration (default ``max(20, 3 sigma0/(kappa V))``
+    as in slide_hold_slide), all in τ_w.
+    """
+    if q is None:
+        return 0.0
+    ranges = [(a.name, sorted({min(a.values), max(a.values)})) for a in axes
+              if a.name != "V0"]
+    r = 0.01 / q.dt
+    worst = 0.0
+    for combo in itertools.product(*(vals for _, vals in ranges)):
+        values = dict(zip((n for n, _ in ranges), combo, strict=True))
+        kappa = float(values.pop("kappa", fixed.get("kappa", 1.0)))
+        if "u_w" in values and "u_s" in fixed:
+            values["u_s"] = fixed["u_s"]
+        # only an estimate: extreme but valid values (kappa * V_hat or u_s * tau_ws
+        # rounding to 0, hold times overflowing) give an infinite cost, not an error,
+        # and a corner where the steady state cannot be computed (a stress beyond
+        # the largest double, bonds that never rupture at rest) is skipped
+        with warnings.catch_warnings(), np.errstate(all="ignore"):
+            warnings.simplefilter("ignore", RuntimeWarning)
+            try:
+                p = base.replace(**values) if values else base
+                sigma0 = float(steady_state(q.V_hat, p).sigma_hat)
+            except (SoftbondError, ArithmeticError):
+                continue
+            holds, re = q.inputs(kappa)
+            if re is None:
+                rate = kappa * q.V_hat
+                re = max(20.0, 3.0 * sigma0 / rate) if rate > 0 else math.inf
+            rate = p.strong_rest_rate
+            lifetime = (1.0 / rate if rate > 0 else math.inf) if math.isfinite(p.t_wsw) \
+                else 1.0
+            cost = holds.size * (_COST_HOLD * r
+                                 + _COST_RESLIDE_LIFETIME * r * r * re * lifetime) \
+                + _COST_HOLD_PER_T * r * float(np.sum(holds))
+        if not math.isnan(cost):
+            worst = max(worst, cost)
+    return worst if worst > 0 else len(q.hold_times) * _COST_HOLD * r
+
+
+def _default_chunk_size(n_points: int, steady: SteadyQuery | None,
+                        relaxation: RelaxationQuery | None, reslide_cost: float = 0.0) -> int:
+    cost = _COST_CHEAP + reslide_cost
+    if steady is not None:
+        cost += _COST_STEADY_PER_V * len(steady.V_hat)
+    if relaxation is not None and relaxation.needs_path:
+        cost += _COST_RELAX
+    by_time = max(1, int(_CHUNK_SECONDS / cost))
+    by_count = max(1, -(-n_points // _MIN_CHUNKS))
+    return min(by_time, by_count)
+
+
+def load_spec(path: str | os.PathLike[str]) -> SweepSpec:
+    """Read and parse a sweep spec file (TOML); see :func:`parse_spec`.
+
+    Raises
+    ------
+    ConfigError
+        If the file cannot be read or is malformed (names the file and key).
+    """
+    return parse_spec(_toml.read_text(path, "spec file"), source=str(path))
+
+
+@dataclass(frozen=True)
+class PlotOptions:
+    """A 2-D slice to draw: variable, x and y dimensions, other dims fixed."""
+
+    variable: str
+    x: str
+    y: str
+    select: dict[str, float]
+
+
+def plot_options(spec: SweepSpec, table: Mapping[str, Any] | None = None, *,
+                 variable: str | None = None, x: str | None = None, y: str | None = None,
+                 select: Mapping[str, float] | None = None) -> PlotOptions:
+    """Resolve and check the slice to plot against the spec's outputs.
+
+    Keyword arguments override the spec's ``[plot]`` table (keys
+    ``variable``, ``x``, ``y``, ``select``). Defaults: the first output
+    variable, the first two grid axes with more than one value, every other
+    dimension at its first coordinate.
+
+    Raises
+    ------
+    ConfigError
+        If a name is not an output variable or a dimension of it.
+    """
+    src = spec.source
+    if table is not None and not isinstance(table, Mapping):
+        raise _cfg(src, "plot", f"must be a table; got {table!r}")
+    table = dict(table or {})
+    _check_keys(src, "plot", table, ("variable", "x", "y", "select"))
+    for key in ("variable", "x", "y"):
+        if key in table and not isinstance(table[key], str):
+            raise _cfg(src, f"plot.{key}", f"must be a name (a string); got {table[key]!r}")
+    if not isinstance(table.get("select", {}), Mapping):
+        raise _cfg(src, "plot.select", f"must be a table {{ dim = value }}; got "
+                                       f"{table['select']!r}")
+    variables = spec.variables()
+    var = variable or table.get("variable") or next(iter(variables))
+    if var not in variables:
+        raise _cfg(src, "plot.variable",
+                   f"unknown variable {var!r}; outputs: {', '.join(variables)}")
+    dims = [*spec.dims, *variables[var]]
+    sizes = {**dict(zip(spec.dims, spec.shape, strict=True)),
+             **{k: len(v) for k, v in spec.extra_coords().items()}}
+    free = [d for d in dims if sizes[d] > 1]
+    xx = x or table.get("x")
+    yy = y or table.get("y")
+    if xx is None:
+        xx = next((d for d in free if d != yy), None)
+    if yy is None:
+        yy = next((d for d in free if d != xx), None)
+    for key, d in (("x", xx), ("y", yy)):
+        if d is None:
+            raise _cfg(src, f"plot.{key}", f"{var} has fewer than two dimensions with more "
+                                           "than one value; nothing to map")
+        if d not in dims:
+            raise _cfg(src, f"plot.{key}", f"{d!r} is not a dimension of {var} "
+                                           f"({', '.join(dims)})")
+    if xx == yy:
+        raise _cfg(src, "plot.y", "x and y must be different dimensions")
+    sel_in = dict(table.get("select", {}))
+    sel_in.update(select or {})
+    sel: dict[str, float] = {}
+    for d, v in sel_in.items():
+        if d not in dims or d in (xx, yy):
+            others = ", ".join(x for x in dims if x not in (xx, yy))
+            raise _cfg(src, f"plot.select.{d}", f"not a fixed dimension of this slice ({others})")
+        sel[d] = _number(src, f"plot.select.{d}", v)
+    return PlotOptions(var, xx, yy, sel)
+
+
+def plot_table(spec: SweepSpec) -> dict[str, Any]:
+    """The spec's ``[plot]`` table (empty if none)."""
+    try:
+        doc = tomllib.loads(spec.text) if spec.text else {}
+    except tomllib.TOMLDecodeError:  # pragma: no cover - parsed before
+        return {}
+    return dict(doc.get("plot", {}))

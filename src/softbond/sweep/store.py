@@ -1,0 +1,350 @@
+"""The sweep's store: finished chunks in ``OUT.parts/``, its manifest and log, the netCDF file.
+
+:class:`PartsStore` knows files only; :class:`softbond.sweep.SweepRun`
+adds the running.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import datetime as _dt
+import json
+import os
+import shutil
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .._io import atomic_path, atomic_write
+from ..errors import ConfigError, SolverError
+from .types import (
+    _AXIS_LONG_NAMES,
+    _FLAG_VARIABLES,
+    _RELAX_OUTPUTS,
+    _RESLIDE_OUTPUTS,
+    _STEADY_OUTPUTS,
+    EVENT_CODES,
+    FILL_VALUE,
+    FORMAT_VERSION,
+    RESLIDE_EVENT_CODES,
+    SweepSpec,
+)
+
+
+def _now() -> str:
+    return _dt.datetime.now(_dt.UTC).isoformat(timespec="milliseconds")
+
+
+class PartsStore:
+    """The parts directory ``<out>.parts/`` of a sweep and its assembly into *out*.
+
+    Parameters
+    ----------
+    spec : SweepSpec
+        What is computed.
+    out : path
+        The netCDF file to assemble.
+    fresh : bool
+        Discard a parts directory left by an earlier run (of any spec).
+    """
+
+    def __init__(self, spec: SweepSpec, out: str | os.PathLike[str], *,
+                 fresh: bool = False) -> None:
+        self.spec = spec
+        self.out = Path(out)
+        self.parts = self.out.with_name(self.out.name + ".parts")
+        self.fresh = fresh
+        self._lock_fh = None
+        self.computed: list[int] = []  # chunks computed by this run
+        self.reused = 0  # chunks found on disk
+        self.run_id = ""
+        self.messages: list[tuple[int, str]] = []
+
+    # -- parts directory --------------------------------------------------------
+    def _part(self, chunk: int) -> Path:
+        return self.parts / f"chunk-{chunk:06d}.npz"
+
+    def manifest(self) -> dict[str, Any] | None:
+        """The parts directory's manifest (None if there is none)."""
+        try:
+            return json.loads((self.parts / "manifest.json").read_text(encoding="utf-8"))
+        except FileNotFoundError:
+            return None
+        except (OSError, ValueError) as exc:
+            raise ConfigError(f"{self.parts}/manifest.json is unreadable ({exc}); "
+                              "rerun with --fresh to start over") from None
+
+    def log(self) -> list[dict[str, Any]]:
+        """Entries of ``log.jsonl`` (a torn last line is skipped)."""
+        out = []
+        try:
+            text = (self.parts / "log.jsonl").read_text(encoding="utf-8")
+        except FileNotFoundError:
+            return out
+        for line in text.splitlines():
+            with contextlib.suppress(ValueError):
+                out.append(json.loads(line))
+        return out
+
+    def done_chunks(self) -> set[int]:
+        """Chunk numbers with a finished file on disk."""
+        if not self.parts.is_dir():
+            return set()
+        done = set()
+        for p in self.parts.glob("chunk-*.npz"):
+            with contextlib.suppress(ValueError):
+                k = int(p.stem.removeprefix("chunk-"))
+                if 0 <= k < self.spec.n_chunks:
+                    done.add(k)
+        return done
+
+    def is_up_to_date(self) -> bool:
+        """True if *out* already holds this spec's complete result."""
+        if not self.out.is_file() or self.parts.exists():
+            return False
+        try:
+            import h5netcdf
+
+            with h5netcdf.File(self.out, "r") as f:
+                h = f.attrs.get("spec_hash")
+        except Exception:
+            return False
+        if isinstance(h, bytes):
+            h = h.decode()
+        return h == self.spec.hash
+
+    def _open_parts(self) -> None:
+        if self.fresh and self.parts.exists():
+            shutil.rmtree(self.parts)
+        self.parts.mkdir(exist_ok=True)
+        import fcntl
+
+        self._lock_fh = open(self.parts / "lock", "w")  # held while running
+        try:
+            fcntl.flock(self._lock_fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            self._lock_fh.close()
+            self._lock_fh = None
+            raise ConfigError(f"another sweep is running into {self.parts}") from None
+        for stale in self.parts.glob(".chunk-*"):  # temporaries of a killed run
+            with contextlib.suppress(OSError):
+                stale.unlink()
+        man = self.manifest()
+        if man is not None and man.get("spec_hash") != self.spec.hash:
+            self._release()
+            raise ConfigError(
+                f"{self.parts} holds chunks of a different spec (hash "
+                f"{str(man.get('spec_hash'))[:12]}, this spec {self.spec.hash[:12]}); "
+                "rerun with --fresh to discard them, or choose another --out")
+        if man is None:
+            man = {"format": FORMAT_VERSION, "spec_hash": self.spec.hash,
+                   "spec": self.spec.to_dict(), "spec_toml": self.spec.text,
+                   "n_points": self.spec.n_points, "chunk_size": self.spec.chunk_size,
+                   "n_chunks": self.spec.n_chunks, "runs": []}
+            self._write_manifest(man)
+
+    def _release(self) -> None:
+        if self._lock_fh is not None:
+            self._lock_fh.close()
+            self._lock_fh = None
+
+    def _write_manifest(self, man: dict[str, Any]) -> None:
+        with atomic_write(self.parts / "manifest.json") as fh:
+            json.dump(man, fh, indent=1)
+
+    def _record_run(self, **entry: Any) -> None:
+        man = self.manifest() or {}
+        runs = man.setdefault("runs", [])
+        for r in runs:
+            if r.get("run") == self.run_id:
+                r.update(entry)
+                break
+        else:
+            runs.append({"run": self.run_id, **entry})
+        self._write_manifest(man)
+
+    def _save(self, result: dict[str, Any]) -> None:
+        k = int(result["chunk"])
+        if result["spec_hash"] != self.spec.hash:  # pragma: no cover - defensive
+            raise SolverError(f"chunk {k} came back for a different spec")
+        arrays = {n: result[n] for n in self.spec.variables()}
+        with atomic_path(self._part(k)) as tmp, open(tmp, "wb") as fh:
+            np.savez(fh, start=result["start"], stop=result["stop"],
+                     spec_hash=np.array(self.spec.hash), **arrays)
+        line = json.dumps({"run": self.run_id, "chunk": k, "start": int(result["start"]),
+                           "stop": int(result["stop"]), "seconds": result["seconds"],
+                           "messages": result["messages"], "t": _now()})
+        with open(self.parts / "log.jsonl", "a", encoding="utf-8") as fh:
+            fh.write(line + "\n")
+        self.computed.append(k)
+        self.messages.extend(result["messages"])
+
+
+
+    # -- assembly ---------------------------------------------------------------
+    def dataset(self):
+        """The result as an :class:`xarray.Dataset` from the chunk files (all present).
+
+        Dimensions: the grid axes in spec order, then ``V_hat`` (steady
+        velocities), ``t_hat`` (observation times), ``fraction`` or
+        ``hold_time`` (re-slide hold durations) as the variable needs.
+        Float variables are NaN where the quantity does not exist;
+        ``event`` (``reslide_event`` for the re-slide outputs) says why.
+        Attributes: ``units = "1"`` (dimensionless) and ``long_name`` on
+        every variable and coordinate (``flag_values``/``flag_meanings`` on
+        the int8 ``event``, ``reslide_event`` and ``interior_peak``), the
+        spec (TOML and normalised JSON) and its hash, and counts of each
+        event (``n_completed``, ..., ``n_reslide_completed``, ...).
+
+        Raises
+        ------
+        SolverError
+            If a chunk file is missing or does not belong to this spec.
+        """
+        import xarray as xr
+
+        spec = self.spec
+        flat = self._load_chunks()
+        variables = spec.variables()
+        data_vars = {}
+        for name, edims in variables.items():
+            arr = flat[name].reshape((*spec.shape, *flat[name].shape[1:]))
+            long = _RELAX_OUTPUTS.get(name) or _RESLIDE_OUTPUTS.get(name) or next(
+                ln for (v, ln) in _STEADY_OUTPUTS.values() if v == name)
+            attrs = {"long_name": long, "units": "1"}
+            if name in _FLAG_VARIABLES:
+                codes = _FLAG_VARIABLES[name]
+                attrs = {"long_name": long,
+                         "flag_values": np.array(list(codes.values()), np.int8),
+                         "flag_meanings": " ".join(codes)}
+            data_vars[name] = xr.Variable((*spec.dims, *edims), arr, attrs)
+        return xr.Dataset(data_vars, self._coords(), self._attrs(flat))
+
+    def _load_chunks(self) -> dict[str, np.ndarray]:
+        """Every output variable over the flat grid, read from the chunk files."""
+        spec = self.spec
+        missing = sorted(set(range(spec.n_chunks)) - self.done_chunks())
+        if missing:
+            raise SolverError(f"{len(missing)} chunk(s) not computed yet (first: {missing[0]})")
+        extra = spec.extra_coords()
+        variables = spec.variables()
+        flat = {}
+        for name, edims in variables.items():
+            shape = (spec.n_points, *(len(extra[d]) for d in edims))
+            flat[name] = np.zeros(shape, np.int8) if name in _FLAG_VARIABLES \
+                else np.empty(shape)
+        covered = np.zeros(spec.n_points, dtype=np.int64)
+        for k in range(spec.n_chunks):
+            path = self._part(k)
+            try:
+                with np.load(path) as z:
+                    if str(z["spec_hash"]) != spec.hash:
+                        raise SolverError(f"{path} belongs to another spec; delete it and "
+                                          "run again")
+                    a, b = int(z["start"]), int(z["stop"])
+                    if (a, b) != spec.chunk_bounds(k):
+                        raise SolverError(f"{path} covers [{a}, {b}), expected "
+                                          f"{spec.chunk_bounds(k)}")
+                    for name in variables:
+                        flat[name][a:b] = z[name]
+                    covered[a:b] += 1
+            except (OSError, ValueError, KeyError) as exc:
+                raise SolverError(f"{path} is unreadable ({exc}); delete it and run "
+                                  "again") from None
+        if not np.all(covered == 1):  # pragma: no cover - guaranteed by chunk_bounds
+            raise SolverError("chunks do not cover the grid exactly once")
+        return flat
+
+    def _coords(self) -> dict[str, Any]:
+        """Coordinates of the grid axes and of the extra dimensions, with attributes."""
+        import xarray as xr
+
+        spec = self.spec
+        coords = {}
+        for a in spec.axes:
+            coords[a.name] = xr.Variable(a.name, np.asarray(a.values),
+                                         {"long_name": _AXIS_LONG_NAMES[a.name], "units": "1",
+                                          "spacing": a.spacing})
+        long_extra = {"V_hat": "steady sliding velocity V/V*",
+                      "t_hat": "time since the stop t/t*",
+                      "fraction": "fraction of sigma0(V0)"}
+        if spec.reslide is not None:
+            long_extra["hold_time"] = ("hold duration kappa t_h = t_h/t* (relaxation time)"
+                                       if spec.reslide.relax_units
+                                       else "hold duration t_h/tau_w")
+        for d, vals in spec.extra_coords().items():
+            coords[d] = xr.Variable(d, np.asarray(vals), {"long_name": long_extra[d],
+                                                          "units": "1"})
+        return coords
+
+    def _attrs(self, flat: dict[str, np.ndarray]) -> dict[str, Any]:
+        """Global attributes: the spec, its hash, event counts, the first solver errors."""
+        spec = self.spec
+        attrs = {
+            "title": spec.title or "softbond parameter sweep",
+            "Conventions": "CF-1.8",
+            "source": "softbond sweep (strong bond model of Singh & Juvekar)",
+            "softbond_version": _version(),
+            "spec_hash": spec.hash,
+            "spec_toml": spec.text,
+            "spec_json": json.dumps(spec.to_dict(), sort_keys=True),
+            "spec_file": spec.source,
+            "base_params": json.dumps(spec.base.to_dict()),
+            "created": _now(),
+            "n_points": spec.n_points,
+            "n_chunks": spec.n_chunks,
+            "chunk_size": spec.chunk_size,
+        }
+        if "event" in flat:
+            for name, code in EVENT_CODES.items():
+                attrs[f"n_{name}"] = int(np.count_nonzero(flat["event"] == code))
+        if "reslide_event" in flat:
+            for name, code in RESLIDE_EVENT_CODES.items():
+                attrs[f"n_reslide_{name}"] = int(np.count_nonzero(flat["reslide_event"] == code))
+        errs = [f"{i}: {m}" for i, m in self._all_messages()[:5]]
+        if errs:
+            attrs["solver_errors"] = "\n".join(errs)
+        return attrs
+
+    def _all_messages(self) -> list[tuple[int, str]]:
+        out = []
+        for e in self.log():
+            out.extend(tuple(m) for m in e.get("messages", []))
+        return sorted(set(out))
+
+    def assemble(self, *, keep_parts: bool = False):
+        """Write the netCDF file atomically from the chunk files; return the Dataset.
+
+        Masked values are written as ``_FillValue`` (``FILL_VALUE``), so the
+        file holds no NaN; :func:`open_result` (or ``xarray.open_dataset``)
+        reads them back as NaN. The parts directory is removed afterwards
+        unless *keep_parts*.
+        """
+        ds = self.dataset()
+        encoding = {}
+        for name, var in {**ds.coords, **ds.data_vars}.items():
+            if var.dtype.kind == "f":
+                encoding[name] = {"_FillValue": FILL_VALUE if name in ds.data_vars else None}
+        with atomic_path(self.out) as tmp:
+            ds.to_netcdf(tmp, engine="h5netcdf", encoding=encoding)
+        if not keep_parts:
+            shutil.rmtree(self.parts, ignore_errors=True)
+        return ds
+
+
+def _version() -> str:
+    from .. import __version__
+
+    return __version__
+
+
+def open_result(path: str | os.PathLike[str]):
+    """Open a sweep's netCDF file as an :class:`xarray.Dataset` (loaded into memory).
+
+    Fill values come back as NaN, exactly as :meth:`SweepRun.dataset` had them.
+    """
+    import xarray as xr
+
+    with xr.open_dataset(path, engine="h5netcdf") as ds:
+        return ds.load()
