@@ -8,16 +8,20 @@ from __future__ import annotations
 
 import contextlib
 import datetime as _dt
+import hashlib
+import io
 import json
 import os
 import shutil
+import warnings
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from .._io import atomic_path, atomic_write
-from ..errors import ConfigError, SolverError
+from ..errors import ConfigError, SoftbondWarning, SolverError
+from . import _verify
 from .types import (
     _AXIS_LONG_NAMES,
     _FLAG_VARIABLES,
@@ -56,6 +60,7 @@ class PartsStore:
         self.parts = self.out.with_name(self.out.name + ".parts")
         self.fresh = fresh
         self._lock_fh = None
+        self._man: dict[str, Any] = {}
         self.computed: list[int] = []  # chunks computed by this run
         self.reused = 0  # chunks found on disk
         self.run_id = ""
@@ -66,38 +71,67 @@ class PartsStore:
         return self.parts / f"chunk-{chunk:06d}.npz"
 
     def manifest(self) -> dict[str, Any] | None:
-        """The parts directory's manifest (None if there is none)."""
-        try:
-            return json.loads((self.parts / "manifest.json").read_text(encoding="utf-8"))
-        except FileNotFoundError:
-            return None
-        except (OSError, ValueError) as exc:
-            raise ConfigError(f"{self.parts}/manifest.json is unreadable ({exc}); "
-                              "rerun with --fresh to start over") from None
+        """The parts directory's manifest (None if there is none).
+
+        Raises
+        ------
+        ConfigError
+            If it is damaged (not UTF-8, not JSON, not of the manifest's
+            shape); the next run rebuilds it from the chunk files.
+        """
+        man, why = _verify.read_manifest(self.parts / "manifest.json")
+        if why is not None:
+            raise ConfigError(f"{self.parts}/manifest.json is damaged ({why}); running the "
+                              "sweep again rebuilds it from the chunk files")
+        return man
 
     def log(self) -> list[dict[str, Any]]:
-        """Entries of ``log.jsonl`` (a torn last line is skipped)."""
-        out = []
-        try:
-            text = (self.parts / "log.jsonl").read_text(encoding="utf-8")
-        except FileNotFoundError:
-            return out
-        for line in text.splitlines():
-            with contextlib.suppress(ValueError):
-                out.append(json.loads(line))
-        return out
+        """Entries of ``log.jsonl`` (torn or damaged lines are skipped)."""
+        return _verify.read_log(self.parts / "log.jsonl")[0]
 
     def done_chunks(self) -> set[int]:
-        """Chunk numbers with a finished file on disk."""
+        """Chunk numbers with a verified file on disk.
+
+        A file counts if its SHA-256 matches the manifest's record or, when
+        the manifest has none (a kill between the two writes, or a rebuilt
+        manifest), if its contents check out (:func:`_verify.chunk_problem`).
+        Damaged files do not count; the next run recomputes them.
+        """
+        return set(self._verified_chunks()[0])
+
+    def _chunk_files(self) -> dict[int, Path]:
         if not self.parts.is_dir():
-            return set()
-        done = set()
+            return {}
+        files = {}
         for p in self.parts.glob("chunk-*.npz"):
-            with contextlib.suppress(ValueError):
-                k = int(p.stem.removeprefix("chunk-"))
-                if 0 <= k < self.spec.n_chunks:
-                    done.add(k)
-        return done
+            digits = p.stem.removeprefix("chunk-")
+            if digits.isdigit() and 0 <= int(digits) < self.spec.n_chunks:
+                files[int(digits)] = p
+        return files
+
+    def _verified_chunks(self) -> tuple[dict[int, str], dict[int, str]]:
+        """({chunk: sha256} of the good files, {chunk: reason} of the damaged ones)."""
+        man, _ = _verify.read_manifest(self.parts / "manifest.json")
+        known = (man or {}).get("chunks", {}) if (man or {}).get("spec_hash") == \
+            self.spec.hash else {}
+        good: dict[int, str] = {}
+        bad: dict[int, str] = {}
+        for k, path in sorted(self._chunk_files().items()):
+            try:
+                digest = _verify.sha256_file(path)
+            except OSError as exc:
+                bad[k] = f"unreadable ({exc.strerror or exc})"
+                continue
+            if known.get(str(k)) == digest:
+                good[k] = digest
+                continue
+            why = "checksum mismatch" if str(k) in known else \
+                _verify.chunk_problem(path, self.spec, k)
+            if why is None:
+                good[k] = digest
+            else:
+                bad[k] = why
+        return good, bad
 
     def is_up_to_date(self) -> bool:
         """True if *out* already holds this spec's complete result."""
@@ -114,35 +148,87 @@ class PartsStore:
             h = h.decode()
         return h == self.spec.hash
 
-    def _open_parts(self) -> None:
-        if self.fresh and self.parts.exists():
-            shutil.rmtree(self.parts)
-        self.parts.mkdir(exist_ok=True)
+    def _lock(self) -> None:
         import fcntl
 
-        self._lock_fh = open(self.parts / "lock", "w")  # held while running
+        self.parts.mkdir(exist_ok=True)
+        self._lock_fh = open(self.parts / "lock", "a")  # held while running
         try:
             fcntl.flock(self._lock_fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except OSError:
             self._lock_fh.close()
             self._lock_fh = None
             raise ConfigError(f"another sweep is running into {self.parts}") from None
-        for stale in self.parts.glob(".chunk-*"):  # temporaries of a killed run
-            with contextlib.suppress(OSError):
-                stale.unlink()
-        man = self.manifest()
-        if man is not None and man.get("spec_hash") != self.spec.hash:
+
+    def _open_parts(self) -> None:
+        """Take the lock, then (only then) discard, verify and repair the parts."""
+        self._lock()
+        try:
+            if self.fresh:  # under the lock: a running sweep's parts are never deleted
+                for p in self.parts.iterdir():
+                    if p.name != "lock":
+                        shutil.rmtree(p) if p.is_dir() and not p.is_symlink() else p.unlink()
+            for stale in self.parts.glob(".chunk-*"):  # temporaries of a killed run
+                with contextlib.suppress(OSError):
+                    stale.unlink()
+            self._man = self._checked_manifest()
+            good, bad = self._verified_chunks()
+            for k in bad:
+                with contextlib.suppress(OSError):
+                    self._part(k).unlink()
+            if bad:
+                what = ", ".join(f"{k} ({why})" for k, why in list(bad.items())[:5])
+                warnings.warn(f"{len(bad)} damaged chunk file(s) in {self.parts} discarded, "
+                              f"to be recomputed: {what}", SoftbondWarning, stacklevel=3)
+            self._man["chunks"] = {str(k): v for k, v in good.items()}
+            self._write_manifest(self._man)
+            self._repair_log()
+        except BaseException:
             self._release()
+            raise
+
+    def _new_manifest(self) -> dict[str, Any]:
+        return {"format": FORMAT_VERSION, "spec_hash": self.spec.hash,
+                "spec": self.spec.to_dict(), "spec_toml": self.spec.text,
+                "n_points": self.spec.n_points, "chunk_size": self.spec.chunk_size,
+                "n_chunks": self.spec.n_chunks, "runs": [], "chunks": {}}
+
+    def _checked_manifest(self) -> dict[str, Any]:
+        """The manifest, or a new one; a damaged one is rebuilt if the chunks are ours."""
+        man, why = _verify.read_manifest(self.parts / "manifest.json")
+        if why is not None:
+            other = {h for p in self._chunk_files().values()
+                     if (h := _verify.chunk_spec_hash(p)) not in (None, self.spec.hash)}
+            if other:
+                raise ConfigError(
+                    f"{self.parts}/manifest.json is damaged ({why}) and the chunk files "
+                    f"there belong to another spec (hash {sorted(other)[0][:12]}); rerun "
+                    "with --fresh to discard them, or choose another --out")
+            warnings.warn(f"{self.parts}/manifest.json was damaged ({why}); rebuilt from "
+                          "the chunk files", SoftbondWarning, stacklevel=4)
+            man = self._new_manifest()
+            man["rebuilt"] = _now()
+            return man
+        if man is None:
+            return self._new_manifest()
+        if man.get("spec_hash") != self.spec.hash:
             raise ConfigError(
                 f"{self.parts} holds chunks of a different spec (hash "
                 f"{str(man.get('spec_hash'))[:12]}, this spec {self.spec.hash[:12]}); "
                 "rerun with --fresh to discard them, or choose another --out")
-        if man is None:
-            man = {"format": FORMAT_VERSION, "spec_hash": self.spec.hash,
-                   "spec": self.spec.to_dict(), "spec_toml": self.spec.text,
-                   "n_points": self.spec.n_points, "chunk_size": self.spec.chunk_size,
-                   "n_chunks": self.spec.n_chunks, "runs": []}
-            self._write_manifest(man)
+        return man
+
+    def _repair_log(self) -> None:
+        """Rewrite ``log.jsonl`` without damaged or torn lines (they would glue on)."""
+        path = self.parts / "log.jsonl"
+        entries, bad, torn = _verify.read_log(path)
+        if not (bad or torn):
+            return
+        if bad:
+            warnings.warn(f"{path}: {bad} damaged line(s) dropped", SoftbondWarning,
+                          stacklevel=4)
+        with atomic_write(path) as fh:
+            fh.writelines(json.dumps(e) + "\n" for e in entries)
 
     def _release(self) -> None:
         if self._lock_fh is not None:
@@ -154,33 +240,36 @@ class PartsStore:
             json.dump(man, fh, indent=1)
 
     def _record_run(self, **entry: Any) -> None:
-        man = self.manifest() or {}
-        runs = man.setdefault("runs", [])
+        runs = self._man.setdefault("runs", [])
         for r in runs:
             if r.get("run") == self.run_id:
                 r.update(entry)
                 break
         else:
             runs.append({"run": self.run_id, **entry})
-        self._write_manifest(man)
+        self._write_manifest(self._man)
 
     def _save(self, result: dict[str, Any]) -> None:
+        """Chunk file (atomic), then its checksum in the manifest, then the log line."""
         k = int(result["chunk"])
         if result["spec_hash"] != self.spec.hash:  # pragma: no cover - defensive
             raise SolverError(f"chunk {k} came back for a different spec")
         arrays = {n: result[n] for n in self.spec.variables()}
-        with atomic_path(self._part(k)) as tmp, open(tmp, "wb") as fh:
-            np.savez(fh, start=result["start"], stop=result["stop"],
-                     spec_hash=np.array(self.spec.hash), **arrays)
+        buf = io.BytesIO()
+        np.savez(buf, start=result["start"], stop=result["stop"],
+                 spec_hash=np.array(self.spec.hash), **arrays)
+        data = buf.getvalue()
+        with atomic_path(self._part(k)) as tmp:
+            tmp.write_bytes(data)
+        self._man.setdefault("chunks", {})[str(k)] = hashlib.sha256(data).hexdigest()
+        self._write_manifest(self._man)
         line = json.dumps({"run": self.run_id, "chunk": k, "start": int(result["start"]),
                            "stop": int(result["stop"]), "seconds": result["seconds"],
-                           "messages": result["messages"], "t": _now()})
+                           "messages": [list(m) for m in result["messages"]], "t": _now()})
         with open(self.parts / "log.jsonl", "a", encoding="utf-8") as fh:
             fh.write(line + "\n")
         self.computed.append(k)
         self.messages.extend(result["messages"])
-
-
 
     # -- assembly ---------------------------------------------------------------
     def dataset(self):

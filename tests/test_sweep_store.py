@@ -1,0 +1,172 @@
+"""softbond.sweep's resume state is verified, not trusted (issue 13, item 3).
+
+Each test runs a sweep to completion keeping its parts, damages them as a
+crash or a hand edit would, runs again, and checks that the result is the
+uninterrupted one, that exactly the damaged chunks were computed again and
+that every failure is a warning or a ConfigError, never a foreign exception.
+"""
+
+from __future__ import annotations
+
+import json
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pytest.importorskip("xarray")
+
+from softbond import sweep as sw
+from softbond.errors import ConfigError, SoftbondWarning
+
+SPEC = """
+[sweep]
+chunk_size = 3
+[grid]
+u_w = [0.5, 1.0, 2.0, 4.0]
+t_wsw = [1.5, 2.0, 3.0]
+[quantities.steady]
+V_hat = [0.5, 5.0]
+"""
+
+
+def _spec():
+    return sw.parse_spec(SPEC, "s.toml")
+
+
+@pytest.fixture
+def finished(tmp_path):
+    """(reference dataset, output path): a complete run whose parts are kept."""
+    out = tmp_path / "o.nc"
+    ds = sw.run_sweep(_spec(), out, keep_parts=True)
+    out.unlink()
+    return ds, out
+
+
+def _rerun(out: Path):
+    run = sw.SweepRun(_spec(), out)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        for _ in run.iter_run():
+            pass
+        ds = run.assemble(keep_parts=True)
+    return ds, run, [str(w.message) for w in caught if issubclass(w.category, SoftbondWarning)]
+
+
+def _same(a, b):
+    assert set(a.data_vars) == set(b.data_vars)
+    for name in a.data_vars:
+        assert np.array_equal(a[name].values, b[name].values, equal_nan=True), name
+
+
+def _chunk(out: Path, k: int) -> Path:
+    return out.with_name(out.name + ".parts") / f"chunk-{k:06d}.npz"
+
+
+@pytest.mark.parametrize("damage", ["zero-length", "truncated", "flipped byte", "garbage",
+                                    "another chunk's file"])
+def test_damaged_chunk_is_recomputed_and_only_it(finished, damage):
+    ref, out = finished
+    p = _chunk(out, 1)
+    data = p.read_bytes()
+    if damage == "zero-length":
+        p.write_bytes(b"")
+    elif damage == "truncated":
+        p.write_bytes(data[: len(data) // 2])
+    elif damage == "flipped byte":  # inside the data of an array: only the checksum sees it
+        b = bytearray(data)
+        b[len(b) // 2] ^= 0x01
+        p.write_bytes(bytes(b))
+    elif damage == "garbage":
+        p.write_bytes(b"\xff\xfe not a zip file")
+    else:
+        p.write_bytes(_chunk(out, 2).read_bytes())
+    ds, run, warned = _rerun(out)
+    assert run.computed == [1]
+    assert run.reused == _spec().n_chunks - 1
+    assert any("damaged chunk" in w for w in warned)
+    _same(ds, ref)
+
+
+@pytest.mark.parametrize("content", [
+    b"\xff\xfe\x00 not utf-8", b"", b"{", b"[1, 2, 3]", b'"text"', b'{"spec_hash": 3}',
+    b'{"spec_hash": "HASH", "runs": "many"}', b'{"spec_hash": "HASH", "runs": [1]}',
+    b'{"spec_hash": "HASH", "chunks": [1]}', b'{"spec_hash": "HASH", "chunks": {"x": 1}}'])
+def test_damaged_manifest_is_rebuilt_from_the_chunks(finished, content):
+    ref, out = finished
+    man = out.with_name(out.name + ".parts") / "manifest.json"
+    man.write_bytes(content.replace(b"HASH", _spec().hash.encode()))
+    with pytest.raises(ConfigError, match="damaged"):
+        sw.SweepRun(_spec(), out).manifest()
+    ds, run, warned = _rerun(out)
+    assert run.computed == []  # every chunk checked out by its contents
+    assert any("manifest.json was damaged" in w for w in warned)
+    _same(ds, ref)
+    assert json.loads(man.read_text())["spec_hash"] == _spec().hash
+
+
+def test_damaged_manifest_and_a_flipped_chunk_is_caught_by_the_zip_crc(finished):
+    ref, out = finished
+    (out.with_name(out.name + ".parts") / "manifest.json").write_bytes(b"\xff")
+    p = _chunk(out, 3)
+    b = bytearray(p.read_bytes())
+    b[len(b) // 2] ^= 0x10
+    p.write_bytes(bytes(b))
+    ds, run, _ = _rerun(out)
+    assert run.computed == [3]
+    _same(ds, ref)
+
+
+def test_damaged_manifest_with_chunks_of_another_spec_is_refused(finished):
+    _, out = finished
+    (out.with_name(out.name + ".parts") / "manifest.json").write_bytes(b"[]")
+    other = sw.parse_spec(SPEC.replace("5.0]", "6.0]"), "other.toml")
+    with pytest.raises(ConfigError, match="another spec.*--fresh"):
+        next(sw.SweepRun(other, out).iter_run(), None)
+
+
+@pytest.mark.parametrize("lines", [
+    [b"\xff\xfe\n"], [b"[1, 2]\n"], [b'{"run": "r", "chunk": "one"}\n'],
+    [b'{"run": "r", "chunk": 1, "messages": [[1]]}\n'], [b'{"run": "r", "chunk": 1, '],
+    [b"null\n", b"42\n"]])
+def test_damaged_log_lines_are_dropped(finished, lines):
+    ref, out = finished
+    log = out.with_name(out.name + ".parts") / "log.jsonl"
+    good = log.read_bytes()
+    log.write_bytes(good[: len(good) // 2].rpartition(b"\n")[0] + b"\n" + b"".join(lines))
+    ds, run, _ = _rerun(out)
+    assert run.computed == []
+    _same(ds, ref)
+    for line in log.read_text(encoding="utf-8").splitlines():
+        assert isinstance(json.loads(line)["chunk"], int)
+
+
+def test_chunk_saved_without_its_checksum_is_kept(finished):
+    """A kill between the chunk file and the manifest update: the file is verified."""
+    ref, out = finished
+    man_path = out.with_name(out.name + ".parts") / "manifest.json"
+    man = json.loads(man_path.read_text())
+    del man["chunks"]["2"]
+    man_path.write_text(json.dumps(man))
+    ds, run, warned = _rerun(out)
+    assert run.computed == [] and not warned
+    _same(ds, ref)
+
+
+def test_fresh_takes_the_lock_before_deleting(finished):
+    """`--fresh` against a running sweep: refused, and that sweep's parts untouched."""
+    _, out = finished
+    running = sw.SweepRun(_spec(), out)
+    running._open_parts()  # holds the lock, as a sweep in progress does
+    try:
+        before = sorted(p.name for p in running.parts.iterdir())
+        with pytest.raises(ConfigError, match="another sweep is running"):
+            next(sw.SweepRun(_spec(), out, fresh=True).iter_run(), None)
+        assert sorted(p.name for p in running.parts.iterdir()) == before
+    finally:
+        running._release()
+    fresh = sw.SweepRun(_spec(), out, fresh=True)
+    for _ in fresh.iter_run():
+        pass
+    assert fresh.reused == 0 and len(fresh.computed) == _spec().n_chunks
