@@ -211,7 +211,7 @@ def test_file_has_fill_values_not_nan_and_round_trips(tmp_path):
             if f[name].dtype.kind == "f":
                 assert not np.any(np.isnan(f[name][...])), name
         ev = f["event"][...]
-        assert list(f["event"].attrs["flag_values"]) == [0, 1, 2, 3]
+        assert list(f["event"].attrs["flag_values"]) == [0, 1, 2, 3, 4]
     assert np.any(raw == sw.FILL_VALUE)
     assert np.all((raw == sw.FILL_VALUE).any(axis=-1) <= (ev != 0))
     back = sw.open_result(tmp_path / "s.nc")
@@ -372,7 +372,7 @@ def test_reslide_grid_equals_point_by_point_calls(tmp_path):
         assert ds[name].attrs["long_name"], name
     assert ds.peak_sigma_hat.attrs["units"] == "1"
     assert ds.hold_time.attrs["long_name"] == "hold duration t_h/tau_w"
-    assert list(ds.reslide_event.attrs["flag_values"]) == [0, 3]
+    assert list(ds.reslide_event.attrs["flag_values"]) == [0, 3, 4]
     assert ds.attrs["n_reslide_completed"] == 4 and ds.attrs["n_reslide_solver_error"] == 0
     # the static friction grows with the hold, and with kappa (a stiffer block)
     assert np.all(ds.peak_sigma_hat.diff("hold_time") > 0)

@@ -122,7 +122,7 @@ def test_damaged_manifest_with_chunks_of_another_spec_is_refused(finished):
     _, out = finished
     (out.with_name(out.name + ".parts") / "manifest.json").write_bytes(b"[]")
     other = sw.parse_spec(SPEC.replace("5.0]", "6.0]"), "other.toml")
-    with pytest.raises(ConfigError, match="another spec.*--fresh"):
+    with pytest.raises(ConfigError, match=r"another spec.*--fresh"):
         next(sw.SweepRun(other, out).iter_run(), None)
 
 
@@ -170,3 +170,29 @@ def test_fresh_takes_the_lock_before_deleting(finished):
     for _ in fresh.iter_run():
         pass
     assert fresh.reused == 0 and len(fresh.computed) == _spec().n_chunks
+
+
+def test_grid_point_outside_the_models_range_is_that_points_event(tmp_path):
+    """u_w = 1e-300: bonds at rest never rupture, relax() refuses (ParameterError); and
+    gamma_hat = 1e300 makes the steady stress overflow a double. Events, not the end."""
+    spec = sw.parse_spec("""
+[fixed]
+V0 = 1.0
+[grid]
+u_w = [1e-300, 1.0]
+gamma_hat = [0.1895, 1e300]
+[quantities.steady]
+V_hat = [1.0]
+[quantities.relaxation]
+times = [1.0]
+""", "r.toml")
+    ds = sw.run_sweep(spec, tmp_path / "r.nc")
+    ev = sw.EVENT_CODES
+    assert ds.event.values[0].tolist() == [ev["out_of_range"]] * 2
+    assert ds.event.values[1].tolist() == [ev["completed"], ev["solver_error"]]
+    assert np.all(np.isnan(ds.sigma_c.values[ds.event.values != 0]))
+    assert np.isfinite(ds.sigma_c.values[1, 0, 0])
+    assert np.isnan(ds.steady_sigma_hat.values[1, 1, 0])
+    assert np.isfinite(ds.steady_sigma_hat.values[1, 0, 0])
+    assert ds.attrs["n_out_of_range"] == 2
+    assert "outside the model's range" in ds.attrs["solver_errors"]

@@ -53,9 +53,9 @@ def evaluate_point(spec: SweepSpec, index: int) -> dict[str, Any]:
             s = steady_state(vs, params)
             vals = {"sigma_hat": s.sigma_hat, "bonds": s.bonds,
                     "weak_bonds": s.weak_bonds, "strong_bonds": s.strong_bonds}
-        except SolverError as exc:
+        except (SolverError, ParameterError) as exc:
             vals = dict.fromkeys(_STEADY_OUTPUTS, np.full(vs.shape, np.nan))
-            out["message"] = f"steady: {exc}"
+            out["message"] = f"steady: {_why(exc)}"
         for o in spec.steady.outputs:
             out[_STEADY_OUTPUTS[o][0]] = np.asarray(vals[o], dtype=np.float64)
     q = spec.relaxation
@@ -66,16 +66,22 @@ def evaluate_point(spec: SweepSpec, index: int) -> dict[str, Any]:
             "event_t_hat": np.nan, "event": EVENT_CODES["completed"],
             "sigma_c": np.full(nt, np.nan), "time_to_fraction": np.full(nf, np.nan)}
         if not q.needs_path:
-            if "decay_constant" in q.outputs:
-                res["decay_constant"] = zero_velocity_slope(params)
-            if "sigma0_hat" in q.outputs:
-                res["sigma0_hat"] = float(steady_stress(np.array([v0]), params)[0])
+            try:
+                if "decay_constant" in q.outputs:
+                    res["decay_constant"] = zero_velocity_slope(params)
+                if "sigma0_hat" in q.outputs:
+                    res["sigma0_hat"] = float(steady_stress(np.array([v0]), params)[0])
+            except ParameterError as exc:
+                res["decay_constant"] = res["sigma0_hat"] = np.nan
+                res["event"] = EVENT_CODES["out_of_range"]
+                out["message"] = _join(out["message"], f"relaxation: {_why(exc)}")
         else:
             try:
                 r = relax(v0, params, t_end=q.t_end, n=2)
-            except SolverError as exc:
-                res["event"] = EVENT_CODES["solver_error"]
-                out["message"] = f"relaxation: {exc}"
+            except (SolverError, ParameterError) as exc:
+                res["event"] = EVENT_CODES["out_of_range" if isinstance(exc, ParameterError)
+                                           else "solver_error"]
+                out["message"] = _join(out["message"], f"relaxation: {_why(exc)}")
                 r = None
             if r is not None:
                 res.update(decay_constant=r.decay_constant, sigma0_hat=r.sigma0_hat,
@@ -98,6 +104,15 @@ def evaluate_point(spec: SweepSpec, index: int) -> dict[str, Any]:
     return out
 
 
+def _why(exc: Exception) -> str:
+    """A model error as a point's message (ParameterError: outside the model's range)."""
+    return f"outside the model's range: {exc}" if isinstance(exc, ParameterError) else str(exc)
+
+
+def _join(*messages: str) -> str:
+    return "; ".join(m for m in messages if m)
+
+
 def _evaluate_reslide(q: ReslideQuery, params: StrongBondParams, kappa: float | None,
                       out: dict[str, Any]) -> dict[str, Any]:
     assert kappa is not None  # parse_spec requires it
@@ -107,11 +122,14 @@ def _evaluate_reslide(q: ReslideQuery, params: StrongBondParams, kappa: float | 
     res["interior_peak"] = np.full(n, INTERIOR_PEAK_CODES["not_computed"], dtype=np.int8)
     res["reslide_event"] = RESLIDE_EVENT_CODES["completed"]
     message = ""
+    code = RESLIDE_EVENT_CODES["solver_error"]
     try:
         r = slide_hold_slide(q.V_hat, holds, params, kappa=kappa, reslide_duration=re, dt=q.dt)
-    except SolverError as exc:
+    except (SolverError, ParameterError) as exc:
         r = None
-        message = f"reslide: {exc}"
+        message = f"reslide: {_why(exc)}"
+        if isinstance(exc, ParameterError):
+            code = RESLIDE_EVENT_CODES["out_of_range"]
     if r is not None:
         res.update(peak_sigma_hat=r.peak_sigma_hat, peak_minus_steady=r.peak_minus_steady,
                    peak_delay_t_hat=r.peak_delay_t_hat,
@@ -124,8 +142,8 @@ def _evaluate_reslide(q: ReslideQuery, params: StrongBondParams, kappa: float | 
     if message:
         res = {name: np.full(n, np.nan) for name in _RESLIDE_OUTPUTS}
         res["interior_peak"] = np.full(n, INTERIOR_PEAK_CODES["not_computed"], dtype=np.int8)
-        res["reslide_event"] = RESLIDE_EVENT_CODES["solver_error"]
-        out["message"] = "; ".join(m for m in (out["message"], message) if m)
+        res["reslide_event"] = code
+        out["message"] = _join(out["message"], message)
     return {o: res[o] for o in q.outputs}
 
 

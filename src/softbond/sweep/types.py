@@ -28,10 +28,14 @@ FORMAT_VERSION = 1
 FILL_VALUE = 9.969209968386869e36
 
 #: Event codes of the ``event`` variable.
-EVENT_CODES = {"completed": 0, "runaway": 1, "impasse": 2, "solver_error": 3}
+#: ``out_of_range``: the model cannot be evaluated at that grid point (a ParameterError
+#: from the model, e.g. a steady stress beyond the largest double): the point's event,
+#: not the end of the sweep.
+EVENT_CODES = {"completed": 0, "runaway": 1, "impasse": 2, "solver_error": 3,
+               "out_of_range": 4}
 
 #: Event codes of the ``reslide_event`` variable (same numbers as EVENT_CODES).
-RESLIDE_EVENT_CODES = {"completed": 0, "solver_error": 3}
+RESLIDE_EVENT_CODES = {"completed": 0, "solver_error": 3, "out_of_range": 4}
 
 #: Codes of the ``interior_peak`` variable (-1 where the simulation failed).
 INTERIOR_PEAK_CODES = {"not_computed": -1, "rising_at_end": 0, "interior_peak": 1}
