@@ -1,5 +1,12 @@
 """Entry point of the ``softbond`` console script, with Ctrl-C handled from the start.
 
+SIGTERM (what a batch scheduler sends) and SIGHUP (a closed terminal) are
+handled like Ctrl-C: the same KeyboardInterrupt, raised at the same safe
+places, so that the same cleanup runs (temporary files removed, a sweep's
+finished chunks saved and its manifest marked interrupted); it carries the
+signal number as ``signum`` and the program exits with 128 + signum (143,
+129) instead of 130.
+
 This is a top-level module, not part of the :mod:`softbond` package, because
 importing anything inside the package first runs ``softbond/__init__.py``,
 which imports numpy, scipy and numba (about a second): a Ctrl-C in that time
@@ -29,6 +36,33 @@ _UNSAFE = ("numba", "llvmlite")
 #: outermost numba frame of a deferred interrupt, until it returns
 _outer = None
 
+#: the signal of a deferred interrupt
+_pending = signal.SIGINT
+
+#: signals turned into KeyboardInterrupt: Ctrl-C, a batch scheduler's stop, a closed terminal
+SIGNALS = tuple(s for s in (signal.SIGINT, getattr(signal, "SIGTERM", None),
+                            getattr(signal, "SIGHUP", None)) if s is not None)
+
+
+def interrupt(signum: int) -> KeyboardInterrupt:
+    """The KeyboardInterrupt for signal *signum* (its number in ``signum``)."""
+    exc = KeyboardInterrupt()
+    exc.signum = int(signum)  # type: ignore[attr-defined]
+    return exc
+
+
+def exit_status(exc: BaseException) -> int:
+    """128 + the signal number of an interrupt (130 for Ctrl-C)."""
+    return 128 + int(getattr(exc, "signum", signal.SIGINT))
+
+
+def message(exc: BaseException) -> str:
+    """What the command says when an interrupt ends it."""
+    signum = int(getattr(exc, "signum", signal.SIGINT))
+    if signum == signal.SIGINT:
+        return "softbond: interrupted"
+    return f"softbond: terminated by {signal.Signals(signum).name}"
+
 
 def _is_unsafe(frame) -> bool:
     return str(frame.f_globals.get("__name__", "")).partition(".")[0] in _UNSAFE
@@ -55,33 +89,41 @@ def _profile(frame, event, arg) -> None:
         _outer = outer
         return
     sys.setprofile(None)
-    raise KeyboardInterrupt
+    raise interrupt(_pending)
 
 
-def _on_sigint(signum, frame) -> None:
-    global _outer
+def _on_signal(signum, frame) -> None:
+    global _outer, _pending
     outer = _outermost_unsafe(frame)
     if outer is None:
         sys.setprofile(None)
-        raise KeyboardInterrupt
+        raise interrupt(signum)
     _outer = outer
+    _pending = signum
     sys.setprofile(_profile)
 
 
+_on_sigint = _on_signal  # the name it had when it handled SIGINT only
+
+
 def install() -> None:
-    """Turn SIGINT into KeyboardInterrupt, raised only outside numba's frames."""
-    signal.signal(signal.SIGINT, _on_sigint)
+    """Turn SIGINT, SIGTERM and SIGHUP into KeyboardInterrupt, raised outside numba."""
+    for s in SIGNALS:
+        if s != signal.SIGINT and signal.getsignal(s) == signal.SIG_IGN:
+            continue  # nohup: an ignored SIGHUP stays ignored
+        signal.signal(s, _on_signal)
 
 
 def uninstall() -> None:
     """Ignore further interrupts (the program is finishing)."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    for s in SIGNALS:
+        signal.signal(s, signal.SIG_IGN)
     sys.setprofile(None)
 
 
-def _interrupted() -> int:
-    print("softbond: interrupted", file=sys.stderr)
-    return 130
+def _interrupted(exc: BaseException) -> int:
+    print(message(exc), file=sys.stderr)
+    return exit_status(exc)
 
 
 def run() -> None:
@@ -90,12 +132,12 @@ def run() -> None:
     try:
         try:
             from softbond.cli import main
-        except KeyboardInterrupt:
-            status = _interrupted()
+        except KeyboardInterrupt as exc:
+            status = _interrupted(exc)
         else:
             status = main()
-    except KeyboardInterrupt:  # between main's own handler and here
-        status = _interrupted()
+    except KeyboardInterrupt as exc:  # between main's own handler and here
+        status = _interrupted(exc)
     finally:
         uninstall()
     sys.exit(status)

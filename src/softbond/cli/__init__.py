@@ -2,7 +2,8 @@
 
 Each subcommand lives in its own module of this package with a
 ``register(subparsers)`` function; :func:`main` parses, runs, and turns the
-package's errors into a message on stderr and exit status 2 (Ctrl-C: 130),
+package's errors into a message on stderr and exit status 2 (Ctrl-C: 130;
+SIGTERM, SIGHUP: 143, 129),
 never a traceback. Only this package prints or exits.
 """
 
@@ -10,6 +11,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import signal
 import sys
 import warnings
 from collections.abc import Sequence
@@ -69,9 +71,13 @@ def _main(argv: Sequence[str] | None) -> int:
     except SoftbondError as exc:
         print(f"softbond: error: {exc}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
-        print("softbond: interrupted", file=sys.stderr)
-        return 130
+    except KeyboardInterrupt as exc:  # Ctrl-C, or SIGTERM / SIGHUP (see _softbond_cli)
+        signum = int(getattr(exc, "signum", signal.SIGINT))
+        if signum == signal.SIGINT:
+            print("softbond: interrupted", file=sys.stderr)
+        else:
+            print(f"softbond: terminated by {signal.Signals(signum).name}", file=sys.stderr)
+        return 128 + signum
     except BrokenPipeError:
         return 1
     except OSError as exc:  # unwritable output path, missing input file

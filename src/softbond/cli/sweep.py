@@ -9,6 +9,9 @@ import sys
 from ..errors import ParameterError
 from . import _common
 
+#: the largest sweep run without --allow-long: points, and estimated CPU hours
+MAX_POINTS, MAX_HOURS = 10**7, 1.0
+
 
 def _assignment(text: str) -> tuple[str, float]:
     name, eq, value = text.partition("=")
@@ -37,7 +40,14 @@ def register(sub) -> None:
     g.add_argument("--scheduler", metavar="tcp://HOST:PORT", default=None,
                    help="address of a running dask scheduler (default: start a LocalCluster)")
     g.add_argument("--timeout", type=_common.positive_finite, default=20.0, metavar="S",
-                   help="seconds to wait when connecting to --scheduler (default 20)")
+                   help="seconds to wait when connecting to --scheduler (default 20, at "
+                        "most 3600)")
+    g.add_argument("--worker-wait", type=_common.positive_finite, default=60.0, metavar="S",
+                   help="seconds to wait while the cluster has no worker before stopping, "
+                        "keeping the finished chunks (default 60)")
+    g.add_argument("--allow-long", action="store_true",
+                   help=f"run a sweep estimated at more than {MAX_POINTS:.0e} points or "
+                        f"{MAX_HOURS:g} hour of CPU time (refused otherwise)")
     g.add_argument("--workers", type=_common.positive_int, default=None, metavar="N",
                    help="worker processes of the LocalCluster (default: one per core)")
     g.add_argument("--fresh", action="store_true",
@@ -63,14 +73,24 @@ def run(args: argparse.Namespace) -> int:
     spec = sw.load_spec(args.spec)
     _common.check_output_path(args.out)
     _common.check_plot_path(args.plot)
+    # TODO(coordinator): the one output-vs-input checker of the cliguard branch
+    sw.check_distinct_files({"SPEC.toml": args.spec}, {"--out": args.out, "--plot": args.plot})
     if args.scheduler is not None and args.workers is not None:
         raise ParameterError("--workers sets the size of the LocalCluster; it cannot be "
                              "used with --scheduler")
+    if args.scheduler is not None:
+        sw.scheduler_address(args.scheduler)  # refused before any work
+    if args.timeout > sw.MAX_CONNECT_TIMEOUT:
+        raise ParameterError(f"--timeout must be at most {sw.MAX_CONNECT_TIMEOUT:g} s; got "
+                             f"{args.timeout:g}")
+    if args.worker_wait > 1e5:
+        raise ParameterError(f"--worker-wait must be at most 1e5 s; got {args.worker_wait:g}")
+    _check_cost(spec, args)
     plot = None
     if args.plot:
         plot = sw.plot_options(spec, sw.plot_table(spec), variable=args.plot_var,
                                x=args.plot_x, y=args.plot_y, select=dict(args.plot_at))
-    job = sw.SweepRun(spec, args.out, fresh=args.fresh)
+    job = sw.SweepRun(spec, args.out, fresh=args.fresh, worker_wait=args.worker_wait)
     if not args.fresh and job.is_up_to_date():
         print(f"softbond: {args.out} is up to date (spec hash {spec.hash[:12]})",
               file=sys.stderr)
@@ -98,6 +118,29 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cost_text(seconds: float) -> str:
+    if seconds < 120:
+        return f"{seconds:.2g} s"
+    if seconds < 7200:
+        return f"{seconds / 60:.3g} min"
+    return f"{seconds / 3600:.3g} h"
+
+
+def _check_cost(spec, args: argparse.Namespace) -> None:
+    """Refuse, before any work, a sweep beyond MAX_POINTS or MAX_HOURS (unless allowed)."""
+    from .. import sweep as sw
+
+    seconds = sw.estimate_seconds(spec)
+    args.estimate = seconds
+    if args.allow_long:
+        return
+    if spec.n_points > MAX_POINTS or seconds > MAX_HOURS * 3600:
+        raise ParameterError(
+            f"this sweep has {spec.n_points:.3g} points, estimated at {_cost_text(seconds)} "
+            f"of CPU time on one core (limit: {MAX_POINTS:.0e} points, {MAX_HOURS:g} h); "
+            "pass --allow-long to run it anyway, or make the grid coarser")
+
+
 def _compute(job, args: argparse.Namespace):
     from tqdm import tqdm
 
@@ -112,8 +155,10 @@ def _compute(job, args: argparse.Namespace):
     spec = job.spec
     done = set() if args.fresh else job.done_chunks()
     initial = sum(b - a for a, b in map(spec.chunk_bounds, done))
+    estimate = getattr(args, "estimate", None)
+    desc = "sweep" if estimate is None else f"sweep (est. {_cost_text(estimate)} CPU)"
     bar = tqdm(total=spec.n_points, initial=initial, unit="pt", file=sys.stderr,
-               disable=args.no_progress, dynamic_ncols=True, desc="sweep")
+               disable=args.no_progress, dynamic_ncols=True, desc=desc)
     try:
         with sw.open_client(args.scheduler, args.workers, timeout=args.timeout) as client:
             for ev in job.iter_run(client):

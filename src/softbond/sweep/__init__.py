@@ -38,9 +38,12 @@ file; the file holds no NaN). Every masked value has a non-zero event
 """
 
 
+from ._paths import check_distinct_files as check_distinct_files
 from .evaluate import compute_chunk, evaluate_point
+from .runner import MAX_CONNECT_TIMEOUT as MAX_CONNECT_TIMEOUT
 from .runner import ChunkDone, SweepRun, open_client, run_sweep
-from .spec import PlotOptions, load_spec, parse_spec, plot_options
+from .runner import scheduler_address as scheduler_address
+from .spec import PlotOptions, estimate_seconds, load_spec, parse_spec, plot_options
 from .spec import plot_table as plot_table
 from .store import PartsStore as PartsStore
 from .store import open_result
@@ -70,6 +73,7 @@ __all__ = [
     "SweepRun",
     "SweepSpec",
     "compute_chunk",
+    "estimate_seconds",
     "evaluate_point",
     "load_spec",
     "open_client",

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import contextlib
 import os
+import time
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from typing import Any
@@ -59,7 +60,12 @@ class SweepRun(PartsStore):
         spec hash, ``log.jsonl`` with one line per computed chunk) until
         :meth:`assemble` succeeds.
     fresh : bool
-        Discard a parts directory left by an earlier run (of any spec).
+        Discard a parts directory left by an earlier run (of any spec),
+        once this run holds its lock.
+    worker_wait : float
+        Seconds a dask run waits while the cluster has no worker (or the
+        scheduler cannot be reached) before it stops with a SolverError,
+        keeping the finished chunks, s.
 
     Raises
     ------
@@ -67,6 +73,14 @@ class SweepRun(PartsStore):
         If ``<out>.parts/`` belongs to a different spec (and not *fresh*),
         or another process is running a sweep into it.
     """
+
+    def __init__(self, spec: SweepSpec, out: str | os.PathLike[str], *, fresh: bool = False,
+                 worker_wait: float = 60.0) -> None:
+        super().__init__(spec, out, fresh=fresh)
+        if not (isinstance(worker_wait, (int, float)) and 0 < worker_wait < 1e6):
+            raise ParameterError(f"worker_wait must be a number of seconds in (0, 1e6); got "
+                                 f"{worker_wait!r}")
+        self.worker_wait = float(worker_wait)
 
     # -- running ----------------------------------------------------------------
     def iter_run(self, client=None) -> Iterator[ChunkDone]:
@@ -134,7 +148,7 @@ class SweepRun(PartsStore):
     def _run_dask(self, client, todo: list[int]) -> Iterator[int]:
         import uuid
 
-        from distributed import as_completed
+        from distributed import wait
 
         self._token = uuid.uuid4().hex[:8]
         self._in_flight: list[int] = []
@@ -142,12 +156,31 @@ class SweepRun(PartsStore):
                    for k in todo}
         saved: set[int] = set()
         try:
-            for fut in as_completed(list(futures)):
-                k = futures[fut]
-                self._save(self._result(fut, k))
-                saved.add(k)
-                fut.release()
-                yield k
+            pending = set(futures)
+            lost_since: float | None = None
+            while pending:
+                try:
+                    done = wait(list(pending), timeout=_POLL, return_when="FIRST_COMPLETED").done
+                except TimeoutError:
+                    done = set()
+                for fut in sorted(done, key=futures.__getitem__):
+                    k = futures[fut]
+                    self._save(self._result(fut, k))
+                    saved.add(k)
+                    pending.discard(fut)
+                    fut.release()
+                    yield k
+                if done or _has_workers(client):
+                    lost_since = None
+                    continue
+                now = time.monotonic()
+                lost_since = now if lost_since is None else lost_since
+                if now - lost_since > self.worker_wait:
+                    raise SolverError(
+                        f"the dask cluster at {_scheduler_name(client)} has had no worker for "
+                        f"{self.worker_wait:g} s; {len(saved) + self.reused} of "
+                        f"{self.spec.n_chunks} chunks are kept in {self.parts}: run the same "
+                        "command again when workers are back")
         except BaseException:
             # keep what has finished; note what was still running
             for fut, k in futures.items():
@@ -199,6 +232,23 @@ class SweepRun(PartsStore):
                 progress(ev)
         return self.assemble()
 
+#: the longest connection timeout accepted, s (an hour: beyond that a typo, not a wait)
+MAX_CONNECT_TIMEOUT = 3600.0
+
+#: seconds between checks for lost workers while no chunk finishes
+_POLL = 1.0
+
+
+def _has_workers(client) -> bool:
+    """True if the client is connected and its scheduler has at least one worker."""
+    try:
+        if client.status != "running":
+            return False
+        return bool(client.scheduler_info().get("workers"))
+    except Exception:  # a scheduler that does not answer has no usable workers
+        return False
+
+
 def _executing_keys(dask_worker) -> list[str]:
     """On a worker: keys of the tasks it is executing (for the interruption record)."""
     return [str(ts.key) for ts in dask_worker.state.executing]
@@ -206,11 +256,12 @@ def _executing_keys(dask_worker) -> list[str]:
 
 @contextlib.contextmanager
 def _sigint_ignored():
-    """Ignore SIGINT while child processes are started (main thread only).
+    """Ignore SIGINT, SIGTERM and SIGHUP while child processes are started.
 
-    A terminal's Ctrl-C goes to the whole process group; worker processes
-    that inherit the ignored signal leave it to the client, which saves the
-    finished chunks and shuts the cluster down in order.
+    A terminal's Ctrl-C goes to the whole process group, and so may a batch
+    scheduler's SIGTERM; worker processes that inherit the ignored signals
+    leave them to the client, which saves the finished chunks and shuts the
+    cluster down in order (main thread only: elsewhere nothing is changed).
     """
     import signal
     import threading
@@ -218,11 +269,36 @@ def _sigint_ignored():
     if threading.current_thread() is not threading.main_thread():
         yield
         return
-    old = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    names = ("SIGINT", "SIGTERM", "SIGHUP")
+    sigs = [getattr(signal, n) for n in names if hasattr(signal, n)]
+    old = {s: signal.signal(s, signal.SIG_IGN) for s in sigs}
     try:
         yield
     finally:
-        signal.signal(signal.SIGINT, old)
+        for s, handler in old.items():
+            signal.signal(s, handler)
+
+
+def scheduler_address(scheduler: str) -> str:
+    """A dask scheduler's address checked and normalised to ``PROTO://HOST:PORT``.
+
+    Raises
+    ------
+    ConfigError
+        If it is not ``tcp://HOST:PORT`` (or ``tls://``, or ``HOST:PORT``) with a
+        port from 1 to 65535.
+    """
+    if "://" not in scheduler:
+        scheduler = f"tcp://{scheduler}"
+    proto, _, rest = scheduler.partition("://")
+    host, _, port = rest.rpartition(":")
+    if proto not in ("tcp", "tls") or not host or not port.isdigit():
+        raise ConfigError(f"--scheduler: {scheduler!r} is not an address like "
+                          "tcp://HOST:PORT")
+    if len(port) > 5 or not 1 <= int(port) <= 65535:
+        raise ConfigError(f"--scheduler: port {port} of {scheduler!r} is not a TCP port "
+                          "(1 to 65535)")
+    return scheduler
 
 
 @contextlib.contextmanager
@@ -251,16 +327,13 @@ def open_client(scheduler: str | None = None, n_workers: int | None = None,
     from distributed import Client, LocalCluster
 
     if scheduler is not None:
-        if "://" not in scheduler:
-            scheduler = f"tcp://{scheduler}"
-        proto, _, rest = scheduler.partition("://")
-        host, _, port = rest.rpartition(":")
-        if proto not in ("tcp", "tls") or not host or not port.isdigit():
-            raise ConfigError(f"--scheduler: {scheduler!r} is not an address like "
-                              "tcp://HOST:PORT")
+        scheduler = scheduler_address(scheduler)
+        if not (isinstance(timeout, (int, float)) and 0 < timeout <= MAX_CONNECT_TIMEOUT):
+            raise ParameterError(f"timeout must be in (0, {MAX_CONNECT_TIMEOUT:g}] seconds; "
+                                 f"got {timeout!r}")
         try:
             client = Client(scheduler, timeout=f"{timeout}s")
-        except (OSError, TimeoutError) as exc:
+        except Exception as exc:  # OSError, TimeoutError, or distributed's own on a bad host
             raise ConfigError(f"--scheduler: cannot connect to {scheduler}: {exc}") from None
         try:
             yield client

@@ -455,16 +455,36 @@ def _reslide_cost(q: ReslideQuery | None, axes: Sequence[Axis], base: StrongBond
     return worst if worst > 0 else len(q.hold_times) * _COST_HOLD * r
 
 
-def _default_chunk_size(n_points: int, steady: SteadyQuery | None,
-                        relaxation: RelaxationQuery | None, reslide_cost: float = 0.0) -> int:
+def _point_cost(steady: SteadyQuery | None, relaxation: RelaxationQuery | None,
+                reslide_cost: float = 0.0) -> float:
+    """Rough seconds of one core per grid point."""
     cost = _COST_CHEAP + reslide_cost
     if steady is not None:
         cost += _COST_STEADY_PER_V * len(steady.V_hat)
     if relaxation is not None and relaxation.needs_path:
         cost += _COST_RELAX
-    by_time = max(1, int(_CHUNK_SECONDS / cost))
+    return cost
+
+
+def _default_chunk_size(n_points: int, steady: SteadyQuery | None,
+                        relaxation: RelaxationQuery | None, reslide_cost: float = 0.0) -> int:
+    by_time = max(1, int(_CHUNK_SECONDS / _point_cost(steady, relaxation, reslide_cost)))
     by_count = max(1, -(-n_points // _MIN_CHUNKS))
     return min(by_time, by_count)
+
+
+def estimate_seconds(spec: SweepSpec) -> float:
+    """Rough CPU time of the whole sweep on one core, s.
+
+    The number of grid points times a per-point cost: measured constants
+    for the steady state (per velocity), a relaxation path, and for
+    slide-hold-slide the largest estimate over the grid's corners (see
+    ``_reslide_cost``); good to within a factor of about 2-3 on this
+    model's usual ranges. Divide by the workers for the wall time.
+    """
+    per_point = _point_cost(spec.steady, spec.relaxation,
+                            _reslide_cost(spec.reslide, spec.axes, spec.base, spec.fixed))
+    return spec.n_points * per_point
 
 
 def load_spec(path: str | os.PathLike[str]) -> SweepSpec:

@@ -1,0 +1,118 @@
+"""SIGTERM and SIGHUP end every command as Ctrl-C does (issue 13, item 7).
+
+A batch scheduler stops a job with SIGTERM, a closed terminal sends SIGHUP:
+the command exits 128 + the signal number (143, 129) with one line and no
+traceback, outputs are complete or untouched, a sweep's manifest says
+"interrupted" (not "running"), and nothing warns of leaked semaphores.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import time
+from pathlib import Path
+
+import pytest
+
+from clitools import script
+
+pytestmark = pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="needs /proc")
+
+SENTINEL = b"earlier results, not to be damaged\n"
+BIG_STEADY = ["steady", "--v-range", "1e-3", "1e3", "2000000", "--out", "o.csv"]
+SIGNALS = [(signal.SIGTERM, 143, "softbond: terminated by SIGTERM"),
+           (signal.SIGHUP, 129, "softbond: terminated by SIGHUP")]
+
+
+def _start(args, cwd: Path, **kw) -> subprocess.Popen:
+    env = dict(os.environ, MPLBACKEND="Agg", PYTHONUNBUFFERED="1")
+    return subprocess.Popen([script(), *map(str, args)], cwd=cwd, env=env, text=True,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, **kw)
+
+
+def _cpu_seconds(pid: int) -> float:
+    fields = Path(f"/proc/{pid}/stat").read_text().rpartition(")")[2].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+def _wait_for(proc: subprocess.Popen, ready, what: str, timeout: float = 120) -> None:
+    deadline = time.monotonic() + timeout
+    while not ready():
+        if proc.poll() is not None:
+            _, err = proc.communicate()
+            pytest.fail(f"ended (status {proc.returncode}) before {what}:\n{err}")
+        if time.monotonic() > deadline:
+            proc.kill()
+            pytest.fail(f"no {what} after {timeout} s")
+        time.sleep(0.01)
+
+
+def _signal(proc: subprocess.Popen, sig: int, group: bool = False) -> tuple[str, str]:
+    if group:
+        os.killpg(proc.pid, sig)
+    else:
+        proc.send_signal(sig)
+    try:
+        return proc.communicate(timeout=90)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL) if group else proc.kill()
+            proc.wait()
+
+
+@pytest.mark.parametrize("sig, status, line", SIGNALS)
+def test_signal_mid_computation_keeps_the_old_output(tmp_path, sig, status, line):
+    old = tmp_path / "o.csv"
+    old.write_bytes(SENTINEL)
+    proc = _start(BIG_STEADY, tmp_path)
+    _wait_for(proc, lambda: _cpu_seconds(proc.pid) >= 2.0, "2 s of CPU time")
+    out, err = _signal(proc, sig)
+    assert proc.returncode == status, err
+    assert err == line + "\n" and out == ""
+    assert old.read_bytes() == SENTINEL
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["o.csv"]  # no temporary file
+
+
+@pytest.mark.parametrize("sig, status, line", SIGNALS[:1])
+def test_signal_during_import(tmp_path, sig, status, line):
+    proc = _start(BIG_STEADY, tmp_path)
+    _wait_for(proc, lambda: "_multiarray_umath" in Path(f"/proc/{proc.pid}/maps").read_text(),
+              "numpy imported")
+    _, err = _signal(proc, sig)
+    assert proc.returncode == status and err == line + "\n", err
+    assert list(tmp_path.iterdir()) == []
+
+
+SWEEP = """
+[sweep]
+chunk_size = 4
+[fixed]
+preset = "base"
+[grid]
+V0 = { log = [0.5, 8.0, 40] }
+t_wsw = { linear = [1.5, 3.0, 10] }
+[quantities.relaxation]
+times = [1.0, 5.0]
+"""
+
+
+@pytest.mark.parametrize("sig, status, line", SIGNALS)
+def test_signal_to_a_sweeps_process_group(tmp_path, sig, status, line):
+    """As a batch scheduler does: the signal to the command and its LocalCluster."""
+    (tmp_path / "s.toml").write_text(SWEEP)
+    parts = tmp_path / "o.nc.parts"
+    proc = _start(["sweep", "s.toml", "--out", "o.nc", "--workers", "2", "--no-progress"],
+                  tmp_path, start_new_session=True)
+    _wait_for(proc, lambda: (parts / "log.jsonl").exists()
+              and len((parts / "log.jsonl").read_text().splitlines()) >= 3, "3 chunks")
+    _, err = _signal(proc, sig, group=True)
+    assert proc.returncode == status, err
+    assert "Traceback" not in err and "leaked" not in err, err
+    assert err.splitlines()[-1] == line
+    assert "run the same command again to continue" in err
+    man = json.loads((parts / "manifest.json").read_text())
+    assert man["runs"][-1]["status"] == "interrupted"
+    assert not (tmp_path / "o.nc").exists()
