@@ -150,15 +150,15 @@ def _compute(job, args: argparse.Namespace):
     # aborted callbacks with tracebacks, which are noise to the user
     for name in ("distributed", "distributed.client", "distributed.worker",
                  "distributed.scheduler", "distributed.nanny", "distributed.core",
-                 "tornado", "tornado.application", "tornado.general"):
+                 "tornado", "tornado.application", "tornado.general", "asyncio"):
         logging.getLogger(name).setLevel(logging.CRITICAL)
     spec = job.spec
     done = set() if args.fresh else job.done_chunks()
     initial = sum(b - a for a, b in map(spec.chunk_bounds, done))
     estimate = getattr(args, "estimate", None)
-    desc = "sweep" if estimate is None else f"sweep (est. {_cost_text(estimate)} CPU)"
     bar = tqdm(total=spec.n_points, initial=initial, unit="pt", file=sys.stderr,
-               disable=args.no_progress, dynamic_ncols=True, desc=desc)
+               disable=args.no_progress, dynamic_ncols=True, desc="sweep",
+               postfix=None if estimate is None else f"estimated {_cost_text(estimate)} CPU")
     try:
         with sw.open_client(args.scheduler, args.workers, timeout=args.timeout) as client:
             for ev in job.iter_run(client):

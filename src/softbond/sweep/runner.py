@@ -163,14 +163,20 @@ class SweepRun(PartsStore):
                     done = wait(list(pending), timeout=_POLL, return_when="FIRST_COMPLETED").done
                 except TimeoutError:
                     done = set()
+                progress = False
                 for fut in sorted(done, key=futures.__getitem__):
                     k = futures[fut]
-                    self._save(self._result(fut, k))
+                    try:
+                        result = self._result(fut, k)
+                    except TimeoutError:  # its worker died holding it: rescheduled
+                        continue
+                    self._save(result)
                     saved.add(k)
                     pending.discard(fut)
                     fut.release()
+                    progress = True
                     yield k
-                if done or _has_workers(client):
+                if progress or _has_workers(client):
                     lost_since = None
                     continue
                 now = time.monotonic()
@@ -205,9 +211,10 @@ class SweepRun(PartsStore):
         return sorted(keys[r] for r in running if r in keys)
 
     def _result(self, fut, k: int) -> dict[str, Any]:
+        """A finished chunk's result; TimeoutError if it must be computed again."""
         try:
-            return fut.result()
-        except SoftbondError:
+            return fut.result(timeout=_GATHER_TIMEOUT)
+        except (SoftbondError, TimeoutError):
             raise
         except Exception as exc:
             name = type(exc).__name__
@@ -237,6 +244,9 @@ MAX_CONNECT_TIMEOUT = 3600.0
 
 #: seconds between checks for lost workers while no chunk finishes
 _POLL = 1.0
+
+#: seconds to fetch a finished chunk before treating it as lost with its worker
+_GATHER_TIMEOUT = 2.0
 
 
 def _has_workers(client) -> bool:
