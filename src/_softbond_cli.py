@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import signal
 import sys
+import warnings
 
 #: packages in whose frames a KeyboardInterrupt must not be raised
 _UNSAFE = ("numba", "llvmlite")
@@ -126,9 +127,18 @@ def _interrupted(exc: BaseException) -> int:
     return exit_status(exc)
 
 
+def _show_early_warning(message, category, filename, lineno, file=None, line=None) -> None:
+    """softbond's warnings during the package's import (numba's cache) as one line."""
+    if category.__name__ == "SoftbondWarning":
+        print(f"softbond: warning: {message}", file=sys.stderr)
+    else:
+        sys.stderr.write(warnings.formatwarning(message, category, filename, lineno, line))
+
+
 def run() -> None:
     """The console script: ``softbond ARGS``."""
     install()
+    warnings.showwarning = _show_early_warning
     try:
         try:
             from softbond.cli import main

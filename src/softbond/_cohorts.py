@@ -32,7 +32,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+
+from ._numba import jit
 
 #: ln H above which a cohort is taken as fully ruptured over the step.
 _LN_H_CAP = 700.0
@@ -46,7 +47,7 @@ STATUS_NO_CONVERGENCE = 1
 STATUS_NOT_FINITE = 2
 
 
-@njit(cache=True, fastmath=False)
+@jit(fastmath=False)
 def _ln_phi1(y):
     """ln((e^y - 1)/y), exact at 0, without overflow."""
     if y == 0.0:
@@ -58,7 +59,7 @@ def _ln_phi1(y):
     return math.log(math.expm1(y) / y)
 
 
-@njit(cache=True, fastmath=False)
+@jit(fastmath=False)
 def _psi(y):
     """d ln φ1 / dy = 1/(1 - e^{-y}) - 1/y (1/2 at 0)."""
     if abs(y) < 1e-4:
@@ -66,7 +67,7 @@ def _psi(y):
     return 1.0 / (-math.expm1(-y)) - 1.0 / y
 
 
-@njit(cache=True, fastmath=False)
+@jit(fastmath=False)
 def _hazard(a_s, delta_s, tau_s, h, v, t_wsw, ln_cw, ln_cs, inv_lam, g):
     """Rupture hazard H of a cohort over [τ_s, h] and dH/dv.
 
@@ -97,7 +98,7 @@ def _hazard(a_s, delta_s, tau_s, h, v, t_wsw, ln_cw, ln_cs, inv_lam, g):
     return H, dH
 
 
-@njit(cache=True, fastmath=False)
+@jit(fastmath=False)
 def _birth_weights(h, nsub, alpha, beta, theta):
     """Sub-cell midpoints θ_k and the exponential birth-rate interpolation.
 
@@ -115,14 +116,14 @@ def _birth_weights(h, nsub, alpha, beta, theta):
         alpha[k] = 1.0 - b
 
 
-@njit(cache=True, fastmath=False)
+@jit(fastmath=False)
 def rate_prefactor(strong, stretch, ln_cw, ln_cs, inv_lam):
     """E = c e^{Δ/λ} of a weak (``strong`` False) or strong cohort, capped."""
     lnE = ln_cs + inv_lam * stretch if strong else ln_cw + stretch
     return math.exp(lnE if lnE < _LN_H_CAP else _LN_H_CAP)
 
 
-@njit(cache=True, fastmath=False)
+@jit(fastmath=False)
 def _prepare(nc, C, strong, kind, t, x, h, t_wsw, ln_cw, ln_cs, inv_lam):
     """Classify the old cohorts for this step: ``kind`` 0 weak over the
     whole step, 1 strong, 2 turns strong inside it (general formula).
@@ -140,7 +141,7 @@ def _prepare(nc, C, strong, kind, t, x, h, t_wsw, ln_cw, ln_cs, inv_lam):
             kind[i] = 2
 
 
-@njit(cache=True, fastmath=False)
+@jit(fastmath=False)
 def _evaluate(D, nc, C, kind, mnew, nb, t, x, Xp_new, h, nsub, N_old, kappa,
               t_wsw, ln_cw, ln_cs, inv_lam, g):
     """Residual R(D) of the force balance, its derivative dR/dD (exact) and
@@ -214,7 +215,7 @@ def _evaluate(D, nc, C, kind, mnew, nb, t, x, Xp_new, h, nsub, N_old, kappa,
     return R, dR, N_new, sig
 
 
-@njit(cache=True, fastmath=False)
+@jit(fastmath=False)
 def solve_step(D0, nc, C, strong, kind, mnew, nb, t, x, Xp_new, h, nsub, N_old, kappa,
                t_wsw, ln_cw, ln_cs, inv_lam, g):
     """Solve the force balance for the base displacement D over one step.
@@ -273,7 +274,7 @@ def solve_step(D0, nc, C, strong, kind, mnew, nb, t, x, Xp_new, h, nsub, N_old, 
     return D, N_new, sig, STATUS_NO_CONVERGENCE, 80
 
 
-@njit(cache=True, fastmath=False)
+@jit(fastmath=False)
 def strong_share(a, w, t_wsw):
     """Share of a cohort's bonds counted strong: the part of its birth cell
     [a - w/2, a + w/2] (ages) beyond t_wsw, so N_s is a second-order
@@ -288,7 +289,7 @@ def strong_share(a, w, t_wsw):
     return f
 
 
-@njit(cache=True, fastmath=False)
+@jit(fastmath=False)
 def commit_step(nc, C, strong, kind, mnew, nb, t, x, D, h, nsub, N_old, N_new, prune_tol,
                 t_wsw, ln_cw, ln_cs, inv_lam):
     """Apply a solved step in place: decay the old cohorts (``mnew``), append
@@ -357,7 +358,7 @@ def commit_step(nc, C, strong, kind, mnew, nb, t, x, D, h, nsub, N_old, N_new, p
     return j, births, ruptured + pruned, pruned, N, Ns, sig
 
 
-@njit(cache=True, fastmath=False)
+@jit(fastmath=False)
 def merge_cohorts(nc, C, strong, x, t, t_wsw, dt, max_w_weak, ln_cw, ln_cs, inv_lam):
     """Merge neighbouring cohorts where one coarser cell does as well.
 

@@ -43,10 +43,10 @@ allowed) and return float64 of the same shape; negative or NaN input raises
 
 from __future__ import annotations
 
-import numba as _numba
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from ._numba import jit
 from .errors import ParameterError
 
 __all__ = [
@@ -106,13 +106,12 @@ def _as_argument(x: ArrayLike, name: str = "x") -> NDArray[np.float64]:
     return arr
 
 
-_njit = _numba.njit(cache=True, nogil=True)
 _CF_EDGES = np.array([hi for _, hi, _ in _CF_BANDS], dtype=np.float64)
 _CF_DEPTHS = np.array([d for _, _, d in _CF_BANDS], dtype=np.int64)
 _NB = len(_CF_BANDS)
 
 
-@_njit
+@jit(nogil=True)
 def _series_scalar(x: float, lx: float):
     """Ascending series for 0 <= x <= 1 (lx = ln x): (E1, G1 - ln x E1)."""
     ein = 0.0
@@ -127,7 +126,7 @@ def _series_scalar(x: float, lx: float):
     return -EULER_GAMMA - lx + ein, _G1_CONST + 0.5 * lx * lx + EULER_GAMMA * lx + s2
 
 
-@_njit
+@jit(nogil=True)
 def _cf_scalar(x: float):
     """For x > 1: (C, dC/da) at a = 0, i.e. (e^x E1, K).
 
@@ -151,7 +150,7 @@ def _cf_scalar(x: float):
     return 1.0 / t, -(dt / t) / t
 
 
-@_njit
+@jit(nogil=True)
 def _g1_near_zero_scalar(x: float) -> float:
     """G1(x) = -∫_{x0}^{x} e^{-s} ln s / s ds (16-point Gauss-Legendre)."""
     half = 0.5 * (x - G1_ZERO)
@@ -163,7 +162,7 @@ def _g1_near_zero_scalar(x: float) -> float:
     return -half * acc
 
 
-@_njit
+@jit(nogil=True)
 def _core_scalar(x: float):
     """(e^x E1, K, E1, G1) at one x >= 0 (0 and inf included)."""
     if x == 0.0:
@@ -183,7 +182,7 @@ def _core_scalar(x: float):
     return c, dc, emx * c, emx * (lx * c + dc)
 
 
-@_njit
+@jit(nogil=True)
 def _core_kernel(x):
     n = x.shape[0]
     es = np.empty(n)
@@ -195,7 +194,7 @@ def _core_kernel(x):
     return es, kk, e1v, g1v
 
 
-@_njit
+@jit(nogil=True)
 def scaled_log_scalar(x: float, lx: float):
     """Mantissa/log-scale form of (e^x E1, K) at one point; see
     :func:`scaled_log_form`."""
@@ -216,7 +215,7 @@ def scaled_log_scalar(x: float, lx: float):
     return -EULER_GAMMA - lx, 0.0, (_G1_CONST / lx + EULER_GAMMA) / lx + 0.5, 2.0 * np.log(-lx)
 
 
-@_njit
+@jit(nogil=True)
 def _slf_kernel(x, lx):
     n = x.shape[0]
     m_e = np.empty(n)
@@ -228,7 +227,7 @@ def _slf_kernel(x, lx):
     return m_e, s_e, m_k, s_k
 
 
-@_njit
+@jit(nogil=True)
 def _g1_scaled_kernel(x):
     n = x.shape[0]
     out = np.empty(n)

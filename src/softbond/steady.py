@@ -32,10 +32,10 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
-import numba
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from ._numba import jit
 from ._results import TableResult
 from .errors import ParameterError
 from .params import StrongBondParams
@@ -216,7 +216,7 @@ def closed_form_stress(params: StrongBondParams):
     return stress
 
 
-@numba.njit(cache=True, nogil=True)
+@jit(nogil=True)
 def _log_expm1_scalar(x: float) -> float:
     if x > 30.0:
         return x + math.log1p(-math.exp(-x))
@@ -225,7 +225,7 @@ def _log_expm1_scalar(x: float) -> float:
     return math.log(math.expm1(x))
 
 
-@numba.njit(cache=True, nogil=True)
+@jit(nogil=True)
 def _v_times(m, e, v, lnv):
     """v·m·exp(e) with no intermediate under- or overflow.
 
@@ -244,7 +244,7 @@ _SHORT_VT = 0.05
 _SHORT_HAZARD = 1.0
 
 
-@numba.njit(cache=True, nogil=True)
+@jit(nogil=True)
 def _weak_segment_quadrature(v, ln_z, t):
     """Î_w and Ĵ_w = ∫_0^t (1, â) exp(-z(e^{V̂â} - 1)) dâ for a short segment.
 
@@ -267,7 +267,7 @@ def _weak_segment_quadrature(v, ln_z, t):
     return half * i_w, half * j_w
 
 
-@numba.njit(cache=True, nogil=True)
+@jit(nogil=True)
 def _closed_scalar(v, u_w, ln_us_over_beta, lam, t, finite_t, g):
     """Î_w, Î_s, V̂Ĵ_w, V̂Ĵ_s at one v > 0 (MODEL.md closed form, log space)."""
     lnv = math.log(v)
@@ -307,7 +307,7 @@ def _closed_scalar(v, u_w, ln_us_over_beta, lam, t, finite_t, g):
     return i_w, i_s, vj_w, vj_s
 
 
-@numba.njit(cache=True, nogil=True)
+@jit(nogil=True)
 def _closed_kernel(v, u_w, ln_us_over_beta, lam, t, finite_t, g):
     n = v.shape[0]
     out = np.empty((4, n))
