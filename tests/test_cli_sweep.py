@@ -243,19 +243,28 @@ def test_unreachable_scheduler_exits_2(tmp_path):
 
 # -- a real cluster ----------------------------------------------------------------
 def test_sweep_through_external_scheduler_survives_killing_a_worker(tmp_path):
-    """`dask scheduler` + two `dask worker` processes; one is SIGKILLed mid-sweep."""
-    spec = _write_spec(tmp_path, nv=12)
+    """`dask scheduler` + two `dask worker` processes; one is SIGKILLed mid-sweep.
+
+    Both workers are stopped (SIGSTOP) while the chunks saved so far are
+    counted and one is killed, so that on a loaded machine (pytest -n 2)
+    the sweep cannot run on, or even finish, between the count and the kill.
+    """
+    spec = _write_spec(tmp_path, nv=40)
     out = tmp_path / "k.nc"
     parts = tmp_path / "k.nc.parts"
     with loopback_cluster(tmp_path) as (address, workers):
         cli = _start([script(), "sweep", str(spec), "--out", str(out), "--scheduler", address,
                       "--keep-parts", "--no-progress"], tmp_path / "cli.log", tmp_path)
         try:
-            _wait_for_chunks(parts, 4, cli)
+            _wait_for_chunks(parts, 4, cli, timeout=180)
+            for w in workers:
+                os.killpg(w.pid, signal.SIGSTOP)
+            time.sleep(0.5)  # results already on their way to the client are saved
             at_kill = len(_log_entries(parts))
             os.killpg(workers[0].pid, signal.SIGKILL)  # worker and its nanny, mid-sweep
+            os.killpg(workers[1].pid, signal.SIGCONT)
             workers[0].wait(10)
-            cli.wait(120)
+            cli.wait(300)
         finally:
             _stop(cli)
         log = (tmp_path / "cli.log").read_text()
