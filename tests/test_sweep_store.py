@@ -74,7 +74,7 @@ def test_damaged_chunk_is_recomputed_and_only_it(finished, damage):
         p.write_bytes(b"")
     elif damage == "truncated":
         p.write_bytes(data[: len(data) // 2])
-    elif damage == "flipped byte":  # inside the data of an array: only the checksum sees it
+    elif damage == "flipped byte":  # inside an array's data: the checksum, then the zip CRC
         b = bytearray(data)
         b[len(b) // 2] ^= 0x01
         p.write_bytes(bytes(b))
@@ -140,6 +140,18 @@ def test_damaged_log_lines_are_dropped(finished, lines):
     _same(ds, ref)
     for line in log.read_text(encoding="utf-8").splitlines():
         assert isinstance(json.loads(line)["chunk"], int)
+
+
+def test_wrong_checksums_in_the_manifest_do_not_discard_good_chunks(finished):
+    """A record that does not match: the file's contents (and zip CRCs) decide."""
+    ref, out = finished
+    man_path = out.with_name(out.name + ".parts") / "manifest.json"
+    man = json.loads(man_path.read_text())
+    man["chunks"] = {k: "0" * 64 for k in man["chunks"]}
+    man_path.write_text(json.dumps(man))
+    ds, run, _ = _rerun(out)
+    assert run.computed == []
+    _same(ds, ref)
 
 
 def test_chunk_saved_without_its_checksum_is_kept(finished):

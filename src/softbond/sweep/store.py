@@ -93,8 +93,10 @@ class PartsStore:
         """Chunk numbers with a verified file on disk.
 
         A file counts if its SHA-256 matches the manifest's record or, when
-        the manifest has none (a kill between the two writes, or a rebuilt
-        manifest), if its contents check out (:func:`_verify.chunk_problem`).
+        it does not or the manifest has none (a kill between the two writes,
+        a rebuilt manifest), if its contents check out
+        (:func:`_verify.chunk_problem`: names, shapes, dtypes, spec hash,
+        index range, and each array's zip CRC).
         Damaged files do not count; the next run recomputes them.
         """
         return set(self._verified_chunks()[0])
@@ -125,8 +127,10 @@ class PartsStore:
             if known.get(str(k)) == digest:
                 good[k] = digest
                 continue
-            why = "checksum mismatch" if str(k) in known else \
-                _verify.chunk_problem(path, self.spec, k)
+            # no record (a kill between the chunk and the manifest), or a record that
+            # does not match (the file or the record damaged): the contents decide,
+            # every array read back through its zip CRC
+            why = _verify.chunk_problem(path, self.spec, k)
             if why is None:
                 good[k] = digest
             else:

@@ -1,0 +1,227 @@
+"""Kill sweeps at random moments, damage their parts, resume; compare with an uninterrupted run.
+
+Issue 13 asks for "20 sweeps killed with SIGKILL at random moments and
+resumed, plus truncated, zero-length and corrupted chunks, manifests and
+logs: every final dataset identical to an uninterrupted run, nothing valid
+recomputed, no traceback". This script does that through the installed
+console script (``softbond sweep ... --workers 2``, the command and its
+LocalCluster killed together, as a batch system kills a job):
+
+1. an uninterrupted reference run, in this process (``run_sweep``), keeping
+   its chunk files;
+2. rounds of: start the command, SIGKILL its process group after a random
+   delay, then damage the parts at random (a chunk truncated, emptied,
+   overwritten by another, a byte flipped; the manifest truncated, made
+   invalid UTF-8 or of the wrong JSON shape; the log torn or given bad
+   lines), until the given number of kills; then a run to the end.
+
+Checks, by routes independent of the code under test: a chunk file is
+*valid* if its arrays equal the reference run's chunk (read with numpy);
+a valid chunk is *recomputed* if its file was replaced (a new inode) by the
+next run; the final netCDF file must equal the reference dataset exactly
+(NaN where NaN); no run may print a traceback.
+
+Usage::
+
+    python fuzz/kill_resume.py [--kills 20] [--seed 1] [--workdir DIR]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import random
+import shutil
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+SPEC = """
+[sweep]
+title = "kill and resume"
+chunk_size = 4
+
+[fixed]
+preset = "base"
+
+[grid]
+V0 = {{ log = [0.5, 8.0, {nv}] }}
+t_wsw = {{ linear = [1.5, 3.0, 10] }}
+
+[quantities.relaxation]
+times = [1.0, 5.0]
+fractions = [0.5]
+"""
+
+CHUNK_DAMAGE = ("truncated", "zero-length", "flipped byte", "another chunk", "garbage")
+MANIFEST_DAMAGE = ("truncated", "not UTF-8", "wrong shape", "bad checksums")
+LOG_DAMAGE = ("torn line", "not UTF-8", "wrong shape")
+
+
+def _script() -> str:
+    exe = Path(sys.executable).parent / "softbond"
+    return str(exe) if exe.exists() else shutil.which("softbond") or "softbond"
+
+
+def _chunks(parts: Path) -> dict[int, Path]:
+    out = {}
+    for p in parts.glob("chunk-*.npz"):
+        digits = p.stem.removeprefix("chunk-")
+        if digits.isdigit():
+            out[int(digits)] = p
+    return out
+
+
+def _arrays(path: Path) -> dict[str, np.ndarray] | None:
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            return {k: z[k] for k in z.files}
+    except Exception:
+        return None
+
+
+def _is_valid(path: Path, reference: dict[str, np.ndarray]) -> bool:
+    a = _arrays(path)
+    return a is not None and a.keys() == reference.keys() and all(
+        np.array_equal(a[k], reference[k], equal_nan=a[k].dtype.kind == "f") for k in a)
+
+
+def _damage(parts: Path, rng: random.Random, tally: dict[str, int]) -> None:
+    chunks = _chunks(parts)
+    if chunks and rng.random() < 0.8:
+        k = rng.choice(sorted(chunks))
+        p = chunks[k]
+        kind = rng.choice(CHUNK_DAMAGE)
+        data = p.read_bytes()
+        if kind == "truncated":
+            p.write_bytes(data[: rng.randrange(1, max(2, len(data)))])
+        elif kind == "zero-length":
+            p.write_bytes(b"")
+        elif kind == "flipped byte":
+            b = bytearray(data)
+            b[rng.randrange(len(b))] ^= 1 << rng.randrange(8)
+            p.write_bytes(bytes(b))
+        elif kind == "another chunk" and len(chunks) > 1:
+            other = rng.choice([j for j in chunks if j != k])
+            p.write_bytes(chunks[other].read_bytes())
+        else:
+            kind = "garbage"
+            p.write_bytes(rng.randbytes(rng.randrange(1, 400)))
+        tally[f"chunk {kind}"] = tally.get(f"chunk {kind}", 0) + 1
+    man = parts / "manifest.json"
+    if man.exists() and rng.random() < 0.4:
+        kind = rng.choice(MANIFEST_DAMAGE)
+        text = man.read_bytes()
+        if kind == "truncated":
+            man.write_bytes(text[: rng.randrange(len(text))])
+        elif kind == "not UTF-8":
+            man.write_bytes(b"\xff\xfe" + text)
+        elif kind == "wrong shape":
+            man.write_bytes(rng.choice([b"[]", b"42", b'{"spec_hash": 1}', b'{"runs": 3}']))
+        else:
+            d = json.loads(text)
+            d["chunks"] = {k: "0" * 64 for k in d.get("chunks", {})}
+            man.write_text(json.dumps(d))
+        tally[f"manifest {kind}"] = tally.get(f"manifest {kind}", 0) + 1
+    log = parts / "log.jsonl"
+    if log.exists() and rng.random() < 0.4:
+        kind = rng.choice(LOG_DAMAGE)
+        with open(log, "ab") as fh:
+            fh.write({"torn line": b'{"run": "x", "chu', "not UTF-8": b"\xff\xfe\xfd\n",
+                      "wrong shape": b'[1, 2]\n{"run": 1, "chunk": "a"}\n'}[kind])
+        tally[f"log {kind}"] = tally.get(f"log {kind}", 0) + 1
+
+
+def _run(args: list[str], cwd: Path, kill_after: float | None) -> tuple[int, str]:
+    env = dict(os.environ, MPLBACKEND="Agg", PYTHONUNBUFFERED="1")
+    with tempfile.TemporaryFile("w+") as err:
+        proc = subprocess.Popen(args, cwd=cwd, env=env, stdout=subprocess.DEVNULL, stderr=err,
+                                start_new_session=True)
+        try:
+            proc.wait(kill_after if kill_after is not None else 900)
+        except subprocess.TimeoutExpired:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait(60)
+        finally:
+            try:
+                os.killpg(proc.pid, signal.SIGKILL)  # the LocalCluster's workers too
+            except ProcessLookupError:
+                pass
+        err.seek(0)
+        return proc.returncode, err.read()
+
+
+def run_campaign(kills: int = 20, seed: int = 1, workdir: Path | None = None, nv: int = 24,
+                 delay: tuple[float, float] = (2.0, 9.0)) -> dict:
+    """Kill, damage and resume a sweep *kills* times; returns the figures (see module doc)."""
+    from softbond import sweep as sw
+
+    rng = random.Random(seed)
+    work = Path(workdir or tempfile.mkdtemp(prefix="kill-resume-"))
+    work.mkdir(parents=True, exist_ok=True)
+    spec_path = work / "spec.toml"
+    spec_path.write_text(SPEC.format(nv=nv))
+    spec = sw.load_spec(spec_path)
+    ref_out = work / "reference.nc"
+    reference = sw.run_sweep(spec, ref_out, keep_parts=True)
+    ref_chunks = {k: _arrays(p) for k, p in _chunks(work / "reference.nc.parts").items()}
+    out = work / "o.nc"
+    parts = work / "o.nc.parts"
+    args = [_script(), "sweep", str(spec_path), "--out", str(out), "--workers", "2",
+            "--keep-parts", "--no-progress"]
+    figures = {"kills": 0, "runs": 0, "tracebacks": 0, "valid_recomputed": 0,
+               "chunks_at_kills": [], "damage": {}, "unexpected_status": []}
+    finished = False
+    while not finished:
+        before = {k: p.stat().st_ino for k, p in _chunks(parts).items()
+                  if _is_valid(p, ref_chunks[k])}
+        kill = figures["kills"] < kills
+        status, err = _run(args, work, rng.uniform(*delay) if kill else None)
+        figures["runs"] += 1
+        if "Traceback" in err:
+            figures["tracebacks"] += 1
+            print(err, file=sys.stderr)
+        after = _chunks(parts)
+        figures["valid_recomputed"] += sum(1 for k, ino in before.items()
+                                           if k in after and after[k].stat().st_ino != ino)
+        if status == -signal.SIGKILL:
+            figures["kills"] += 1
+            figures["chunks_at_kills"].append(len(after))
+            _damage(parts, rng, figures["damage"])
+        elif status == 0:
+            finished = True
+        else:
+            figures["unexpected_status"].append((status, err[-500:]))
+            if len(figures["unexpected_status"]) > 3:
+                break
+    ds = sw.open_result(out) if out.exists() else None
+    figures["identical"] = ds is not None and set(ds.data_vars) == set(reference.data_vars) \
+        and all(np.array_equal(ds[v].values, reference[v].values, equal_nan=True)
+                for v in ds.data_vars)
+    figures["n_chunks"] = spec.n_chunks
+    return figures
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--kills", type=int, default=20)
+    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--workdir", type=Path, default=None)
+    a = ap.parse_args()
+    t0 = time.monotonic()
+    f = run_campaign(a.kills, a.seed, a.workdir)
+    f["seconds"] = round(time.monotonic() - t0, 1)
+    print(json.dumps(f, indent=1))
+    ok = (f["identical"] and f["tracebacks"] == 0 and f["valid_recomputed"] == 0
+          and not f["unexpected_status"] and f["kills"] == a.kills)
+    return 0 if ok else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
