@@ -77,6 +77,16 @@ def _plain(n: int):
     return fn
 
 
+def _dask_map(n: int):
+    """The same chunks as _plain through dask (map and gather, no files)."""
+    def fn():
+        c = _client(n)
+        futs = c.map(sw.compute_chunk, [SPEC] * SPEC.n_chunks, range(SPEC.n_chunks),
+                     pure=False)
+        return c.gather(futs)
+    return fn
+
+
 def _load() -> str:
     return f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores"
 
@@ -87,4 +97,10 @@ CASES = [
          info=lambda: f"({SPEC.n_chunks} chunks of {SPEC.chunk_size}; {_load()})"),
     Case("same chunks, plain process pool of 2", _plain(2), reference=_plain(1),
          reference_name="pool of 1 (no dask)", repeat=5, info=lambda: f"({_load()})"),
+    # dask's overhead: ratio = pool / dask, so 1/ratio is dask's cost over a plain pool
+    Case("same chunks on dask (map, gather), 2 workers", _dask_map(2), reference=_plain(2),
+         reference_name="process pool of 2 (no dask)", repeat=5, info=lambda: f"({_load()})"),
+    Case("whole sweep (files, netCDF), dask 2 workers", _sweep(2), reference=_plain(2),
+         reference_name="process pool of 2, chunks only", repeat=5,
+         info=lambda: f"({_load()})"),
 ]

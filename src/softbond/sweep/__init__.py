@@ -27,10 +27,20 @@ hash of the spec and an append-only log, and on the next run with the same
 spec computes only the chunks that are missing. :meth:`SweepRun.assemble`
 builds an :class:`xarray.Dataset` (one dimension per axis, units and
 long names in the attributes, the spec in the global attributes) and
-writes it to netCDF (h5netcdf engine) atomically.
+writes it to netCDF (h5netcdf engine) atomically. Resume state is verified,
+not trusted: each chunk's SHA-256 is kept in the manifest, a chunk that does
+not match is judged by its contents, damaged chunks are computed again and a
+damaged manifest or log is rebuilt (:mod:`softbond.sweep._verify`).
 
-Points where the relaxation runs away, hits an impasse or the solver fails
-are data, not errors: the ``event`` variable (int8 with CF
+The package's modules: :mod:`~softbond.sweep.types` (axes, queries, the spec
+object, event codes), :mod:`~softbond.sweep.spec` (the TOML format, plot
+slices, cost estimates), :mod:`~softbond.sweep.evaluate` (one point, one
+chunk), :mod:`~softbond.sweep.store` (parts, manifest, log, netCDF) and
+:mod:`~softbond.sweep.runner` (dask, interruption, lost workers).
+
+Points where the relaxation runs away, hits an impasse or the solver fails,
+or where the model refuses the point's parameters (``out_of_range``), are
+data, not errors: the ``event`` variable (int8 with CF
 ``flag_values``/``flag_meanings``) says what happened and the quantities
 that do not exist there are masked (NaN in memory, ``_FillValue`` in the
 file; the file holds no NaN). Every masked value has a non-zero event
