@@ -86,6 +86,12 @@ def _arrays(path: Path) -> dict[str, np.ndarray] | None:
         return None
 
 
+def _identity(path: Path) -> tuple[int, int]:
+    """A file's inode and modification time: both change when it is written again."""
+    st = path.stat()
+    return st.st_ino, st.st_mtime_ns
+
+
 def _is_valid(path: Path, reference: dict[str, np.ndarray]) -> bool:
     a = _arrays(path)
     return a is not None and a.keys() == reference.keys() and all(
@@ -138,13 +144,24 @@ def _damage(parts: Path, rng: random.Random, tally: dict[str, int]) -> None:
         tally[f"log {kind}"] = tally.get(f"log {kind}", 0) + 1
 
 
-def _run(args: list[str], cwd: Path, kill_after: float | None) -> tuple[int, str]:
+def _run(args: list[str], cwd: Path, parts: Path, kill_at: tuple[int, float] | None
+         ) -> tuple[int, str]:
+    """Run the command; with *kill_at* = (n, s), SIGKILL its group s seconds after the
+    parts directory holds n chunk files (n = 0: s seconds after the start)."""
     env = dict(os.environ, MPLBACKEND="Agg", PYTHONUNBUFFERED="1")
     with tempfile.TemporaryFile("w+") as err:
         proc = subprocess.Popen(args, cwd=cwd, env=env, stdout=subprocess.DEVNULL, stderr=err,
                                 start_new_session=True)
         try:
-            proc.wait(kill_after if kill_after is not None else 900)
+            if kill_at is None:
+                proc.wait(1800)
+            else:
+                n, extra = kill_at
+                deadline = time.monotonic() + 900
+                while n and len(_chunks(parts)) < n and proc.poll() is None \
+                        and time.monotonic() < deadline:
+                    time.sleep(0.02)
+                proc.wait(extra)
         except subprocess.TimeoutExpired:
             os.killpg(proc.pid, signal.SIGKILL)
             proc.wait(60)
@@ -157,9 +174,44 @@ def _run(args: list[str], cwd: Path, kill_after: float | None) -> tuple[int, str
         return proc.returncode, err.read()
 
 
+def _one_sweep(args, work, parts, ref_chunks, kills, delay, rng, figures) -> bool:
+    """Run, kill, damage and resume one sweep until it completes (False: it failed)."""
+    while True:
+        before = {k: _identity(p) for k, p in _chunks(parts).items()
+                  if _is_valid(p, ref_chunks[k])}
+        kill_at = None
+        if figures["kills"] < kills:
+            n = 0 if rng.random() < 0.2 else len(_chunks(parts)) + rng.randint(1, 6)
+            kill_at = (n, rng.uniform(*delay) + (0 if n else rng.uniform(0.5, 6.0)))
+        status, err = _run(args, work, parts, kill_at)
+        figures["runs"] += 1
+        if "Traceback" in err:
+            figures["tracebacks"] += 1
+            print(err, file=sys.stderr)
+        after = _chunks(parts)
+        figures["valid_recomputed"] += sum(1 for k, ident in before.items()
+                                           if k in after and _identity(after[k]) != ident)
+        if status == -signal.SIGKILL:
+            figures["kills"] += 1
+            figures["chunks_at_kills"].append(len(after))
+            _damage(parts, rng, figures["damage"])
+        elif status == 0:
+            return True
+        else:
+            figures["unexpected_status"].append((status, err[-500:]))
+            if len(figures["unexpected_status"]) > 3:
+                return False
+
+
 def run_campaign(kills: int = 20, seed: int = 1, workdir: Path | None = None, nv: int = 24,
-                 delay: tuple[float, float] = (2.0, 9.0)) -> dict:
-    """Kill, damage and resume a sweep *kills* times; returns the figures (see module doc)."""
+                 delay: tuple[float, float] = (0.0, 1.5)) -> dict:
+    """Kill, damage and resume a sweep *kills* times; returns the figures (see module doc).
+
+    A kill comes *delay* (uniform, s) after a random number of further chunks is
+    on disk (0 to 6 more than at the start; one kill in five during the start-up,
+    before any chunk), so that the moments cover the whole sweep on a machine
+    of any load.
+    """
     from softbond import sweep as sw
 
     rng = random.Random(seed)
@@ -175,34 +227,19 @@ def run_campaign(kills: int = 20, seed: int = 1, workdir: Path | None = None, nv
     parts = work / "o.nc.parts"
     args = [_script(), "sweep", str(spec_path), "--out", str(out), "--workers", "2",
             "--keep-parts", "--no-progress"]
-    figures = {"kills": 0, "runs": 0, "tracebacks": 0, "valid_recomputed": 0,
-               "chunks_at_kills": [], "damage": {}, "unexpected_status": []}
-    finished = False
-    while not finished:
-        before = {k: p.stat().st_ino for k, p in _chunks(parts).items()
-                  if _is_valid(p, ref_chunks[k])}
-        kill = figures["kills"] < kills
-        status, err = _run(args, work, rng.uniform(*delay) if kill else None)
-        figures["runs"] += 1
-        if "Traceback" in err:
-            figures["tracebacks"] += 1
-            print(err, file=sys.stderr)
-        after = _chunks(parts)
-        figures["valid_recomputed"] += sum(1 for k, ino in before.items()
-                                           if k in after and after[k].stat().st_ino != ino)
-        if status == -signal.SIGKILL:
-            figures["kills"] += 1
-            figures["chunks_at_kills"].append(len(after))
-            _damage(parts, rng, figures["damage"])
-        elif status == 0:
-            finished = True
-        else:
-            figures["unexpected_status"].append((status, err[-500:]))
-            if len(figures["unexpected_status"]) > 3:
-                break
-    ds = sw.open_result(out) if out.exists() else None
-    figures["identical"] = ds is not None and set(ds.data_vars) == set(reference.data_vars) \
-        and all(np.array_equal(ds[v].values, reference[v].values, equal_nan=True)
+    figures = {"kills": 0, "sweeps": 0, "runs": 0, "tracebacks": 0, "valid_recomputed": 0,
+               "chunks_at_kills": [], "damage": {}, "unexpected_status": [],
+               "identical": True}
+    while figures["kills"] < kills:  # sweeps, each from nothing, killed until it completes
+        figures["sweeps"] += 1
+        shutil.rmtree(parts, ignore_errors=True)
+        out.unlink(missing_ok=True)
+        if not _one_sweep(args, work, parts, ref_chunks, kills, delay, rng, figures):
+            break
+        ds = sw.open_result(out) if out.exists() else None
+        figures["identical"] &= ds is not None and \
+            set(ds.data_vars) == set(reference.data_vars) and \
+            all(np.array_equal(ds[v].values, reference[v].values, equal_nan=True)
                 for v in ds.data_vars)
     figures["n_chunks"] = spec.n_chunks
     return figures

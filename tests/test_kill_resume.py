@@ -15,7 +15,7 @@ from kill_resume import run_campaign
 
 @pytest.mark.slow
 def test_killed_damaged_and_resumed_sweep_equals_the_uninterrupted_one(tmp_path):
-    f = run_campaign(kills=3, seed=7, workdir=tmp_path, nv=12, delay=(2.0, 8.0))
+    f = run_campaign(kills=3, seed=7, workdir=tmp_path, nv=12, delay=(0.0, 1.0))
     assert f["kills"] == 3, f
     assert not f["unexpected_status"], f
     assert f["tracebacks"] == 0, f
