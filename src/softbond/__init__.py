@@ -29,7 +29,7 @@ from .errors import (
     SolverError,
 )
 from .params import PRESETS, StrongBondParams, preset, preset_names
-from .relaxation import BondFrictionLaw, FrictionLaw, RelaxationResult, relax
+from .relaxation import BondFrictionLaw, FoldJump, FrictionLaw, RelaxationResult, relax
 from .special import e1, e1_g1, e1_scaled, g1, g1_scaled, k_scaled
 from .steady import (
     SteadyState,
@@ -83,6 +83,7 @@ __all__ = [  # noqa: RUF022 - the lazy names are listed after the eager ones
     "ConsistencyReport",
     "DataFileError",
     "Experiment",
+    "FoldJump",
     "FrictionLaw",
     "HoldSlideSeries",
     "MolecularParameters",

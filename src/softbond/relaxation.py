@@ -19,10 +19,19 @@ Method: from w0 = ln V̂0 downwards, g is represented on adaptive panels by
 coefficients fall below 1e-14 of the largest; F is analytic in w, so this is
 spectrally accurate). t̂(w), its antiderivative and F' then follow exactly
 from the series; σ̂c at any time is found by safeguarded Newton inversion of
-t̂(w) on the panel that holds it, and σ̂c = g(w) e^w. Where F' ≤ 0 on the
-way down the quasi-steady solution ends and is reported, never integrated
-through: at V̂0 itself it is a **runaway** (the interface slips), further
-down an **impasse** at finite t̂, located as a root of the series of F'.
+t̂(w) on the panel that holds it, and σ̂c = g(w) e^w. Where F' ≤ 0 at V̂0
+itself the quasi-steady solution does not exist: a **runaway** (steady
+sliding before the stop is unstable for a soft block; the time-dependent
+model, :func:`softbond.simulate`, shows the stick-slip instead). Where F'
+reaches 0 further down (a local minimum V̂_b of F: a **fold**, located as a
+root of the series of F'), σ̂ keeps falling at the rate V̂_b and the only
+quasi-steady states below F(V̂_b) lie on the lower rising branch: V̂ jumps
+at constant stress to the largest V̂_c < V̂_b with F(V̂_c) = F(V̂_b) (found
+from the Chebyshev series of F and F' between their exact roots, then
+polished by Newton steps on F itself), and the panels go on from V̂_c with
+t̂ adding ∫F'/v dv along the new branch (:class:`FoldJump`; MODEL.md
+"Quasi-steady relaxation"). The stress is continuous, the velocity is not.
+``at_fold="stop"`` ends there instead, as an **impasse**.
 
 Late times: F ≈ c V̂, so σ̂c ≈ C e^{-t̂/c} with c = lim F/V̂
 (:func:`softbond.zero_velocity_slope`); beyond the last panel the solution is
@@ -50,12 +59,17 @@ from .steady import closed_form_stress, steady_state, zero_velocity_slope
 
 __all__ = [
     "BondFrictionLaw",
+    "FoldJump",
     "FrictionLaw",
     "RelaxationResult",
     "relax",
 ]
 
 EVENTS = ("completed", "runaway", "impasse")
+#: what relax() does at a fold of the steady law: jump to the slow branch, or stop
+AT_FOLD = ("jump", "stop")
+#: a cut panel narrower than this (in ln V̂) is dropped: it adds < 1e-14 to t̂ at a fold
+_W_CUT_MIN = 1e-7
 
 _M = 16  # Chebyshev points per panel (Lobatto, endpoints included)
 _XN = np.cos(np.pi * np.arange(_M) / (_M - 1))  # from +1 down to -1
@@ -155,7 +169,9 @@ class _Path:
     Panel k spans w in [lo[k], hi[k]] (hi[0] = w0, hi[k+1] = lo[k]),
     w = mid + half·x with x in [-1, 1]; ``coef[k]`` is the Chebyshev series
     of g(w) = F(e^w) e^{-w} in x, ``icoef[k]`` its antiderivative in x (zero
-    at x = -1), and ``t_hi[k]`` the time at the panel's upper edge.
+    at x = -1), and ``t_hi[k]`` the time at the panel's upper edge. After a
+    jump at a fold the panels go on from V̂_c (``branch[k]`` counts the jumps
+    before panel k), so ``lo[k] != hi[k+1]`` there while ``t_lo[k] = t_hi[k+1]``.
     """
 
     hi: NDArray[np.float64]
@@ -165,6 +181,7 @@ class _Path:
     icoef: NDArray[np.float64]
     t_hi: NDArray[np.float64]
     t_lo: NDArray[np.float64]
+    branch: NDArray[np.int64]
 
 
 def _g(coef: NDArray[np.float64], x: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -259,48 +276,198 @@ def _panel_analysis(coef, half, sign_x):
     return dcoef, icoef, fp, dt
 
 
-def _build_path(law: FrictionLaw, w0: float, t_end: float):
-    """Panels from w0 down until t̂ > t_end; stops early at F' <= 0.
+@dataclass(frozen=True)
+class FoldJump:
+    """One jump of the creep velocity at a fold of the steady law.
 
-    Returns (path, event, x_event) where event is None or "impasse" (x on
-    the last panel where F' = 0).
+    At a local minimum V̂_b of F = σ̂0 reached on the way down, the stress
+    goes on falling and V̂ jumps at constant stress to the lower rising
+    branch, to V̂_c < V̂_b with F(V̂_c) = F(V̂_b) (MODEL.md "Quasi-steady
+    relaxation").
+
+    Attributes
+    ----------
+    t_hat : float
+        Time of the jump, t/t*, dimensionless.
+    sigma_hat : float
+        Stress at the jump, F(V̂_b) = F(V̂_c), dimensionless.
+    V_before : float
+        Creep velocity V̂_b just before it (the local minimum of F), dimensionless.
+    V_after : float
+        Creep velocity V̂_c just after it, dimensionless.
+    """
+
+    t_hat: float
+    sigma_hat: float
+    V_before: float
+    V_after: float
+
+    def to_dict(self) -> dict[str, float]:
+        return {"t_hat": self.t_hat, "sigma_hat": self.sigma_hat,
+                "V_before": self.V_before, "V_after": self.V_after}
+
+
+class _PathBuilder:
+    """Accumulates panels (and the branch each is on) for a _Path."""
+
+    def __init__(self) -> None:
+        self.rows: dict[str, list] = {k: [] for k in ("hi", "lo", "coef", "dcoef", "icoef",
+                                                      "t_hi", "t_lo", "branch")}
+
+    def add(self, hi, lo, coef, dcoef, icoef, t_hi, t_lo, branch) -> None:
+        for key, val in (("hi", hi), ("lo", lo), ("coef", coef), ("dcoef", dcoef),
+                         ("icoef", icoef), ("t_hi", t_hi), ("t_lo", t_lo),
+                         ("branch", branch)):
+            self.rows[key].append(val)
+
+    def pop(self) -> None:
+        for v in self.rows.values():
+            v.pop()
+
+    def __len__(self) -> int:
+        return len(self.rows["hi"])
+
+    def path(self) -> _Path:
+        r = self.rows
+        return _Path(np.array(r["hi"]), np.array(r["lo"]), _pad(r["coef"]), _pad(r["dcoef"]),
+                     _pad(r["icoef"]), np.array(r["t_hi"]), np.array(r["t_lo"]),
+                     np.array(r["branch"], dtype=np.int64))
+
+
+def _fold_root(coef, dcoef, half, j) -> float:
+    """x where F' (series) first reaches 0, between samples j - 1 and j of _SIGN_X."""
+    from scipy.optimize import brentq
+
+    if j == 0:
+        return 1.0
+
+    def fprime(x):
+        return _clenshaw(dcoef, x) / half + _clenshaw(coef, x)
+
+    return brentq(fprime, _SIGN_X[j], _SIGN_X[j - 1], xtol=1e-15, rtol=1e-15)
+
+
+def _fit_exact(law: FrictionLaw, hi: float, lo: float, builder: _PathBuilder, t_hi: float,
+               branch: int) -> float:
+    """Panels covering exactly [lo, hi] (a panel cut at a fold); returns t̂ at lo."""
+    while hi - lo > 0:
+        h = hi - lo
+        while True:
+            plo = lo if h == hi - lo else hi - h
+            w = 0.5 * (hi + plo) + 0.5 * (hi - plo) * _XN
+            v = np.exp(w)
+            coef = _VINV @ (law.stress(v) / v)
+            tol = _TAIL_TOL if h > _H_NOISE else _TAIL_TOL_NOISE
+            if np.max(np.abs(coef[-3:])) <= tol * np.max(np.abs(coef)) or h <= _H_MIN:
+                break
+            h *= 0.5
+        half = 0.5 * (hi - plo)
+        dcoef, icoef, _, dt = _panel_analysis(coef, half, _SIGN_X)
+        builder.add(hi, plo, coef, dcoef, icoef, t_hi, t_hi + dt, branch)
+        hi, t_hi = plo, t_hi + dt
+    return t_hi
+
+
+def _slow_branch(law: FrictionLaw, w_b: float, sigma_b: float) -> float:
+    """ln V̂_c: the largest w < w_b with F(e^w) = sigma_b on a rising branch.
+
+    Walks panels down from w_b. On each, F' (a Chebyshev series) is split at
+    its real roots, so F is monotone on every piece; the first piece on
+    which F falls (F' > 0) to below sigma_b holds the crossing, found by
+    Brent's method on the series and polished by Newton steps on F itself.
     """
     from scipy.optimize import brentq
 
-    rows: dict[str, list] = {k: [] for k in ("hi", "lo", "coef", "dcoef", "icoef", "t_hi",
-                                             "t_lo")}
-    hi, t_hi, h = w0, 0.0, _H_START
+    floor = sigma_b * (1.0 - 1e-13)  # a crossing must clear F's rounding at the fold
+    hi, h = w_b, _H_START
+    while hi > _U_FLOOR:
+        lo, coef, h_used = _fit_panel(law, hi, h)
+        half, mid = 0.5 * h_used, 0.5 * (hi + lo)
+        dcoef = _cheb_der(coef)
+        fp = dcoef / half + coef[: dcoef.size]
+        roots = cheb.chebroots(fp)
+        roots = np.sort(roots[(np.abs(roots.imag) < 1e-10) & (np.abs(roots.real) < 1.0)]
+                        .real)[::-1]
+        edges = np.concatenate([[1.0], roots, [-1.0]])
+
+        def sig(x, c=coef, m=mid, hf=half):
+            return _clenshaw(c, x) * math.exp(m + hf * x)
+
+        for xa, xb in zip(edges[:-1], edges[1:], strict=True):
+            if xa - xb <= 0 or _clenshaw(dcoef, 0.5 * (xa + xb)) / half \
+                    + _clenshaw(coef, 0.5 * (xa + xb)) <= 0:
+                continue
+            if sig(xb) >= floor:
+                continue
+            x = xa if sig(xa) <= sigma_b else brentq(lambda x: sig(x) - sigma_b, xb, xa,
+                                                     xtol=1e-15, rtol=1e-15)
+            w = mid + half * x
+            for _ in range(3):  # Newton on F itself: dF/dw = F'(V) V from the series
+                xx = (w - mid) / half
+                slope_w = (_clenshaw(dcoef, xx) / half + _clenshaw(coef, xx)) * math.exp(w)
+                step = (float(law.stress(np.array([math.exp(w)]))[0]) - sigma_b) / slope_w
+                if not (math.isfinite(step) and abs(step) < half):
+                    break
+                w -= step
+                if abs(step) < 1e-15 * max(1.0, abs(w)):
+                    break
+            return min(w, w_b)
+        hi = lo
+        h = min(2.0 * h_used, _H_MAX)
+    raise SolverError(f"no quasi-steady state below the fold at V_hat = {math.exp(w_b):.6g}: "
+                      f"the friction law never falls below sigma_hat = {sigma_b:.6g}")
+
+
+def _build_path(law: FrictionLaw, w0: float, t_end: float, at_fold: str = "jump"):
+    """Panels from w0 down until t̂ > t_end, jumping at every fold (at_fold="jump").
+
+    Returns (path, event, x_event, jumps): event is None, "runaway" (F' <= 0
+    at V̂0) or "impasse" (a fold with at_fold="stop"; x on the last panel
+    where F' = 0).
+    """
+    b = _PathBuilder()
+    jumps: list[FoldJump] = []
+    hi, t_hi, h, branch = w0, 0.0, _H_START, 0
     event, x_ev = None, None
     while True:
         lo, coef, h_used = _fit_panel(law, hi, h)
         half = 0.5 * h_used
         dcoef, icoef, fp, dt = _panel_analysis(coef, half, _SIGN_X)
         t_lo = t_hi + dt
-        for key, val in (("hi", hi), ("lo", lo), ("coef", coef), ("dcoef", dcoef),
-                         ("icoef", icoef), ("t_hi", t_hi), ("t_lo", t_lo)):
-            rows[key].append(val)
+        b.add(hi, lo, coef, dcoef, icoef, t_hi, t_lo, branch)
         nonpos = np.nonzero(fp <= 0)[0]
         if nonpos.size:
-            j = int(nonpos[0])
-            if j == 0:
-                x_ev = 1.0
-            else:
-                def fprime(x, dc=dcoef, c=coef, hf=half):
-                    return _clenshaw(dc, x) / hf + _clenshaw(c, x)
-
-                x_ev = brentq(fprime, _SIGN_X[j], _SIGN_X[j - 1], xtol=1e-15, rtol=1e-15)
-            event = "impasse"
-            break
+            x_ev = _fold_root(coef, dcoef, half, int(nonpos[0]))
+            if len(b) == 1 and x_ev == 1.0:
+                return b.path(), "runaway", x_ev, jumps
+            if at_fold == "stop":
+                event = "impasse"
+                break
+            # jump: cut this panel at the fold, then go on from V̂_c
+            w_b = 0.5 * (hi + lo) + half * x_ev
+            t_b = _t_at(coef, icoef, half, t_hi, x_ev)
+            b.pop()
+            if hi - w_b > _W_CUT_MIN:
+                _fit_exact(law, hi, w_b, b, t_hi, branch)
+            sigma_b = float(law.stress(np.array([math.exp(w_b)]))[0])
+            w_c = _slow_branch(law, w_b, sigma_b)
+            jumps.append(FoldJump(t_b, sigma_b, math.exp(w_b), math.exp(w_c)))
+            branch += 1
+            hi, t_hi, h = w_c, t_b, _H_START
+            continue  # at least one panel on the new branch, even past t_end
         if not (t_lo >= t_hi and math.isfinite(t_lo)):
             raise SolverError(f"t(V) decreased on the panel below V_hat = {math.exp(hi):.6g}")
         hi, t_hi = lo, t_lo
         h = min(2.0 * h_used, _H_MAX)
         if t_hi > t_end or hi <= _U_FLOOR:
             break
-    path = _Path(np.array(rows["hi"]), np.array(rows["lo"]), _pad(rows["coef"]),
-                 _pad(rows["dcoef"]), _pad(rows["icoef"]), np.array(rows["t_hi"]),
-                 np.array(rows["t_lo"]))
-    return path, event, x_ev
+    return b.path(), event, x_ev, jumps
+
+
+def _t_at(coef, icoef, half, t_hi, x) -> float:
+    """t̂ at x on one panel (see _t_of_x)."""
+    return float(t_hi + np.sum(coef) - _clenshaw(coef, x)
+                 + half * (np.sum(icoef) - _clenshaw(icoef, x)))
 
 
 def _pad(rows: list[NDArray[np.float64]]) -> NDArray[np.float64]:
@@ -408,11 +575,19 @@ class RelaxationResult(TableResult):
         Pulling velocity before the stop, dimensionless.
     sigma0_hat : float
         Steady stress before the stop, σ̂0(V̂0), dimensionless.
+    branch : ndarray of int
+        Branch of the steady law each row is on: 0 before the first jump, k
+        after the k-th. At a jump the default grid has two rows at the jump
+        time, the first on the old branch (V̂_b), the second on the new (V̂_c).
     event : str
-        How it ended: ``"completed"`` (reached t_end), ``"runaway"`` (V̂0 on
-        a velocity-weakening branch, F'(V̂0) <= 0: the interface slips) or
+        How it ended: ``"completed"`` (reached t_end, through any folds),
+        ``"runaway"`` (V̂0 on a velocity-weakening branch, F'(V̂0) <= 0:
+        the interface slips) or, with ``at_fold="stop"`` only,
         ``"impasse"`` (F' reaches 0 on the way down at ``event_t_hat``,
         ``event_V_hat``).
+    jumps : tuple of FoldJump
+        The jumps of V̂c at folds of the steady law up to t_end, in time
+        order (empty when none).
     event_t_hat, event_V_hat : float
         Time and velocity where it ended (t_end and V̂c(t_end) when
         completed), dimensionless.
@@ -428,6 +603,7 @@ class RelaxationResult(TableResult):
     t_hat: NDArray[np.float64]
     sigma_hat: NDArray[np.float64]
     V_hat: NDArray[np.float64]
+    branch: NDArray[np.int64]
     V0_hat: float
     sigma0_hat: float
     event: str
@@ -435,8 +611,10 @@ class RelaxationResult(TableResult):
     event_V_hat: float
     message: str
     decay_constant: float
+    jumps: tuple[FoldJump, ...]
     law: FrictionLaw = field(repr=False, compare=False)
     _path: _Path = field(repr=False, compare=False)
+    at_fold: str = "jump"
 
     @functools.cached_property
     def _state(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
@@ -455,8 +633,13 @@ class RelaxationResult(TableResult):
     @functools.cached_property
     def tail_amplitude(self) -> float:
         """C in the late-time tail σ̂c ≈ C e^{-t̂/c}, dimensionless."""
-        return _tail_amplitude(self.law, math.log(self.V0_hat), self.sigma0_hat / self.V0_hat,
-                               self.decay_constant)
+        p = self._path
+        last = int(np.flatnonzero(p.branch == p.branch[-1])[0])  # first panel, last branch
+        if last == 0:
+            w_s, g_s = math.log(self.V0_hat), self.sigma0_hat / self.V0_hat
+        else:
+            w_s, g_s = float(p.hi[last]), float(np.sum(p.coef[last]))  # g at x = 1
+        return _tail_amplitude(self.law, w_s, g_s, self.decay_constant, float(p.t_hi[last]))
 
     @property
     def params(self) -> StrongBondParams | None:
@@ -540,13 +723,14 @@ class RelaxationResult(TableResult):
     # -- tables -----------------------------------------------------------------
     def columns(self) -> dict[str, NDArray[np.float64]]:
         return {"t_hat": self.t_hat, "sigma_hat": self.sigma_hat, "V_hat": self.V_hat,
-                "bonds": self.bonds, "strong_bonds": self.strong_bonds}
+                "bonds": self.bonds, "strong_bonds": self.strong_bonds, "branch": self.branch}
 
     def metadata(self) -> dict[str, Any]:
         return {"V0_hat": self.V0_hat, "sigma0_hat": self.sigma0_hat, "event": self.event,
                 "event_t_hat": self.event_t_hat, "event_V_hat": self.event_V_hat,
                 "message": self.message, "decay_constant": self.decay_constant,
-                "tail_amplitude": self.tail_amplitude, **self.law.describe()}
+                "tail_amplitude": self.tail_amplitude, "at_fold": self.at_fold,
+                "jumps": [j.to_dict() for j in self.jumps], **self.law.describe()}
 
     def summary(self, observation_times: tuple[float, ...] = (1.0, 5.0, 20.0),
                 fractions: tuple[float, ...] = (0.5, 0.1)) -> dict[str, Any]:
@@ -571,7 +755,7 @@ class RelaxationResult(TableResult):
 
 def relax(V0_hat: float, params: StrongBondParams | FrictionLaw | None = None,
           t_end: float | None = None, n: int = 1000, *,
-          times: ArrayLike | None = None) -> RelaxationResult:
+          times: ArrayLike | None = None, at_fold: str = "jump") -> RelaxationResult:
     """Quasi-steady stress relaxation after the puller stops (Eqs 43-45).
 
     Parameters
@@ -587,16 +771,24 @@ def relax(V0_hat: float, params: StrongBondParams | FrictionLaw | None = None,
         beyond it (exponential tail).
     n : int
         Points on the output grid: t̂ = 0 and n - 1 geometric from
-        1e-5·t_end, which resolves the fast initial drop and the slow tail.
+        1e-5·t_end, which resolves the fast initial drop and the slow tail;
+        each jump adds two rows at its time (one on either branch).
     times : array_like, optional
         Output times instead of the default grid (t/t*, >= 0, increasing);
-        *t_end* then defaults to the last of them.
+        *t_end* then defaults to the last of them. A row at a jump's time
+        is on the new branch (V̂_c).
+    at_fold : {"jump", "stop"}
+        At a fold of the steady law (a local minimum V̂_b of σ̂0 reached on
+        the way down): ``"jump"`` (default) continues at constant stress on
+        the lower branch from V̂_c (:class:`FoldJump`); ``"stop"`` ends the
+        relaxation there as an ``"impasse"``.
 
     Returns
     -------
     RelaxationResult
-        With ``event`` "completed", "runaway" or "impasse"; an early end
-        keeps the solution up to the event (the grid stops there).
+        With ``event`` "completed" (also through folds), "runaway" or, with
+        ``at_fold="stop"``, "impasse"; an early end keeps the solution up to
+        the event (the grid stops there).
     """
     law = _as_law(params)
     try:
@@ -605,6 +797,9 @@ def relax(V0_hat: float, params: StrongBondParams | FrictionLaw | None = None,
         raise ParameterError(f"V0_hat must be a number; got {V0_hat!r}") from None
     if not (v0 > 0 and math.isfinite(v0)):
         raise ParameterError(f"V0_hat (pulling velocity / V*) must be finite and > 0; got {v0!r}")
+    if at_fold not in AT_FOLD:
+        raise ParameterError(f"at_fold must be one of {', '.join(AT_FOLD)} (what to do at a fold "
+                             f"of the steady law); got {at_fold!r}")
     grid = None
     if times is not None:
         grid = np.asarray(times, dtype=np.float64).ravel()
@@ -627,15 +822,17 @@ def relax(V0_hat: float, params: StrongBondParams | FrictionLaw | None = None,
 
     sigma0 = float(law.stress(np.array([v0]))[0])
     w0 = math.log(v0)
-    path, event, x_ev = _build_path(law, w0, t_end)
-    if event == "impasse" and len(path.hi) == 1 and x_ev == 1.0:
-        event = "runaway"
+    path, event, x_ev, all_jumps = _build_path(law, w0, t_end, at_fold)
+    jumps = tuple(j for j in all_jumps if j.t_hat <= t_end)
+    ctx = (law, path, v0, sigma0, c, jumps, at_fold)
     if event == "runaway":
         slope0 = float(_slope_of_x(path, np.array([0]), np.array([1.0]))[0])
         msg = (f"runaway: V0_hat = {v0:g} is on a velocity-weakening branch "
-               f"(dsigma0/dV = {slope0:.4g} <= 0); the interface slips and the "
-               "quasi-steady model does not apply")
-        return _build(law, path, v0, sigma0, np.array([0.0]), "runaway", 0.0, v0, msg, c)
+               f"(dsigma0/dV = {slope0:.4g} <= 0): steady sliding before the stop is "
+               "unstable for a soft block and the quasi-steady model does not apply; "
+               "the time-dependent model shows what happens instead (`softbond simulate`, "
+               "softbond.simulate)")
+        return _build(ctx, np.array([0.0]), "runaway", 0.0, v0, msg)
     if event == "impasse":
         k = len(path.hi) - 1
         ev_t = float(_t_of_x(path, np.array([k]), np.array([x_ev]))[0])
@@ -644,25 +841,35 @@ def relax(V0_hat: float, params: StrongBondParams | FrictionLaw | None = None,
         if ev_t > t_end:
             event = "completed"
         else:
-            # cut the last panel at the impasse so nothing is evaluated past it
             msg = (f"impasse: dsigma0/dV reaches 0 at V_hat = {ev_v:.10g} (a local minimum "
-                   f"of the friction law) at t_hat = {ev_t:.10g}; the creep velocity would "
-                   "jump and the quasi-steady model cannot go on")
+                   f"of the friction law) at t_hat = {ev_t:.10g}; stopped there as asked "
+                   "(at_fold='stop'; the default at_fold='jump' continues on the slow branch)")
             if grid is None:
                 grid = np.concatenate([[0.0], np.geomspace(1e-5 * ev_t, ev_t, n - 1)])
             else:
                 grid = grid[grid <= ev_t]
-            return _build(law, path, v0, sigma0, grid, "impasse", ev_t, ev_v, msg, c)
+            return _build(ctx, grid, "impasse", ev_t, ev_v, msg)
     if grid is None:
         grid = np.concatenate([[0.0], np.geomspace(1e-5 * t_end, t_end, n - 1)])
+        if jumps:  # a row on either side of each jump
+            tj = np.array([j.t_hat for j in jumps])
+            grid = np.sort(np.concatenate([grid, tj, tj]))
     v_end, _ = _invert(path, c, t_end, np.array([t_end]))
     msg = f"completed: relaxed to t_hat = {t_end:g}"
-    return _build(law, path, v0, sigma0, grid, "completed", t_end, float(v_end[0]), msg, c)
+    if jumps:
+        parts = "; ".join(f"V_hat {j.V_before:.6g} -> {j.V_after:.6g} at t_hat = {j.t_hat:.6g}"
+                          for j in jumps)
+        msg += (f" through {len(jumps)} fold{'s' if len(jumps) > 1 else ''} of the steady "
+                f"law, the creep velocity jumping at constant stress ({parts})")
+    return _build(ctx, grid, "completed", t_end, float(v_end[0]), msg)
 
 
-def _tail_amplitude(law: FrictionLaw, w0: float, g0: float, c: float) -> float:
-    """C in σ̂c ≈ C e^{-t̂/c}: t̂ ≈ A + c ln(V̂0/V̂) as V̂ → 0 with
-    A = g(w0) - c + ∫_{-∞}^{w0} (g(w) - c) dw, so C = c V̂0 e^{A/c}."""
+def _tail_amplitude(law: FrictionLaw, w0: float, g0: float, c: float,
+                    t0: float = 0.0) -> float:
+    """C in σ̂c ≈ C e^{-t̂/c}, on the last branch, which starts at t̂ = t0 from
+    w0 = ln V̂ (V̂0, or V̂_c of the last jump): t̂ ≈ A + c ln(e^{w0}/V̂) as
+    V̂ → 0 with A = t0 + g(w0) - c + ∫_{-∞}^{w0} (g(w) - c) dw, so
+    C = c e^{w0} e^{A/c}."""
     edges = np.concatenate([w0 - np.arange(0, 61) * 0.5, [w0 - 120.0]])
     ua, ub = edges[1:], edges[:-1]
     half = 0.5 * (ub - ua)
@@ -673,21 +880,31 @@ def _tail_amplitude(law: FrictionLaw, w0: float, g0: float, c: float) -> float:
     vals = np.zeros_like(w)
     vals[ok] = law.stress(np.exp(w[ok])) * np.exp(-w[ok]) - c
     integral = float(np.sum(half * (vals @ _GL_W)))
-    a = g0 - c + integral
+    a = t0 + g0 - c + integral
     return math.exp(min(math.log(c) + w0 + a / c, 700.0))
 
 
-def _build(law, path, v0, sigma0, grid, event, ev_t, ev_v, msg, c) -> RelaxationResult:
+def _build(ctx, grid, event, ev_t, ev_v, msg) -> RelaxationResult:
+    law, path, v0, sigma0, c, jumps, at_fold = ctx
+    branch = np.zeros(grid.shape, dtype=np.int64)
     if event == "runaway":
         v, s = np.array([v0]), np.array([sigma0])
     else:
         v, s = _invert(path, c, ev_t, grid)
         at0 = grid == 0
         v[at0], s[at0] = v0, sigma0
+        if jumps:
+            tj = np.array([j.t_hat for j in jumps])
+            branch = np.searchsorted(tj, grid, side="right").astype(np.int64)
+            for k, j in enumerate(jumps):
+                rows = np.flatnonzero(grid == j.t_hat)
+                s[rows] = j.sigma_hat  # the stress is continuous: F(V_c) = F(V_b)
+                if rows.size >= 2:  # the first row at the jump is on the old branch
+                    v[rows[0]], branch[rows[0]] = j.V_before, k
     if not (np.all(np.isfinite(s)) and np.all(np.isfinite(v))):
         raise SolverError("non-finite stress or velocity on the relaxation path")
     return RelaxationResult(
-        t_hat=grid, sigma_hat=s, V_hat=v, V0_hat=v0, sigma0_hat=sigma0, event=event,
-        event_t_hat=float(ev_t), event_V_hat=float(ev_v), message=msg, decay_constant=c,
-        law=law, _path=path,
+        t_hat=grid, sigma_hat=s, V_hat=v, branch=branch, V0_hat=v0, sigma0_hat=sigma0,
+        event=event, event_t_hat=float(ev_t), event_V_hat=float(ev_v), message=msg,
+        decay_constant=c, jumps=jumps, law=law, _path=path, at_fold=at_fold,
     )
