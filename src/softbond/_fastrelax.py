@@ -21,18 +21,30 @@ per curve). Below the grid
 F = cV̂ to 1e-9, so the tail is the exponential σ̂ ∝ e^{-t̂/c}. The tests hold
 this against :func:`softbond.relax` (agreement ~1e-8 relative).
 
-Where t̂ stops increasing along the grid (F' <= 0: a velocity-weakening
-branch) the quasi-steady solution ends: at V̂0 it is a runaway, further down
-an impasse; asking for times past it raises :class:`RelaxationEnded`.
+Where F' <= 0 at V̂0 the quasi-steady solution does not exist (a runaway;
+:class:`RelaxationEnded`). Where F' reaches 0 further down (a fold: a local
+minimum V̂_b of F) the creep velocity jumps at constant stress to the lower
+rising branch, V̂_c < V̂_b with F(V̂_c) = F(V̂_b), and t̂ goes on from there,
+as in :func:`softbond.relax` (MODEL.md "Quasi-steady relaxation"). Both are
+found on the grid's own interpolant: g_h, the cubic Hermite interpolant of
+g in w, gives F = g_h e^w and F' = g_h' + g_h, so V̂_b is the root of that
+F' and V̂_c the crossing of that F, and t̂(w) on each interval is the exact
+integral of the interpolant (a quartic). A curve with a fold is inverted
+by safeguarded Newton steps on that quartic in every interval (w(t̂) has a
+square-root singularity at a fold, which a Hermite interpolant in t̂ cannot
+follow); a curve without one keeps the Hermite interpolant of w(t̂).
+``at_fold="stop"`` ends at the fold instead (an "impasse").
 """
 
 from __future__ import annotations
 
 import math
 
+import numba
 import numpy as np
 from numpy.typing import NDArray
 
+from .errors import SolverError
 from .params import StrongBondParams
 from .steady import steady_stress, zero_velocity_slope
 
@@ -42,8 +54,10 @@ _N = 768
 _W_FLOOR = math.log(1e-9)
 
 
-class RelaxationEnded(Exception):
-    """The quasi-steady relaxation ends (runaway or impasse) before the times asked."""
+class RelaxationEnded(SolverError):
+    """The quasi-steady relaxation ends before the times asked: ``event`` is
+    "runaway" (V̂0 on a velocity-weakening branch) or, with at_fold="stop",
+    "impasse" (a fold), the vocabulary of :func:`softbond.relax`."""
 
     def __init__(self, event: str, t_hat: float, V0_hat: float):
         self.event = event
@@ -53,7 +67,7 @@ class RelaxationEnded(Exception):
 
 
 def relaxation_stress(V0_hat: float, params: StrongBondParams,
-                      t_hat: NDArray[np.float64]) -> NDArray[np.float64]:
+                      t_hat: NDArray[np.float64], *, at_fold: str = "jump") -> NDArray[np.float64]:
     """σ̂c at times *t_hat* (dimensionless, >= 0, increasing) after a stop from *V0_hat*.
 
     Parameters
@@ -64,6 +78,8 @@ def relaxation_stress(V0_hat: float, params: StrongBondParams,
         Model parameters.
     t_hat : ndarray
         Times since the stop, t/t*, dimensionless.
+    at_fold : {"jump", "stop"}
+        At a fold: jump to the slow branch (default) or end in an impasse.
 
     Returns
     -------
@@ -73,11 +89,12 @@ def relaxation_stress(V0_hat: float, params: StrongBondParams,
     Raises
     ------
     RelaxationEnded
-        If a runaway or impasse comes before the last time.
+        If a runaway (or, with at_fold="stop", an impasse) comes before the
+        last time.
     """
     ev = velocity_grid(V0_hat)
     F = np.asarray(steady_stress(ev, params), dtype=np.float64)
-    return relaxation_from_grid(V0_hat, params, t_hat, F)
+    return relaxation_from_grid(V0_hat, params, t_hat, F, at_fold=at_fold)
 
 
 def velocity_grid(V0_hat: float) -> NDArray[np.float64]:
@@ -91,7 +108,7 @@ def velocity_grid(V0_hat: float) -> NDArray[np.float64]:
 
 
 def relaxation_from_grid(V0_hat: float, params: StrongBondParams, t_hat: NDArray[np.float64],
-                         F: NDArray[np.float64]) -> NDArray[np.float64]:
+                         F: NDArray[np.float64], *, at_fold: str = "jump") -> NDArray[np.float64]:
     """As :func:`relaxation_stress`, given F = σ̂0 on :func:`velocity_grid` (V0_hat)."""
     w0 = math.log(V0_hat)
     w = np.linspace(w0, min(_W_FLOOR, w0 - 4.0), _N)
@@ -106,17 +123,19 @@ def relaxation_from_grid(V0_hat: float, params: StrongBondParams, t_hat: NDArray
     t[0] = 0.0
     slope = dg + g  # F'(V) = dt/d(-w)
     t_max = float(t_hat[-1]) if t_hat.size else 0.0
-    bad = np.flatnonzero((np.diff(t) <= 0) | (slope[1:] <= 0))
     if slope[0] <= 0:
         raise RelaxationEnded("runaway", 0.0, V0_hat)
+    bad = np.flatnonzero((np.diff(t) <= 0) | (slope[1:] <= 0))
     if bad.size:
-        j = int(bad[0])
-        if j == 0:
-            raise RelaxationEnded("runaway", 0.0, V0_hat)
-        if t_max >= t[j]:
-            raise RelaxationEnded("impasse", float(t[j]), V0_hat)
-        t, w, F, slope = t[: j + 1], w[: j + 1], F[: j + 1], slope[: j + 1]
-        g, dg = g[: j + 1], dg[: j + 1]
+        grid = _Grid(w, h, g, dg, t)
+        fold = _next_fold(grid, bad, 0, 0.0)
+        if fold is not None:
+            if at_fold == "stop":
+                t_b = grid.time(fold[0], fold[1])
+                if t_max >= t_b:
+                    raise RelaxationEnded("impasse", t_b, V0_hat)
+                return _invert_folded(grid, [(0, 0.0, fold, 0.0)], t_hat, params, F)
+            return _invert_folded(grid, _branches(grid, bad, fold), t_hat, params, F)
     out = np.empty_like(t_hat)
     inside = t_hat <= t[-1]
     if np.any(inside):
@@ -127,6 +146,198 @@ def relaxation_from_grid(V0_hat: float, params: StrongBondParams, t_hat: NDArray
     if np.any(~inside):  # F = c V below the grid: exponential tail
         c = zero_velocity_slope(params)
         out[~inside] = F[-1] * np.exp(-(t_hat[~inside] - t[-1]) / c)
+    return out
+
+
+class _Grid:
+    """The interpolant of one curve: on interval i (nodes i, i+1), s in [0, 1],
+    w = w_i + s h, g_h(s) the cubic Hermite interpolant of g with slopes dg/dw."""
+
+    def __init__(self, w, h, g, dg, t):
+        self.w, self.h, self.g, self.dg, self.t = w, h, g, dg, t
+
+    def parts(self, i, s):
+        """(g_h, dg_h/ds, ∫_0^s g_h du) on interval(s) i at s (arrays or scalars)."""
+        y0, y1 = self.g[i], self.g[i + 1]
+        m0, m1 = self.h * self.dg[i], self.h * self.dg[i + 1]
+        s2 = s * s
+        s3 = s2 * s
+        s4 = s3 * s
+        val = (2 * s3 - 3 * s2 + 1) * y0 + (s3 - 2 * s2 + s) * m0 \
+            + (-2 * s3 + 3 * s2) * y1 + (s3 - s2) * m1
+        der = (6 * s2 - 6 * s) * y0 + (3 * s2 - 4 * s + 1) * m0 \
+            + (-6 * s2 + 6 * s) * y1 + (3 * s2 - 2 * s) * m1
+        integ = (s4 / 2 - s3 + s) * y0 + (s4 / 4 - 2 * s3 / 3 + s2 / 2) * m0 \
+            + (-s4 / 2 + s3) * y1 + (s4 / 4 - s3 / 3) * m1
+        return val, der, integ
+
+    def time(self, i, s):
+        """T(w) = ∫_w^{w0} F' dw' at (i, s) along the unfolded grid."""
+        val, _, integ = self.parts(i, s)
+        return self.t[i] + self.g[i] - val - self.h * integ
+
+    def slope(self, i, s):
+        """F'(V) = dg_h/dw + g_h at (i, s)."""
+        val, der, _ = self.parts(i, s)
+        return der / self.h + val
+
+    def stress(self, i, s):
+        val, _, _ = self.parts(i, s)
+        return val * np.exp(self.w[i] + s * self.h)
+
+
+_S = np.linspace(0.0, 1.0, 17)
+
+
+def _next_fold(grid: _Grid, bad, i0: int, s0: float):
+    """(i, s) of the first root of F' after (i0, s0) on a flagged interval, or None."""
+    from scipy.optimize import brentq
+
+    for i in bad[bad >= i0]:
+        i = int(i)
+        lo = s0 if i == i0 else 0.0
+        ss = lo + (1.0 - lo) * _S
+        f = grid.slope(i, ss)
+        neg = np.flatnonzero(f <= 0)
+        if neg.size == 0:
+            continue
+        k = int(neg[0])
+        if k == 0:
+            return i, lo
+        return i, brentq(lambda s: grid.slope(i, s), ss[k - 1], ss[k], xtol=1e-15, rtol=1e-15)
+    return None
+
+
+def _crossing(grid: _Grid, fold) -> tuple[int, float]:
+    """(i, s) of V̂_c: the first point below the fold where F_h falls below F_h(V̂_b)."""
+    from scipy.optimize import brentq
+
+    i_b, s_b = fold
+    f_b = float(grid.stress(i_b, s_b))
+    floor = f_b * (1.0 - 1e-13)
+    # within the fold's own interval (a narrow N), else at the first node below f_b
+    ss = s_b + (1.0 - s_b) * _S
+    f = grid.stress(i_b, ss)
+    k = np.flatnonzero(f[1:] < floor)
+    if k.size:
+        i, a, b = i_b, ss[int(k[0])], ss[int(k[0]) + 1]
+    else:
+        node = np.flatnonzero(grid.g[i_b + 2:] * np.exp(grid.w[i_b + 2:]) < floor)
+        if node.size == 0:
+            raise SolverError(f"no quasi-steady state below the fold at V_hat = "
+                              f"{math.exp(grid.w[i_b] + s_b * grid.h):.6g} on the grid")
+        i, a, b = i_b + 1 + int(node[0]), 0.0, 1.0
+        ss = np.linspace(0.0, 1.0, 17)
+        f = grid.stress(i, ss)
+        j = int(np.flatnonzero(f < floor)[0])
+        a, b = (ss[j - 1], ss[j]) if j > 0 else (0.0, 0.0)
+    if grid.stress(i, a) - f_b <= 0:
+        return i, a
+    return i, brentq(lambda s: grid.stress(i, s) - f_b, a, b, xtol=1e-15, rtol=1e-15)
+
+
+def _branches(grid: _Grid, bad, fold):
+    """[(i_start, s_start, fold or None, t_offset)] for each branch of the path."""
+    out = []
+    start, offset = (0, 0.0), 0.0
+    while True:
+        out.append((start[0], start[1], fold, offset))
+        if fold is None:
+            return out
+        t_b = offset + grid.time(*fold) - grid.time(*start)
+        start = _crossing(grid, fold)
+        offset = t_b
+        fold = _next_fold(grid, bad, start[0], start[1])
+
+
+def _invert_folded(grid: _Grid, branches, t_hat, params, F):
+    """σ̂c at t_hat on a path with jumps: Newton on the quartic T(s) per interval."""
+    out = np.empty_like(t_hat)
+    done = np.zeros(t_hat.shape, dtype=bool)
+    n_int = grid.w.size - 1
+    for k, (i0, s0, fold, off) in enumerate(branches):
+        i1, s1 = fold if fold is not None else (n_int - 1, 1.0)
+        # nodes of this branch: start point, interior nodes, end point
+        idx = np.arange(i0 + 1, i1 + 1)
+        t0 = off - grid.time(i0, s0)  # t̂ = t0 + T along this branch
+        t_nodes = np.concatenate([[off], t0 + grid.t[idx], [t0 + grid.time(i1, s1)]])
+        sel = ~done & (t_hat <= t_nodes[-1])
+        if not np.any(sel):
+            continue
+        tq = t_hat[sel]
+        j = np.clip(np.searchsorted(t_nodes, tq, side="right") - 1, 0, t_nodes.size - 2)
+        # piece j spans interval i0 + j, s from (s0 if j == 0) to (s1 if last piece)
+        ii = i0 + j
+        lo = np.where(j == 0, s0, 0.0)
+        hi = np.where(ii == i1, s1, 1.0)
+        out[sel] = _newton_stress(grid, ii, lo, hi, tq - t0)
+        done |= sel
+    if np.any(~done):  # F = c V below the grid: exponential tail
+        c = zero_velocity_slope(params)
+        i0, s0, _, off = branches[-1]
+        t_last = off - grid.time(i0, s0) + grid.t[-1]
+        out[~done] = F[-1] * np.exp(-(t_hat[~done] - t_last) / c)
+    return out
+
+
+def _newton_stress(grid: _Grid, i, lo, hi, target):
+    """F_h at the s in [lo, hi] of interval i with T(i, s) = target (T increasing in s)."""
+    return _newton_kernel(grid.w, grid.h, grid.g, grid.dg, grid.t, i.astype(np.int64),
+                          np.ascontiguousarray(lo, dtype=np.float64),
+                          np.ascontiguousarray(hi, dtype=np.float64),
+                          np.ascontiguousarray(target, dtype=np.float64))
+
+
+@numba.njit(cache=True, nogil=True)
+def _parts_scalar(y0, y1, m0, m1, s):
+    s2 = s * s
+    s3 = s2 * s
+    s4 = s3 * s
+    val = (2 * s3 - 3 * s2 + 1) * y0 + (s3 - 2 * s2 + s) * m0 \
+        + (-2 * s3 + 3 * s2) * y1 + (s3 - s2) * m1
+    der = (6 * s2 - 6 * s) * y0 + (3 * s2 - 4 * s + 1) * m0 \
+        + (-6 * s2 + 6 * s) * y1 + (3 * s2 - 2 * s) * m1
+    integ = (s4 / 2 - s3 + s) * y0 + (s4 / 4 - 2 * s3 / 3 + s2 / 2) * m0 \
+        + (-s4 / 2 + s3) * y1 + (s4 / 4 - s3 / 3) * m1
+    return val, der, integ
+
+
+@numba.njit(cache=True, nogil=True)
+def _newton_kernel(w, h, g, dg, t, ii, lo, hi, target):
+    n = target.shape[0]
+    out = np.empty(n)
+    for q in range(n):
+        i = ii[q]
+        y0, y1, m0, m1 = g[i], g[i + 1], h * dg[i], h * dg[i + 1]
+        base = t[i] + y0
+        a, b = lo[q], hi[q]
+        va, _, ia = _parts_scalar(y0, y1, m0, m1, a)
+        vb, _, ib = _parts_scalar(y0, y1, m0, m1, b)
+        ta, tb = base - va - h * ia, base - vb - h * ib
+        s = a
+        if tb > ta:
+            s = a + (b - a) * min(max((target[q] - ta) / (tb - ta), 0.0), 1.0)
+        for _ in range(60):
+            val, der, integ = _parts_scalar(y0, y1, m0, m1, s)
+            r = base - val - h * integ - target[q]
+            if r < 0:
+                a = s
+            elif r > 0:
+                b = s
+            else:
+                break
+            dtds = -der - h * val  # = -h F'(V) >= 0 on a rising branch
+            s_new = 0.5 * (a + b)
+            if dtds > 0:
+                newton = s - r / dtds
+                if a <= newton <= b:
+                    s_new = newton
+            if abs(s_new - s) <= 1e-15 or b - a <= 1e-15:
+                s = s_new
+                break
+            s = s_new
+        val, _, _ = _parts_scalar(y0, y1, m0, m1, s)
+        out[q] = val * math.exp(w[i] + s * h)
     return out
 
 
