@@ -83,3 +83,25 @@ PARAM_SETS = {
 @pytest.fixture(params=list(PARAM_SETS), ids=list(PARAM_SETS))
 def param_set(request):
     return PARAM_SETS[request.param]
+
+
+def mp_closed_stress(V, p: sb.StrongBondParams, dps: int = 30):
+    """σ̂0(V̂) from MODEL.md's closed form in mpmath's E1 and the G1 above
+    (each term in full precision, no scaled functions); independent of softbond."""
+    with mp.workdps(dps):
+        V = mp.mpf(V)
+        lam, t, g = mp.mpf(p.lambda_ws), mp.mpf(p.t_wsw), mp.mpf(p.gamma_hat)
+        u_s = mp.mpf(p.u_w) / mp.mpf(p.u_ws)
+        z = mp.mpf(p.u_w) / V * mp.exp(-g * V)
+        Z = z * mp.exp(V * t)
+        zs = u_s * lam * mp.mpf(p.tau_ws) / V * mp.exp(-g * V / lam)  # u_s/(β V̂) e^{-γ̂V̂/λ}
+        Y = zs * mp.exp(V * t / lam)
+        a = V / lam
+        gw = mp.exp(-(Z - z))
+        e1z, e1Z, e1Y = mp.e1(z), mp.e1(Z), mp.e1(Y)
+        g1z, g1Z, g1Y = (mp_g1(x, dps) for x in (z, Z, Y))
+        i_w = mp.exp(z) * (e1z - e1Z) / V
+        j_w = mp.exp(z) * (g1z - g1Z - mp.log(z) * (e1z - e1Z)) / V**2
+        i_s = gw * mp.exp(Y) * e1Y / a
+        j_s = gw * mp.exp(Y) * (g1Y - mp.log(zs) * e1Y) / a**2
+        return V * (j_w + j_s) / (1 + i_w + i_s)

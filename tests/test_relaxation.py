@@ -74,14 +74,15 @@ def test_exact_law_linear_plus_quadratic():
 
 
 def test_impasse_of_test_law_at_predicted_time():
-    # F' = (V - a)(V - b): from V0 > b the path meets F' = 0 at V = b
+    # F' = (V - a)(V - b): from V0 > b the path meets F' = 0 at V = b (at_fold="stop";
+    # the default jumps there, tests/test_fold.py)
     a, b, V0 = 1.0, 2.0, 4.0
     law = FrictionLaw(lambda v: v**3 / 3 - (a + b) * v**2 / 2 + a * b * v, name="cubic")
 
     def prim(v):
         return v * v / 2 - (a + b) * v + a * b * math.log(v)
 
-    r = sb.relax(V0, law)
+    r = sb.relax(V0, law, at_fold="stop")
     assert r.event == "impasse"
     assert r.event_t_hat == pytest.approx(prim(V0) - prim(b), rel=1e-6, abs=0)
     assert r.event_V_hat == pytest.approx(b, rel=1e-6, abs=0)
@@ -94,10 +95,15 @@ def test_impasse_of_bond_model_gamma_zero():
     # base set, gamma_hat = 0: a local minimum of σ̂0 near V = 0.705
     p = PARAM_SETS["base-gamma0"]
     minimum = next(e for e in sb.steady_extrema(p) if e.kind == "minimum")
-    r = sb.relax(3.0, p)
+    r = sb.relax(3.0, p, at_fold="stop")
     assert r.event == "impasse"
     assert r.event_V_hat == pytest.approx(minimum.V_hat, rel=1e-6, abs=0)
     assert r.event_t_hat == pytest.approx(_t_reference(minimum.V_hat, 3.0, p), rel=1e-6, abs=0)
+    # by default it jumps there and goes on, ending "completed"
+    j = sb.relax(3.0, p)
+    assert j.event == "completed" and len(j.jumps) == 1
+    assert j.jumps[0].V_before == pytest.approx(minimum.V_hat, rel=1e-6, abs=0)
+    assert j.jumps[0].t_hat == pytest.approx(r.event_t_hat, rel=1e-12, abs=0)
 
 
 def test_runaway_base_gamma_zero():
@@ -156,7 +162,8 @@ def test_tables_and_times_argument(tmp_path):
     r = sb.relax(5.0, times=np.linspace(0, 3, 31))
     assert r.t_hat.size == 31 and r.t_hat[0] == 0.0
     df = r.to_dataframe()
-    assert list(df.columns) == ["t_hat", "sigma_hat", "V_hat", "bonds", "strong_bonds"]
+    assert list(df.columns) == ["t_hat", "sigma_hat", "V_hat", "bonds", "strong_bonds",
+                                "branch"]
     r.to_csv(tmp_path / "r.csv")
     back = np.genfromtxt(tmp_path / "r.csv", delimiter=",", names=True)
     assert np.array_equal(back["sigma_hat"], r.sigma_hat)
@@ -177,8 +184,9 @@ def test_random_parameter_sets_never_fail():
             gamma_hat=float(rng.uniform(0, 5)))
         v0 = float(np.exp(rng.uniform(np.log(1e-3), np.log(100))))
         r = sb.relax(v0, p, t_end=20.0, n=40)
-        assert r.event in ("completed", "runaway", "impasse")
+        assert r.event in ("completed", "runaway")  # folds are jumped, never an impasse
         assert np.all(np.isfinite(r.sigma_hat)) and np.all(np.diff(r.sigma_hat) <= 0)
+        assert np.all(np.diff(r.branch) >= 0) and r.branch[-1] == len(r.jumps)
         if r.event == "runaway":
             assert sb.steady_stress_slope(v0, p) <= 1e-9 * sb.steady_stress(v0, p) / v0
 

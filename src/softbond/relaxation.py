@@ -899,6 +899,7 @@ def _build(ctx, grid, event, ev_t, ev_v, msg) -> RelaxationResult:
             for k, j in enumerate(jumps):
                 rows = np.flatnonzero(grid == j.t_hat)
                 s[rows] = j.sigma_hat  # the stress is continuous: F(V_c) = F(V_b)
+                v[rows] = j.V_after
                 if rows.size >= 2:  # the first row at the jump is on the old branch
                     v[rows[0]], branch[rows[0]] = j.V_before, k
     if not (np.all(np.isfinite(s)) and np.all(np.isfinite(v))):
