@@ -63,10 +63,15 @@ class TestFastRelaxation:
         with pytest.raises(RelaxationEnded) as exc:
             relaxation_stress(7.0, p, np.linspace(0, 10, 50))
         assert exc.value.event == "runaway" == relax(7.0, p, t_end=10.0).event
-        r = relax(3.0, p, t_end=10.0)
+        r = relax(3.0, p, t_end=10.0, at_fold="stop")
         with pytest.raises(RelaxationEnded) as exc:
-            relaxation_stress(3.0, p, np.linspace(0, 10, 50))
+            relaxation_stress(3.0, p, np.linspace(0, 10, 50), at_fold="stop")
         assert exc.value.event == "impasse" == r.event
+        assert isinstance(exc.value, sb.SolverError)
+        # by default both engines jump at the fold and agree past it
+        t = np.linspace(0, 10, 50)
+        np.testing.assert_allclose(relaxation_stress(3.0, p, t), relax(3.0, p, t_end=10.0)
+                                   .sigma_at(t), rtol=1e-6)
         assert exc.value.t_hat == pytest.approx(r.event_t_hat, rel=1e-3, abs=0)
         # times before the impasse are fine
         t = np.linspace(0, 0.9 * r.event_t_hat, 20)

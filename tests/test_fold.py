@@ -49,12 +49,12 @@ def _integral(F, v_lo, v_hi):
     return total
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _reference(name):
-    """(V_b, V_c, t_b, F, t_upper(V), t_lower(V)) for relaxation from V̂0 = 5."""
+    """(params, V_b, V_c, t_b, F(V_b), F) for the relaxation from V̂0 = 5, in mpmath."""
     p = FOLD_SETS[name]
     with mp.workdps(DPS):
-        F = functools.lru_cache(maxsize=None)(lambda v: mp_closed_stress(v, p, DPS))
+        F = functools.cache(lambda v: mp_closed_stress(v, p, DPS))
 
         def dF(v):  # central difference at 30 digits: truncation ~1e-14 F'''
             h = v * mp.mpf("1e-7")

@@ -276,14 +276,25 @@ def test_relaxation_decreases_from_sigma0_and_ends_as_the_slope_says(p, v0):
         assert slope0 <= 1e-8 * r.sigma0_hat / v0
         return
     assert slope0 > -1e-8 * r.sigma0_hat / v0
-    # the velocities passed on the way down
-    lo = r.event_V_hat if r.event == "impasse" else float(r.V_hat[-1])
-    grid = np.geomspace(max(lo, 1e-300) * (1 + 1e-6), v0 * (1 - 1e-6), 200)
-    if grid.size and grid[0] < grid[-1]:
-        slopes = sb.steady_stress_slope(grid, p)
-        sig = sb.steady_stress(grid, p)
-        # strengthening all the way down (else the path would have stopped)
-        assert np.all(slopes > -1e-7 * sig / grid)
+    # the velocities passed on the way down, branch by branch (jumps skip the
+    # velocity-weakening stretches between V_c and V_b)
+    ends = [(j.V_before, j.V_after) for j in r.jumps]
+    tops = [v0] + [va for _, va in ends]
+    lows = [vb for vb, _ in ends] + [r.event_V_hat if r.event == "impasse"
+                                     else float(r.V_hat[-1])]
+    for top, lo in zip(tops, lows, strict=True):
+        grid = np.geomspace(max(lo, 1e-300) * (1 + 1e-6), top * (1 - 1e-6), 100)
+        if grid.size and grid[0] < grid[-1]:
+            slopes = sb.steady_stress_slope(grid, p)
+            sig = sb.steady_stress(grid, p)
+            # strengthening all the way down each branch (else it would have jumped)
+            assert np.all(slopes > -1e-7 * sig / grid)
+    for j in r.jumps:
+        # a jump leaves a local minimum of σ̂0 and lands, at the same stress, lower down
+        assert j.V_after < j.V_before
+        assert abs(float(sb.steady_stress_slope(j.V_before, p))) <= \
+            1e-5 * j.sigma_hat / j.V_before
+        assert float(sb.steady_stress(j.V_after, p)) == pytest.approx(j.sigma_hat, rel=1e-10)
     if r.event == "impasse":
         # it stops where the slope vanishes: a local minimum of σ̂0
         sig_ev = float(sb.steady_stress(r.event_V_hat, p))

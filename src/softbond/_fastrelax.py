@@ -204,7 +204,8 @@ def _next_fold(grid: _Grid, bad, i0: int, s0: float):
         k = int(neg[0])
         if k == 0:
             return i, lo
-        return i, brentq(lambda s: grid.slope(i, s), ss[k - 1], ss[k], xtol=1e-15, rtol=1e-15)
+        return i, brentq(lambda s, i=i: grid.slope(i, s), ss[k - 1], ss[k], xtol=1e-15,
+                         rtol=1e-15)
     return None
 
 
@@ -255,7 +256,7 @@ def _invert_folded(grid: _Grid, branches, t_hat, params, F):
     out = np.empty_like(t_hat)
     done = np.zeros(t_hat.shape, dtype=bool)
     n_int = grid.w.size - 1
-    for k, (i0, s0, fold, off) in enumerate(branches):
+    for i0, s0, fold, off in branches:
         i1, s1 = fold if fold is not None else (n_int - 1, 1.0)
         # nodes of this branch: start point, interior nodes, end point
         idx = np.arange(i0 + 1, i1 + 1)

@@ -42,6 +42,7 @@ linear to rounding).
 from __future__ import annotations
 
 import functools
+import itertools
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -393,7 +394,7 @@ def _slow_branch(law: FrictionLaw, w_b: float, sigma_b: float) -> float:
         def sig(x, c=coef, m=mid, hf=half):
             return _clenshaw(c, x) * math.exp(m + hf * x)
 
-        for xa, xb in zip(edges[:-1], edges[1:], strict=True):
+        for xa, xb in itertools.pairwise(edges):
             if xa - xb <= 0 or _clenshaw(dcoef, 0.5 * (xa + xb)) / half \
                     + _clenshaw(coef, 0.5 * (xa + xb)) <= 0:
                 continue
