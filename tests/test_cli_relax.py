@@ -16,7 +16,9 @@ def test_relax_csv_matches_library(tmp_path):
                 "--plot", tmp_path / "r.png")
     assert r.returncode == 0, r.stderr
     data = np.genfromtxt(out, delimiter=",", names=True)
-    assert data.dtype.names == ("t_hat", "sigma_hat", "V_hat", "bonds", "strong_bonds")
+    assert data.dtype.names == ("t_hat", "sigma_hat", "V_hat", "bonds", "strong_bonds",
+                                "branch")
+    assert np.all(data["branch"] == 0) and r.stderr == ""
     assert len(data) == 50 and data["t_hat"][-1] == pytest.approx(10.0)
     # stress on the grid is the steady law at the creep velocity (Eq 44)
     assert np.allclose(data["sigma_hat"], sb.steady_stress(data["V_hat"]), rtol=1e-13)
@@ -33,10 +35,29 @@ def test_relax_runaway_exit_3(tmp_path):
     assert np.atleast_1d(data["t_hat"])[0] == 0.0
 
 
-def test_relax_impasse_exit_3(tmp_path):
-    r = run_cli("relax", "--v0", "3", "--gamma-hat", "0")
+def test_relax_impasse_exit_3_with_at_fold_stop(tmp_path):
+    r = run_cli("relax", "--v0", "3", "--gamma-hat", "0", "--at-fold", "stop")
     assert r.returncode == 3 and "impasse" in r.stderr
-    assert r.stdout.startswith("t_hat,sigma_hat,V_hat,bonds,strong_bonds")
+    assert r.stdout.startswith("t_hat,sigma_hat,V_hat,bonds,strong_bonds,branch")
+
+
+def test_relax_through_a_fold_exit_0_with_a_note(tmp_path):
+    # tau_ws = 0.3 (the paper's Fig 4): used to end "impasse" at t_hat = 0.083, exit 3
+    out = tmp_path / "r.csv"
+    r = run_cli("relax", "--v0", "5", "--tau-ws", "0.3", "--t-end", "10", "--n", "100",
+                "--out", out)
+    assert r.returncode == 0, r.stderr
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and "fold" in lines[0] and "Traceback" not in r.stderr
+    d = np.genfromtxt(out, delimiter=",", names=True)
+    assert len(d) == 102 and d["t_hat"][-1] == pytest.approx(10.0)
+    p = sb.StrongBondParams(tau_ws=0.3)
+    (j,) = sb.relax(5.0, p, t_end=10.0).jumps
+    rows = np.flatnonzero(d["t_hat"] == j.t_hat)
+    assert list(d["branch"][rows]) == [0, 1]
+    assert list(d["V_hat"][rows]) == [j.V_before, j.V_after]
+    assert np.all(np.diff(d["branch"]) >= 0) and d["branch"][-1] == 1
+    assert np.allclose(d["sigma_hat"], sb.steady_stress(d["V_hat"], p), rtol=1e-12)
 
 
 @pytest.mark.parametrize("args,needle", [

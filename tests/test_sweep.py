@@ -34,7 +34,7 @@ V_hat = [0.5, 5.0]
 
 [quantities.relaxation]
 outputs = ["decay_constant", "sigma0_hat", "sigma_c", "time_to_fraction", "event",
-           "event_t_hat", "tail_amplitude"]
+           "event_t_hat", "tail_amplitude", "n_jumps", "first_jump_t_hat"]
 times = [0.0, 1.0, 5.0]
 fractions = [0.5, 0.1]
 """
@@ -169,7 +169,8 @@ def _expected_point(spec: sw.SweepSpec, index: int) -> dict:
     nan = float("nan")
     out.update(decay_constant=r.decay_constant, sigma0_hat=r.sigma0_hat,
                tail_amplitude=r.tail_amplitude, event_t_hat=r.event_t_hat,
-               event=sw.EVENT_CODES[r.event],
+               event=sw.EVENT_CODES[r.event], n_jumps=float(len(r.jumps)),
+               first_jump_t_hat=r.jumps[0].t_hat if r.jumps else -1.0,
                sigma_c=np.array([nan if summ[f"sigma_at_{t:g}"] is None
                                  else summ[f"sigma_at_{t:g}"] for t in q.times]),
                time_to_fraction=np.array([nan if summ[f"time_to_{f:g}"] is None
@@ -188,13 +189,19 @@ def test_grid_equals_point_by_point_calls(tmp_path):
         for name, want in exp.items():
             got = ds[name].isel(idx).values
             assert np.array_equal(got, want, equal_nan=True), (name, idx, got, want)
-    # the grid covers all three ways a relaxation ends
-    assert events == {0, 1, 2}
+    # the grid covers both ways a relaxation ends: folds are jumped, no point is left
+    # as an impasse (it used to be, at gamma_hat = 0, V0 = 2 and 4)
+    assert events == {0, 1}
+    assert ds.attrs["n_runaway"] > 0 and ds.attrs["n_impasse"] == 0
+    jumped = ds.n_jumps.values > 0
+    assert np.any(jumped) and np.all(ds.event.values[jumped] == 0)
+    assert np.all((ds.first_jump_t_hat.values > 0) == jumped)
+    assert np.all(ds.first_jump_t_hat.values[~jumped & (ds.event.values == 0)] == -1.0)
+    assert ds.first_jump_t_hat.attrs["no_jump_value"] == -1.0
     # every masked value is explained by a non-zero event
     for name in ("sigma_c", "time_to_fraction"):
         masked = np.isnan(ds[name]).any(dim=[d for d in ds[name].dims if d not in spec.dims])
         assert not np.any(masked.values & (ds.event.values == 0))
-    assert ds.attrs["n_runaway"] > 0 and ds.attrs["n_impasse"] > 0
 
 
 def test_file_has_fill_values_not_nan_and_round_trips(tmp_path):

@@ -29,8 +29,9 @@ builds an :class:`xarray.Dataset` (one dimension per axis, units and
 long names in the attributes, the spec in the global attributes) and
 writes it to netCDF (h5netcdf engine) atomically.
 
-Points where the relaxation runs away, hits an impasse or the solver fails
-are data, not errors: the ``event`` variable (int8 with CF
+Points where the relaxation runs away or the solver fails are data, not
+errors (a relaxation through a fold of the steady law jumps to the slow
+branch and completes; ``n_jumps`` and ``first_jump_t_hat`` say so): the ``event`` variable (int8 with CF
 ``flag_values``/``flag_meanings``) says what happened and the quantities
 that do not exist there are masked (NaN in memory, ``_FillValue`` in the
 file; the file holds no NaN). Every masked value has a non-zero event
@@ -126,9 +127,20 @@ _RELAX_OUTPUTS = {
     "time_to_fraction": "time t/t* at which sigma_c falls to fraction * sigma0",
     "event": "how the quasi-steady relaxation ended",
     "event_t_hat": "time t/t* of the event (t_end when completed)",
+    "n_jumps": "number of jumps of the creep velocity at folds of the steady law up to t_end",
+    "first_jump_t_hat": "time t/t* of the first jump at a fold of the steady law "
+                        "(-1 where there is none)",
 }
 #: relaxation outputs that need a full relax() call (the others are closed forms)
-_NEEDS_PATH = ("tail_amplitude", "sigma_c", "time_to_fraction", "event", "event_t_hat")
+_NEEDS_PATH = ("tail_amplitude", "sigma_c", "time_to_fraction", "event", "event_t_hat",
+               "n_jumps", "first_jump_t_hat")
+#: first_jump_t_hat where the relaxation passes no fold (a number, so the file holds no NaN
+#: or inf; masked, as every output, only where the solver failed)
+NO_JUMP_T_HAT = -1.0
+#: extra attributes of some variables
+_VARIABLE_ATTRS = {"first_jump_t_hat": {"no_jump_value": NO_JUMP_T_HAT,
+                                        "comment": "-1 where the relaxation passes no fold "
+                                                   "(no jump); a sentinel, not a time"}}
 
 _RESLIDE_OUTPUTS = {
     # spec name = variable name: long name (all but reslide_event have a hold_time dimension)
@@ -900,9 +912,10 @@ def evaluate_point(spec: SweepSpec, index: int) -> dict[str, Any]:
     :func:`softbond.steady_stress` and :func:`softbond.relax` (with
     ``RelaxationResult.sigma_at`` and ``time_to_fraction`` at each time and
     fraction), and one :func:`softbond.slide_hold_slide` call for all the
-    hold times. A value that does not exist (past a runaway or impasse, or
-    the solver failed) is NaN and the ``event`` (``reslide_event``) entry
-    says why.
+    hold times. A value that does not exist (past a runaway, or the solver
+    failed) is NaN and the ``event`` (``reslide_event``) entry says why; a
+    relaxation through a fold jumps and completes (``n_jumps``,
+    ``first_jump_t_hat``, :data:`NO_JUMP_T_HAT` where there is no jump).
 
     Returns
     -------
@@ -931,6 +944,7 @@ def evaluate_point(spec: SweepSpec, index: int) -> dict[str, Any]:
         res: dict[str, Any] = {
             "decay_constant": np.nan, "sigma0_hat": np.nan, "tail_amplitude": np.nan,
             "event_t_hat": np.nan, "event": EVENT_CODES["completed"],
+            "n_jumps": np.nan, "first_jump_t_hat": np.nan,
             "sigma_c": np.full(nt, np.nan), "time_to_fraction": np.full(nf, np.nan)}
         if not q.needs_path:
             if "decay_constant" in q.outputs:
@@ -947,7 +961,8 @@ def evaluate_point(spec: SweepSpec, index: int) -> dict[str, Any]:
             if r is not None:
                 res.update(decay_constant=r.decay_constant, sigma0_hat=r.sigma0_hat,
                            tail_amplitude=r.tail_amplitude, event_t_hat=r.event_t_hat,
-                           event=EVENT_CODES[r.event])
+                           event=EVENT_CODES[r.event], n_jumps=float(len(r.jumps)),
+                           first_jump_t_hat=r.jumps[0].t_hat if r.jumps else NO_JUMP_T_HAT)
                 for i, t in enumerate(q.times):
                     with contextlib.suppress(ParameterError):
                         res["sigma_c"][i] = float(r.sigma_at(t))
@@ -1421,7 +1436,7 @@ class SweepRun:
             arr = flat[name].reshape((*spec.shape, *flat[name].shape[1:]))
             long = _RELAX_OUTPUTS.get(name) or _RESLIDE_OUTPUTS.get(name) or next(
                 ln for (v, ln) in _STEADY_OUTPUTS.values() if v == name)
-            attrs = {"long_name": long, "units": "1"}
+            attrs = {"long_name": long, "units": "1", **_VARIABLE_ATTRS.get(name, {})}
             if name in _FLAG_VARIABLES:
                 codes = _FLAG_VARIABLES[name]
                 attrs = {"long_name": long,

@@ -8,7 +8,7 @@ import sys
 from ..relaxation import relax
 from . import _common
 
-#: exit status when the relaxation ends early (runaway, impasse)
+#: exit status when the relaxation ends early (runaway; impasse with --at-fold stop)
 EXIT_EARLY_END = 3
 
 
@@ -17,8 +17,11 @@ def register(sub) -> None:
         "relax",
         help="stress relaxation after the puller stops (quasi-steady, Eqs 43-45)",
         description="Quasi-steady relaxation: CSV with columns "
-                    "t_hat,sigma_hat,V_hat,bonds,strong_bonds (dimensionless). A relaxation "
-                    "that ends early (runaway, impasse) writes what it has, says why on "
+                    "t_hat,sigma_hat,V_hat,bonds,strong_bonds,branch (dimensionless; branch "
+                    "counts the jumps of the creep velocity at folds of the steady law before "
+                    "each row). A curve that passes a fold jumps to the slow branch and goes "
+                    "on (exit 0, one line on stderr says where). A relaxation that ends early "
+                    "(runaway; impasse with --at-fold stop) writes what it has, says why on "
                     "stderr and exits 3.",
     )
     p.add_argument("--v0", default=None, metavar="V0",
@@ -28,7 +31,12 @@ def register(sub) -> None:
     p.add_argument("--t-end", type=_common.real, default=None, metavar="T",
                    help="last output time t/t* (default max(50, 10c))")
     p.add_argument("--n", type=_common.positive_int, default=1000, metavar="N",
-                   help="number of output times (default 1000)")
+                   help="number of output times (default 1000; each jump adds a row on "
+                        "either side of it)")
+    p.add_argument("--at-fold", choices=("jump", "stop"), default="jump",
+                   help="at a fold of the steady law (a local minimum of sigma0 reached on "
+                        "the way down): jump at constant stress to the slow branch and go on "
+                        "(default), or stop there (an impasse, exit 3)")
     _common.add_param_flags(p)
     _common.add_output_flags(p)
     p.set_defaults(func=run)
@@ -58,7 +66,7 @@ def run(args: argparse.Namespace) -> int:
     _common.check_output_path(args.out)
     _common.check_plot_path(args.plot)
     v0 = _v0_hat(args.v0, system, v0_default)
-    result = relax(v0, params, t_end=args.t_end, n=max(args.n, 2))
+    result = relax(v0, params, t_end=args.t_end, n=max(args.n, 2), at_fold=args.at_fold)
     if args.plot:
         from ..plotting import plot_relaxation
 
@@ -72,4 +80,11 @@ def run(args: argparse.Namespace) -> int:
     if result.ended_early:
         print(f"softbond: {result.message}", file=sys.stderr)
         return EXIT_EARLY_END
+    if result.jumps:
+        parts = "; ".join(f"V_hat {j.V_before:.6g} -> {j.V_after:.6g} at t_hat = {j.t_hat:.6g}"
+                          for j in result.jumps)
+        n = len(result.jumps)
+        print(f"softbond: note: the relaxation passes {n} fold{'s' if n > 1 else ''} of the "
+              f"steady law; the creep velocity jumps at constant stress ({parts}); CSV column "
+              "'branch' says which side each row is on", file=sys.stderr)
     return 0

@@ -27,7 +27,7 @@ def register(sub) -> None:
                     "Dataset to netCDF. By default a LocalCluster with one worker process "
                     "per core runs the chunks; --scheduler uses a running cluster. Finished "
                     "chunks are kept in OUT.parts/ so that an interrupted sweep, run again "
-                    "with the same command, continues where it stopped. Runaway and impasse "
+                    "with the same command, continues where it stopped. Runaway "
                     "points are data (the 'event' variable), not errors.",
     )
     p.add_argument("spec", metavar="SPEC.toml", help="sweep specification (TOML)")
