@@ -1,16 +1,16 @@
-"""The paper's parametric study (its Figs 1-6), computed and checked.
+"""The paper's parametric study (its Figs 1-6), computed and judged.
 
-Each figure relaxes the base set (MODEL.md: V̂0 = 5, u_w = 1, u_ws = 1.5,
-t_wsw = 2, τ_ws = 0.5, λ_ws = 3) with one parameter varied, and the paper
-states a trend for it. :func:`paper_figures` computes the curves;
-:func:`report_markdown` states, per figure, the paper's claim and what the
-model gives (σ̂c at t̂ = 1, 5, 20, the decay constant c, the time to fall to
-10% of σ̂0) and whether the stated trend holds, judged by an explicit rule
-printed beside it.
+Each figure relaxes the base set (docs/model.md §9: V̂0 = 5, u_w = 1,
+u_ws = 1.5, t_wsw = 2, τ_ws = 0.5, λ_ws = 3) with one parameter varied, and
+the paper's text states a trend for it. :func:`paper_figures` computes the
+curves (continued through every fold by the jump to the slow branch) and
+judges each stated trend by an explicit rule on the numbers;
+:func:`report_markdown` writes the claims, the numbers and the verdicts.
 
 γ̂ is not printed for Figs 1-6; the paper's only value, 0.1895 (Fig 7), is
-used. With γ̂ = 0 the base set is velocity weakening above V̂ ≈ 4.5, so
-Fig 1's V̂0 = 9 and 14 would run away.
+used. With γ̂ = 0 the base set is velocity weakening above V̂ ≈ 4.5, so every
+V̂0 = 5 curve starts on the weakening branch and runs away
+(:attr:`PaperFigure.runaways`).
 """
 
 from __future__ import annotations
@@ -20,14 +20,23 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
+import numpy as np
+
 from .params import PAPER_GAMMA_HAT, StrongBondParams
 from .relaxation import RelaxationResult, relax
+from .steady import stress_maximum
 
-__all__ = ["OBSERVATION_TIMES", "GelatinFigure", "PaperFigure", "gelatin_figure",
-           "gelatin_report_markdown", "paper_figures", "report_markdown"]
+__all__ = ["LATE_TIME", "OBSERVATION_TIMES", "T_END", "GelatinFigure", "PaperFigure",
+           "gelatin_figure", "gelatin_report_markdown", "paper_figures", "report_markdown"]
 
+#: Times (t̂) at which the report quotes σ̂c.
 OBSERVATION_TIMES = (1.0, 5.0, 20.0)
-T_END = 25.0
+#: The "late" observation time of the residual-stress verdicts (t̂).
+LATE_TIME = 20.0
+#: End of the output grid of every curve (t̂); also the log-time panels' end.
+T_END = 100.0
+
+HOLDS, PARTLY, FAILS, NOT_SHOWN = "holds", "holds in part", "does not hold", "not shown"
 
 
 @dataclass(frozen=True)
@@ -39,197 +48,378 @@ class PaperFigure:
     number : int
         Figure number in the paper.
     title : str
-        What is varied.
+        What is varied, in plain text.
     claim : str
-        The paper's stated observation.
+        The paper's stated observation (its text, paraphrased closely).
     labels : tuple of str
-        Curve labels (the varied value).
+        Curve labels, plain text (``u_s=0.3``), as in the CSV files.
+    tex_labels : tuple of str
+        The same in mathtext (``$u_s = 0.3$``), for legends.
     results : tuple of RelaxationResult
         The relaxations, dimensionless.
     rule : str
         How the trend is judged from the numbers.
-    holds : bool
-        Whether the model shows the paper's trend by that rule.
+    verdict : str
+        ``"holds"``, ``"holds in part"``, ``"does not hold"``, or ``"not
+        shown"`` when curves run away (no quasi-steady relaxation exists).
+    headline : str
+        The verdict's numbers in one clause (the console line).
     finding : str
-        One sentence on what the model gives.
+        The headline and what explains it, including where the model
+        contradicts the paper's wording.
+    tex_title : str
+        What is varied, in mathtext (figure titles).
     """
 
     number: int
     title: str
     claim: str
     labels: tuple[str, ...]
+    tex_labels: tuple[str, ...]
     results: tuple[RelaxationResult, ...]
     rule: str
-    holds: bool
+    verdict: str
+    headline: str
     finding: str
+    tex_title: str = ""
+
+    @property
+    def holds(self) -> bool:
+        """True when the paper's trend holds in full by :attr:`rule`."""
+        return self.verdict == HOLDS
+
+    @property
+    def runaways(self) -> tuple[str, ...]:
+        """Labels of the curves whose V̂0 is on a velocity-weakening branch."""
+        return tuple(lab for lab, r in zip(self.labels, self.results, strict=True)
+                     if r.event == "runaway")
+
+    @property
+    def relaxed(self) -> tuple[tuple[str, RelaxationResult], ...]:
+        """(mathtext label, result) of the curves that relax (not runaways)."""
+        return tuple((lab, r) for lab, r in zip(self.tex_labels, self.results, strict=True)
+                     if r.event != "runaway")
 
     def long_table(self) -> dict[str, list]:
-        """Long-format columns ``curve,t_hat,sigma_hat`` of every curve."""
-        curve, t, s = [], [], []
+        """Long-format columns ``curve,t_hat,sigma_hat,V_hat,branch`` of every
+        curve that relaxes (branch 0 before the first jump, 1 after it, ...)."""
+        cols: dict[str, list] = {"curve": [], "t_hat": [], "sigma_hat": [], "V_hat": [],
+                                 "branch": []}
         for lab, r in zip(self.labels, self.results, strict=True):
-            curve += [lab] * len(r.t_hat)
-            t += r.t_hat.tolist()
-            s += r.sigma_hat.tolist()
-        return {"curve": curve, "t_hat": t, "sigma_hat": s}
+            if r.event == "runaway":
+                continue
+            cols["curve"] += [lab] * len(r.t_hat)
+            cols["t_hat"] += r.t_hat.tolist()
+            cols["sigma_hat"] += r.sigma_hat.tolist()
+            cols["V_hat"] += r.V_hat.tolist()
+            cols["branch"] += np.asarray(r.branch).tolist()
+        return cols
 
 
-def _sig(r: RelaxationResult, t: float) -> float | None:
-    return r.summary((t,), ())[f"sigma_at_{t:g}"]
+def _g(x: float) -> str:
+    return f"{x:.4g}"
 
 
-def _increasing(xs: list[float | None]) -> bool:
-    return all(a is not None and b is not None and a < b for a, b in itertools.pairwise(xs))
+def _gl(xs) -> str:
+    return ", ".join(_g(x) for x in xs)
+
+
+def _increasing(xs) -> bool:
+    return all(a < b for a, b in itertools.pairwise(xs))
+
+
+def _decreasing(xs) -> bool:
+    return all(a > b for a, b in itertools.pairwise(xs))
+
+
+def _late(rs) -> list[float]:
+    return [float(r.sigma_at(LATE_TIME)) for r in rs]
+
+
+def _c(rs) -> list[float]:
+    return [r.decay_constant for r in rs]
+
+
+def _t10(rs) -> list[float]:
+    return [r.time_to_fraction(0.1) for r in rs]
+
+
+def _judge_fig1(rs):
+    s0, amp, c, late = [r.sigma0_hat for r in rs], [r.tail_amplitude for r in rs], _c(rs), \
+        _late(rs)
+    spread = max(amp) / min(amp) - 1.0
+    same = spread <= 0.1 and max(c) <= min(c) * (1 + 1e-12)
+    verdict = PARTLY if same and _increasing(s0) else FAILS
+    head = (f"the same late level (C within {spread:.1%}, one c = {_g(c[0])}), but it is not "
+            f"non-zero: σ̂(t̂ = {LATE_TIME:g}) = {_gl(late)}, falling on to 0")
+    return verdict, head, (
+        f"σ̂0 rises with V̂0 ({_gl(s0)}), and late on the three curves are one tail "
+        f"C e^(-t̂/c): c = {_g(c[0])} for all (c is set by the bonds at rest, not by V̂0) "
+        f"and C = {_gl(amp)}. The paper's 'same non-zero residual level' is this common "
+        "tail, which decays to zero")
+
+
+def _judge_fig2(rs):
+    late, c = _late(rs), _c(rs)
+    verdict = HOLDS if _increasing(late) and _increasing(c) else FAILS
+    return verdict, (
+        f"as u_s falls, σ̂(t̂ = {LATE_TIME:g}) = {_gl(late)} and the tail's time constant "
+        f"c = {_gl(c)} both grow"), (
+        "stronger strong bonds give a higher and much slower tail (what the paper calls "
+        "the residual stress)")
+
+
+def _judge_fig3(rs):
+    late, c = _late(rs), _c(rs)
+    verdict = HOLDS if _decreasing(late) and _decreasing(c) else FAILS
+    return verdict, (
+        f"as t_wsw rises, σ̂(t̂ = {LATE_TIME:g}) = {_gl(late)} and c = {_gl(c)} both fall"), (
+        "a later weak-to-strong transition leaves fewer strong bonds at rest (a fraction "
+        "e^(-u_w t_wsw) of bonds lives to turn strong), so the tail is lower and faster")
+
+
+def _judge_fig4(rs):
+    c, t10 = _c(rs), _t10(rs)
+    if _increasing(c) and _increasing(t10):
+        return HOLDS, (f"as τ_ws rises, c = {_gl(c)} and the time to fall to 10% of σ̂0, "
+                       f"{_gl(t10)}, both grow"), ""
+    verdict = FAILS
+    head = (f"the opposite: as τ_ws rises from 0.1 to 0.5, c = {_gl(c)} and the time to fall "
+            f"to 10% of σ̂0, t̂ = {_gl(t10)}, fall, so the stress settles sooner, not later")
+    text = ""
+    if _decreasing(c) and _decreasing(t10):
+        text = ("the paper's own explanation (a smaller τ_ws gives stronger bonds, so "
+                "relaxation is harder) predicts what the model shows; the stated "
+                "direction of the trend contradicts it")
+    return verdict, head, text
+
+
+def _judge_fig5(rs):
+    c, t10, amp = _c(rs), _t10(rs), [r.tail_amplitude for r in rs]
+    verdict = HOLDS if _increasing(t10) else FAILS
+    head = (f"the time to fall to 10% of σ̂0, t̂ = {_gl(t10)}, "
+            f"{'grows' if verdict == HOLDS else 'does not grow'} with λ_ws")
+    if max(c) <= min(c) * (1 + 1e-12):
+        text = (f"the tail's rate is the same for all (c = {_g(c[0])}: λ_ws scales the "
+                "force at rupture, and bonds at rest carry none), so any slower settling "
+                f"comes from the tail amplitude C = {_gl(amp)}, not from a slower rate")
+    else:
+        text = f"c = {_gl(c)}"
+    return verdict, head, text
+
+
+def _judge_fig6(rs):
+    r = rs[0]
+    late = float(r.sigma_at(LATE_TIME))
+    ratio = late / r.sigma0_hat
+    verdict = HOLDS if ratio < 1e-3 else FAILS
+    return verdict, (
+        f"σ̂(t̂ = {LATE_TIME:g}) = {late:.3g}, {ratio:.2g} of σ̂0; c = {_g(r.decay_constant)}"), (
+        "the weak-bond value of c is 1/(u_w (1 + u_w)) = 1/2 at u_w = 1. The strong-bond "
+        "curves of Figs 1-5 end the same way, only with a larger c")
+
+
+def _curve(plain: str, tex: str, v0: float, p: StrongBondParams) -> tuple:
+    return plain, tex, v0, p
 
 
 def _specs(gamma_hat: float) -> list[dict[str, Any]]:
     base = StrongBondParams(gamma_hat=gamma_hat)
-    late = OBSERVATION_TIMES[-1]
-
-    def at_late(results):
-        return [_sig(r, late) for r in results]
-
-    def decay(results):
-        return [r.decay_constant for r in results]
-
-    def t10(results):
-        return [r.summary((), (0.1,))["time_to_0.1"] for r in results]
-
     return [
         dict(number=1, title="pulling velocity V0_hat = 5, 9, 14",
-             claim="although the initial stress increases with V0, the stress relaxes to the "
-                   "same non-zero residual level irrespective of V0",
-             curves=[(f"V0_hat={v:g}", v, base) for v in (5.0, 9.0, 14.0)],
-             rule=f"sigma(t={late:g}) of all curves within 10% of each other",
-             judge=lambda rs: (None not in at_late(rs))
-             and max(at_late(rs)) <= 1.1 * min(at_late(rs))),
+             tex_title=r"pulling velocity $\hat V_0$",
+             claim="although the initial stress increases with V̂0, the stress relaxes to the "
+                   "same non-zero residual level irrespective of V̂0",
+             curves=[_curve(f"V0_hat={v:g}", rf"$\hat V_0 = {v:g}$", v, base)
+                     for v in (5.0, 9.0, 14.0)],
+             rule="σ̂0 increases with V̂0 and the late tails C e^(-t̂/c) coincide (one c, C "
+                  "within 10%); 'non-zero' would need σ̂ to stay away from 0 as t̂ grows",
+             judge=_judge_fig1),
         dict(number=2, title="strong rupture factor u_s = 0.66, 0.3, 0.1",
-             claim="the residual stress increases as u_s decreases from 0.66 to 0.1 "
-                   "(stronger bonds)",
-             curves=[(f"u_s={u:g}", 5.0, base.replace(u_s=u)) for u in (0.66, 0.3, 0.1)],
-             rule=f"sigma(t={late:g}) increases as u_s decreases",
-             judge=lambda rs: _increasing(at_late(rs))),
+             tex_title=r"strong-bond rupture factor $u_s$",
+             claim="the residual stress σ̂c increases as u_s decreases from 0.66 to 0.1, "
+                   "because stronger bonds form",
+             curves=[_curve(f"u_s={u:g}", rf"$u_s = {u:g}$", 5.0, base.replace(u_s=u))
+                     for u in (0.66, 0.3, 0.1)],
+             rule=f"σ̂(t̂ = {LATE_TIME:g}) and c increase as u_s decreases",
+             judge=_judge_fig2),
         dict(number=3, title="transition age t_wsw = 1, 1.5, 2",
-             claim="the stress stabilises to a lower residual stress as t_wsw increases "
-                   "from 1 to 2",
-             curves=[(f"t_wsw={t:g}", 5.0, base.replace(t_wsw=t)) for t in (1.0, 1.5, 2.0)],
-             rule=f"sigma(t={late:g}) decreases as t_wsw increases",
-             judge=lambda rs: _increasing(at_late(rs)[::-1])),
+             tex_title=r"weak-to-strong transition age $t_{wsw}$",
+             claim="σ̂c stabilises to a lower residual stress as t_wsw increases from 1 to 2",
+             curves=[_curve(f"t_wsw={t:g}", rf"$t_{{wsw}} = {t:g}$", 5.0,
+                            base.replace(t_wsw=t)) for t in (1.0, 1.5, 2.0)],
+             rule=f"σ̂(t̂ = {LATE_TIME:g}) and c decrease as t_wsw increases",
+             judge=_judge_fig3),
         dict(number=4, title="formation-time ratio tau_ws = 0.1, 0.3, 0.5",
-             claim="stabilisation of the stress takes longer as tau_ws increases "
-                   "(0.1, 0.3, 0.5)",
-             curves=[(f"tau_ws={t:g}", 5.0, base.replace(tau_ws=t)) for t in (0.1, 0.3, 0.5)],
-             rule="the decay constant c increases with tau_ws",
-             judge=lambda rs: _increasing(decay(rs))),
+             tex_title=r"formation-time ratio $\tau_{ws}$",
+             claim="stabilisation of σ̂c takes longer as τ_ws increases (0.1, 0.3, 0.5), "
+                   "owing to the smaller τ_ws giving stronger bonds",
+             curves=[_curve(f"tau_ws={t:g}", rf"$\tau_{{ws}} = {t:g}$", 5.0,
+                            base.replace(tau_ws=t)) for t in (0.1, 0.3, 0.5)],
+             rule="c and the time to fall to 10% of σ̂0 increase with τ_ws",
+             judge=_judge_fig4),
         dict(number=5, title="activation-length ratio lambda_ws = 1, 2, 4",
-             claim="a larger lambda_ws (smaller lambda_s, stronger bonds) takes longer to "
-                   "stabilise to the residual stress",
-             curves=[(f"lambda_ws={x:g}", 5.0, base.replace(lambda_ws=x))
-                     for x in (1.0, 2.0, 4.0)],
-             rule="the time to fall to 10% of sigma0 increases with lambda_ws",
-             judge=lambda rs: _increasing(t10(rs))),
+             tex_title=r"activation-length ratio $\lambda_{ws}$",
+             claim="a larger λ_ws (smaller λ_s, stronger bonds) takes longer to stabilise to "
+                   "the residual stress",
+             curves=[_curve(f"lambda_ws={x:g}", rf"$\lambda_{{ws}} = {x:g}$", 5.0,
+                            base.replace(lambda_ws=x)) for x in (1.0, 2.0, 4.0)],
+             rule="the time to fall to 10% of σ̂0 increases with λ_ws",
+             judge=_judge_fig5),
         dict(number=6, title="weak-bond limit (u_ws = tau_ws = lambda_ws = 1, t_wsw = 0), "
                              "V0_hat = 5",
+             tex_title=r"weak-bond limit ($u_{ws} = \tau_{ws} = \lambda_{ws} = 1$, "
+                       r"$t_{wsw} = 0$)",
              claim="the stress relaxes to zero, as the weak bond model predicts",
-             curves=[("weak-bond limit", 5.0, StrongBondParams.weak_bond(gamma_hat=gamma_hat))],
-             rule=f"sigma(t={late:g}) below 1e-3 of sigma0",
-             judge=lambda rs: (at_late(rs)[0] is not None)
-             and at_late(rs)[0] < 1e-3 * rs[0].sigma0_hat),
+             curves=[_curve("weak-bond limit", r"weak-bond limit, $\hat V_0 = 5$", 5.0,
+                            StrongBondParams.weak_bond(gamma_hat=gamma_hat))],
+             rule=f"σ̂(t̂ = {LATE_TIME:g}) below 1e-3 of σ̂0",
+             judge=_judge_fig6),
     ]
+
+
+def _runaway_finding(labels, results) -> str:
+    parts = []
+    for lab, r in zip(labels, results, strict=True):
+        if r.event != "runaway":
+            continue
+        peak = _peak_below(r)
+        where = (f"past the maximum of σ̂0(V̂) at V̂ = {peak:.4g}" if peak is not None
+                 else "on a branch where σ̂0 falls with V̂")
+        parts.append(f"{lab} (V̂0 = {r.V0_hat:g} {where})")
+    return ("runaway: " + "; ".join(parts) + ". There the steady law is velocity "
+            "weakening, so steady sliding before the stop is itself unstable for a soft "
+            "block and the quasi-steady model has no relaxation to show; the time-dependent "
+            "model (`softbond simulate`) shows the stick-slip instead")
+
+
+def _peak_below(r: RelaxationResult) -> float | None:
+    from .steady import steady_extrema
+
+    p = r.params
+    if p is None:
+        return None
+    peaks = [e.V_hat for e in steady_extrema(p) if e.kind == "maximum" and e.V_hat < r.V0_hat]
+    if peaks:
+        return max(peaks)
+    return float(stress_maximum(p).V_hat)
 
 
 def paper_figures(gamma_hat: float = PAPER_GAMMA_HAT, *, n: int = 400,
                   progress: Callable[[int, int], None] | None = None) -> list[PaperFigure]:
     """Compute the paper's Figs 1-6 and judge each stated trend.
 
+    Every curve is relaxed to t̂ = :data:`T_END`, through any fold (the
+    jump to the slow branch, docs/model.md §6).
+
     Parameters
     ----------
     gamma_hat : float
         Chain friction γ̂ for every curve (dimensionless; default 0.1895).
     n : int
-        Output times per curve, geometric up to t̂ = 25 (plus t̂ = 0).
+        Output times per curve, geometric up to t̂ = T_END (plus t̂ = 0).
     progress : callable, optional
         Called as ``progress(done, total)`` after each figure.
     """
     specs = _specs(gamma_hat)
     out = []
     for i, spec in enumerate(specs, 1):
-        results = tuple(relax(v0, p, t_end=T_END, n=n) for _, v0, p in spec["curves"])
-        holds = bool(spec["judge"](results))
+        results = tuple(relax(v0, p, t_end=T_END, n=n, at_fold="jump")
+                        for _, _, v0, p in spec["curves"])
+        labels = tuple(c[0] for c in spec["curves"])
+        if any(r.event == "runaway" for r in results):
+            verdict, head, detail = NOT_SHOWN, _runaway_finding(labels, results), ""
+        else:
+            verdict, head, detail = spec["judge"](results)
         out.append(PaperFigure(
             number=spec["number"], title=spec["title"], claim=spec["claim"],
-            labels=tuple(lab for lab, _, _ in spec["curves"]), results=results,
-            rule=spec["rule"], holds=holds,
-            finding=_finding(results, tuple(lab for lab, _, _ in spec["curves"])),
+            labels=labels, tex_labels=tuple(c[1] for c in spec["curves"]), results=results,
+            rule=spec["rule"], verdict=verdict, headline=head,
+            finding=f"{head}. {detail[0].upper()}{detail[1:]}" if detail else head,
+            tex_title=spec["tex_title"],
         ))
         if progress:
             progress(i, len(specs))
     return out
 
 
-def _finding(results: tuple[RelaxationResult, ...], labels: tuple[str, ...]) -> str:
-    early = [(lab, r) for lab, r in zip(labels, results, strict=True) if r.ended_early]
-    if early:
-        parts = []
-        for lab, r in early:
-            if r.event == "impasse":
-                parts.append(f"{lab}: impasse at t_hat = {r.event_t_hat:.4g}, V_hat = "
-                             f"{r.event_V_hat:.4g}, a local minimum of sigma0(V) (the steady "
-                             "law is N-shaped: strong bonds give a second friction peak at "
-                             "low V), where the creep velocity would have to jump to the "
-                             "slow branch")
-            else:
-                parts.append(f"{lab}: runaway at V0 (velocity weakening)")
-        return ("; ".join(parts) + "; the quasi-steady model cannot follow these past the "
-                "event, so their late stress is not defined by it")
-    tails = ", ".join(f"{r.decay_constant:.4g}" for r in results)
-    return (f"every curve decays to zero like exp(-t/c) (c = {tails}); what looks like a "
-            "residual plateau on a linear plot is this slow tail")
+def _jumps_cell(r: RelaxationResult) -> str:
+    if not r.jumps:
+        return "none"
+    return "; ".join(f"t̂ = {j.t_hat:.4g}: V̂ {j.V_before:.4g} → {j.V_after:.4g}"
+                     for j in r.jumps)
 
 
-def _fmt(x: float | None) -> str:
-    return "ended" if x is None else f"{x:.4g}"
+def _table(f: PaperFigure) -> list[str]:
+    lines = ["| curve | σ̂0 | σ̂(t̂=1) | σ̂(t̂=5) | σ̂(t̂=20) | c | C | t̂ to 10% σ̂0 | "
+             "jump to the slow branch |", "|---|---|---|---|---|---|---|---|---|"]
+    for lab, r in zip(f.labels, f.results, strict=True):
+        if r.event == "runaway":
+            lines.append(f"| {lab} | {r.sigma0_hat:.4g} | runaway | | | {r.decay_constant:.4g} "
+                         "| | | |")
+            continue
+        s = [float(r.sigma_at(t)) for t in OBSERVATION_TIMES]
+        lines.append(
+            f"| {lab} | {r.sigma0_hat:.4g} | {s[0]:.4g} | {s[1]:.4g} | {s[2]:.4g} | "
+            f"{r.decay_constant:.4g} | {r.tail_amplitude:.4g} | "
+            f"{r.time_to_fraction(0.1):.4g} | {_jumps_cell(r)} |")
+    return lines
 
 
 def report_markdown(figures: list[PaperFigure], gamma_hat: float = PAPER_GAMMA_HAT) -> str:
-    """A Markdown report: per figure, the claim, the numbers and the verdict."""
+    """The Markdown report on Figs 1-6: verdicts, what every curve shares
+    (said once), then per figure the claim, the numbers and the verdict."""
+    n_curves = sum(len(f.results) for f in figures)
+    n_jumped = sum(1 for f in figures for r in f.results if r.jumps)
     lines = [
-        "# The paper's parametric study (Figs 1-6), reproduced by softbond",
+        "# The paper's Figs 1-7, reproduced and judged by softbond",
         "",
-        f"Quasi-steady relaxation (Eqs 43-45) of the base set V0_hat = 5, u_w = 1, u_ws = 1.5, "
-        f"t_wsw = 2, tau_ws = 0.5, lambda_ws = 3, with gamma_hat = {gamma_hat:g}.",
+        "Singh & Juvekar, \"A Strong Bond Model for Stress Relaxation of Soft Solid "
+        "Interfaces\", arXiv:1412.0099. The model as softbond solves it: docs/model.md. "
+        "Figs 1-6 are the paper's parametric study, Fig 7 its gelatin fit in SI units; "
+        "Fig 8, when made, sets the quasi-steady curves against the full time-dependent "
+        "model.",
         "",
-        "gamma_hat is not printed for Figs 1-6; the paper's only value, 0.1895 (its Fig 7), "
-        "is used unless `--gamma-hat` says otherwise. With gamma_hat = 0 the base set is "
-        "velocity weakening above V_hat of about 4.5, so Fig 1's V0_hat = 9 and 14 would "
-        "run away.",
+        "## Verdicts",
         "",
-        "Solved faithfully, the model relaxes to zero for every finite u_s: the late stress "
-        "is C exp(-t_hat/c) with c = lim sigma0/V_hat, which grows as strong bonds "
-        "strengthen. The 'residual stress' of the paper is that slow tail; the numbers a "
-        "paper can quote are the stress at an observation time and the time to fall to a "
-        "fraction of sigma0, given below beside c.",
+        "| Fig | varied | verdict | on the numbers |",
+        "|---|---|---|---|",
+    ]
+    for f in figures:
+        lines.append(f"| {f.number} | {f.title} | **{f.verdict}** | {f.headline} |")
+    lines += [
+        "",
+        "## What every curve shares (said once here)",
+        "",
+        f"- Quasi-steady relaxation (Eqs 43-45) from steady sliding, of the base set "
+        f"V̂0 = 5, u_w = 1, u_ws = 1.5, t_wsw = 2, τ_ws = 0.5, λ_ws = 3 with one parameter "
+        f"varied, γ̂ = {gamma_hat:g}, each of the {n_curves} curves solved to t̂ = {T_END:g}. "
+        "γ̂ is not printed for Figs 1-6; the paper's only value, 0.1895 (its Fig 7), is "
+        "used unless `--gamma-hat` says otherwise. With γ̂ = 0 the base set is velocity "
+        "weakening above V̂ ≈ 4.5, and every V̂0 = 5 curve runs away.",
+        "- **No non-zero residual stress.** Solved faithfully, every curve relaxes to zero: "
+        "late on σ̂c ≈ C e^(-t̂/c), with c = lim σ̂0/V̂ as V̂ → 0, fixed by the bonds at "
+        "rest (it depends on u_w, u_ws, t_wsw, τ_ws but not on V̂0, λ_ws or γ̂). What the "
+        "paper reads as a residual stress is this slow tail; with c up to about 13 it looks "
+        "flat on a linear plot over the paper's time span. Panel (c) of each figure shows "
+        "the tail as a straight line of slope -1/c (dashed: C e^(-t̂/c)). The verdicts "
+        "therefore read 'residual stress' as the stress at a late time (t̂ = "
+        f"{LATE_TIME:g}) and 'stabilisation time' as c and the time to fall to 10% of σ̂0.",
+        f"- **Folds.** {n_jumped} of the {n_curves} curves pass a fold: the stronger-bond "
+        "sets have an N-shaped σ̂0(V̂), and relaxing from V̂0 = 5 the creep velocity "
+        "reaches the local minimum V̂_b of σ̂0 at a finite time. The stress goes on "
+        "falling, and V̂c jumps at constant stress to the slow rising branch, to V̂_c with "
+        "σ̂0(V̂_c) = σ̂0(V̂_b) (docs/model.md, quasi-steady relaxation). The tables give "
+        "each jump; the figures mark it with an open circle. The full model confirms the "
+        "jump (Fig 8).",
+        "- Columns: σ̂c at t̂ = 1, 5, 20; the tail's c and C; the time t̂ at which σ̂c "
+        "falls to 10% of σ̂0; the jumps (t̂, V̂_b → V̂_c). All dimensionless.",
         "",
     ]
     for f in figures:
-        verdict = "**holds**" if f.holds else "**does not hold**"
-        lines += [
-            f"## Fig {f.number}: {f.title}",
-            "",
-            f"*Paper:* {f.claim}.",
-            "",
-            "| curve | sigma0 | sigma(t=1) | sigma(t=5) | sigma(t=20) | c | t to 10% | end |",
-            "|---|---|---|---|---|---|---|---|",
-        ]
-        for lab, r in zip(f.labels, f.results, strict=True):
-            s = r.summary(OBSERVATION_TIMES, (0.1,))
-            lines.append(
-                f"| {lab} | {r.sigma0_hat:.4g} | {_fmt(s['sigma_at_1'])} | "
-                f"{_fmt(s['sigma_at_5'])} | {_fmt(s['sigma_at_20'])} | "
-                f"{r.decay_constant:.4g} | {_fmt(s['time_to_0.1'])} | {r.event} |")
-        if any(r.ended_early for r in f.results):
-            verdict += " (cannot be judged: some curves end early)"
-        lines += ["", f"*Model:* {f.finding}.", "",
-                  f"*Trend* ({f.rule}): {verdict}.", ""]
+        lines += [f"## Fig {f.number}: {f.title}", "", f"*Paper:* {f.claim}.", "",
+                  *_table(f), "", f"*Model:* {f.finding}.", "",
+                  f"*Verdict* ({f.rule}): **{f.verdict}**.", ""]
     return "\n".join(lines)
 
 
@@ -257,60 +447,84 @@ class GelatinFigure:
     sigma_Pa: Any
 
     def table(self) -> dict[str, Any]:
-        """Columns ``curve,t_s,sigma_Pa,t_hat,sigma_hat``."""
+        """Columns ``curve,t_s,sigma_Pa,t_hat,sigma_hat,branch``."""
         n = len(self.t_s)
         return {"curve": ["gelatin-5pct"] * n, "t_s": self.t_s, "sigma_Pa": self.sigma_Pa,
-                "t_hat": self.result.t_hat, "sigma_hat": self.result.sigma_hat}
+                "t_hat": self.result.t_hat, "sigma_hat": self.result.sigma_hat,
+                "branch": self.result.branch}
+
+    @property
+    def verdict(self) -> str:
+        """The checkable part of the paper's Fig 7 claim: are its molecular
+        estimates consistent with its fitted scales?"""
+        return HOLDS if self.experiment.consistency(warn=False).ok else FAILS
 
 
-def gelatin_figure(t_end_s: float = 60.0, n: int = 400) -> GelatinFigure:
+def gelatin_figure(t_end_s: float | None = None, n: int = 400) -> GelatinFigure:
     """Fig 7: the gelatin relaxation in seconds and pascals.
 
     Parameters
     ----------
-    t_end_s : float
-        Last time [s].
+    t_end_s : float, optional
+        Last time [s]; default t̂ = :data:`T_END` in seconds (the window of
+        Figs 1-6).
     n : int
         Output times (t = 0 and n - 1 geometric up to t_end_s).
     """
     from .units import experiment
 
     e = experiment("gelatin-5pct")
-    t_end_hat = float(e.system.time_to_hat(t_end_s))
-    r = relax(e.V0_hat, e.params, t_end=t_end_hat, n=n)
+    t_end_hat = T_END if t_end_s is None else float(e.system.time_to_hat(t_end_s))
+    r = relax(e.V0_hat, e.params, t_end=t_end_hat, n=n, at_fold="jump")
     return GelatinFigure(e, r, e.system.time_from_hat(r.t_hat),
                          e.system.stress_from_hat(r.sigma_hat))
 
 
-def gelatin_report_markdown(fig: GelatinFigure, times_s=(1.0, 10.0, 30.0)) -> str:
+def gelatin_report_markdown(fig: GelatinFigure, times_s=(1.0, 10.0, 30.0, 100.0)) -> str:
     """Markdown section for Fig 7: scales, stresses at observation times, and
     the consistency of the paper's molecular estimates with its scales."""
     e, r, sysm = fig.experiment, fig.result, fig.experiment.system
-    rows = ["| t [s] | t_hat | sigma [Pa] |", "|---|---|---|"]
+    rows = ["| t [s] | t̂ | σ [Pa] | σ/σ0 |", "|---|---|---|---|"]
+    s0 = float(sysm.stress_from_hat(r.sigma0_hat))
     for t in (0.0, *times_s):
         th = float(sysm.time_to_hat(t))
-        if r.ended_early and th > r.event_t_hat:
-            rows.append(f"| {t:g} | {th:.5g} | ended ({r.event}) |")
-            continue
-        rows.append(f"| {t:g} | {th:.5g} | {float(sysm.stress_from_hat(r.sigma_at(th))):.5g} |")
+        s = float(sysm.stress_from_hat(r.sigma_at(th)))
+        rows.append(f"| {t:g} | {th:.5g} | {s:.5g} | {s / s0:.4g} |")
     cons = e.consistency(warn=False)
+    kappa = sysm.kappa if sysm.has_kappa else None
+    jumps = (f"It passes {len(r.jumps)} fold(s): " + _jumps_cell(r) + "."
+             if r.jumps else "It passes no fold.")
     return "\n".join([
         "## Fig 7: gelatin 5% on glass (Baumberger et al. 2003), in SI units",
         "",
-        f"Scales: sigma* = {sysm.sigma_star:g} Pa, V* = {sysm.V_star:g} m/s, "
-        f"K_b = {sysm.K_b:g} Pa/m, so t* = sigma*/(K_b V*) = {sysm.t_star:.4g} s; "
-        f"V0 = {e.V0:g} m/s gives V0_hat = {e.V0_hat:.5g}. Parameters: "
-        + ", ".join(f"{k} = {v:g}" for k, v in e.params.to_dict().items()) + ".",
+        "*Paper:* the model fits the measured relaxation with σ* = 1.77 kPa, "
+        "V* = 2.43e-4 m/s, u_w = 1, γ̂ = 0.1895, u_ws = 1.5, t_wsw = 2.85, τ_ws = 1, "
+        "λ_ws = 2.5, K_b = 230 kPa/m, V0 = 0.37 mm/s, and the molecular estimates it "
+        "derives (τ_w ~ 1 µs, λ_w ~ 1 nm, N0 ~ 1e16 m^-2, M ~ 0.1 mN/m) 'are in the "
+        "expected range'.",
         "",
-        f"Steady stress before the stop {float(sysm.stress_from_hat(r.sigma0_hat)):.5g} Pa; "
-        f"late decay time c t* = {r.decay_constant * sysm.t_star:.4g} s; {r.message}.",
+        f"Scales: t* = σ*/(K_b V*) = {sysm.t_star:.4g} s; V0 = {e.V0:g} m/s gives "
+        f"V̂0 = {e.V0_hat:.5g}. Steady stress before the stop σ0 = {s0:.5g} Pa; late decay "
+        f"time c t* = {r.decay_constant * sysm.t_star:.4g} s (c = {r.decay_constant:.4g}). "
+        f"{jumps}",
         "",
         *rows,
         "",
-        "The paper's molecular estimates against its fitted scales:",
+        "The measured curve is not tabulated in the paper, so the fit itself cannot be "
+        "redone here; what can be checked is the paper's molecular estimates against its "
+        "fitted scales:",
         "",
         "```",
         str(cons),
         "```",
+        "",
+        f"*Verdict* (do the molecular estimates reproduce σ* and V* within 10%?): "
+        f"**{fig.verdict}**"
+        + (". N0 and M are not consistent with σ* and V*; the dimensionless fit does not "
+           "depend on them, but the paper's 'expected range' does" if fig.verdict == FAILS
+           else "") + ".",
+        *(["", f"With the paper's τ_w ~ 1 µs, κ = τ_w/t* ≈ {kappa:.2g}: the bond kinetics "
+              "are far faster than the relaxation, so the quasi-steady model applies."]
+          if kappa else []),
         "",
     ])

@@ -1,4 +1,4 @@
-"""``softbond figures``: the paper's Figs 1-6 with data files and a report."""
+"""``softbond figures``: the paper's Figs 1-7 (and Fig 8) with data files and a report."""
 
 from __future__ import annotations
 
@@ -12,24 +12,40 @@ from ..errors import ParameterError
 from ..params import PAPER_GAMMA_HAT, StrongBondParams
 from . import _common
 
+_EPILOG = """\
+exit status: 0 when every curve relaxed; 1 when some curves run away (their
+V0_hat lies on a velocity-weakening branch of the steady law, as every
+V0_hat = 5 curve does with --gamma-hat 0): those curves are named on stderr
+and in report.md, a figure none of whose curves relaxes is not drawn (no
+empty figures), and everything else is written as usual; 2 on bad arguments
+(nothing written).
+"""
+
 
 def register(sub) -> None:
     p = sub.add_parser(
         "figures",
-        help="reproduce the paper's Figs 1-7: plots, data, report",
-        description="Writes DIR/fig1.png ... fig6.png (the parametric study), their data "
-                    "DIR/fig1.csv ... fig6.csv (long format curve,t_hat,sigma_hat), "
-                    "DIR/fig7.png and fig7.csv (the gelatin relaxation in seconds and "
-                    "pascals) and DIR/report.md stating, per figure, the paper's claim and "
-                    "what the model gives.",
+        help="reproduce the paper's Figs 1-7 (and Fig 8, the full model): plots, data, report",
+        description="Writes DIR/fig1 ... fig6 (the parametric study) as plots and data "
+                    "(figN.csv, long format curve,t_hat,sigma_hat,V_hat,branch), fig7 (the "
+                    "gelatin relaxation in seconds and pascals), fig8 (full-model stops at "
+                    "kappa = 1e-2, 1e-3, 1e-4 against the quasi-steady curve, with "
+                    "fig8.csv holding max |delta sigma|/sigma0 against kappa) and "
+                    "DIR/report.md stating, per figure, the paper's claim, the numbers "
+                    "and the verdict.",
+        epilog=_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("--out", metavar="DIR", default="figures",
                    help="output directory (created if missing; default ./figures)")
     p.add_argument("--gamma-hat", type=_common.real, default=PAPER_GAMMA_HAT, metavar="X",
-                   help="chain friction gamma_hat for every curve (default 0.1895, the "
+                   help="chain friction gamma_hat for Figs 1-6 (default 0.1895, the "
                         "paper's only printed value)")
     p.add_argument("--n", type=_common.positive_int, default=400, metavar="N",
-                   help="output times per curve (default 400)")
+                   help="output times per curve in the CSV files (default 400)")
+    p.add_argument("--format", choices=("png", "pdf", "svg"), default="png",
+                   help="figure file format (default png)")
+    p.add_argument("--full-model", action=argparse.BooleanOptionalAction, default=True,
+                   help="make Fig 8 (three full-model runs, about 10 s; default on)")
     p.set_defaults(func=run)
 
 
@@ -60,36 +76,73 @@ def run(args: argparse.Namespace) -> int:
         raise
 
 
+def _say(text: str) -> None:
+    print(f"softbond figures: {text}", file=sys.stderr, flush=True)
+
+
 def _make(out: Path, args: argparse.Namespace) -> int:
     """Compute and write the figures into the existing directory *out*."""
-    from ..paper import paper_figures, report_markdown
-    from ..plotting import plot_relaxation
+    from ..paper import gelatin_figure, gelatin_report_markdown, paper_figures, report_markdown
+    from ..plotting.paper import plot_paper_figure
 
-    def progress(done: int, total: int) -> None:
-        print(f"softbond figures: {done}/{total} computed", file=sys.stderr, flush=True)
-
-    figs = paper_figures(args.gamma_hat, n=max(args.n, 2), progress=progress)
+    ext = args.format
+    figs = paper_figures(args.gamma_hat, n=max(args.n, 2),
+                         progress=lambda d, t: _say(f"Figs 1-6: {d}/{t} computed"))
+    written = []
     for f in figs:
-        fig = plot_relaxation(list(f.results), f.labels,
-                              title=f"Fig {f.number}: {f.title} "
-                                    rf"($\hat\gamma$ = {args.gamma_hat:g})")
-        _common.save_figure(fig, str(out / f"fig{f.number}.png"))
-        _common.emit_csv(format_csv(f.long_table()), str(out / f"fig{f.number}.csv"))
-    from ..paper import gelatin_figure, gelatin_report_markdown
-
+        relaxed = f.relaxed
+        if relaxed:
+            fig = plot_paper_figure([r for _, r in relaxed], [lab for lab, _ in relaxed],
+                                    title=f"Fig {f.number}: {f.tex_title} "
+                                          rf"($\hat\gamma = {args.gamma_hat:g}$)")
+            _common.save_figure(fig, str(out / f"fig{f.number}.{ext}"))
+            _common.emit_csv(format_csv(f.long_table()), str(out / f"fig{f.number}.csv"))
+            written.append(f"fig{f.number}")
     g7 = gelatin_figure(n=max(args.n, 2))
-    fig = plot_relaxation([g7.result], ["gelatin 5% on glass, V0 = 0.37 mm/s"],
-                          title="Fig 7: gelatin 5% on glass (paper's fitted parameters)",
-                          time_label="time since stop t [s]", stress_label=r"stress $\sigma$ [kPa]",
-                          time_scale=g7.experiment.system.t_star,
-                          stress_scale=g7.experiment.system.sigma_star / 1e3)
-    _common.save_figure(fig, str(out / "fig7.png"))
+    sysm = g7.experiment.system
+    fig = plot_paper_figure([g7.result], [r"gelatin 5% on glass, $V_0 = 0.37$ mm/s"],
+                            title="Fig 7: gelatin 5% on glass (the paper's fitted parameters)",
+                            time_label=r"time since the stop $t$ [s]",
+                            stress_label=r"stress $\sigma$ [kPa]",
+                            time_scale=sysm.t_star, stress_scale=sysm.sigma_star / 1e3)
+    _common.save_figure(fig, str(out / f"fig7.{ext}"))
     _common.emit_csv(format_csv(g7.table()), str(out / "fig7.csv"))
+    written.append("fig7")
     report = report_markdown(figs, args.gamma_hat) + "\n" + gelatin_report_markdown(g7)
+    if args.full_model:
+        report += "\n" + _fig8(out, ext)
+        written.append("fig8")
     _common.emit_csv(report + "\n", str(out / "report.md"))
+    runaway = False
     for f in figs:
-        verdict = "holds" if f.holds else "does not hold"
-        print(f"Fig {f.number} ({f.title}): paper's trend {verdict}", file=sys.stderr)
-    print(f"softbond figures: wrote {out}/fig1..fig7.png/.csv and report.md",
-          file=sys.stderr)
+        _say(f"Fig {f.number} ({f.title}): {f.verdict}: {f.headline}")
+        runaway |= bool(f.runaways)
+    _say(f"Fig 7 (gelatin): molecular estimates against the fitted scales: {g7.verdict}")
+    _say(f"wrote {', '.join(written)} ({ext}, csv) and report.md to {out}")
+    if runaway:
+        names = "; ".join(f"Fig {f.number}: {', '.join(f.runaways)}" for f in figs
+                          if f.runaways)
+        skipped = [f"fig{f.number}" for f in figs if not f.relaxed]
+        _say(f"curves that run away (V0_hat on a velocity-weakening branch of the steady "
+             f"law, so steady sliding before the stop is unstable and there is no "
+             f"quasi-steady relaxation; see `softbond simulate`): {names}"
+             + (f"; not drawn: {', '.join(skipped)}" if skipped else ""))
+        return 1
     return 0
+
+
+def _fig8(out: Path, ext: str) -> str:
+    from ..convergence import full_model_comparison
+    from ..plotting.paper import plot_full_model_comparison
+
+    cmp = full_model_comparison(progress=lambda d, t: _say(f"Fig 8: {d}/{t} full-model runs"))
+    fig = plot_full_model_comparison(
+        cmp, title=r"Fig 8: full model at $\kappa \to 0$ against the quasi-steady "
+                   r"relaxation ($\hat V_0 = 5$, $u_s = 0.3$)")
+    _common.save_figure(fig, str(out / f"fig8.{ext}"))
+    _common.emit_csv(format_csv(cmp.table()), str(out / "fig8.csv"))
+    _common.emit_csv(format_csv(cmp.curves_table()), str(out / "fig8_curves.csv"))
+    dev = ", ".join(f"{d:.3g}" for d in cmp.max_deviation)
+    _say(f"Fig 8 (full model): max |delta sigma|/sigma0 = {dev} at kappa = "
+         + ", ".join(f"{k:g}" for k in cmp.kappas))
+    return cmp.report_markdown()

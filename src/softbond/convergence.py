@@ -1,0 +1,150 @@
+"""The quasi-steady relaxation as the κ → 0 limit of the full model (Fig 8).
+
+The quasi-steady model (Eqs 43-45) assumes the bond population is always in
+its steady state at the current creep velocity (Eq 5). The time-dependent
+model (Eq 3, :func:`softbond.simulate`) makes no such assumption; its one
+extra number is κ = τ_w/t* = K_b/(M N0), the bond kinetics' time against the
+relaxation's. :func:`full_model_comparison` stops steady sliding at V̂0 in the
+full model for several κ and measures how far its stress is from the
+jump-continued quasi-steady curve: max |σ̂_sim − σ̂c|/σ̂0 over t̂ ∈ [0, t_max].
+The distance falls as κ → 0, through the fold too (docs/model.md, "the
+time-dependent model").
+"""
+
+from __future__ import annotations
+
+import itertools
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from .dynamics import Simulation, hold, simulate
+from .params import StrongBondParams
+from .relaxation import RelaxationResult, relax
+
+__all__ = ["FIG8_KAPPAS", "FullModelComparison", "full_model_comparison"]
+
+#: κ values of Fig 8.
+FIG8_KAPPAS = (1e-2, 1e-3, 1e-4)
+
+
+@dataclass(frozen=True)
+class FullModelComparison:
+    """``simulate`` stops at several κ against the quasi-steady relaxation.
+
+    Attributes
+    ----------
+    relaxation : RelaxationResult
+        The quasi-steady (κ → 0) relaxation, continued through folds.
+    simulations : tuple of Simulation
+        Full-model stops from steady sliding at the same V̂0, one per κ
+        (time in τ_w; t̂ = κ · t/τ_w).
+    t_max : float
+        End of the comparison window, t̂ (dimensionless).
+    """
+
+    relaxation: RelaxationResult
+    simulations: tuple[Simulation, ...]
+    t_max: float
+
+    @property
+    def kappas(self) -> tuple[float, ...]:
+        """κ of each simulation, dimensionless."""
+        return tuple(s.kappa for s in self.simulations)
+
+    @property
+    def max_deviation(self) -> tuple[float, ...]:
+        """max |σ̂_sim − σ̂c|/σ̂0 over t̂ ∈ [0, t_max], one per κ (dimensionless)."""
+        q = self.relaxation
+        out = []
+        for s in self.simulations:
+            t = s.t_hat * s.kappa
+            keep = t <= self.t_max
+            d = np.abs(s.sigma_hat[keep] - q.sigma_at(t[keep])) / q.sigma0_hat
+            out.append(float(d.max()))
+        return tuple(out)
+
+    def table(self) -> dict[str, list]:
+        """Columns ``kappa,max_rel_deviation,steps`` (CSV-ready)."""
+        return {"kappa": list(self.kappas), "max_rel_deviation": list(self.max_deviation),
+                "steps": [int(s.stats["steps"]) for s in self.simulations]}
+
+    def report_markdown(self) -> str:
+        """The Fig 8 section of report.md: the table and its verdict."""
+        q, dev = self.relaxation, self.max_deviation
+        p = q.params
+        rows = ["| κ | max \\|σ̂_sim − σ̂c\\|/σ̂0 over t̂ ∈ [0, "
+                f"{self.t_max:g}] | ratio to the previous κ |", "|---|---|---|"]
+        for i, (k, d) in enumerate(zip(self.kappas, dev, strict=True)):
+            ratio = f"{dev[i - 1] / d:.3g}" if i else ""
+            rows.append(f"| {k:g} | {d:.3g} | {ratio} |")
+        falls = all(a > b for a, b in itertools.pairwise(dev))
+        jumps = "; ".join(f"t̂ = {j.t_hat:.4g}, V̂ {j.V_before:.4g} → {j.V_after:.4g}"
+                          for j in q.jumps) or "none"
+        return "\n".join([
+            "## Fig 8: the quasi-steady relaxation against the full time-dependent model",
+            "",
+            f"Steady sliding at V̂0 = {q.V0_hat:g} with u_s = {p.u_s:.3g} (the Fig 2 curve "
+            f"that passes a fold), stopped in the full model (Eq 3, `softbond simulate`) at "
+            f"each κ, against the jump-continued quasi-steady curve (jump: {jumps}). "
+            "Data: fig8.csv (the table), fig8_curves.csv (the curves).",
+            "",
+            *rows,
+            "",
+            f"*Verdict* (the distance falls with κ): **{'holds' if falls else 'does not hold'}**"
+            f"; at κ = {self.kappas[-1]:g} the full model is within {dev[-1]:.2%} of σ̂0 of "
+            "the quasi-steady curve. The full model passes the fold smoothly, with a fast "
+            "drop of V̂ to about the slow-branch value, so the jump is its κ → 0 limit.",
+            "",
+        ])
+
+    def curves_table(self) -> dict[str, list]:
+        """Long columns ``model,kappa,t_hat,sigma_hat,V_hat`` of all curves."""
+        q = self.relaxation
+        keep = q.t_hat <= self.t_max
+        cols: dict[str, list] = {
+            "model": ["quasi-steady"] * int(keep.sum()), "kappa": [0.0] * int(keep.sum()),
+            "t_hat": q.t_hat[keep].tolist(), "sigma_hat": q.sigma_hat[keep].tolist(),
+            "V_hat": q.V_hat[keep].tolist()}
+        for s in self.simulations:
+            t = s.t_hat * s.kappa
+            k = t <= self.t_max
+            n = int(k.sum())
+            cols["model"] += ["full"] * n
+            cols["kappa"] += [s.kappa] * n
+            cols["t_hat"] += t[k].tolist()
+            cols["sigma_hat"] += s.sigma_hat[k].tolist()
+            cols["V_hat"] += s.V_hat[k].tolist()
+        return cols
+
+
+def full_model_comparison(kappas: Sequence[float] = FIG8_KAPPAS, *, V0_hat: float = 5.0,
+                          params: StrongBondParams | None = None, t_max: float = 5.0,
+                          progress: Callable[[int, int], None] | None = None
+                          ) -> FullModelComparison:
+    """Stop steady sliding in the full model at each κ; compare with relax().
+
+    Parameters
+    ----------
+    kappas : sequence of float
+        κ = τ_w/t* values, dimensionless, > 0 (cost grows like 1/κ).
+    V0_hat : float
+        Sliding velocity before the stop, V0/V*, dimensionless.
+    params : StrongBondParams, optional
+        Default: the base set with u_s = 0.3 (γ̂ = 0.1895), whose relaxation
+        passes a fold.
+    t_max : float
+        Comparison window [0, t_max] in t̂ (dimensionless).
+    progress : callable, optional
+        ``progress(done, total)`` after each simulation.
+    """
+    p = StrongBondParams().replace(u_s=0.3) if params is None else params
+    q = relax(V0_hat, p, t_end=t_max, n=600, at_fold="jump")
+    sims = []
+    for i, k in enumerate(kappas, 1):
+        sims.append(simulate([hold(t_max / k)], p, kappa=k, initial="steady",
+                             initial_V_hat=V0_hat))
+        if progress:
+            progress(i, len(kappas))
+    return FullModelComparison(q, tuple(sims), float(t_max))

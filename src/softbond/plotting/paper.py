@@ -1,0 +1,196 @@
+"""Figures of the paper's study fit for print: three panels per figure.
+
+(a) σ̂c against linear t̂ over the span where the stress actually changes;
+(b) σ̂c against log t̂ over one range shared by every figure;
+(c) log σ̂c against linear t̂, where the late tail C e^{-t̂/c} is a straight
+line (drawn dashed, its slope -1/c given).
+
+Colours are the Okabe-Ito palette (safe for colour-blind readers) and each
+curve also has its own line style, so the figures survive greyscale
+printing. A jump through a fold (the creep velocity dropping to the slow
+branch at constant stress, docs/model.md §6) is marked by an open circle.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+
+from ._common import new_figure
+
+__all__ = ["LOG_TIME_RANGE", "OKABE_ITO", "plot_full_model_comparison", "plot_paper_figure"]
+
+#: Okabe & Ito (2008) colours: black, vermillion, blue, bluish green, orange,
+#: reddish purple, sky blue. The first three follow the paper's
+#: black/red/green order with a colour-blind-safe red and a blue for green.
+OKABE_ITO = ("#000000", "#D55E00", "#0072B2", "#009E73", "#E69F00", "#CC79A7", "#56B4E9")
+_DASHES = ("-", "--", "-.", ":", (0, (5, 1, 1, 1, 1, 1)), (0, (1, 1)))
+
+#: The log-time window (t̂) shared by every figure.
+LOG_TIME_RANGE = (1e-4, 1e2)
+
+
+def _style(i: int) -> dict:
+    return {"color": OKABE_ITO[i % len(OKABE_ITO)], "ls": _DASHES[i % len(_DASHES)],
+            "lw": 1.7}
+
+
+def _mark_jumps(ax, r, i, t_scale, s_scale, labelled: list[bool]) -> None:
+    for j in r.jumps:
+        lab = None
+        if not labelled[0]:
+            lab = "jump to the slow branch"
+            labelled[0] = True
+        ax.plot([j.t_hat * t_scale], [j.sigma_hat * s_scale], "o", ms=6, mfc="white",
+                mec=OKABE_ITO[i % len(OKABE_ITO)], mew=1.5, zorder=5, label=lab)
+
+
+def plot_paper_figure(results, labels: Sequence[str], *, title: str | None = None,
+                      linear_t_max: float | None = None,
+                      tail_t_max: float | None = None,
+                      log_time_range: tuple[float, float] = LOG_TIME_RANGE,
+                      time_label: str = r"$\hat t = t/t^*$",
+                      stress_label: str = r"$\hat\sigma_c = \sigma_c/\sigma^*$",
+                      time_scale: float = 1.0, stress_scale: float = 1.0):
+    """One figure of the study: linear time, log time and log stress panels.
+
+    Parameters
+    ----------
+    results : sequence of RelaxationResult
+        Completed relaxations (runaways are left out by the caller).
+    labels : sequence of str
+        Legend entries (mathtext), one per result.
+    title : str, optional
+        Figure title.
+    linear_t_max : float, optional
+        End of panel (a), t̂; default the time by which every curve has fallen
+        to 5% of its σ̂0.
+    tail_t_max : float, optional
+        End of panel (c), t̂; default six decay constants of the slowest tail.
+    log_time_range : (float, float)
+        Panel (b)'s t̂ window (the same for every figure).
+    time_label, stress_label : str
+        Axis quantities; *time_scale* and *stress_scale* multiply t̂ and σ̂c
+        (t* in s and σ* in kPa, say, for a figure in physical units).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    results = list(results)
+    if not results:
+        raise ValueError("plot_paper_figure needs at least one relaxation")
+    ts, ss = time_scale, stress_scale
+    if linear_t_max is None:
+        linear_t_max = max(_time_to(r, 0.05) for r in results)
+    if tail_t_max is None:
+        tail_t_max = max(6.0 * r.decay_constant for r in results)
+    fig, axes = new_figure(3, width=4.1, height=3.4)
+    lin, logt, tail = axes[0]
+    done = [False]
+    slopes: list[float] = []
+    for i, (r, lab) in enumerate(zip(results, labels, strict=True)):
+        st = _style(i)
+        # panel (a): a dense linear grid, evaluated on the exact solution
+        tl = np.linspace(0.0, linear_t_max, 400)
+        lin.plot(tl * ts, np.asarray(r.sigma_at(tl)) * ss, label=lab, **st)
+        # panel (b): log time
+        tg = np.geomspace(*log_time_range, 500)
+        logt.semilogx(tg * ts, np.asarray(r.sigma_at(tg)) * ss, **st)
+        # panel (c): log stress, tail line C e^{-t/c}
+        tt = np.linspace(0.0, tail_t_max, 400)
+        tail.semilogy(tt * ts, np.asarray(r.sigma_at(tt)) * ss, **st)
+        c, amp = r.decay_constant, r.tail_amplitude
+        tail.semilogy(tt * ts, amp * np.exp(-tt / c) * ss, color=st["color"], lw=0.8,
+                      ls=(0, (2, 2)), alpha=0.8)
+        if not any(abs(c / c0 - 1) < 1e-9 for c0 in slopes):  # one label per slope
+            slopes.append(c)
+            k = int(0.72 * len(tt))
+            tail.annotate(rf"slope $-1/c = -{1 / c:.3g}$",
+                          (tt[k] * ts, amp * math.exp(-tt[k] / c) * ss),
+                          textcoords="offset points", xytext=(4, 5), fontsize=7.5,
+                          color=st["color"])
+        for ax in (lin, logt, tail):
+            _mark_jumps(ax, r, i, ts, ss, done if ax is lin else [True])
+    lin.set_xlim(0, linear_t_max * ts)
+    logt.set_xlim(log_time_range[0] * ts, log_time_range[1] * ts)
+    tail.set_xlim(0, tail_t_max * ts)
+    s_max = max(r.sigma0_hat for r in results) * ss
+    s_min = min(float(r.sigma_at(tail_t_max)) for r in results) * ss
+    tail.set_ylim(max(s_min * 0.3, s_max * 1e-12), s_max * 1.6)
+    for ax in (lin, logt):
+        ax.set_ylim(0, s_max * 1.05)
+    for ax, name in ((lin, "(a) linear time"), (logt, "(b) log time"),
+                     (tail, r"(c) tail $C\,e^{-\hat t/c}$ (dashed)")):
+        ax.set_xlabel(time_label)
+        ax.set_ylabel(stress_label)
+        ax.set_title(name, fontsize=10, loc="left")
+        ax.grid(True, which="major", alpha=0.25)
+    lin.legend(frameon=False, fontsize=8.5)
+    if title:
+        fig.suptitle(title, fontsize=11)
+    return fig
+
+
+def _time_to(r, fraction: float) -> float:
+    """t̂ at which *r* falls to *fraction* of σ̂0 (at least one decay constant)."""
+    return max(r.time_to_fraction(fraction), r.decay_constant)
+
+
+def plot_full_model_comparison(comparison, *, title: str | None = None):
+    """Fig 8: ``simulate`` stops at several κ over the jump-continued relaxation.
+
+    Parameters
+    ----------
+    comparison : softbond.paper.FullModelComparison
+        From :func:`softbond.paper.full_model_comparison`.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        (a) σ̂ against t̂ (linear), (b) V̂ against t̂ (log-log) with the fold
+        and the jump, (c) |σ̂_sim - σ̂c|/σ̂0 against t̂.
+    """
+    q = comparison.relaxation
+    fig, axes = new_figure(3, width=4.1, height=3.4)
+    sig, vel, err = axes[0]
+    t_max = comparison.t_max
+    tq = np.linspace(0.0, t_max, 600)
+    sig.plot(tq, q.sigma_at(tq), color="#000000", lw=2.2, label=r"quasi-steady ($\kappa\to 0$)")
+    tv = np.geomspace(1e-4, t_max, 600)
+    vel.loglog(tv, q.V_at(tv), color="#000000", lw=2.2)
+    for k, s in enumerate(comparison.simulations):
+        st = _style(k + 1)
+        st["lw"] = 1.3
+        lab = rf"$\kappa = 10^{{{round(math.log10(s.kappa))}}}$"
+        t = s.t_hat * s.kappa
+        keep = t <= t_max
+        sig.plot(t[keep], s.sigma_hat[keep], label=lab, **st)
+        pos = keep & (t > 0) & (s.V_hat > 0)
+        vel.loglog(t[pos], s.V_hat[pos], **st)
+        e = np.abs(s.sigma_hat[keep] - q.sigma_at(t[keep])) / q.sigma0_hat
+        err.semilogy(t[keep][1:], np.maximum(e[1:], 1e-12), **st)
+    done = [False]
+    for ax in (sig, vel):
+        _mark_jumps(ax, q, 0, 1.0, 1.0, done if ax is sig else [True])
+    for j in q.jumps:
+        vel.plot([j.t_hat, j.t_hat], [j.V_after, j.V_before], color="#000000", lw=1.0,
+                 ls=":")
+    sig.set_xlim(0, t_max)
+    sig.set_ylim(0, q.sigma0_hat * 1.05)
+    vel.set_xlim(1e-4, t_max)
+    err.set_xlim(0, t_max)
+    for ax, ylab, name in ((sig, r"$\hat\sigma$", "(a) stress"),
+                           (vel, r"creep velocity $\hat V_c$", "(b) velocity"),
+                           (err, r"$|\hat\sigma_{\rm sim}-\hat\sigma_c|/\hat\sigma_0$",
+                            "(c) distance to the quasi-steady curve")):
+        ax.set_xlabel(r"$\hat t = t/t^*$")
+        ax.set_ylabel(ylab)
+        ax.set_title(name, fontsize=10, loc="left")
+        ax.grid(True, which="major", alpha=0.25)
+    sig.legend(frameon=False, fontsize=8.5)
+    if title:
+        fig.suptitle(title, fontsize=11)
+    return fig
