@@ -65,6 +65,33 @@ class FullModelComparison:
             out.append(float(d.max()))
         return tuple(out)
 
+    @property
+    def verdict(self) -> str:
+        """``"holds"`` when the distance falls at every step down in κ."""
+        dev = self.max_deviation
+        return "holds" if all(a > b for a, b in itertools.pairwise(dev)) else "does not hold"
+
+    @property
+    def headline(self) -> str:
+        """The verdict's numbers in one clause."""
+        return ("max |σ̂_sim − σ̂c|/σ̂0 over t̂ ∈ [0, " f"{self.t_max:g}] = "
+                + ", ".join(f"{d:.3g}" for d in self.max_deviation) + " at κ = "
+                + ", ".join(f"{k:g}" for k in self.kappas))
+
+    def verdict_row(self) -> tuple[str, str, str, str]:
+        """The row of the report's verdict table."""
+        return ("8", "full model (κ = " + ", ".join(f"{k:g}" for k in self.kappas)
+                + ") against the quasi-steady curve", self.verdict, self.headline)
+
+    def velocity_after_jump(self) -> tuple[float, tuple[float, ...]]:
+        """(t̂, (V̂c quasi-steady, V̂ of each simulation)) at t̂ = twice the
+        first jump's time (or t̂ = 0.1 without a jump): the full model's creep
+        velocity has dropped to the slow branch too."""
+        q = self.relaxation
+        t = 2.0 * q.jumps[0].t_hat if q.jumps else 0.1
+        sims = tuple(float(np.interp(t, s.t_hat * s.kappa, s.V_hat)) for s in self.simulations)
+        return t, (float(q.V_at(t)), *sims)
+
     def table(self) -> dict[str, list]:
         """Columns ``kappa,max_rel_deviation,steps`` (CSV-ready)."""
         return {"kappa": list(self.kappas), "max_rel_deviation": list(self.max_deviation),
@@ -79,7 +106,7 @@ class FullModelComparison:
         for i, (k, d) in enumerate(zip(self.kappas, dev, strict=True)):
             ratio = f"{dev[i - 1] / d:.3g}" if i else ""
             rows.append(f"| {k:g} | {d:.3g} | {ratio} |")
-        falls = all(a > b for a, b in itertools.pairwise(dev))
+        t_v, v = self.velocity_after_jump()
         jumps = "; ".join(f"t̂ = {j.t_hat:.4g}, V̂ {j.V_before:.4g} → {j.V_after:.4g}"
                           for j in q.jumps) or "none"
         return "\n".join([
@@ -92,10 +119,15 @@ class FullModelComparison:
             "",
             *rows,
             "",
-            f"*Verdict* (the distance falls with κ): **{'holds' if falls else 'does not hold'}**"
+            f"The full model passes the fold smoothly: at t̂ = {t_v:.3g}, after the jump, "
+            f"its creep velocity is V̂ = " + ", ".join(f"{x:.3g}" for x in v[1:])
+            + f" (κ as above) against the slow branch's {v[0]:.3g} (and {q.jumps[0].V_before:.3g} "
+            "at the fold), so the jump is the κ → 0 limit of a fast drop."
+            if q.jumps else "The relaxation passes no fold.",
+            "",
+            f"*Verdict* (the distance falls with κ): **{self.verdict}**"
             f"; at κ = {self.kappas[-1]:g} the full model is within {dev[-1]:.2%} of σ̂0 of "
-            "the quasi-steady curve. The full model passes the fold smoothly, with a fast "
-            "drop of V̂ to about the slow-branch value, so the jump is its κ → 0 limit.",
+            "the quasi-steady curve.",
             "",
         ])
 

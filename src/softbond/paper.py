@@ -153,9 +153,9 @@ def _judge_fig1(rs):
     head = (f"the same late level (C within {spread:.1%}, one c = {_g(c[0])}), but it is not "
             f"non-zero: σ̂(t̂ = {LATE_TIME:g}) = {_gl(late)}, falling on to 0")
     return verdict, head, (
-        f"σ̂0 rises with V̂0 ({_gl(s0)}), and late on the three curves are one tail "
-        f"C e^(-t̂/c): c = {_g(c[0])} for all (c is set by the bonds at rest, not by V̂0) "
-        f"and C = {_gl(amp)}. The paper's 'same non-zero residual level' is this common "
+        f"The initial stress σ̂0 = {_gl(s0)} rises with V̂0, as the paper says; late on the "
+        f"curves share one tail C e^(-t̂/c), since c is set by the bonds at rest, not by V̂0 "
+        f"(C = {_gl(amp)}). The paper's 'same non-zero residual level' is this common "
         "tail, which decays to zero")
 
 
@@ -165,7 +165,7 @@ def _judge_fig2(rs):
     return verdict, (
         f"as u_s falls, σ̂(t̂ = {LATE_TIME:g}) = {_gl(late)} and the tail's time constant "
         f"c = {_gl(c)} both grow"), (
-        "stronger strong bonds give a higher and much slower tail (what the paper calls "
+        "Stronger strong bonds give a higher and much slower tail (what the paper calls "
         "the residual stress)")
 
 
@@ -174,7 +174,7 @@ def _judge_fig3(rs):
     verdict = HOLDS if _decreasing(late) and _decreasing(c) else FAILS
     return verdict, (
         f"as t_wsw rises, σ̂(t̂ = {LATE_TIME:g}) = {_gl(late)} and c = {_gl(c)} both fall"), (
-        "a later weak-to-strong transition leaves fewer strong bonds at rest (a fraction "
+        "A later weak-to-strong transition leaves fewer strong bonds at rest (a fraction "
         "e^(-u_w t_wsw) of bonds lives to turn strong), so the tail is lower and faster")
 
 
@@ -188,7 +188,7 @@ def _judge_fig4(rs):
             f"to 10% of σ̂0, t̂ = {_gl(t10)}, fall, so the stress settles sooner, not later")
     text = ""
     if _decreasing(c) and _decreasing(t10):
-        text = ("the paper's own explanation (a smaller τ_ws gives stronger bonds, so "
+        text = ("The paper's own explanation (a smaller τ_ws gives stronger bonds, so "
                 "relaxation is harder) predicts what the model shows; the stated "
                 "direction of the trend contradicts it")
     return verdict, head, text
@@ -200,11 +200,11 @@ def _judge_fig5(rs):
     head = (f"the time to fall to 10% of σ̂0, t̂ = {_gl(t10)}, "
             f"{'grows' if verdict == HOLDS else 'does not grow'} with λ_ws")
     if max(c) <= min(c) * (1 + 1e-12):
-        text = (f"the tail's rate is the same for all (c = {_g(c[0])}: λ_ws scales the "
+        text = (f"The tail's rate is the same for all (c = {_g(c[0])}: λ_ws scales the "
                 "force at rupture, and bonds at rest carry none), so any slower settling "
                 f"comes from the tail amplitude C = {_gl(amp)}, not from a slower rate")
     else:
-        text = f"c = {_gl(c)}"
+        text = f"The tails' time constants: c = {_gl(c)}"
     return verdict, head, text
 
 
@@ -214,8 +214,8 @@ def _judge_fig6(rs):
     ratio = late / r.sigma0_hat
     verdict = HOLDS if ratio < 1e-3 else FAILS
     return verdict, (
-        f"σ̂(t̂ = {LATE_TIME:g}) = {late:.3g}, {ratio:.2g} of σ̂0; c = {_g(r.decay_constant)}"), (
-        "the weak-bond value of c is 1/(u_w (1 + u_w)) = 1/2 at u_w = 1. The strong-bond "
+        f"σ̂(t̂ = {LATE_TIME:g}) = {late:.3g} ({ratio:.2g} σ̂0), c = {_g(r.decay_constant)}"), (
+        "The weak-bond value of c is 1/(u_w (1 + u_w)) = 1/2 at u_w = 1. The strong-bond "
         "curves of Figs 1-5 end the same way, only with a larger c")
 
 
@@ -226,7 +226,7 @@ def _curve(plain: str, tex: str, v0: float, p: StrongBondParams) -> tuple:
 def _specs(gamma_hat: float) -> list[dict[str, Any]]:
     base = StrongBondParams(gamma_hat=gamma_hat)
     return [
-        dict(number=1, title="pulling velocity V0_hat = 5, 9, 14",
+        dict(number=1, title="pulling velocity V̂0 = 5, 9, 14",
              tex_title=r"pulling velocity $\hat V_0$",
              claim="although the initial stress increases with V̂0, the stress relaxes to the "
                    "same non-zero residual level irrespective of V̂0",
@@ -250,7 +250,7 @@ def _specs(gamma_hat: float) -> list[dict[str, Any]]:
                             base.replace(t_wsw=t)) for t in (1.0, 1.5, 2.0)],
              rule=f"σ̂(t̂ = {LATE_TIME:g}) and c decrease as t_wsw increases",
              judge=_judge_fig3),
-        dict(number=4, title="formation-time ratio tau_ws = 0.1, 0.3, 0.5",
+        dict(number=4, title="formation-time ratio τ_ws = 0.1, 0.3, 0.5",
              tex_title=r"formation-time ratio $\tau_{ws}$",
              claim="stabilisation of σ̂c takes longer as τ_ws increases (0.1, 0.3, 0.5), "
                    "owing to the smaller τ_ws giving stronger bonds",
@@ -258,7 +258,7 @@ def _specs(gamma_hat: float) -> list[dict[str, Any]]:
                             base.replace(tau_ws=t)) for t in (0.1, 0.3, 0.5)],
              rule="c and the time to fall to 10% of σ̂0 increase with τ_ws",
              judge=_judge_fig4),
-        dict(number=5, title="activation-length ratio lambda_ws = 1, 2, 4",
+        dict(number=5, title="activation-length ratio λ_ws = 1, 2, 4",
              tex_title=r"activation-length ratio $\lambda_{ws}$",
              claim="a larger λ_ws (smaller λ_s, stronger bonds) takes longer to stabilise to "
                    "the residual stress",
@@ -266,8 +266,7 @@ def _specs(gamma_hat: float) -> list[dict[str, Any]]:
                             base.replace(lambda_ws=x)) for x in (1.0, 2.0, 4.0)],
              rule="the time to fall to 10% of σ̂0 increases with λ_ws",
              judge=_judge_fig5),
-        dict(number=6, title="weak-bond limit (u_ws = tau_ws = lambda_ws = 1, t_wsw = 0), "
-                             "V0_hat = 5",
+        dict(number=6, title="weak-bond limit (u_ws = τ_ws = λ_ws = 1, t_wsw = 0), V̂0 = 5",
              tex_title=r"weak-bond limit ($u_{ws} = \tau_{ws} = \lambda_{ws} = 1$, "
                        r"$t_{wsw} = 0$)",
              claim="the stress relaxes to zero, as the weak bond model predicts",
@@ -335,7 +334,7 @@ def paper_figures(gamma_hat: float = PAPER_GAMMA_HAT, *, n: int = 400,
             number=spec["number"], title=spec["title"], claim=spec["claim"],
             labels=labels, tex_labels=tuple(c[1] for c in spec["curves"]), results=results,
             rule=spec["rule"], verdict=verdict, headline=head,
-            finding=f"{head}. {detail[0].upper()}{detail[1:]}" if detail else head,
+            finding=f"{head}. {detail}" if detail else head,
             tex_title=spec["tex_title"],
         ))
         if progress:
@@ -366,9 +365,13 @@ def _table(f: PaperFigure) -> list[str]:
     return lines
 
 
-def report_markdown(figures: list[PaperFigure], gamma_hat: float = PAPER_GAMMA_HAT) -> str:
+def report_markdown(figures: list[PaperFigure], gamma_hat: float = PAPER_GAMMA_HAT,
+                    more_verdicts: tuple[tuple[str, str, str, str], ...] = ()) -> str:
     """The Markdown report on Figs 1-6: verdicts, what every curve shares
-    (said once), then per figure the claim, the numbers and the verdict."""
+    (said once), then per figure the claim, the numbers and the verdict.
+
+    *more_verdicts* adds rows ``(fig, what, verdict, headline)`` to the
+    verdict table (Figs 7 and 8, whose sections follow the report)."""
     n_curves = sum(len(f.results) for f in figures)
     n_jumped = sum(1 for f in figures for r in f.results if r.jumps)
     lines = [
@@ -376,9 +379,9 @@ def report_markdown(figures: list[PaperFigure], gamma_hat: float = PAPER_GAMMA_H
         "",
         "Singh & Juvekar, \"A Strong Bond Model for Stress Relaxation of Soft Solid "
         "Interfaces\", arXiv:1412.0099. The model as softbond solves it: docs/model.md. "
-        "Figs 1-6 are the paper's parametric study, Fig 7 its gelatin fit in SI units; "
-        "Fig 8, when made, sets the quasi-steady curves against the full time-dependent "
-        "model.",
+        "Figs 1-6 are the paper's parametric study, Fig 7 its gelatin fit in SI units"
+        + ("; Fig 8 sets the quasi-steady relaxation against the full time-dependent model."
+           if any(row[0] == "8" for row in more_verdicts) else "."),
         "",
         "## Verdicts",
         "",
@@ -386,7 +389,9 @@ def report_markdown(figures: list[PaperFigure], gamma_hat: float = PAPER_GAMMA_H
         "|---|---|---|---|",
     ]
     for f in figures:
-        lines.append(f"| {f.number} | {f.title} | **{f.verdict}** | {f.headline} |")
+    rows = [(str(f.number), f.title, f.verdict, f.headline) for f in figures]
+    for num, what, verdict, head in (*rows, *more_verdicts):
+        lines.append(f"| {num} | {what} | **{verdict}** | {head.replace('|', chr(92) + '|')} |")
     lines += [
         "",
         "## What every curve shares (said once here)",
@@ -458,6 +463,19 @@ class GelatinFigure:
         """The checkable part of the paper's Fig 7 claim: are its molecular
         estimates consistent with its fitted scales?"""
         return HOLDS if self.experiment.consistency(warn=False).ok else FAILS
+
+    @property
+    def headline(self) -> str:
+        """The verdict's numbers in one clause."""
+        bad = self.experiment.consistency(warn=False).mismatches
+        if not bad:
+            return "the molecular estimates reproduce the fitted scales"
+        return ("the molecular estimates miss the fitted scales: "
+                + ", ".join(f"{c.quantity} by {c.ratio:.3g}x" for c in bad))
+
+    def verdict_row(self) -> tuple[str, str, str, str]:
+        """The row of the report's verdict table."""
+        return ("7", "gelatin 5% on glass, SI units", self.verdict, self.headline)
 
 
 def gelatin_figure(t_end_s: float | None = None, n: int = 400) -> GelatinFigure:

@@ -108,16 +108,21 @@ def _make(out: Path, args: argparse.Namespace) -> int:
     _common.save_figure(fig, str(out / f"fig7.{ext}"))
     _common.emit_csv(format_csv(g7.table()), str(out / "fig7.csv"))
     written.append("fig7")
-    report = report_markdown(figs, args.gamma_hat) + "\n" + gelatin_report_markdown(g7)
+    rows, tail = [g7.verdict_row()], [gelatin_report_markdown(g7)]
     if args.full_model:
-        report += "\n" + _fig8(out, ext)
+        cmp = _fig8(out, ext)
+        rows.append(cmp.verdict_row())
+        tail.append(cmp.report_markdown())
         written.append("fig8")
+    report = "\n".join([report_markdown(figs, args.gamma_hat, tuple(rows)), *tail])
     _common.emit_csv(report + "\n", str(out / "report.md"))
     runaway = False
     for f in figs:
         _say(f"Fig {f.number} ({f.title}): {f.verdict}: {f.headline}")
         runaway |= bool(f.runaways)
-    _say(f"Fig 7 (gelatin): molecular estimates against the fitted scales: {g7.verdict}")
+    _say(f"Fig 7 (gelatin): {g7.verdict}: {g7.headline}")
+    if args.full_model:
+        _say(f"Fig 8 (full model): {cmp.verdict}: {cmp.headline}")
     _say(f"wrote {', '.join(written)} ({ext}, csv) and report.md to {out}")
     if runaway:
         names = "; ".join(f"Fig {f.number}: {', '.join(f.runaways)}" for f in figs
@@ -131,7 +136,7 @@ def _make(out: Path, args: argparse.Namespace) -> int:
     return 0
 
 
-def _fig8(out: Path, ext: str) -> str:
+def _fig8(out: Path, ext: str):
     from ..convergence import full_model_comparison
     from ..plotting.paper import plot_full_model_comparison
 
@@ -142,7 +147,4 @@ def _fig8(out: Path, ext: str) -> str:
     _common.save_figure(fig, str(out / f"fig8.{ext}"))
     _common.emit_csv(format_csv(cmp.table()), str(out / "fig8.csv"))
     _common.emit_csv(format_csv(cmp.curves_table()), str(out / "fig8_curves.csv"))
-    dev = ", ".join(f"{d:.3g}" for d in cmp.max_deviation)
-    _say(f"Fig 8 (full model): max |delta sigma|/sigma0 = {dev} at kappa = "
-         + ", ".join(f"{k:g}" for k in cmp.kappas))
-    return cmp.report_markdown()
+    return cmp

@@ -28,6 +28,9 @@ __all__ = ["LOG_TIME_RANGE", "OKABE_ITO", "plot_full_model_comparison", "plot_pa
 OKABE_ITO = ("#000000", "#D55E00", "#0072B2", "#009E73", "#E69F00", "#CC79A7", "#56B4E9")
 _DASHES = ("-", "--", "-.", ":", (0, (5, 1, 1, 1, 1, 1)), (0, (1, 1)))
 
+#: Lowest stress of the log-stress panel, as a fraction of the largest σ̂0.
+_TAIL_FLOOR = 1e-7
+
 #: The log-time window (t̂) shared by every figure.
 LOG_TIME_RANGE = (1e-4, 1e2)
 
@@ -107,10 +110,13 @@ def plot_paper_figure(results, labels: Sequence[str], *, title: str | None = Non
                       ls=(0, (2, 2)), alpha=0.8)
         if not any(abs(c / c0 - 1) < 1e-9 for c0 in slopes):  # one label per slope
             slopes.append(c)
-            k = int(0.72 * len(tt))
+            # label where the line is still well inside the window
+            y_lab = _TAIL_FLOOR * 30 * 10 ** (1.5 * (len(slopes) - 1)) * r.sigma0_hat
+            t_in = c * math.log(amp / y_lab)
+            t_lab = min(0.62 * tail_t_max, max(t_in, 0.05 * tail_t_max))
             tail.annotate(rf"slope $-1/c = -{1 / c:.3g}$",
-                          (tt[k] * ts, amp * math.exp(-tt[k] / c) * ss),
-                          textcoords="offset points", xytext=(4, 5), fontsize=7.5,
+                          (t_lab * ts, amp * math.exp(-t_lab / c) * ss),
+                          textcoords="offset points", xytext=(5, 4), fontsize=7.5,
                           color=st["color"])
         for ax in (lin, logt, tail):
             _mark_jumps(ax, r, i, ts, ss, done if ax is lin else [True])
@@ -119,7 +125,7 @@ def plot_paper_figure(results, labels: Sequence[str], *, title: str | None = Non
     tail.set_xlim(0, tail_t_max * ts)
     s_max = max(r.sigma0_hat for r in results) * ss
     s_min = min(float(r.sigma_at(tail_t_max)) for r in results) * ss
-    tail.set_ylim(max(s_min * 0.3, s_max * 1e-12), s_max * 1.6)
+    tail.set_ylim(max(s_min * 0.3, s_max * _TAIL_FLOOR), s_max * 1.6)
     for ax in (lin, logt):
         ax.set_ylim(0, s_max * 1.05)
     for ax, name in ((lin, "(a) linear time"), (logt, "(b) log time"),
@@ -128,10 +134,18 @@ def plot_paper_figure(results, labels: Sequence[str], *, title: str | None = Non
         ax.set_ylabel(stress_label)
         ax.set_title(name, fontsize=10, loc="left")
         ax.grid(True, which="major", alpha=0.25)
-    lin.legend(frameon=False, fontsize=8.5)
+    _legend(lin)
     if title:
         fig.suptitle(title, fontsize=11)
     return fig
+
+
+def _legend(ax) -> None:
+    """The curves first, the jump marker last."""
+    handles, labels = ax.get_legend_handles_labels()
+    order = sorted(range(len(labels)), key=lambda i: labels[i].startswith("jump"))
+    ax.legend([handles[i] for i in order], [labels[i] for i in order], frameon=False,
+              fontsize=8.5)
 
 
 def _time_to(r, fraction: float) -> float:
@@ -171,17 +185,16 @@ def plot_full_model_comparison(comparison, *, title: str | None = None):
         pos = keep & (t > 0) & (s.V_hat > 0)
         vel.loglog(t[pos], s.V_hat[pos], **st)
         e = np.abs(s.sigma_hat[keep] - q.sigma_at(t[keep])) / q.sigma0_hat
-        err.semilogy(t[keep][1:], np.maximum(e[1:], 1e-12), **st)
-    done = [False]
-    for ax in (sig, vel):
-        _mark_jumps(ax, q, 0, 1.0, 1.0, done if ax is sig else [True])
+        err.semilogy(t[keep][1:], np.maximum(e[1:], 1e-6), **st)
+    _mark_jumps(sig, q, 0, 1.0, 1.0, [False])
     for j in q.jumps:
-        vel.plot([j.t_hat, j.t_hat], [j.V_after, j.V_before], color="#000000", lw=1.0,
-                 ls=":")
+        vel.plot([j.t_hat, j.t_hat], [j.V_after, j.V_before], "o", ms=5, mfc="white",
+                 mec="#000000", mew=1.3, zorder=5)
     sig.set_xlim(0, t_max)
     sig.set_ylim(0, q.sigma0_hat * 1.05)
     vel.set_xlim(1e-4, t_max)
     err.set_xlim(0, t_max)
+    err.set_ylim(bottom=1e-5)
     for ax, ylab, name in ((sig, r"$\hat\sigma$", "(a) stress"),
                            (vel, r"creep velocity $\hat V_c$", "(b) velocity"),
                            (err, r"$|\hat\sigma_{\rm sim}-\hat\sigma_c|/\hat\sigma_0$",
@@ -190,7 +203,7 @@ def plot_full_model_comparison(comparison, *, title: str | None = None):
         ax.set_ylabel(ylab)
         ax.set_title(name, fontsize=10, loc="left")
         ax.grid(True, which="major", alpha=0.25)
-    sig.legend(frameon=False, fontsize=8.5)
+    _legend(sig)
     if title:
         fig.suptitle(title, fontsize=11)
     return fig
