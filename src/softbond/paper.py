@@ -388,7 +388,6 @@ def report_markdown(figures: list[PaperFigure], gamma_hat: float = PAPER_GAMMA_H
         "| Fig | varied | verdict | on the numbers |",
         "|---|---|---|---|",
     ]
-    for f in figures:
     rows = [(str(f.number), f.title, f.verdict, f.headline) for f in figures]
     for num, what, verdict, head in (*rows, *more_verdicts):
         lines.append(f"| {num} | {what} | **{verdict}** | {head.replace('|', chr(92) + '|')} |")
