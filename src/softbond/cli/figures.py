@@ -104,7 +104,8 @@ def _make(out: Path, args: argparse.Namespace) -> int:
                             title="Fig 7: gelatin 5% on glass (the paper's fitted parameters)",
                             time_label=r"time since the stop $t$ [s]",
                             stress_label=r"stress $\sigma$ [kPa]",
-                            time_scale=sysm.t_star, stress_scale=sysm.sigma_star / 1e3)
+                            time_scale=sysm.t_star, stress_scale=sysm.sigma_star / 1e3,
+                            time_unit="s")
     _common.save_figure(fig, str(out / f"fig7.{ext}"))
     _common.emit_csv(format_csv(g7.table()), str(out / "fig7.csv"))
     written.append("fig7")

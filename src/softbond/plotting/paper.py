@@ -56,7 +56,8 @@ def plot_paper_figure(results, labels: Sequence[str], *, title: str | None = Non
                       log_time_range: tuple[float, float] = LOG_TIME_RANGE,
                       time_label: str = r"$\hat t = t/t^*$",
                       stress_label: str = r"$\hat\sigma_c = \sigma_c/\sigma^*$",
-                      time_scale: float = 1.0, stress_scale: float = 1.0):
+                      time_scale: float = 1.0, stress_scale: float = 1.0,
+                      time_unit: str | None = None):
     """One figure of the study: linear time, log time and log stress panels.
 
     Parameters
@@ -77,6 +78,9 @@ def plot_paper_figure(results, labels: Sequence[str], *, title: str | None = Non
     time_label, stress_label : str
         Axis quantities; *time_scale* and *stress_scale* multiply t̂ and σ̂c
         (t* in s and σ* in kPa, say, for a figure in physical units).
+    time_unit : str, optional
+        Unit of the scaled time (``"s"``); the tail slopes are then given
+        as -1/(c t*) in that unit.
 
     Returns
     -------
@@ -108,16 +112,8 @@ def plot_paper_figure(results, labels: Sequence[str], *, title: str | None = Non
         c, amp = r.decay_constant, r.tail_amplitude
         tail.semilogy(tt * ts, amp * np.exp(-tt / c) * ss, color=st["color"], lw=0.8,
                       ls=(0, (2, 2)), alpha=0.8)
-        if not any(abs(c / c0 - 1) < 1e-9 for c0 in slopes):  # one label per slope
-            slopes.append(c)
-            # label where the line is still well inside the window
-            y_lab = _TAIL_FLOOR * 30 * 10 ** (1.5 * (len(slopes) - 1)) * r.sigma0_hat
-            t_in = c * math.log(amp / y_lab)
-            t_lab = min(0.62 * tail_t_max, max(t_in, 0.05 * tail_t_max))
-            tail.annotate(rf"slope $-1/c = -{1 / c:.3g}$",
-                          (t_lab * ts, amp * math.exp(-t_lab / c) * ss),
-                          textcoords="offset points", xytext=(5, 4), fontsize=7.5,
-                          color=st["color"])
+        if not any(abs(c / c0[0] - 1) < 1e-9 for c0 in slopes):  # one label per slope
+            slopes.append((c, amp, st["color"]))
         for ax in (lin, logt, tail):
             _mark_jumps(ax, r, i, ts, ss, done if ax is lin else [True])
     lin.set_xlim(0, linear_t_max * ts)
@@ -125,11 +121,21 @@ def plot_paper_figure(results, labels: Sequence[str], *, title: str | None = Non
     tail.set_xlim(0, tail_t_max * ts)
     s_max = max(r.sigma0_hat for r in results) * ss
     s_min = min(float(r.sigma_at(tail_t_max)) for r in results) * ss
-    tail.set_ylim(max(s_min * 0.3, s_max * _TAIL_FLOOR), s_max * 1.6)
+    y_lo = max(s_min * 0.3, s_max * _TAIL_FLOOR)
+    tail.set_ylim(y_lo, s_max * 1.6)
+    for k, (c, amp, color) in enumerate(slopes):
+        # labels at staggered times, moved left where the line leaves the window
+        t_lab = tail_t_max * (0.08 + 0.3 * k)
+        t_lab = min(t_lab, c * math.log(amp * ss / (4 * y_lo)))
+        rate = (rf"$-1/c = -{1 / c:.3g}$" if time_unit is None
+                else rf"$-1/(c\,t^*) = -{1 / (c * ts):.3g}$ {time_unit}$^{{-1}}$")
+        tail.annotate(rate, (t_lab * ts, amp * math.exp(-t_lab / c) * ss),
+                      textcoords="offset points", xytext=(3, 5), fontsize=7.5, color=color,
+                      bbox={"fc": "white", "ec": "none", "alpha": 0.85, "pad": 0.6})
     for ax in (lin, logt):
         ax.set_ylim(0, s_max * 1.05)
     for ax, name in ((lin, "(a) linear time"), (logt, "(b) log time"),
-                     (tail, r"(c) tail $C\,e^{-\hat t/c}$ (dashed)")):
+                     (tail, r"(c) log stress: tail $C\,e^{-\hat t/c}$ dashed")):
         ax.set_xlabel(time_label)
         ax.set_ylabel(stress_label)
         ax.set_title(name, fontsize=10, loc="left")
