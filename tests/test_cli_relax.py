@@ -60,11 +60,11 @@ def test_figures_command(tmp_path):
     for k in range(1, 7):
         assert (out / f"fig{k}.png").stat().st_size > 1000
         lines = (out / f"fig{k}.csv").read_text().splitlines()
-        assert lines[0] == "curve,t_hat,sigma_hat"
+        assert lines[0].startswith("curve,t_hat,sigma_hat")  # V_hat,branch appended
     assert (out / "fig7.png").stat().st_size > 1000
     assert (out / "fig7.csv").read_text().startswith("curve,t_s,sigma_Pa,t_hat,sigma_hat")
     report = (out / "report.md").read_text()
-    assert "gamma_hat = 0.1895" in report and "Fig 6" in report
+    assert "γ̂ = 0.1895" in report and "Fig 6" in report
     # Fig 1's data: each curve starts at the steady stress of its V0
     import csv
 
