@@ -112,8 +112,11 @@ def plot_paper_figure(results, labels: Sequence[str], *, title: str | None = Non
         c, amp = r.decay_constant, r.tail_amplitude
         tail.semilogy(tt * ts, amp * np.exp(-tt / c) * ss, color=st["color"], lw=0.8,
                       ls=(0, (2, 2)), alpha=0.8)
-        if not any(abs(c / c0[0] - 1) < 1e-9 for c0 in slopes):  # one label per slope
+        same = [k for k, c0 in enumerate(slopes) if abs(c / c0[0] - 1) < 1e-9]
+        if not same:  # one label per slope, above the highest line that has it
             slopes.append((c, amp, st["color"]))
+        elif amp > slopes[same[0]][1]:
+            slopes[same[0]] = (c, amp, "#000000")
         for ax in (lin, logt, tail):
             _mark_jumps(ax, r, i, ts, ss, done if ax is lin else [True])
     lin.set_xlim(0, linear_t_max * ts)
@@ -125,7 +128,7 @@ def plot_paper_figure(results, labels: Sequence[str], *, title: str | None = Non
     tail.set_ylim(y_lo, s_max * 1.6)
     for k, (c, amp, color) in enumerate(slopes):
         # labels at staggered times, moved left where the line leaves the window
-        t_lab = tail_t_max * (0.08 + 0.3 * k)
+        t_lab = tail_t_max * (0.5 if len(slopes) == 1 else 0.08 + 0.3 * k)
         t_lab = min(t_lab, c * math.log(amp * ss / (4 * y_lo)))
         rate = (rf"$-1/c = -{1 / c:.3g}$" if time_unit is None
                 else rf"$-1/(c\,t^*) = -{1 / (c * ts):.3g}$ {time_unit}$^{{-1}}$")
