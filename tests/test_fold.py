@@ -262,3 +262,58 @@ def test_grid_engine_two_folds_and_runaway():
         relaxation_stress(9.0, sb.StrongBondParams(gamma_hat=0.0), np.array([0.0, 1.0]))
     r = sb.relax(9.0, sb.StrongBondParams(gamma_hat=0.0))
     assert r.event == "runaway" and "softbond simulate" in r.message
+
+
+def _max_deviation(kappa, p, t_max=5.0):
+    """max over t̂ in [0, t_max] of |σ̂_sim - σ̂c|/σ̂0 for a stop from steady sliding at 5."""
+    r = sb.relax(V0, p, t_end=t_max)
+    sim = sb.simulate([sb.hold(t_max / kappa)], p, kappa=kappa, initial="steady",
+                      initial_V_hat=V0)
+    t = np.clip(sim.t_relax, 0.0, t_max)
+    assert sim.t_relax[-1] == pytest.approx(t_max, rel=1e-9)
+    return float(np.max(np.abs(sim.sigma_hat - r.sigma_at(t))) / r.sigma0_hat), sim
+
+
+def test_full_model_approaches_the_jump_continued_curve():
+    # the time-dependent model (Eq 3, an independent solver) passes the fold smoothly;
+    # as kappa falls it comes closer to the jump-continued quasi-steady curve (the
+    # table down to 1e-4: examples/fold_convergence.py)
+    p = FOLD_SETS["u_s=0.3"]
+    d2, _ = _max_deviation(1e-2, p)
+    d3, sim = _max_deviation(1e-3, p)
+    assert d3 < d2 / 2.5
+    # after the fold the creep velocity has dropped to about V_c (not stuck at V_b)
+    (j,) = sb.relax(V0, p, t_end=5.0).jumps
+    late = sim.t_relax > 3 * j.t_hat
+    assert np.max(sim.V_hat[late]) < 0.5 * j.V_before
+
+
+@pytest.mark.slow
+def test_full_model_within_1p5_percent_at_kappa_1e4():
+    d4, _ = _max_deviation(1e-4, FOLD_SETS["u_s=0.3"])
+    d3, _ = _max_deviation(1e-3, FOLD_SETS["u_s=0.3"])
+    assert d4 < 0.015 and d4 < d3 / 2.5
+
+
+def test_fit_across_a_fold_recovers_the_generating_values():
+    # synthetic relaxation (exact engine) for u_s = 0.3 through its fold at t ≈ 2.5 s,
+    # 1% noise, fitted with the grid engine (before the jump every trial ended in an
+    # impasse and was rejected)
+    from softbond.data import RelaxationData
+    from softbond.fitting import fit, model_stress
+
+    p = FOLD_SETS["u_s=0.3"]
+    truth = {**p.to_dict(), "sigma_star": 1770.0, "V_star": 2.43e-4, "K_b": 230e3}
+    v0 = V0 * truth["V_star"]
+    t = np.concatenate([[0.0], np.geomspace(0.01, 300.0, 299)])  # s; t* = 31.7 s
+    clean = model_stress("relaxation", t, truth, v0, engine="exact")
+    rng = np.random.default_rng(7)
+    d = RelaxationData(t, clean * (1 + 0.01 * rng.standard_normal(clean.size)), 0.01 * clean,
+                       V0=v0)
+    free = ("sigma_star", "V_star", "u_ws")
+    start = {n: truth[n] * (1.2 if i % 2 == 0 else 0.8) for i, n in enumerate(free)}
+    r = fit(d, free, params=p, values={"K_b": 230e3, **start})
+    assert r.success and not r.flags
+    for n in free:
+        assert abs(r.values[n] - truth[n]) < 3 * r.stderr[n], (n, r.values[n], r.stderr[n])
+    assert abs(r.chisqr - r.nfree) < 4 * math.sqrt(2 * r.nfree)
