@@ -15,7 +15,7 @@ TIMES = np.linspace(0.0, 20.0, 500)
 
 def _reference():
     """dV/dt = -V / F'(V) from V0 = 5 with scipy's LSODA at rtol 1e-10 (the
-    generic route MODEL.md describes; F' by softbond's steady_stress_slope)."""
+    generic route docs/model.md describes; F' by softbond's steady_stress_slope)."""
     def rhs(_t, y):
         v = np.exp(y[0])
         return [-1.0 / sb.steady_stress_slope(v, P)]  # d ln V/dt = -1/F'(V)

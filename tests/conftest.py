@@ -10,7 +10,7 @@ import softbond as sb
 
 
 def mp_g1(x, dps: int = 30):
-    """G1(x) = d/ds Γ(s, x) at s = 0 (MODEL.md's reference)."""
+    """G1(x) = d/ds Γ(s, x) at s = 0 (docs/model.md's reference)."""
     with mp.workdps(dps):
         X = mp.mpf(x)
         return mp.diff(lambda s: mp.gammainc(s, X), 0)
@@ -86,7 +86,7 @@ def param_set(request):
 
 
 def mp_closed_stress(V, p: sb.StrongBondParams, dps: int = 30):
-    """σ̂0(V̂) from MODEL.md's closed form in mpmath's E1 and the G1 above
+    """σ̂0(V̂) from docs/model.md's closed form in mpmath's E1 and the G1 above
     (each term in full precision, no scaled functions); independent of softbond."""
     with mp.workdps(dps):
         V = mp.mpf(V)

@@ -124,7 +124,7 @@ def test_bonds_conserved_through_a_protocol():
 
 def test_weak_bond_limit_does_not_depend_on_t_wsw():
     """u_ws = τ_ws = λ_ws = 1: weak and strong bonds are the same, so t_wsw = 0
-    (all strong), 2 and ∞ (all weak) are one model (MODEL.md)."""
+    (all strong), 2 and ∞ (all weak) are one model (docs/model.md)."""
     prot = [slide(3.0, 20.0), hold(30.0), slide(1.0, 10.0)]
     runs = [simulate(prot, sb.preset("weak").replace(t_wsw=tw), kappa=0.05)
             for tw in (0.0, 2.0, np.inf)]

@@ -162,7 +162,7 @@ class TestRecovery:
 class TestIdentifiability:
     def test_weak_limit_makes_t_wsw_singular(self):
         # with u_ws = tau_ws = lambda_ws = 1 both bond kinds are the same:
-        # t_wsw has no effect at all (MODEL.md, "Weak-bond limit")
+        # t_wsw has no effect at all (docs/model.md §4, "Weak-bond limit")
         p = sb.preset("weak").replace(t_wsw=1.0)
         v = np.geomspace(1e-6, 3e-3, 40)
         clean = model_stress("steady", v, {**p.to_dict(), **SCALES})

@@ -1,6 +1,6 @@
 """Quasi-steady relaxation through a fold of the steady law: the jump to the slow branch.
 
-References are independent of softbond: the stress from MODEL.md's closed form
+References are independent of softbond: the stress from docs/model.md's closed form
 in mpmath's E1 and G1 (conftest.mp_closed_stress), the fold V̂_b as the mpmath
 root of dF/dV, V̂_c as the root of F(V) = F(V̂_b) on the lower branch, and
 t̂(V) = F(V̂s)/V̂s - F(V)/V + ∫_V^{V̂s} F(v)/v² dv (the by-parts form of

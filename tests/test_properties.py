@@ -173,7 +173,7 @@ VELOCITY = _logu(1e-8, 1e5)
 
 
 def _ln_arguments(v: np.ndarray, p: sb.StrongBondParams) -> dict[str, np.ndarray]:
-    """ln of the three E1/G1 arguments of MODEL.md's closed form at each V̂:
+    """ln of the three E1/G1 arguments of docs/model.md's closed form at each V̂:
     z = (u_w/V̂) e^{-γ̂V̂}, Z = z e^{V̂ t_wsw}, Y = (u_s/(βV̂)) e^{(t_wsw - γ̂)V̂/λ}."""
     lv = np.log(v)
     ln_z = math.log(p.u_w) - lv - p.gamma_hat * v

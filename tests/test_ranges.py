@@ -63,7 +63,7 @@ def mp_k(x) -> mp.mpf:
 
 
 def mp_closed_stress(V: float, p: sb.StrongBondParams, dps: int = 30) -> mp.mpf:
-    """MODEL.md's closed form in mpmath (unbounded exponents), E1 from mp.e1."""
+    """docs/model.md's closed form in mpmath (unbounded exponents), E1 from mp.e1."""
     with mp.workdps(dps):
         V = mp.mpf(V)
         g, t, lam = mp.mpf(p.gamma_hat), mp.mpf(p.t_wsw), mp.mpf(p.lambda_ws)

@@ -19,7 +19,7 @@ from softbond._pint import registry
 from softbond.errors import ParameterError, SoftbondWarning
 from softbond.units import Experiment, MolecularParameters, PhysicalSystem, experiment
 
-# The paper's Fig 7 numbers (MODEL.md), in SI, typed in by hand.
+# The paper's Fig 7 numbers (docs/model.md), in SI, typed in by hand.
 SIGMA, VSTAR, KB, V0 = 1770.0, 2.43e-4, 230e3, 0.37e-3
 TAU_W, LAMBDA_W, M, N0 = 1e-6, 1e-9, 1e-4, 1e16
 

@@ -3,7 +3,7 @@
 :func:`softbond.relax` solves the quasi-steady relaxation to full accuracy
 with adaptive spectral panels and Newton inversion, about 3 ms a curve. A
 fit evaluates the model hundreds of times, so here the same quadrature
-(MODEL.md, "Quasi-steady relaxation") is done on one fixed grid, which also
+(docs/model.md §6, "Quasi-steady relaxation") is done on one fixed grid, which also
 makes the curve a smooth function of the parameters (no adaptive choices
 that jump between trial parameter sets):
 
@@ -25,7 +25,7 @@ Where F' <= 0 at V̂0 the quasi-steady solution does not exist (a runaway;
 :class:`RelaxationEnded`). Where F' reaches 0 further down (a fold: a local
 minimum V̂_b of F) the creep velocity jumps at constant stress to the lower
 rising branch, V̂_c < V̂_b with F(V̂_c) = F(V̂_b), and t̂ goes on from there,
-as in :func:`softbond.relax` (MODEL.md "Quasi-steady relaxation"). Both are
+as in :func:`softbond.relax` (docs/model.md §6 "Quasi-steady relaxation"). Both are
 found on the grid's own interpolant: g_h, the cubic Hermite interpolant of
 g in w, gives F = g_h e^w and F' = g_h' + g_h, so V̂_b is the root of that
 F' and V̂_c the crossing of that F, and t̂(w) on each interval is the exact

@@ -19,7 +19,7 @@ string with a unit; dimensionless values are plain numbers::
     N0 = "1e16 m^-2"
     temperature = "298.15 K"       # or kT = "4.1e-21 J"
 
-    [bonds]                        # dimensionless (MODEL.md)
+    [bonds]                        # dimensionless (docs/model.md)
     u_w = 1.0
     u_ws = 1.5                     # or u_s = u_w/u_ws
     t_wsw = 2.85

@@ -1,7 +1,7 @@
 """The time-dependent bond population coupled to the block (Eq 3, no
 quasi-steady approximation).
 
-Model (MODEL.md, "Time-dependent model"; all quantities dimensionless,
+Model (docs/model.md §7, "The time-dependent model"; all quantities dimensionless,
 time :math:`\\hat t` in units of τ_w)
 ---------------------------------------------------------------------
 Bonds form a population over age â. A bond born at time s, when the base

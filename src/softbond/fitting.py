@@ -1,6 +1,6 @@
 """Fitting the strong bond model to measured relaxation and friction data.
 
-The physical model of a dataset, with the scales of MODEL.md (σ* in Pa,
+The physical model of a dataset, with the scales of docs/model.md (σ* in Pa,
 V* in m/s, K_b in Pa/m, t* = σ*/(K_b V*) in s):
 
 * steady friction: :math:`σ(V) = σ^*\\,\\hat σ_0(V/V^*)` (Eq 42);

@@ -1,6 +1,6 @@
 """Dimensionless parameters of the strong bond model.
 
-Names follow MODEL.md ("Scales" and "Ratios"): the weak-bond rupture factor
+Names follow docs/model.md §2 ("Scales and dimensionless numbers"): the weak-bond rupture factor
 ``u_w`` (the paper's :math:`u_w = e^{-W_w/k_BT}`), the ratios
 ``u_ws = u_w/u_s``, ``tau_ws = τ_w/τ_s``, ``lambda_ws = λ_w/λ_s``, the
 weak-to-strong transition age ``t_wsw = t_ws/τ_w`` and the chain friction
@@ -58,7 +58,7 @@ def _check_number(name: str, value: Any) -> float:
 
 @dataclass(frozen=True, slots=True)
 class StrongBondParams:
-    """Dimensionless parameters of the strong bond model (MODEL.md).
+    """Dimensionless parameters of the strong bond model (docs/model.md).
 
     Parameters
     ----------
@@ -209,7 +209,7 @@ class StrongBondParams:
         return _DESCRIPTIONS[name]
 
 
-#: Named parameter sets of the paper (MODEL.md, "Paper's parameter sets").
+#: Named parameter sets of the paper (docs/model.md §9, "The paper's parameter sets").
 PRESETS: dict[str, StrongBondParams] = {
     "base": StrongBondParams(),
     "gelatin-5pct": StrongBondParams(

@@ -5,7 +5,7 @@ velocity, the stress is the steady friction law at that velocity,
 :math:`\\hat σ_c(\\hat t) = F(\\hat V_c(\\hat t))` with :math:`F = \\hat σ_0`,
 and the block unloads as :math:`d\\hat σ_c/d\\hat t = -\\hat V_c` (Eq 45),
 from :math:`\\hat V_c(0) = \\hat V_0`. The problem is autonomous and
-one-dimensional, so it is a quadrature (MODEL.md). With w = ln V̂ and
+one-dimensional, so it is a quadrature (docs/model.md). With w = ln V̂ and
 g(w) = F(e^w) e^{-w},
 
 .. math::
@@ -29,7 +29,7 @@ quasi-steady states below F(V̂_b) lie on the lower rising branch: V̂ jumps
 at constant stress to the largest V̂_c < V̂_b with F(V̂_c) = F(V̂_b) (found
 from the Chebyshev series of F and F' between their exact roots, then
 polished by Newton steps on F itself), and the panels go on from V̂_c with
-t̂ adding ∫F'/v dv along the new branch (:class:`FoldJump`; MODEL.md
+t̂ adding ∫F'/v dv along the new branch (:class:`FoldJump`; docs/model.md
 "Quasi-steady relaxation"). The stress is continuous, the velocity is not.
 ``at_fold="stop"`` ends there instead, as an **impasse**.
 
@@ -283,7 +283,7 @@ class FoldJump:
 
     At a local minimum V̂_b of F = σ̂0 reached on the way down, the stress
     goes on falling and V̂ jumps at constant stress to the lower rising
-    branch, to V̂_c < V̂_b with F(V̂_c) = F(V̂_b) (MODEL.md "Quasi-steady
+    branch, to V̂_c < V̂_b with F(V̂_c) = F(V̂_b) (docs/model.md §6 "Quasi-steady
     relaxation").
 
     Attributes

@@ -1,6 +1,6 @@
 """Exponential integrals E1 and G1, plain and exponentially scaled.
 
-The steady sliding state of the strong bond model (MODEL.md, the paper's
+The steady sliding state of the strong bond model (docs/model.md, the paper's
 Eqs 29-42) is written in terms of
 
 .. math::
@@ -333,7 +333,7 @@ def k_scaled(x: ArrayLike):
 
     Equal to :math:`\\int_0^\\infty e^{-s}\\ln(1+s/x)/(x+s)\\,ds`, positive,
     ≈ 1/x² for large x. It is the combination in which G1 enters the steady
-    stress (MODEL.md, "Special functions").
+    stress (docs/model.md §5, "Special functions").
 
     Parameters
     ----------

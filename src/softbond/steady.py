@@ -18,7 +18,7 @@ so it survives to age â with probability
     N/N_0 = \\hat I/(1+\\hat I), \\qquad
     \\hat σ_0(\\hat V) = \\hat V \\hat J/(1 + \\hat I)
 
-(MODEL.md, "Steady sliding"). :func:`steady_stress` uses the closed form in
+(docs/model.md §4, "Steady sliding"). :func:`steady_stress` uses the closed form in
 E1 and G1 written with scaled functions in log space, so it holds from
 V̂ = 1e-300 to beyond 1e5 without overflow; ``method="quadrature"``
 integrates the survival function directly instead (slow; the independent
@@ -185,7 +185,7 @@ def _one_minus_exp_poly(y: float) -> float:
 
 
 def _closed_integrals(v: NDArray[np.float64], p: StrongBondParams) -> _Integrals:
-    """Closed form of MODEL.md in scaled functions, for v > 0 (1-D).
+    """Closed form of docs/model.md in scaled functions, for v > 0 (1-D).
 
     Arguments z, Z, Y may under- or overflow as doubles; their logarithms
     never do, and every term is one mantissa times one exponential of a
@@ -269,7 +269,7 @@ def _weak_segment_quadrature(v, ln_z, t):
 
 @numba.njit(cache=True, nogil=True)
 def _closed_scalar(v, u_w, ln_us_over_beta, lam, t, finite_t, g):
-    """Î_w, Î_s, V̂Ĵ_w, V̂Ĵ_s at one v > 0 (MODEL.md closed form, log space)."""
+    """Î_w, Î_s, V̂Ĵ_w, V̂Ĵ_s at one v > 0 (docs/model.md closed form, log space)."""
     lnv = math.log(v)
     # weak segment: z = (u_w/V) e^{-γV}, Z = z e^{V t}, g_w(t) = exp(-(Z - z))
     ln_z = math.log(u_w) - lnv - g * v
@@ -413,7 +413,7 @@ def _integrals(v: NDArray[np.float64], p: StrongBondParams, method: str) -> _Int
 
 def steady_stress(V_hat: ArrayLike, params: StrongBondParams | None = None, *,
                   method: str = "closed"):
-    """Steady friction stress :math:`\\hat σ_0(\\hat V)` (Eq 42; MODEL.md).
+    """Steady friction stress :math:`\\hat σ_0(\\hat V)` (Eq 42; docs/model.md).
 
     Parameters
     ----------
@@ -441,7 +441,7 @@ def steady_stress(V_hat: ArrayLike, params: StrongBondParams | None = None, *,
 
 
 def zero_velocity_slope(params: StrongBondParams | None = None) -> float:
-    """:math:`c = \\lim_{\\hat V\\to 0} \\hat σ_0/\\hat V` (MODEL.md).
+    """:math:`c = \\lim_{\\hat V\\to 0} \\hat σ_0/\\hat V` (docs/model.md).
 
     It is the late-time decay constant of the quasi-steady relaxation
     (σ̂c ≈ C e^{-t̂/c}). Elementary: ``c = Ĵ(0)/(1 + Î(0))`` at rest.

@@ -1,6 +1,6 @@
 """Physical units: from measured or molecular parameters to seconds and pascals.
 
-The model is dimensionless (MODEL.md, "Scales", Eqs 35 and 41). A
+The model is dimensionless (docs/model.md §2, "Scales", Eqs 35 and 41). A
 :class:`PhysicalSystem` holds the three scales that connect it to an
 experiment,
 
