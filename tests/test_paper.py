@@ -232,7 +232,10 @@ def test_gamma_zero_runs_away_and_says_why():
     figs = paper_figures(0.0, n=10)
     for f in figs:
         assert f.verdict == "not shown" and f.runaways == f.labels and not f.relaxed
-        assert "velocity weakening" in f.finding and "softbond simulate" in f.finding
+        assert f.finding.startswith("all curves run away: " + ", ".join(f.labels))
+    text = report_markdown(figs, 0.0)
+    assert text.count("**Runaways.**") == 1 and "softbond simulate" in text
+    assert "velocity-weakening branch" in text and "16 of the 16 curves" in text
     # the base set's maximum of σ̂0 (at V̂ ≈ 4.50, below V̂0 = 5) is named
     p = sb.StrongBondParams(gamma_hat=0.0)
     v_max = minimize_scalar(lambda w: -steady_ref(math.exp(w), p), bounds=(1.0, 1.7),

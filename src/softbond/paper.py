@@ -278,18 +278,29 @@ def _specs(gamma_hat: float) -> list[dict[str, Any]]:
 
 
 def _runaway_finding(labels, results) -> str:
-    parts = []
+    """Which curves run away, grouped by the maximum they lie past (the
+    reason is said once, in the report's shared section)."""
+    groups: dict[str, list[str]] = {}
     for lab, r in zip(labels, results, strict=True):
         if r.event != "runaway":
             continue
         peak = _peak_below(r)
         where = (f"past the maximum of σ̂0(V̂) at V̂ = {peak:.4g}" if peak is not None
                  else "on a branch where σ̂0 falls with V̂")
-        parts.append(f"{lab} (V̂0 = {r.V0_hat:g} {where})")
-    return ("runaway: " + "; ".join(parts) + ". There the steady law is velocity "
-            "weakening, so steady sliding before the stop is itself unstable for a soft "
-            "block and the quasi-steady model has no relaxation to show; the time-dependent "
-            "model (`softbond simulate`) shows the stick-slip instead")
+        groups.setdefault(where, []).append(lab)
+    n = sum(len(v) for v in groups.values())
+    who = "all curves" if n == len(labels) else f"{n} of {len(labels)} curves"
+    return f"{who} run away: " + "; ".join(
+        f"{', '.join(labs)} (V̂0 lies {where})" for where, labs in groups.items())
+
+
+RUNAWAY_NOTE = (
+    "**Runaways.** A curve whose V̂0 lies on a velocity-weakening branch of the steady "
+    "law (past a maximum of σ̂0(V̂)) runs away: steady sliding before the stop is "
+    "itself unstable for a soft block, so the quasi-steady model has no relaxation to "
+    "show and the curve is left out of its figure (a figure with no curve left is not "
+    "drawn); the time-dependent model (`softbond simulate`) "
+    "shows the stick-slip instead.")
 
 
 def _peak_below(r: RelaxationResult) -> float | None:
@@ -374,6 +385,8 @@ def report_markdown(figures: list[PaperFigure], gamma_hat: float = PAPER_GAMMA_H
     verdict table (Figs 7 and 8, whose sections follow the report)."""
     n_curves = sum(len(f.results) for f in figures)
     n_jumped = sum(1 for f in figures for r in f.results if r.jumps)
+    n_runaway = sum(len(f.runaways) for f in figures)
+    fig8 = any(row[0] == "8" for row in more_verdicts)
     lines = [
         "# The paper's Figs 1-7, reproduced and judged by softbond",
         "",
@@ -381,7 +394,7 @@ def report_markdown(figures: list[PaperFigure], gamma_hat: float = PAPER_GAMMA_H
         "Interfaces\", arXiv:1412.0099. The model as softbond solves it: docs/model.md. "
         "Figs 1-6 are the paper's parametric study, Fig 7 its gelatin fit in SI units"
         + ("; Fig 8 sets the quasi-steady relaxation against the full time-dependent model."
-           if any(row[0] == "8" for row in more_verdicts) else "."),
+           if fig8 else "."),
         "",
         "## Verdicts",
         "",
@@ -397,11 +410,12 @@ def report_markdown(figures: list[PaperFigure], gamma_hat: float = PAPER_GAMMA_H
         "",
         f"- Quasi-steady relaxation (Eqs 43-45) from steady sliding, of the base set "
         f"V̂0 = 5, u_w = 1, u_ws = 1.5, t_wsw = 2, τ_ws = 0.5, λ_ws = 3 with one parameter "
-        f"varied, γ̂ = {gamma_hat:g}, each of the {n_curves} curves solved to t̂ = {T_END:g}. "
+        f"varied, γ̂ = {gamma_hat:g}, every curve that relaxes solved to t̂ = {T_END:g}. "
         "γ̂ is not printed for Figs 1-6; the paper's only value, 0.1895 (its Fig 7), is "
         "used unless `--gamma-hat` says otherwise. With γ̂ = 0 the base set is velocity "
         "weakening above V̂ ≈ 4.5, and every V̂0 = 5 curve runs away.",
-        "- **No non-zero residual stress.** Solved faithfully, every curve relaxes to zero: "
+        "- **No non-zero residual stress.** Solved faithfully, every curve that relaxes "
+        "goes to zero: "
         "late on σ̂c ≈ C e^(-t̂/c), with c = lim σ̂0/V̂ as V̂ → 0, fixed by the bonds at "
         "rest (it depends on u_w, u_ws, t_wsw, τ_ws but not on V̂0, λ_ws or γ̂). What the "
         "paper reads as a residual stress is this slow tail; with c up to about 13 it looks "
@@ -409,13 +423,16 @@ def report_markdown(figures: list[PaperFigure], gamma_hat: float = PAPER_GAMMA_H
         "the tail as a straight line of slope -1/c (dashed: C e^(-t̂/c)). The verdicts "
         "therefore read 'residual stress' as the stress at a late time (t̂ = "
         f"{LATE_TIME:g}) and 'stabilisation time' as c and the time to fall to 10% of σ̂0.",
-        f"- **Folds.** {n_jumped} of the {n_curves} curves pass a fold: the stronger-bond "
-        "sets have an N-shaped σ̂0(V̂), and relaxing from V̂0 = 5 the creep velocity "
-        "reaches the local minimum V̂_b of σ̂0 at a finite time. The stress goes on "
-        "falling, and V̂c jumps at constant stress to the slow rising branch, to V̂_c with "
-        "σ̂0(V̂_c) = σ̂0(V̂_b) (docs/model.md, quasi-steady relaxation). The tables give "
-        "each jump; the figures mark it with an open circle. The full model confirms the "
-        "jump (Fig 8).",
+        *([f"- **Folds.** {n_jumped} of the {n_curves} curves pass a fold: the "
+           "stronger-bond sets have an N-shaped σ̂0(V̂), and relaxing from V̂0 = 5 the creep "
+           "velocity reaches the local minimum V̂_b of σ̂0 at a finite time. The stress "
+           "goes on falling, and V̂c jumps at constant stress to the slow rising branch, to "
+           "V̂_c with σ̂0(V̂_c) = σ̂0(V̂_b) (docs/model.md §6). The tables give each jump; "
+           "the figures mark it with an open circle."
+           + (" The full model confirms the jump (Fig 8)." if fig8 else "")]
+          if n_jumped else []),
+        *([f"- {RUNAWAY_NOTE} Here {n_runaway} of the {n_curves} curves do."]
+          if n_runaway else []),
         "- Columns: σ̂c at t̂ = 1, 5, 20; the tail's c and C; the time t̂ at which σ̂c "
         "falls to 10% of σ̂0; the jumps (t̂, V̂_b → V̂_c). All dimensionless.",
         "",

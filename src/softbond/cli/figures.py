@@ -132,7 +132,7 @@ def _make(out: Path, args: argparse.Namespace) -> int:
         _say(f"curves that run away (V0_hat on a velocity-weakening branch of the steady "
              f"law, so steady sliding before the stop is unstable and there is no "
              f"quasi-steady relaxation; see `softbond simulate`): {names}"
-             + (f"; not drawn: {', '.join(skipped)}" if skipped else ""))
+             + (f"; not drawn: {', '.join(skipped)}" if skipped else "") + "; exit status 1")
         return 1
     return 0
 
