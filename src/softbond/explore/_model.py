@@ -77,8 +77,13 @@ FIELDS: tuple[Field, ...] = (
 FIELD_BY_NAME = {f.name: f for f in FIELDS}
 BOND_FIELDS = ("u_w", "u_ws", "t_wsw", "tau_ws", "lambda_ws", "gamma_hat")
 
-#: Velocities of the steady view (dimensionless), fixed so curves compare.
-V_GRID = np.logspace(-3.0, 3.0, 361)
+#: Velocities of the steady view (dimensionless): 1e-3 to 100, or to 3 V̂0 beyond.
+V_MIN, V_MAX, V_POINTS = 1e-3, 100.0, 301
+
+
+def velocity_grid(V0_hat: float) -> NDArray[np.float64]:
+    """The steady view's velocities for pulling velocity *V0_hat*."""
+    return np.geomspace(V_MIN, max(V_MAX, 3.0 * V0_hat), V_POINTS)
 
 
 @dataclass(frozen=True)
@@ -308,8 +313,9 @@ def _numbers(inp: Inputs, r: RelaxationResult, fl: list[Fold], jumps, st_b) -> l
 def compute_views(inp: Inputs) -> Views:
     """All curves and numbers of the page for *inp* (about 5 ms)."""
     p = inp.params
-    st = steady_state(V_GRID, p)
-    ext = steady_extrema(p, V_range=(float(V_GRID[0]), float(V_GRID[-1])))
+    grid = velocity_grid(inp.V0_hat)
+    st = steady_state(grid, p)
+    ext = steady_extrema(p, V_range=(float(grid[0]), float(grid[-1])))
     fl = folds(p, ext)
     r, jumps = relaxation_with_folds(inp.V0_hat, p)
     st_b = steady_state(np.array([inp.V_bonds]), p)
@@ -332,7 +338,8 @@ def compute_views(inp: Inputs) -> Views:
     marks = {
         "extrema": {"V_hat": np.array([e.V_hat for e in ext], float),
                     "sigma_hat": np.array([e.sigma_hat for e in ext], float)},
-        "folds": {"V_hat": np.array([f.V_c for f in fl], float),
+        "folds": {"V_b": np.array([f.V_b for f in fl], float),
+                  "V_c": np.array([f.V_c for f in fl], float),
                   "sigma_hat": np.array([f.sigma_hat for f in fl], float)},
         "jumps": {"t_hat": jt, "sigma_hat": js},
         "V0": {"V_hat": np.array([inp.V0_hat]), "sigma_hat": np.array([sig0_v])},
