@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 import panel as pn
-from bokeh.models import ColumnDataSource, Range1d
+from bokeh.models import ColumnDataSource, DataRange1d, LogAxis, LogScale, Range1d
 from bokeh.plotting import figure
 
 from ..dynamics import hold, simulate, slide_hold_slide
@@ -89,7 +89,7 @@ class Explorer:
             "folds": _source("steady_folds", V_b=e, V_c=e, sigma_hat=e),
             "V0": _source("steady_V0", V_hat=e, sigma_hat=e),
             "relax": _source("relax_curve", t_hat=e, sigma_hat=e, V_hat=e),
-            "relax_log": _source("relax_log_curve", t_hat=e, sigma_hat=e),
+            "relax_log": _source("relax_log_curve", t_hat=e, sigma_hat=e, V_hat=e),
             "jumps": _source("relax_jumps", t_hat=e, sigma_hat=e),
             "bond_mark": _source("bonds_at_V", V_hat=e, bonds=e, strong_bonds=e),
             "age": _source("age_density", a_hat=e, n_weak=e, n_strong=e, zero=e),
@@ -101,7 +101,7 @@ class Explorer:
         self.sliders, self.boxes = {}, {}
         for f in m.FIELDS:
             lo, hi = (math.log10(f.low), math.log10(f.high)) if f.log else (f.low, f.high)
-            s = pn.widgets.FloatSlider(name=f.label + (" (log)" if f.log else ""), start=lo,
+            s = pn.widgets.FloatSlider(label=f.label + (" (log)" if f.log else ""), start=lo,
                                        end=hi, step=f.step, value=self._to_slider(f, f.default),
                                        show_value=False, width=200,
                                        css_classes=[f"sb-slider-{f.name}"])
@@ -110,12 +110,12 @@ class Explorer:
             s.param.watch(lambda ev, f=f: self._on_slider(f, ev.new), "value")
             b.param.watch(lambda ev, f=f: self._on_box(f, ev.new), "value")
             self.sliders[f.name], self.boxes[f.name] = s, b
-        self.preset = pn.widgets.Select(name="Preset", options=list(experiment_names()),
+        self.preset = pn.widgets.Select(label="Preset", options=list(experiment_names()),
                                         value=self.name, width=300, css_classes=["sb-preset"])
         self.preset.param.watch(lambda ev: self._apply_preset(ev.new), "value")
-        self.times = pn.widgets.TextInput(name="Quote σ̂c at t̂ =", value="1, 5, 20",
+        self.times = pn.widgets.TextInput(label="Quote σ̂c at t̂ =", value="1, 5, 20",
                                           width=145, css_classes=["sb-times"])
-        self.fractions = pn.widgets.TextInput(name="Time to fractions of σ̂0", value="0.5, 0.1",
+        self.fractions = pn.widgets.TextInput(label="Time to fractions of σ̂0", value="0.5, 0.1",
                                               width=145, css_classes=["sb-fractions"])
         for w in (self.times, self.fractions):
             w.param.watch(lambda ev: self.update(), "value")
@@ -125,13 +125,13 @@ class Explorer:
         self.numbers = pn.pane.HTML("", width=330, css_classes=["sb-numbers"])
         self.toml_button = pn.widgets.FileDownload(
             callback=self._toml_file, filename="softbond-explore.toml", label="Parameters (TOML)",
-            button_type="primary", width=145, css_classes=["sb-toml"])
+            color="primary", width=145, css_classes=["sb-toml"])
         self.csv_button = pn.widgets.FileDownload(
             callback=self._csv_file, filename="softbond-explore.csv", label="Curves (CSV)",
-            button_type="default", width=145, css_classes=["sb-csv"])
+            color="default", width=145, css_classes=["sb-csv"])
         self.full_kind = pn.widgets.RadioButtonGroup(options=["stop", "slide-hold-slide"],
                                                      value="stop", width=200)
-        self.full_run = pn.widgets.Button(name="Run full model", button_type="success",
+        self.full_run = pn.widgets.Button(label="Run full model", color="success",
                                           width=120, css_classes=["sb-run-full"])
         self.full_run.on_click(lambda ev: self.run_full_model())
         self.progress = pn.indicators.Progress(value=0, max=1000, width=330, visible=False,
@@ -166,8 +166,14 @@ class Explorer:
                     x_axis_label="t̂ = t/t*", y_axis_label="σ̂c", **_FIG)
         f4 = figure(title="Relaxation after the stop (log time)", x_axis_type="log",
                     x_axis_label="t̂ = t/t*", y_axis_label="σ̂c", **_FIG)
+        f4.extra_y_ranges = {"v": DataRange1d()}
+        f4.extra_y_scales = {"v": LogScale()}
+        f4.add_layout(LogAxis(y_range_name="v", axis_label="V̂c (dotted)"), "right")
+        f4.line("t_hat", "V_hat", source=s["relax_log"], y_range_name="v", color=_COLORS["all"],
+                line_dash="dotted", line_width=2, legend_label="V̂c (right axis)")
         for f, src in ((f3, s["relax"]), (f4, s["relax_log"])):
-            f.line("t_hat", "sigma_hat", source=src, color=_COLORS["sigma"], line_width=2)
+            f.line("t_hat", "sigma_hat", source=src, color=_COLORS["sigma"], line_width=2,
+                   legend_label="σ̂c")
             f.scatter("t_hat", "sigma_hat", source=s["jumps"], marker="diamond", size=12,
                       color=_COLORS["fold"], legend_label="fold (jump or impasse)")
             f.legend.location = "top_right"
@@ -299,7 +305,7 @@ class Explorer:
         s["V0"].data = dict(k["V0"])
         r = c["relax"]
         s["relax"].data = dict(r)
-        s["relax_log"].data = {"t_hat": r["t_hat"][1:], "sigma_hat": r["sigma_hat"][1:]}
+        s["relax_log"].data = {k: col[1:] for k, col in r.items()}
         s["jumps"].data = dict(k["jumps"])
         s["bond_mark"].data = dict(k["V_bonds"])
         a = c["age"]
@@ -383,12 +389,12 @@ class Explorer:
         p, k, v0 = inp.params, inp.kappa, inp.V0_hat
         if kind == "stop":
             r = self.views.curves["relax"]
-            t_show = min(float(r["t_hat"][-1]), _MAX_HOLD * k)
+            t_show = min(2.0 * self._linear_end(self.views), _MAX_HOLD * k)
             sim = simulate([hold(t_show / k)], p, kappa=k, initial="steady", initial_V_hat=v0,
                            callback=callback)
             t = sim.t_hat * k
             keep = t > 0
-            ref = r["t_hat"] > 0
+            ref = (r["t_hat"] > 0) & (r["t_hat"] <= t_show)
             return {"full": (t[keep], sim.sigma_hat[keep]),
                     "ref": (r["t_hat"][ref], r["sigma_hat"][ref]),
                     "text": f"Stop at κ = {k:.3g}: {sim.t_hat.size} steps to t/t* = "

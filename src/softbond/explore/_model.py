@@ -220,18 +220,22 @@ def relaxation_with_folds(V0_hat: float, params: StrongBondParams,
     return relax(V0_hat, params, n=n), ()
 
 
-def _age_grid(v: float, p: StrongBondParams, n: int = 300) -> NDArray[np.float64]:
-    """Ages from 0 to where the survival g(â) falls below e^-16 (≥ 1.2 t_wsw)."""
+def _age_grid(v: float, p: StrongBondParams, n: int = 360) -> NDArray[np.float64]:
+    """Ages from 0 to where the survival g(â) falls below e^-16 (≥ 1.2 t_wsw):
+    a third of the points on the weak ages [0, t_wsw], both sides of the jump
+    of the density at t_wsw, the rest on the strong ages."""
     probe = np.concatenate([[0.0], np.geomspace(1e-3, 1e6, 400)])
     lg = survival_log(v, probe, p)
     beyond = np.nonzero(lg < -16.0)[0]
     a_max = float(probe[beyond[0]]) if beyond.size else 1e6
-    if math.isfinite(p.t_wsw):
-        a_max = max(a_max, min(1.2 * p.t_wsw, 1e6))
-    grid = np.linspace(0.0, a_max, n)
-    if math.isfinite(p.t_wsw) and 0 < p.t_wsw < a_max:  # both sides of the jump at t_wsw
-        grid = np.unique(np.concatenate([grid, [p.t_wsw, np.nextafter(p.t_wsw, np.inf)]]))
-    return grid
+    t = p.t_wsw
+    if not (math.isfinite(t) and 0 < t):
+        return np.linspace(0.0, a_max, n)
+    a_max = max(a_max, min(1.2 * t, 1e6))
+    if t >= a_max:
+        return np.linspace(0.0, a_max, n)
+    return np.concatenate([np.linspace(0.0, np.nextafter(t, -np.inf), n // 3),
+                           np.linspace(t, a_max, n - n // 3)])  # weak below t_wsw
 
 
 @dataclass(frozen=True)

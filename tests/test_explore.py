@@ -1,0 +1,201 @@
+"""The explorer without a browser: its views, files, page logic and command.
+
+References by independent routes: the steady law from a direct call of
+the library at the slider's value; the age density integrated by the
+trapezoidal rule against the closed-form bond fractions; the block's law
+dσ̂/dt̂ = −V̂c on the shown relaxation; the fold's V̂_c against the
+relaxation's own jump; the full model against the quasi-steady limit.
+"""
+
+from __future__ import annotations
+
+import io
+import math
+
+import numpy as np
+import pytest
+
+import softbond as sb
+from softbond.explore import _model as m
+
+from clitools import run_cli
+
+N_SHAPED = 1 / 0.3  # u_ws giving u_s = 0.3: the base set's σ̂0 is N-shaped (MODEL.md)
+
+
+def _values(**changes):
+    return {**{f.name: f.default for f in m.FIELDS}, **changes}
+
+
+# -- the model layer ---------------------------------------------------------------------------
+def test_age_density_integrates_to_the_bond_fractions():
+    for vb in (0.05, 1.0, 5.0, 40.0):
+        inp = m.build_inputs(_values(u_ws=N_SHAPED, V_bonds=vb))
+        v = m.compute_views(inp)
+        a = v.curves["age"]
+        st = sb.steady_state(vb, inp.params)
+        assert np.trapezoid(a["n_weak"], a["a_hat"]) == pytest.approx(float(st.weak_bonds),
+                                                                      rel=2e-4)
+        assert np.trapezoid(a["n_strong"], a["a_hat"]) == pytest.approx(
+            float(st.strong_bonds), rel=2e-4, abs=1e-12)
+
+
+def test_shown_relaxation_obeys_the_block_law():
+    """σ̂0 − σ̂c(t̂) = ∫0^t̂ V̂c dt̂ (Eq 44, dσ̂c/dt̂ = −V̂c), by the trapezoidal rule over
+    the shown columns, through a fold's jump too."""
+    for u_ws in (1.5, N_SHAPED):
+        v = m.compute_views(m.build_inputs(_values(u_ws=u_ws)))
+        r = v.curves["relax"]
+        t, s, vel = r["t_hat"], r["sigma_hat"], r["V_hat"]
+        crept = np.concatenate([[0.0], np.cumsum(0.5 * (vel[1:] + vel[:-1]) * np.diff(t))])
+        assert np.max(np.abs(s[0] - s - crept)) < 2e-3 * s[0]
+
+
+def test_fold_matches_the_relaxation_jump_and_the_steady_law():
+    inp = m.build_inputs(_values(u_ws=N_SHAPED))
+    v = m.compute_views(inp)
+    fb, fc = v.marks["folds"]["V_b"], v.marks["folds"]["V_c"]
+    assert fb.size == 1 and fc[0] < fb[0]
+    p = inp.params
+    assert float(sb.steady_stress(fc[0], p)) == pytest.approx(float(sb.steady_stress(fb[0], p)),
+                                                              rel=1e-10)
+    assert float(sb.steady_stress_slope(fb[0], p)) == pytest.approx(0.0, abs=1e-7)
+    r, jumps = m.relaxation_with_folds(inp.V0_hat, p)
+    if m.RELAX_JUMPS:
+        assert len(jumps) == 1
+        assert jumps[0].V_after == pytest.approx(fc[0], rel=1e-8)
+        assert v.marks["jumps"]["t_hat"][0] == pytest.approx(jumps[0].t_hat, rel=1e-12)
+    else:
+        assert r.event == "impasse"
+
+
+def test_views_csv_holds_the_shown_curves_exactly():
+    v = m.compute_views(m.build_inputs(_values(u_ws=3.0)))
+    text = m.views_csv(v)
+    import pandas as pd
+
+    df = pd.read_csv(io.StringIO(text), comment="#")
+    got = df[(df.view == "steady") & (df.y_name == "sigma_hat")]
+    assert np.array_equal(got.x.to_numpy(), v.curves["steady"]["V_hat"])
+    assert np.array_equal(got.y.to_numpy(), v.curves["steady"]["sigma_hat"])
+    got = df[(df.view == "relax") & (df.y_name == "V_hat")]
+    assert np.array_equal(got.y.to_numpy(), v.curves["relax"]["V_hat"])
+
+
+@pytest.mark.filterwarnings("ignore::softbond.errors.SoftbondWarning")  # molecular estimates
+@pytest.mark.parametrize("name", ["base", "gelatin-5pct", "weak"])
+def test_toml_reloads_to_the_same_parameters(tmp_path, name):
+    e = sb.experiment(name)
+    vals = _values(**{**e.params.to_dict(), "u_ws": 2.25}, V0_hat=e.V0_hat or 5.0)
+    inp = m.build_inputs(vals, system=e.system, name=name)
+    f = tmp_path / "p.toml"
+    f.write_text(m.inputs_toml(inp))
+    back = sb.load_config(f)
+    assert back.params == inp.params
+    assert back.V0_hat == pytest.approx(inp.V0_hat, rel=4e-16)
+    if e.system is not None:
+        assert (back.system.sigma_star, back.system.V_star, back.system.K_b) == (
+            e.system.sigma_star, e.system.V_star, e.system.K_b)
+
+
+@pytest.mark.parametrize(("field", "value", "word"), [
+    ("u_ws", -1.0, "u_ws"), ("gamma_hat", -0.5, "gamma_hat"), ("t_wsw", math.nan, "t_wsw"),
+    ("V0_hat", 0.0, "V0_hat"), ("kappa", math.inf, "kappa"), ("tau_ws", True, "tau_ws")])
+def test_bad_inputs_name_the_field(field, value, word):
+    with pytest.raises(sb.ParameterError, match=word):
+        m.build_inputs(_values(**{field: value}))
+
+
+def test_bad_lists():
+    with pytest.raises(sb.ParameterError, match="quoted times"):
+        m.parse_list("1, x", "quoted times")
+    with pytest.raises(sb.ParameterError, match="fractions"):
+        m.build_inputs(_values(), fractions=(0.5, 1.5))
+
+
+# -- the page, without a server -----------------------------------------------------------------
+@pytest.fixture
+def page():
+    pytest.importorskip("panel")
+    from softbond.explore._app import Explorer
+
+    return Explorer("base")
+
+
+def test_moving_a_slider_changes_the_curve_to_the_library_call(page):
+    before = page.src["steady"].data["sigma_hat"].copy()
+    page.sliders["u_ws"].value = math.log10(4.0)
+    assert page.boxes["u_ws"].value == "4"
+    d = page.src["steady"].data
+    assert not np.array_equal(before, d["sigma_hat"])
+    ref = sb.steady_stress(d["V_hat"], sb.StrongBondParams(u_ws=4.0))
+    assert np.array_equal(d["sigma_hat"], ref)
+    r = sb.relax(5.0, sb.StrongBondParams(u_ws=4.0), n=400)
+    assert np.allclose(page.src["relax"].data["sigma_hat"], r.sigma_hat, rtol=1e-12, atol=0)
+
+
+def test_bad_value_shows_a_message_and_keeps_the_last_curve(page):
+    before = page.src["steady"].data["sigma_hat"].copy()
+    page.boxes["gamma_hat"].value = "-1"
+    assert page.message.visible and "gamma_hat" in page.message.object
+    assert np.array_equal(page.src["steady"].data["sigma_hat"], before)
+    page.boxes["gamma_hat"].value = "abc"
+    assert "not a number" in page.message.object
+    page.boxes["gamma_hat"].value = "0.2"
+    assert not page.message.visible
+    assert page.views.inputs.params.gamma_hat == 0.2
+    page.times.value = "1, two"
+    assert page.message.visible and "quoted times" in page.message.object
+
+
+def test_box_beyond_the_slider_is_used_as_typed(page):
+    page.boxes["u_ws"].value = "5000"          # the slider ends at 1000; the library accepts it
+    assert not page.message.visible
+    assert page.views.inputs.params.u_ws == 5000.0
+    assert page.sliders["u_ws"].value == page.sliders["u_ws"].end
+
+
+def test_physical_preset_shows_scales(page):
+    page.preset.value = "gelatin-5pct"
+    assert "σ* = 1.77 kPa" in page.units.object
+    e = sb.experiment("gelatin-5pct")
+    assert page.views.inputs.params == e.params
+    labels = {lab: (val, unit) for lab, val, unit in page.views.numbers}
+    assert labels["σ0 = σ̂0 σ*"][1] == "Pa"
+    assert labels["σ0 = σ̂0 σ*"][0] == pytest.approx(
+        float(sb.steady_stress(e.V0_hat, e.params)) * 1770.0, rel=1e-9)
+
+
+@pytest.mark.slow
+def test_full_model_stop_approaches_the_quasi_steady_curve(page):
+    page.sliders["kappa"].value = -3.0          # κ = 1e-3: within ~1 % of σ̂0 (README)
+    th = page.run_full_model()
+    th.join(120)
+    assert not th.is_alive()
+    t, sig = page.src["full"].data["t"], page.src["full"].data["sigma_hat"]
+    assert t.size > 10, page.full_status.object
+    r, _ = m.relaxation_with_folds(5.0, sb.StrongBondParams())
+    ref = r.sigma_at(t)
+    assert np.max(np.abs(sig - ref)) < 0.02 * r.sigma0_hat
+
+
+def test_moving_a_slider_cancels_the_full_model(page):
+    page.sliders["kappa"].value = -4.0          # κ = 1e-4: a long run
+    th = page.run_full_model()
+    page.sliders["u_w"].value = 0.1
+    th.join(30)
+    assert not th.is_alive()
+    assert page.full_status.object.startswith("Cancelled")
+    assert page.src["full"].data["t"].size == 0
+
+
+# -- the command -------------------------------------------------------------------------------
+@pytest.mark.parametrize(("args", "word"), [
+    (("--host", "0.0.0.0"), "--allow-remote"), (("--port", "70000"), "port"),
+    (("--preset", "nope"), "nope")])
+def test_cli_refuses(args, word):
+    pytest.importorskip("panel")
+    r = run_cli("explore", "--no-browser", *args, timeout=60)
+    assert r.returncode == 2
+    assert r.stderr.startswith("softbond: error:") and word in r.stderr
+    assert "Traceback" not in r.stderr
