@@ -377,11 +377,12 @@ class Explorer:
         except _Cancelled:
             return
         except SoftbondError as exc:
-            self._on_ui(lambda: self._full_done(gen, None, f"Full model: {exc}"))
+            text = f"Full model: {exc}"
+            self._on_ui(lambda: self._full_done(gen, None, text))
             return
-        except Exception as exc:
-            self._on_ui(lambda: self._full_done(gen, None, f"Full model failed: "
-                                                f"{type(exc).__name__}: {exc}"))
+        except Exception as exc:  # shown in the page, not as a server traceback
+            text = f"Full model failed: {type(exc).__name__}: {exc}"
+            self._on_ui(lambda: self._full_done(gen, None, text))
             return
         self._on_ui(lambda: self._full_done(gen, result, None))
 
