@@ -199,3 +199,15 @@ def test_cli_refuses(args, word):
     assert r.returncode == 2
     assert r.stderr.startswith("softbond: error:") and word in r.stderr
     assert "Traceback" not in r.stderr
+
+
+def test_app_is_a_panel_layout_for_notebooks():
+    pn = pytest.importorskip("panel")
+    import softbond.explore
+
+    layout = softbond.explore.app("weak")
+    assert isinstance(layout, pn.layout.Panel) and callable(layout.servable)
+    root = layout.get_root()  # the Bokeh model a notebook cell (or an HTML export) shows
+    src = root.select_one({"name": "steady_curve"})
+    p = sb.preset("weak")
+    assert np.array_equal(src.data["sigma_hat"], sb.steady_stress(src.data["V_hat"], p))

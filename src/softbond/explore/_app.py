@@ -35,6 +35,18 @@ _MAX_HOLD = 2.0e4
 _HOLDS = (1.0, 10.0, 100.0, 1000.0)
 
 
+class _Slider(pn.widgets.FloatSlider):
+    """A slider whose moves reach the server at once: Panel holds a browser-side
+    change for ``_debounce`` ms (50) to merge bursts; 5 ms still merges the
+    events of one drag frame but keeps a move's update within 100 ms."""
+
+    _debounce = 5
+
+
+class _Box(pn.widgets.TextInput):
+    _debounce = 5
+
+
 class _Cancelled(Exception):
     """Raised inside the full model's callback when an input has moved."""
 
@@ -101,11 +113,11 @@ class Explorer:
         self.sliders, self.boxes = {}, {}
         for f in m.FIELDS:
             lo, hi = (math.log10(f.low), math.log10(f.high)) if f.log else (f.low, f.high)
-            s = pn.widgets.FloatSlider(label=f.label + (" (log)" if f.log else ""), start=lo,
+            s = _Slider(label=f.label + (" (log)" if f.log else ""), start=lo,
                                        end=hi, step=f.step, value=self._to_slider(f, f.default),
                                        show_value=False, width=200,
                                        css_classes=[f"sb-slider-{f.name}"])
-            b = pn.widgets.TextInput(value=f"{f.default:g}", width=90,
+            b = _Box(value=f"{f.default:g}", width=90,
                                      css_classes=[f"sb-value-{f.name}"])
             s.param.watch(lambda ev, f=f: self._on_slider(f, ev.new), "value")
             b.param.watch(lambda ev, f=f: self._on_box(f, ev.new), "value")
