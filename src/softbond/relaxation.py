@@ -42,6 +42,7 @@ linear to rounding).
 from __future__ import annotations
 
 import functools
+import itertools
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -393,7 +394,7 @@ def _slow_branch(law: FrictionLaw, w_b: float, sigma_b: float) -> float:
         def sig(x, c=coef, m=mid, hf=half):
             return _clenshaw(c, x) * math.exp(m + hf * x)
 
-        for xa, xb in zip(edges[:-1], edges[1:], strict=True):
+        for xa, xb in itertools.pairwise(edges):
             if xa - xb <= 0 or _clenshaw(dcoef, 0.5 * (xa + xb)) / half \
                     + _clenshaw(coef, 0.5 * (xa + xb)) <= 0:
                 continue
@@ -899,6 +900,7 @@ def _build(ctx, grid, event, ev_t, ev_v, msg) -> RelaxationResult:
             for k, j in enumerate(jumps):
                 rows = np.flatnonzero(grid == j.t_hat)
                 s[rows] = j.sigma_hat  # the stress is continuous: F(V_c) = F(V_b)
+                v[rows] = j.V_after
                 if rows.size >= 2:  # the first row at the jump is on the old branch
                     v[rows[0]], branch[rows[0]] = j.V_before, k
     if not (np.all(np.isfinite(s)) and np.all(np.isfinite(v))):
