@@ -178,17 +178,21 @@ class Explorer:
                     x_axis_label="t̂ = t/t*", y_axis_label="σ̂c", **_FIG)
         f4 = figure(title="Relaxation after the stop (log time)", x_axis_type="log",
                     x_axis_label="t̂ = t/t*", y_axis_label="σ̂c", **_FIG)
-        f4.extra_y_ranges = {"v": DataRange1d()}
+        self.v_range = v_range = Range1d(1e-3, 10.0)  # set from the data in _push
+        f4.extra_y_ranges = {"v": v_range}
         f4.extra_y_scales = {"v": LogScale()}
         f4.add_layout(LogAxis(y_range_name="v", axis_label="V̂c (dotted)"), "right")
-        f4.line("t_hat", "V_hat", source=s["relax_log"], y_range_name="v", color=_COLORS["all"],
-                line_dash="dotted", line_width=2, legend_label="V̂c (right axis)")
+        f4.line("t_hat", "V_hat", source=s["relax_log"], y_range_name="v",
+                color=_COLORS["all"], line_dash="dotted", line_width=2,
+                legend_label="V̂c (right axis)")
         for f, src in ((f3, s["relax"]), (f4, s["relax_log"])):
-            f.line("t_hat", "sigma_hat", source=src, color=_COLORS["sigma"], line_width=2,
-                   legend_label="σ̂c")
-            f.scatter("t_hat", "sigma_hat", source=s["jumps"], marker="diamond", size=12,
-                      color=_COLORS["fold"], legend_label="fold (jump or impasse)")
-            f.legend.location = "top_right"
+            rs = f.line("t_hat", "sigma_hat", source=src, color=_COLORS["sigma"], line_width=2,
+                        legend_label="σ̂c")
+            rj = f.scatter("t_hat", "sigma_hat", source=s["jumps"], marker="diamond", size=12,
+                           color=_COLORS["fold"], legend_label="fold (jump or impasse)")
+            f.y_range = DataRange1d(renderers=[rs, rj], start=0.0)
+        f3.legend.location = "top_right"
+        f4.legend.location = "bottom_left"
         f5 = figure(title="Bond age distribution at V̂", x_axis_label="â = t_a/τ_w",
                     y_axis_label="n̂ (per τ_w per N0)", **_FIG)
         f5.varea("a_hat", "zero", "n_weak", source=s["age"], color=_COLORS["weak"], alpha=0.5,
@@ -201,7 +205,7 @@ class Explorer:
                 line_dash="dashed", legend_label="quasi-steady")
         f6.line("t", "sigma_hat", source=s["full"], color=_COLORS["full"], line_width=2,
                 legend_label="full model")
-        f6.legend.location = "top_right"
+        f6.legend.location = "bottom_left"
         self.figures = {"steady": f1, "bonds": f2, "relax": f3, "relax_log": f4, "age": f5,
                         "full": f6}
 
@@ -323,6 +327,9 @@ class Explorer:
         a = c["age"]
         s["age"].data = {**a, "zero": np.zeros_like(a["a_hat"])}
         self.relax_x.start, self.relax_x.end = 0.0, self._linear_end(v)
+        vel = r["V_hat"][r["V_hat"] > 0]
+        if vel.size:
+            self.v_range.start, self.v_range.end = float(vel.min()) / 2, float(vel.max()) * 2
         self.figures["age"].title.text = f"Bond age distribution at V̂ = {v.inputs.V_bonds:.4g}"
         self.numbers.object = self._numbers_html(v)
         if self.full_status.object.startswith("Running"):
