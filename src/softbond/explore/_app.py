@@ -85,6 +85,7 @@ class Explorer:
         self._sync = False
         self._generation = 0
         self._doc = None
+        self._shown: dict[str, dict] = {}  # the model's dict each source shows
         self._build_sources()
         self._build_widgets()
         self._build_figures()
@@ -313,24 +314,33 @@ class Explorer:
         self.views = views
         self.last_update_s = time.perf_counter() - t0
 
+    def _set(self, name: str, part: dict, make=dict) -> bool:
+        """Give source *name* the data ``make(part)`` unless *part* (a cached
+        dict of the model) is already shown; True if it changed."""
+        if self._shown.get(name) is part:
+            return False
+        self.src[name].data = make(part)
+        self._shown[name] = part
+        return True
+
     def _push(self, v: m.Views) -> None:
-        s, c, k = self.src, v.curves, v.marks
-        s["steady"].data = dict(c["steady"])
-        s["extrema"].data = dict(k["extrema"])
-        s["folds"].data = dict(k["folds"])
-        s["V0"].data = dict(k["V0"])
-        r = c["relax"]
-        s["relax"].data = dict(r)
-        s["relax_log"].data = {k: col[1:] for k, col in r.items()}
-        s["jumps"].data = dict(k["jumps"])
-        s["bond_mark"].data = dict(k["V_bonds"])
-        a = c["age"]
-        s["age"].data = {**a, "zero": np.zeros_like(a["a_hat"])}
-        self.relax_x.start, self.relax_x.end = 0.0, self._linear_end(v)
-        vel = r["V_hat"][r["V_hat"] > 0]
-        if vel.size:
-            self.v_range.start, self.v_range.end = float(vel.min()) / 2, float(vel.max()) * 2
-        self.figures["age"].title.text = f"Bond age distribution at V̂ = {v.inputs.V_bonds:.4g}"
+        c, k = v.curves, v.marks
+        self._set("steady", c["steady"])
+        self._set("extrema", k["extrema"])
+        self._set("folds", k["folds"])
+        self._set("V0", k["V0"])
+        if self._set("relax", c["relax"]):
+            r = c["relax"]
+            self._set("relax_log", r, lambda d: {key: col[1:] for key, col in d.items()})
+            self._set("jumps", k["jumps"])
+            self.relax_x.start, self.relax_x.end = 0.0, self._linear_end(v)
+            vel = r["V_hat"][r["V_hat"] > 0]
+            if vel.size:
+                self.v_range.start, self.v_range.end = float(vel.min()) / 2, float(vel.max()) * 2
+        self._set("bond_mark", k["V_bonds"])
+        if self._set("age", c["age"], lambda d: {**d, "zero": np.zeros_like(d["a_hat"])}):
+            self.figures["age"].title.text = (f"Bond age distribution at "
+                                              f"V̂ = {v.inputs.V_bonds:.4g}")
         self.numbers.object = self._numbers_html(v)
         if self.full_status.object.startswith("Running"):
             self.progress.visible = False

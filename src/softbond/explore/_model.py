@@ -14,6 +14,7 @@ a name ends in an SI unit.
 
 from __future__ import annotations
 
+import functools
 import inspect
 import io
 import math
@@ -314,24 +315,28 @@ def _numbers(inp: Inputs, r: RelaxationResult, fl: list[Fold], jumps, st_b) -> l
     return rows
 
 
-def compute_views(inp: Inputs) -> Views:
-    """All curves and numbers of the page for *inp* (about 5 ms)."""
-    p = inp.params
-    grid = velocity_grid(inp.V0_hat)
+@functools.lru_cache(maxsize=32)
+def _steady_part(p: StrongBondParams, v_max: float):
+    """Steady curve, extrema and folds (cached: a move of V̂0 within the grid,
+    of V̂ of the bond view or of κ does not recompute them)."""
+    grid = np.geomspace(V_MIN, v_max, V_POINTS)
     st = steady_state(grid, p)
     ext = steady_extrema(p, V_range=(float(grid[0]), float(grid[-1])))
     fl = folds(p, ext)
-    r, jumps = relaxation_with_folds(inp.V0_hat, p)
-    st_b = steady_state(np.array([inp.V_bonds]), p)
-    ages = _age_grid(inp.V_bonds, p)
-    n_w, n_s = st_b.age_density(ages)
-    sig0_v = float(steady_stress(inp.V0_hat, p))
-    curves = {
-        "steady": {"V_hat": st.V_hat, "sigma_hat": st.sigma_hat, "bonds": st.bonds,
-                   "weak_bonds": st.weak_bonds, "strong_bonds": st.strong_bonds},
-        "relax": {"t_hat": r.t_hat, "sigma_hat": r.sigma_hat, "V_hat": r.V_hat},
-        "age": {"a_hat": ages, "n_weak": n_w[0], "n_strong": n_s[0]},
-    }
+    curve = {"V_hat": st.V_hat, "sigma_hat": st.sigma_hat, "bonds": st.bonds,
+             "weak_bonds": st.weak_bonds, "strong_bonds": st.strong_bonds}
+    extrema = {"V_hat": np.array([e.V_hat for e in ext], float),
+               "sigma_hat": np.array([e.sigma_hat for e in ext], float)}
+    fold_marks = {"V_b": np.array([f.V_b for f in fl], float),
+                  "V_c": np.array([f.V_c for f in fl], float),
+                  "sigma_hat": np.array([f.sigma_hat for f in fl], float)}
+    return curve, extrema, fold_marks, tuple(fl)
+
+
+@functools.lru_cache(maxsize=32)
+def _relax_part(V0_hat: float, p: StrongBondParams):
+    """The relaxation, its curve and its fold marks (cached)."""
+    r, jumps = relaxation_with_folds(V0_hat, p)
     if jumps:
         jt = np.array([j.t_hat for j in jumps], float)
         js = np.array([j.sigma_hat for j in jumps], float)
@@ -339,18 +344,34 @@ def compute_views(inp: Inputs) -> Views:
         jt, js = np.array([r.event_t_hat]), np.array([float(r.sigma_hat[-1])])
     else:
         jt = js = np.empty(0)
-    marks = {
-        "extrema": {"V_hat": np.array([e.V_hat for e in ext], float),
-                    "sigma_hat": np.array([e.sigma_hat for e in ext], float)},
-        "folds": {"V_b": np.array([f.V_b for f in fl], float),
-                  "V_c": np.array([f.V_c for f in fl], float),
-                  "sigma_hat": np.array([f.sigma_hat for f in fl], float)},
-        "jumps": {"t_hat": jt, "sigma_hat": js},
-        "V0": {"V_hat": np.array([inp.V0_hat]), "sigma_hat": np.array([sig0_v])},
-        "V_bonds": {"V_hat": np.array([inp.V_bonds]), "bonds": st_b.bonds,
-                    "strong_bonds": st_b.strong_bonds},
-    }
-    return Views(curves=curves, marks=marks, numbers=_numbers(inp, r, fl, jumps, st_b),
+    curve = {"t_hat": r.t_hat, "sigma_hat": r.sigma_hat, "V_hat": r.V_hat}
+    v0 = {"V_hat": np.array([V0_hat]), "sigma_hat": np.array([r.sigma0_hat])}
+    return r, jumps, curve, {"t_hat": jt, "sigma_hat": js}, v0
+
+
+@functools.lru_cache(maxsize=32)
+def _bond_part(V_bonds: float, p: StrongBondParams):
+    """Bond fractions and age densities at one velocity (cached)."""
+    st_b = steady_state(np.array([V_bonds]), p)
+    ages = _age_grid(V_bonds, p)
+    n_w, n_s = st_b.age_density(ages)
+    mark = {"V_hat": np.array([V_bonds]), "bonds": st_b.bonds,
+            "strong_bonds": st_b.strong_bonds}
+    return st_b, {"a_hat": ages, "n_weak": n_w[0], "n_strong": n_s[0]}, mark
+
+
+def compute_views(inp: Inputs) -> Views:
+    """All curves and numbers of the page for *inp* (about 5 ms; the parts that
+    do not depend on the input that moved come from a cache, and are then
+    the same array objects as before)."""
+    p = inp.params
+    steady, extrema, fold_marks, fl = _steady_part(p, float(velocity_grid(inp.V0_hat)[-1]))
+    r, jumps, relax_curve, jump_marks, v0 = _relax_part(inp.V0_hat, p)
+    st_b, age, bond_mark = _bond_part(inp.V_bonds, p)
+    curves = {"steady": steady, "relax": relax_curve, "age": age}
+    marks = {"extrema": extrema, "folds": fold_marks, "jumps": jump_marks, "V0": v0,
+             "V_bonds": bond_mark}
+    return Views(curves=curves, marks=marks, numbers=_numbers(inp, r, list(fl), jumps, st_b),
                  message=r.message, inputs=inp)
 
 
