@@ -13,6 +13,7 @@ through a real server on 127.0.0.1.
 
 from __future__ import annotations
 
+import math
 import os
 import socket
 import statistics
@@ -37,16 +38,23 @@ def _explorer(u_ws: float):
     return e
 
 
-def _mover(u_ws: float):
-    """A callable moving the t_wsw slider back and forth (one update per call)."""
+def _distinct(i: int, lo: float, hi: float) -> float:
+    """The i-th of a sequence of values in [lo, hi] that never repeats (so the
+    explorer's caches never answer)."""
+    return lo + (hi - lo) * ((i * 0.6180339887498949) % 1.0)
+
+
+def _mover(u_ws: float, field: str = "t_wsw", lo: float = 1.8, hi: float = 2.2):
+    """A callable moving one slider to a new value (one update per call)."""
     e = _explorer(u_ws)
-    s = e.sliders["t_wsw"]
-    values = [1.9, 2.1]
+    s = e.sliders[field]
+    f = m.FIELD_BY_NAME[field]
     state = {"i": 0}
 
     def move():
         state["i"] += 1
-        s.value = values[state["i"] % 2]
+        v = _distinct(state["i"], lo, hi)
+        s.value = v if not f.log else math.log10(v)
         if e.message.visible:
             raise RuntimeError(e.message.object)
     return move
@@ -59,7 +67,7 @@ def _model_only(u_ws: float):
 
     def compute():
         state["i"] += 1
-        vals["t_wsw"] = (1.9, 2.1)[state["i"] % 2]
+        vals["t_wsw"] = _distinct(state["i"] + 10_000, 1.8, 2.2)
         m.compute_views(m.build_inputs(vals))
     return compute
 
@@ -70,6 +78,8 @@ CASES = [
          note="(server-side callback: all views + data push)"),
     Case("explore slider update, fold jump (u_s = 0.3)", _mover(N_SHAPED),
          reference=_model_only(N_SHAPED), reference_name="compute_views alone", repeat=41),
+    Case("explore V0_hat slider update (steady part cached)", _mover(1.5, "V0_hat", 2.0, 8.0),
+         repeat=41),
 ]
 
 
@@ -81,15 +91,18 @@ def _spread(ms: list[float]) -> str:
 
 
 def server_side(n: int = 200) -> None:
-    for label, u_ws in (("base set", 1.5), ("fold jump, u_s = 0.3", N_SHAPED)):
-        move = _mover(u_ws)
+    for label, u_ws, field, lo, hi in (
+            ("t_wsw, base set", 1.5, "t_wsw", 1.8, 2.2),
+            ("t_wsw, fold jump, u_s = 0.3", N_SHAPED, "t_wsw", 1.8, 2.2),
+            ("V0_hat (steady cached)", 1.5, "V0_hat", 2.0, 8.0)):
+        move = _mover(u_ws, field, lo, hi)
         move()
         ms = []
         for _ in range(n):
             t0 = time.perf_counter()
             move()
             ms.append((time.perf_counter() - t0) * 1e3)
-        print(f"server callback, {label:22s} {_spread(ms)}")
+        print(f"server callback, {label:30s} {_spread(ms)}")
 
 
 _HOOK = """() => {
