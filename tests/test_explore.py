@@ -40,6 +40,18 @@ def test_age_density_integrates_to_the_bond_fractions():
             float(st.strong_bonds), rel=2e-4, abs=1e-12)
 
 
+@pytest.mark.filterwarnings("error")
+def test_far_ages_do_not_warn_in_the_server_log():
+    """Regression: probing the survival at ages up to 1e6 overflowed exp (a
+    RuntimeWarning per update) for t_wsw = inf and for fast sliding."""
+    for ch in ({"t_wsw": math.inf}, {"V_bonds": 1e3}):
+        inp = m.build_inputs(_values(**ch))
+        a = m.compute_views(inp).curves["age"]
+        st = sb.steady_state(inp.V_bonds, inp.params)
+        total = np.trapezoid(a["n_weak"] + a["n_strong"], a["a_hat"])
+        assert total == pytest.approx(float(st.bonds), rel=1e-4)
+
+
 def test_shown_relaxation_obeys_the_block_law():
     """σ̂0 − σ̂c(t̂) = ∫0^t̂ V̂c dt̂ (Eq 44, dσ̂c/dt̂ = −V̂c), by the trapezoidal rule over
     the shown columns, through a fold's jump too."""

@@ -222,18 +222,16 @@ def relaxation_with_folds(V0_hat: float, params: StrongBondParams,
 
 
 def _age_grid(v: float, p: StrongBondParams, n: int = 360) -> NDArray[np.float64]:
-    """Ages from 0 to where the survival g(â) falls below e^-16 (≥ 1.2 t_wsw):
-    a third of the points on the weak ages [0, t_wsw], both sides of the jump
-    of the density at t_wsw, the rest on the strong ages."""
-    probe = np.concatenate([[0.0], np.geomspace(1e-3, 1e6, 400)])
-    lg = survival_log(v, probe, p)
+    """Ages from 0 to where the survival g(â) falls below e^-16; when t_wsw lies
+    inside, a third of the points on the weak ages [0, t_wsw) and the rest on
+    the strong ages (both sides of the density's jump at t_wsw)."""
+    probe = np.concatenate([[0.0], np.geomspace(1e-4, 1e6, 500)])
+    with np.errstate(over="ignore"):  # ln g = -inf far out is the right answer here
+        lg = survival_log(v, probe, p)
     beyond = np.nonzero(lg < -16.0)[0]
     a_max = float(probe[beyond[0]]) if beyond.size else 1e6
     t = p.t_wsw
-    if not (math.isfinite(t) and 0 < t):
-        return np.linspace(0.0, a_max, n)
-    a_max = max(a_max, min(1.2 * t, 1e6))
-    if t >= a_max:
+    if not (math.isfinite(t) and 0 < t < a_max):
         return np.linspace(0.0, a_max, n)
     return np.concatenate([np.linspace(0.0, np.nextafter(t, -np.inf), n // 3),
                            np.linspace(t, a_max, n - n // 3)])  # weak below t_wsw
