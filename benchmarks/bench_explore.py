@@ -97,12 +97,14 @@ def server_side(n: int = 200) -> None:
             ("V0_hat (steady cached)", 1.5, "V0_hat", 2.0, 8.0)):
         move = _mover(u_ws, field, lo, hi)
         move()
-        ms = []
+        ms, cpu = [], []
         for _ in range(n):
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             move()
             ms.append((time.perf_counter() - t0) * 1e3)
-        print(f"server callback, {label:30s} {_spread(ms)}")
+            cpu.append((time.process_time() - c0) * 1e3)
+        print(f"server callback, {label:30s} wall {_spread(ms)}")
+        print(f"{'':47s} CPU  {_spread(cpu)}")
 
 
 _HOOK = """() => {
@@ -119,6 +121,7 @@ _HOOK = """() => {
 
 
 def browser(n: int = 60) -> None:
+    """Key presses alternating right/left on the u_ws slider (every view changes)."""
     chromium = "/usr/bin/chromium"
     try:
         from playwright.sync_api import sync_playwright

@@ -135,7 +135,8 @@ class Explorer:
         self.message = pn.pane.Alert("", alert_type="danger", visible=False, width=880,
                                      css_classes=["sb-message"])
         self.units = pn.pane.Markdown("", width=300, css_classes=["sb-units"])
-        self.numbers = pn.pane.HTML("", width=330, css_classes=["sb-numbers"])
+        self.numbers = pn.pane.HTML("", width=330, height=470, css_classes=["sb-numbers"],
+                                    styles={"overflow-y": "auto"})  # fixed: no relayout
         self.toml_button = pn.widgets.FileDownload(
             callback=self._toml_file, filename="softbond-explore.toml", label="Parameters (TOML)",
             color="primary", width=145, css_classes=["sb-toml"])
