@@ -191,6 +191,22 @@ def test_full_model_stop_approaches_the_quasi_steady_curve(page):
     assert np.max(np.abs(sig - ref)) < 0.02 * r.sigma0_hat
 
 
+@pytest.mark.slow
+def test_full_model_slide_hold_slide_shows_aging(page):
+    """Static friction after a hold exceeds the steady stress and grows with the hold
+    (bonds age and turn strong); the page shows the library's series."""
+    page.boxes["kappa"].value = "0.1"
+    page.boxes["V0_hat"].value = "1"
+    page.full_kind.value = "slide-hold-slide"
+    th = page.run_full_model()
+    th.join(120)
+    d, ref = page.src["full"].data, page.src["full_ref"].data
+    assert d["t"].size == 4, page.full_status.object
+    sigma0 = float(sb.steady_stress(1.0, sb.StrongBondParams()))
+    assert np.all(ref["sigma_hat"] == sigma0)
+    assert np.all(d["sigma_hat"] > sigma0) and np.all(np.diff(d["sigma_hat"]) >= 0)
+
+
 def test_moving_a_slider_cancels_the_full_model(page):
     page.sliders["kappa"].value = -4.0          # κ = 1e-4: a long run
     th = page.run_full_model()
