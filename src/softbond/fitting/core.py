@@ -1,0 +1,294 @@
+"""The fit: prepare → search → errors → result.
+
+:func:`fit` adjusts any subset of the dimensionless parameters
+(``u_w, u_ws, t_wsw, tau_ws, lambda_ws, gamma_hat``) and of the scales
+(``sigma_star``, ``V_star`` or ``t_star``, ``K_b``) by weighted least squares,
+from several starting points, in log coordinates for positive parameters.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+
+from .._pint import to_si
+from ..errors import DataFileError, ParameterError, SoftbondError
+from .mcmc import sample_posterior
+from .model import ENGINES, PARAMETER_NAMES, SCALES, _scales
+from .objective import _Objective, as_datasets, fill_V0
+from .parameters import Parameters, build_parameters, check_initial
+from .profile import profiles
+from .result import FitResult
+from .search import _search
+from .uncertainty import JacobianErrors, jacobian_errors
+
+#: accepted range of max |σ| (Pa) or max |σ/σ_err| of a dataset
+_MIN_WEIGHTED, _MAX_WEIGHTED = 1e-100, 1e100
+
+
+def _check_data(datasets, n_free: int) -> bool:
+    """Enough points, one error model for all; returns whether they carry uncertainties."""
+    ndata = sum(d.n for d in datasets)
+    if len(datasets) == 1:
+        datasets[0].check_enough(n_free)
+    elif ndata <= n_free:
+        raise DataFileError(f"{', '.join(d.source for d in datasets)}: {ndata} data points in "
+                            f"all but {n_free} free parameters")
+    with_err = [d.has_uncertainty for d in datasets]
+    if any(with_err) and not all(with_err):
+        raise DataFileError("either every dataset has a stress-uncertainty column or none: "
+                            + ", ".join(f"{d.source} ({'with' if e else 'without'})"
+                                        for d, e in zip(datasets, with_err, strict=True)))
+    for d in datasets:
+        # weighted stresses (Pa, or Pa per Pa of uncertainty) far from 1 make χ²
+        # and the Jacobian's singular values over- or underflow: almost always a
+        # unit mistake, and never something least squares can report honestly
+        mag = np.abs(d.sigma / d.sigma_err) if d.has_uncertainty else np.abs(d.sigma)
+        top = float(np.max(mag))
+        if top == 0:
+            raise DataFileError(f"{d.source}: every stress is 0: nothing to fit")
+        if not (_MIN_WEIGHTED <= top <= _MAX_WEIGHTED):
+            what = "stress/uncertainty" if d.has_uncertainty else "stress in Pa"
+            raise DataFileError(
+                f"{d.source}: the largest {what} is {top:.3g}; a fit needs it between "
+                f"{_MIN_WEIGHTED:g} and {_MAX_WEIGHTED:g} (check the stress unit)")
+    return all(with_err)
+
+
+def _from_experiment(params: Any, values: Mapping[str, Any] | None, free):
+    """(params, values, V0) with an Experiment's scales as defaults of *values*."""
+    from ..units import Experiment
+
+    if not isinstance(params, Experiment):
+        return params, values, None
+    exp, values = params, dict(values or {})
+    names = set(values) | ({f.strip() for f in free.split(",")} if isinstance(free, str)
+                           else set(free))
+    if exp.system is not None:
+        defaults = {"sigma_star": exp.system.sigma_star, "V_star": exp.system.V_star}
+        if exp.system.K_b is not None:
+            defaults["K_b"] = exp.system.K_b
+        if "t_star" in names:  # t* = sigma*/(K_b V*): derive whichever is not given
+            defaults.pop("V_star" if "V_star" not in names else "K_b", None)
+        values = {**defaults, **values}
+    return exp.params, values, exp.V0
+
+
+def _prepare(data, free, params, values, bounds, kind, V0, engine):
+    """Datasets, parameters and objective, every argument checked."""
+    if engine not in ENGINES:
+        raise ParameterError(f"engine must be one of {', '.join(ENGINES)}; got {engine!r}")
+    params, values, exp_V0 = _from_experiment(params, values, free)
+    V0 = None if V0 is None else to_si(V0, "velocity", "V0")
+    datasets = as_datasets(data, kind, V0)
+    if V0 is not None:
+        datasets = fill_V0(datasets, V0, "the V0 argument")
+    datasets = fill_V0(datasets, exp_V0, "the experiment (preset)")
+    pars, auto_sigma = build_parameters(free, params, values, bounds)
+    need_time = any(d.kind == "relaxation" for d in datasets)
+    has_err = _check_data(datasets, len(pars.free))
+    _scales({n: v for n, v in pars.valuesdict().items() if n in SCALES}, need_time)
+    obj = _Objective.from_parameters(datasets, pars, engine)
+    if auto_sigma:
+        pars = pars.with_values({"sigma_star": _guess_sigma(obj, pars)})
+        obj = _Objective.from_parameters(datasets, pars, engine)
+    check_initial(pars)
+    return datasets, pars, obj, has_err
+
+
+def _guess_sigma(obj: _Objective, pars: Parameters) -> float:
+    """The linear least-squares amplitude σ* for the other initial values, Pa."""
+    m = obj.model(pars.valuesdict())
+    ww = 1.0 / obj.w**2
+    amp = float(np.sum(ww * m * obj.y) / np.sum(ww * m * m))
+    if not (math.isfinite(amp) and amp > 0):
+        raise ParameterError("cannot guess sigma_star from the data; give an initial value")
+    return amp
+
+
+def _notes(obj: _Objective, costs, n_best: int) -> tuple[str, ...]:
+    notes = []
+    if obj.rejections:
+        notes.append(f"{obj.rejections} trial parameter set(s) gave no valid model curve and "
+                     f"were rejected (last: {obj.last_rejection})")
+    if n_best < len(costs) and len(costs) > 1:
+        others = np.sort(costs)[n_best:]
+        notes.append(f"{len(costs) - n_best} of {len(costs)} starts ended at a higher chi-square "
+                     f"(lowest other: {others[0]:.6g}); the best is reported")
+    return tuple(notes)
+
+
+def _dataset_records(datasets, obj: _Objective, resid) -> tuple[dict[str, Any], ...]:
+    model_all = resid * obj.w + obj.y
+    out, off = [], 0
+    for d in datasets:
+        sl = slice(off, off + d.n)
+        off += d.n
+        out.append({"kind": d.kind, "source": d.source, "name": d.name,
+                    "V0": getattr(d, "V0", None), "x": d.x, "sigma": d.sigma,
+                    "sigma_err": d.sigma_err, "model": model_all[sl],
+                    "residual": d.sigma - model_all[sl]})
+    return tuple(out)
+
+
+def _result(datasets, pars: Parameters, obj: _Objective, best, costs, resid,
+            err: JacobianErrors, scale_covar: bool) -> FitResult:
+    free, k, ndata = pars.free, len(pars.free), obj.n
+    chisqr = float(resid @ resid)
+    n_best = int(np.sum(costs <= costs.min() * (1 + 1e-3) + 1e-300))
+    nfree = ndata - k
+    redchi = chisqr / nfree if nfree > 0 else math.nan
+    neg2 = ndata * math.log(chisqr / ndata) if chisqr > 0 else -math.inf
+    fixed = pars.fixed
+    return FitResult(
+        free=free, values=err.values, init={n: pars[n].value for n in free},
+        stderr=err.stderr, fixed=tuple(n for n in PARAMETER_NAMES if n in fixed),
+        derived=err.derived, bounds={n: (pars[n].min, pars[n].max) for n in free},
+        covariance=err.covariance, correlation=err.correlation, chisqr=chisqr,
+        redchi=redchi, aic=neg2 + 2 * k, bic=neg2 + math.log(ndata) * k, ndata=ndata,
+        nvarys=k, nfree=nfree, errors_scaled=bool(scale_covar), success=bool(best.success),
+        message=str(best.message), nfev=obj.nfev, n_starts=len(costs), n_best=n_best,
+        flags=err.flags, datasets=_dataset_records(datasets, obj, resid),
+        notes=_notes(obj, costs, n_best))
+
+
+def fit(data: Any, free: Sequence[str] | str, *, params: Any = None,
+        values: Mapping[str, Any] | None = None,
+        bounds: Mapping[str, tuple[Any, Any]] | None = None,
+        n_starts: int = 4, n_screen: int | None = None, spread: float = 2.0, seed: int = 0,
+        scale_covar: bool | None = None, max_nfev: int | None = None,
+        sample: bool = False, n_walkers: int | None = None, n_steps: int | None = None,
+        max_steps: int = 20000, burn: int | None = None, thin: int = 1,
+        progress: bool = False, engine: str = "fast", profile: bool = True,
+        kind: str | None = None, V0: Any = None) -> FitResult:
+    """Fit the strong bond model to relaxation and/or steady friction data.
+
+    Parameters
+    ----------
+    data : RelaxationData, SteadyData, sequence of them, arrays or DataFrame
+        From :mod:`softbond.data`. Several datasets are fitted jointly with
+        shared parameters (relaxation curves at several V0, a steady curve).
+        Each relaxation dataset needs its V0 (m/s). Also accepted: a tuple
+        of arrays ``(x, sigma)`` or ``(x, sigma, sigma_err)`` in SI (s or
+        m/s, Pa) and a pandas DataFrame with columns ``t_s`` (or
+        ``V_m_per_s``), ``sigma_Pa`` and optionally ``sigma_err_Pa``, as
+        ``to_dataframe()`` writes them; see *kind* and *V0*.
+    free : sequence of str or comma-separated str
+        Names to adjust, among ``u_w, u_ws, t_wsw, tau_ws, lambda_ws,
+        gamma_hat`` (dimensionless) and ``sigma_star`` (Pa), ``V_star``
+        (m/s) or ``t_star`` (s), ``K_b`` (Pa/m). The scales are tied by
+        t* = σ*/(K_b V*): give values for three of the four, the fourth is
+        derived.
+    params : StrongBondParams or Experiment, optional
+        Values of the dimensionless parameters (initial for free ones, fixed
+        for the others); default the paper's base set. An
+        :class:`~softbond.Experiment` (e.g. ``softbond.experiment("gelatin-5pct")``)
+        also gives the scales σ*, V*, K_b as defaults of *values* and its V0
+        to relaxation data without one (with a :class:`SoftbondWarning`).
+    values : mapping, optional
+        Values (initial or fixed) by name; override *params*. Scales as SI
+        floats or strings with a unit (``"1.77 kPa"``). If ``sigma_star`` is
+        free and not given, its initial value is the linear least-squares
+        amplitude for the other initial values.
+    bounds : mapping, optional
+        ``name -> (lower, upper)`` for free parameters (None for no bound);
+        default (0, inf). An initial value outside its bounds is an error,
+        not silently clipped.
+    n_starts : int
+        Local fits to run: from the initial values and from the best of
+        *n_screen* Latin-hypercube points within a factor *spread* of them
+        (log parameters; ±(spread-1) relative for the others), cut to the
+        bounds. The best χ² wins.
+    n_screen : int, optional
+        Points screened by a single evaluation (default 8 per free parameter).
+    spread : float
+        Size of the starting-point box, > 1.
+    seed : int
+        Seed of the starting points and the sampler.
+    scale_covar : bool, optional
+        Scale the covariance by the reduced χ². Default: True when the data
+        carry no uncertainties, False when they do (absolute errors).
+    max_nfev : int, optional
+        Model evaluations allowed per local fit (default 100 per free parameter).
+    sample : bool
+        Also sample the posterior with emcee (``pip install softbond[mcmc]``):
+        flat priors in the fit's coordinates (log-uniform for positive
+        parameters) within the bounds; Gaussian likelihood with the data
+        uncertainties, or, without them, with the noise level fixed at the
+        best fit's √(reduced χ²).
+    n_walkers, n_steps, burn, thin : int
+        Sampler settings (walkers default max(4 n_free, 16); burn-in default
+        3 × the longest autocorrelation time). *n_steps* None (default):
+        run until the chain is 50 autocorrelation times long and τ has
+        settled, at most *max_steps*; a number: exactly that many steps.
+    max_steps : int
+        Cap of the adaptive chain length (default 20000 steps).
+    progress : bool
+        Show a tqdm progress bar of the sampler on stderr.
+    profile : bool
+        Also compute the profile likelihood of every free parameter and its
+        1σ and 2σ intervals (:class:`Profile`, in ``result.profiles``).
+    kind : {"relaxation", "steady"}, optional
+        What arrays or a DataFrame hold (default relaxation, or the frame's
+        ``attrs["kind"]``).
+    V0 : float or str, optional
+        Pull velocity before the stop, m/s (or with a unit), for relaxation
+        data that have none.
+    engine : {"fast", "exact"}
+        Relaxation solver (see :func:`model_stress`).
+
+    Returns
+    -------
+    FitResult
+
+    Raises
+    ------
+    ParameterError
+        Unknown names, bad bounds, missing values.
+    DataFileError
+        Fewer data points than free parameters, or a relaxation dataset
+        without V0.
+    """
+    t_start = time.perf_counter()
+    if n_starts < 1:
+        raise ParameterError(f"n_starts must be >= 1; got {n_starts}")
+    if not spread > 1:
+        raise ParameterError(f"spread must be > 1; got {spread}")
+    datasets, pars, obj, has_err = _prepare(data, free, params, values, bounds, kind, V0,
+                                            engine)
+    if scale_covar is None:
+        scale_covar = not has_err
+    space = obj.space
+    x0 = space.to_internal([pars[n].value for n in pars.free])
+    lo, hi = space.internal_bounds()
+    k = x0.size
+    # search: multi-start local fits
+    per_fit = max_nfev if max_nfev is not None else 100 * (k + 1)
+    best, costs = _search(obj, x0, lo, hi, space, n_starts, n_screen, spread,
+                          np.random.default_rng(seed), per_fit)
+    th = best.x
+    resid = obj(th)
+    if np.all(resid == obj.penalty):
+        raise SoftbondError("the fit found no parameter set for which the model gives a valid "
+                            f"curve ({obj.last_rejection}); change the initial values or bounds")
+    # errors: Jacobian, then profiles
+    chisqr = float(resid @ resid)
+    nfree = obj.n - k
+    redchi = chisqr / nfree if nfree > 0 else math.nan
+    scale = redchi if scale_covar and math.isfinite(redchi) else 1.0
+    err = jacobian_errors(obj, th, lo, hi, best.active_mask, scale)
+    result = _result(datasets, pars, obj, best, costs, resid, err, scale_covar)
+    if profile:
+        prof = profiles(obj, th, lo, hi, chisqr, scale, err.cov_int)
+        result = dataclasses.replace(result, profiles=prof, nfev=obj.nfev)
+    if sample:
+        post = sample_posterior(obj, th, lo, hi, err.cov_int / scale,
+                                redchi if not has_err else 1.0, n_walkers, n_steps, burn,
+                                thin, progress, seed, max_steps)
+        result = dataclasses.replace(result, posterior=post, nfev=obj.nfev)
+    return dataclasses.replace(result, elapsed=time.perf_counter() - t_start)
