@@ -49,10 +49,17 @@ def register(sub) -> None:
     p.add_argument("--plot", metavar="FILE.png", default=None,
                    help="draw data, fit and residuals (png, pdf or svg)")
     p.add_argument("--log-time", action="store_true", help="logarithmic time axis in the plot")
+    p.add_argument("--profiles", metavar="FILE.png", default=None,
+                   help="draw the profile likelihood of every free parameter")
+    p.add_argument("--no-profile", action="store_true",
+                   help="skip the profile-likelihood intervals (faster)")
     m = p.add_argument_group("posterior sampling (needs softbond[mcmc])")
     m.add_argument("--mcmc", action="store_true", help="also sample the posterior with emcee")
-    m.add_argument("--steps", type=_common.positive_int, default=2000, metavar="N",
-                   help="MCMC steps per walker (default 2000)")
+    m.add_argument("--steps", type=_common.positive_int, default=None, metavar="N",
+                   help="MCMC steps per walker (default: until the chain is 50 "
+                        "autocorrelation times long, at most --max-steps)")
+    m.add_argument("--max-steps", type=_common.positive_int, default=20000, metavar="N",
+                   help="cap of the automatic chain length (default 20000)")
     m.add_argument("--walkers", type=_common.positive_int, default=None, metavar="N",
                    help="MCMC walkers (default max(4 x free, 16))")
     m.add_argument("--corner", metavar="FILE.png", default=None,
@@ -123,10 +130,22 @@ def _read_all(args: argparse.Namespace):
     return out
 
 
+def _origin(args: argparse.Namespace) -> str:
+    """Where the experiment's V0 came from, for the warning."""
+    if getattr(args, "preset", None):
+        return f" (--preset {args.preset})"
+    if getattr(args, "params", None):
+        return f" (--params {args.params})"
+    return ""
+
+
 def run(args: argparse.Namespace) -> int:
     _common.check_output_path(args.out)
     _common.check_plot_path(args.plot)
     _common.check_plot_path(args.corner, "--corner")
+    _common.check_plot_path(args.profiles, "--profiles")
+    if args.profiles and args.no_profile:
+        raise ParameterError("--profiles needs the profiles: drop --no-profile")
     if args.corner and not args.mcmc:
         raise ParameterError("--corner needs --mcmc")
     exp = _common.experiment_from_args(args)
@@ -151,22 +170,26 @@ def run(args: argparse.Namespace) -> int:
     if not_free:
         raise ParameterError(f"--init: {', '.join(not_free)} not named in --free (use --fix)")
     datasets = _read_all(args)
-    if exp.V0 is not None:  # files without V0 take the experiment's
-        import dataclasses
-
-        datasets = [dataclasses.replace(d, V0=exp.V0)
-                    if d.kind == "relaxation" and d.V0 is None else d for d in datasets]
     from ..fitting import fit
+    from ..fitting.objective import fill_V0
+
+    if exp.V0 is not None:  # files without V0 take the experiment's, with a warning
+        datasets = fill_V0(datasets, exp.V0, f"the experiment{_origin(args)}")
 
     result = fit(datasets, free, params=params, values={**defaults, **fixed, **init},
                  bounds=_bounds(args.bounds), n_starts=args.starts, seed=args.seed,
-                 sample=args.mcmc, n_steps=args.steps, n_walkers=args.walkers,
-                 progress=args.mcmc and not args.no_progress, engine=args.engine)
+                 sample=args.mcmc, n_steps=args.steps, max_steps=args.max_steps,
+                 n_walkers=args.walkers, progress=args.mcmc and not args.no_progress,
+                 engine=args.engine, profile=not args.no_profile)
     figs = []
     if args.plot:
         from ..plotting import plot_fit
 
         figs.append((plot_fit(result, log_time=args.log_time), args.plot))
+    if args.profiles:
+        from ..plotting import plot_profiles
+
+        figs.append((plot_profiles(result), args.profiles))
     if args.corner:
         from ..plotting import plot_corner
 

@@ -9,10 +9,11 @@ from __future__ import annotations
 
 from ._common import new_figure
 from .dynamics import plot_hold_slide, plot_simulation, plot_snapshots
-from .fit import plot_corner, plot_fit
+from .fit import plot_corner, plot_fit, plot_profiles
 from .relaxation import plot_relaxation
 from .steady import plot_steady
 from .sweep import plot_sweep_map
 
-__all__ = ["new_figure", "plot_corner", "plot_fit", "plot_hold_slide", "plot_relaxation",
-           "plot_simulation", "plot_snapshots", "plot_steady", "plot_sweep_map"]
+__all__ = ["new_figure", "plot_corner", "plot_fit", "plot_hold_slide", "plot_profiles",
+           "plot_relaxation", "plot_simulation", "plot_snapshots", "plot_steady",
+           "plot_sweep_map"]
