@@ -18,7 +18,8 @@ from .. import __version__
 from ..errors import SoftbondError, SoftbondWarning
 
 #: Subcommand modules, in the order ``--help`` lists them.
-SUBCOMMANDS = ("steady", "relax", "fit", "simulate", "figures", "presets", "sweep")
+SUBCOMMANDS = ("steady", "relax", "fit", "design", "simulate", "figures", "presets",
+               "sweep")
 
 
 def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
