@@ -44,8 +44,9 @@ _last: dict[tuple[str, int], object] = {}
 
 
 def _fit(engine: str = "fast", n_starts: int = 4):
+    # profile=False: the same work as before profiles existed (they have their own case)
     r = fit(DATA, FREE, params=P, values={"K_b": 230e3, **INIT}, engine=engine,
-            n_starts=n_starts)
+            n_starts=n_starts, profile=False)
     _last[engine, n_starts] = r
     return r
 
@@ -61,7 +62,35 @@ def _info(n_starts: int):
     return info
 
 
+# profile intervals: 3 free parameters, one relaxation curve of 300 points with an
+# absolute noise of 3 Pa (the gelatin set; benchmarks/validate_coverage.py)
+_T300 = np.concatenate([[0.0], np.geomspace(0.01, 300.0, 299)])
+_C300 = model_stress("relaxation", _T300, TRUTH, 0.37e-3, engine="exact")
+DATA300 = RelaxationData(_T300, _C300 + 3.0 * np.random.default_rng(1).standard_normal(300),
+                         np.full(300, 3.0), V0=0.37e-3)
+FREE3 = ("sigma_star", "V_star", "t_wsw")
+
+
+def _fit3(profile: bool):
+    def run():
+        r = fit(DATA300, FREE3, params=P, values={"K_b": 230e3, **{n: 1.2 * TRUTH[n]
+                                                                   for n in FREE3}},
+                profile=profile)
+        _last["profile", profile] = r
+        return r
+    return run
+
+
+def _info_profile() -> str:
+    r = _last["profile", True]
+    return (f"[{len(r.profiles)} profiles, {r.nfev} model evaluations in all; "
+            f"{_last['profile', False].nfev} without]")
+
+
 CASES = [
+    Case("fit + profile intervals: 3 free, 300 points (<= 10 s)", _fit3(True),
+         reference=_fit3(False), reference_name="the same fit without profiles", repeat=3,
+         info=_info_profile),
     Case("fit: 5 free, 500 points, 4 starts (default)", _fit, repeat=3, info=_info(4)),
     Case("fit: 5 free, 500 points, 1 start", lambda: _fit("fast", 1),
          reference=lambda: _fit("exact", 1), reference_name="same fit, engine='exact'",
