@@ -182,3 +182,20 @@ class TestPlots:
         assert plot_profiles(r, ax=axes) is own
         fig = plot_fit(r)
         assert any("band" in t.get_text() for t in fig.axes[0].get_legend().get_texts())
+
+
+@pytest.mark.slow
+def test_default_mcmc_passes_its_autocorrelation_check(data):
+    pytest.importorskip("emcee")
+    r = fit(data, ("sigma_star", "t_wsw"), params=P, values=SC, sample=True)
+    po = r.posterior
+    tau = max(po.autocorr_time.values())
+    assert po.converged and po.n_steps >= 50 * tau
+    assert "chain too short" not in r.report()
+    # the posterior's 16-84% interval against the profile's 1-sigma one (two
+    # different routes to the same, nearly Gaussian, likelihood)
+    for p in r.profiles:
+        lo, hi = p.intervals[1]
+        width = hi - lo
+        assert po.lower[p.name] == pytest.approx(lo, abs=0.15 * width)
+        assert po.upper[p.name] == pytest.approx(hi, abs=0.15 * width)
