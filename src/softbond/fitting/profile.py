@@ -119,8 +119,7 @@ def profile_parameter(pr: _Profiler, i: int, se_int: float) -> Profile:
         lim = []
         for sign, bound in ((-1, pr.lo[i]), (1, pr.hi[i])):
             t = _crossing(sides[sign], k * k)
-            lim.append(ext(t) if t is not None else ext(bound) if math.isfinite(bound)
-                       else sign * math.inf)
+            lim.append(ext(t) if t is not None else ext(bound))  # open: to the bound
         intervals[k] = (lim[0], lim[1])
     flat = all(_crossing(sides[s], 1.0) is None for s in (-1, 1))
     pts = sorted(sides[-1][1:] + sides[1], key=lambda p: p[0])

@@ -65,6 +65,16 @@ def _statistics(r) -> list[str]:
     ]
 
 
+def _bounded(r, n: str) -> bool:
+    """True if *n* is flagged only for a strong correlation and its profile is
+    bounded at 1σ on both sides (so the data do determine it)."""
+    if not r.flags.get(n, "").startswith("|corr"):
+        return False
+    p = next((q for q in r.profiles if q.name == n), None)
+    return p is not None and not p.flat and all(math.isfinite(v) for v in p.intervals[1]) \
+        and r.bounds[n][0] < p.intervals[1][0] and p.intervals[1][1] < r.bounds[n][1]
+
+
 def _variables(r, width: int) -> list[str]:
     lines = ["[[Variables]]"]
     for n in (*r.free, *r.fixed, *r.derived):
@@ -74,7 +84,10 @@ def _variables(r, width: int) -> list[str]:
             lines.append(f"{head}{_g(v, 6)}{u} (fixed)")
             continue
         err = r.stderr.get(n, math.nan)
-        if n in r.flags:
+        if _bounded(r, n):
+            pct = f" ({abs(err / v) * 100:.2g}%)" if v != 0 else ""
+            body = f"{_pair(v, err)}{u}{pct} (strongly correlated, {r.flags[n]}; see the profile)"
+        elif n in r.flags:
             body = f"{_g(v, 6)}{u} +/- (not identifiable: {r.flags[n]})"
         elif math.isfinite(err) and err > 0:
             pct = f" ({abs(err / v) * 100:.2g}%)" if v != 0 else ""
@@ -146,9 +159,14 @@ def fit_report(r, min_correl: float = 0.1) -> str:
     lines = [*_statistics(r), *_variables(r, width), *_profiles(r, width),
              *_correlations(r, min_correl), *_posterior(r, width)]
     warnings = [*r.notes]
-    if r.flags:
+    unbounded = {n: why for n, why in r.flags.items() if not _bounded(r, n)}
+    if unbounded:
         warnings.append("not identifiable: " + "; ".join(f"{n} ({why})"
-                                                         for n, why in r.flags.items()))
+                                                         for n, why in unbounded.items()))
+    corr = [n for n in r.flags if _bounded(r, n)]
+    if corr:
+        warnings.append("strongly correlated, but bounded by their profiles (use the profile "
+                        "intervals): " + ", ".join(corr))
     flat = [p.name for p in r.profiles if p.flat]
     if flat:
         warnings.append("flat profile (undetermined): " + ", ".join(flat))
