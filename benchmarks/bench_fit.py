@@ -81,6 +81,25 @@ def _fit3(profile: bool):
     return run
 
 
+def _lmfit_conf_interval():
+    """The same intervals the lmfit way: Minimizer (leastsq) + conf_interval with a
+    Δχ² probability (one degree of freedom), from the same initial values."""
+    import lmfit
+    from scipy.stats import chi2
+
+    def resid(pars):
+        v = {**TRUTH, **pars.valuesdict()}
+        return (model_stress("relaxation", _T300, v, 0.37e-3) - DATA300.sigma) / 3.0
+
+    pars = lmfit.Parameters()
+    for n in FREE3:
+        pars.add(n, value=1.2 * TRUTH[n], min=0)
+    mini = lmfit.Minimizer(resid, pars)
+    best = mini.minimize(method="leastsq")
+    return lmfit.conf_interval(mini, best, sigmas=[1, 2],
+                               prob_func=lambda b, new: chi2.cdf(new.chisqr - b.chisqr, 1))
+
+
 def _info_profile() -> str:
     r = _last["profile", True]
     return (f"[{len(r.profiles)} profiles, {r.nfev} model evaluations in all; "
@@ -91,6 +110,8 @@ CASES = [
     Case("fit + profile intervals: 3 free, 300 points (<= 10 s)", _fit3(True),
          reference=_fit3(False), reference_name="the same fit without profiles", repeat=3,
          info=_info_profile),
+    Case("fit + profile intervals, against lmfit", _fit3(True), reference=_lmfit_conf_interval,
+         reference_name="lmfit leastsq + conf_interval", repeat=3),
     Case("fit: 5 free, 500 points, 4 starts (default)", _fit, repeat=3, info=_info(4)),
     Case("fit: 5 free, 500 points, 1 start", lambda: _fit("fast", 1),
          reference=lambda: _fit("exact", 1), reference_name="same fit, engine='exact'",

@@ -87,6 +87,35 @@ def test_nonlinear_profile_matches_direct_profile(data):
         assert dchi == pytest.approx(_profile_chi2(data, v) - chi0, abs=1e-3 * (1 + dchi))
 
 
+def test_correlated_profiles_match_lmfit_conf_interval(data):
+    # σ*, V*, t_wsw (|correlation| 0.9998 for σ*, V*): lmfit's conf_interval with a
+    # Δχ² probability (chi2 with 1 degree of freedom), an independent implementation
+    lmfit = pytest.importorskip("lmfit")
+    from scipy.stats import chi2
+
+    free = ("sigma_star", "V_star", "t_wsw")
+    vals = {"K_b": 230e3, "sigma_star": 1770.0, "V_star": 2.43e-4}
+    r = fit(data, free, params=P, values=vals)
+    truth = {**P.to_dict(), **vals}
+
+    def resid(pars):
+        v = {**truth, **pars.valuesdict()}
+        return (model_stress("relaxation", T, v, V0) - data.sigma) / NOISE
+
+    pars = lmfit.Parameters()
+    for n in free:
+        pars.add(n, value=r.values[n], min=0)
+    mini = lmfit.Minimizer(resid, pars)
+    best = mini.minimize(method="leastsq")
+    ci = lmfit.conf_interval(mini, best, sigmas=[1, 2],
+                             prob_func=lambda b, new: chi2.cdf(new.chisqr - b.chisqr, 1))
+    for p in r.profiles:
+        ref = [v for _, v in ci[p.name]]  # 2σ lo, 1σ lo, best, 1σ hi, 2σ hi
+        width = ref[4] - ref[0]
+        assert p.intervals[1] == pytest.approx((ref[1], ref[3]), abs=2e-3 * width)
+        assert p.intervals[2] == pytest.approx((ref[0], ref[4]), abs=2e-3 * width)
+
+
 def test_flat_profile_when_the_data_do_not_determine_a_parameter():
     # weak-bond limit: t_wsw has no effect at all (MODEL.md, "Weak-bond limit")
     p = sb.preset("weak").replace(t_wsw=1.0)
