@@ -120,9 +120,28 @@ def test_scales_and_V0_from_a_parameter_file(tmp_path):
     r = run_cli("fit", data, "--params", toml, "--free", "sigma_star,V_star,t_wsw",
                 "--init", "V_star=3e-4", "--init", "t_wsw=2", "--out", out, "--starts", "2")
     assert r.returncode == 0, r.stderr
+    # ... and the fit says so (it used to take V0 silently)
+    assert "softbond: warning: " in r.stderr and "no V0 in the data; using V0 = 0.00037 m/s" \
+        in r.stderr and "--params" in r.stderr
     d = json.loads(out.read_text())
     assert d["datasets"][0]["V0"] == pytest.approx(3.7e-4, rel=1e-3, abs=0)
     assert d["parameters"]["K_b"]["role"] == "fixed"
     for n, true in TRUTH.items():
         p = d["parameters"][n]
         assert abs(p["value"] - true) < 3 * p["stderr"]
+
+
+def test_profiles_plot_and_intervals_in_json(tmp_path):
+    png, out = tmp_path / "profiles.png", tmp_path / "fit.json"
+    r = run_cli("fit", EXAMPLE, "--preset", "gelatin-5pct", "--free", "sigma_star,t_wsw",
+                "--fix", "K_b=230 kPa/m", "--starts", "1", "--profiles", png, "--out", out)
+    assert r.returncode == 0, r.stderr
+    assert png.stat().st_size > 0 and "[[Confidence Intervals]]" in r.stdout
+    d = json.loads(out.read_text())
+    prof = {p["name"]: p for p in d["profiles"]}
+    lo, hi = prof["t_wsw"]["intervals"]["1sigma"]
+    lo2, hi2 = prof["t_wsw"]["intervals"]["2sigma"]
+    assert lo2 < lo < d["parameters"]["t_wsw"]["value"] < hi < hi2
+    r = run_cli("fit", EXAMPLE, "--free", "sigma_star", "--fix", "V_star=2.43e-4",
+                "--fix", "K_b=230e3", "--profiles", png, "--no-profile")
+    assert r.returncode == 2 and "--profiles" in r.stderr

@@ -228,3 +228,22 @@ def test_default_mcmc_passes_its_autocorrelation_check(data):
         width = hi - lo
         assert po.lower[p.name] == pytest.approx(lo, abs=0.15 * width)
         assert po.upper[p.name] == pytest.approx(hi, abs=0.15 * width)
+
+    def test_corner_labels_are_scaled(self, data):
+        pytest.importorskip("corner")
+        import dataclasses
+
+        from softbond.fitting import Posterior
+        from softbond.plotting import plot_corner
+
+        r = fit(data, ("sigma_star", "V_star"), params=P,
+                values={"K_b": 230e3, "sigma_star": 1770.0, "V_star": 2.43e-4}, profile=False)
+        rng = np.random.default_rng(0)
+        s = np.column_stack([1770 + 10 * rng.standard_normal(500),
+                             2.43e-4 + 1e-6 * rng.standard_normal(500)])
+        post = Posterior(("sigma_star", "V_star"), s, {}, {}, {}, {}, 16, 500, 0, 1, True, "",
+                         0.5)
+        fig = plot_corner(dataclasses.replace(r, posterior=post))
+        labels = {a.get_xlabel() for a in fig.axes} | {a.get_ylabel() for a in fig.axes}
+        assert "V_star ($10^{-6}$ m/s)" in labels  # numbers of order 243, not 0.000243
+        assert "sigma_star (Pa)" in labels
