@@ -20,7 +20,7 @@ from softbond.explore import _model as m
 
 from clitools import run_cli
 
-N_SHAPED = 1 / 0.3  # u_ws giving u_s = 0.3: the base set's σ̂0 is N-shaped (MODEL.md)
+N_SHAPED = 1 / 0.3  # u_ws giving u_s = 0.3: the base set's σ̂0 is N-shaped (docs/model.md)
 
 
 def _values(**changes):

@@ -8,7 +8,7 @@ where the library makes it), the bond fractions and the age distribution
 at one velocity, and the numbers a paper quotes. The page only draws what
 this returns, so the browser test can compare the drawn data with these
 library calls, and :func:`views_csv` / :func:`inputs_toml` write exactly
-what is shown. All quantities are dimensionless (MODEL.md's scales) unless
+what is shown. All quantities are dimensionless (docs/model.md's scales) unless
 a name ends in an SI unit.
 """
 
@@ -173,7 +173,7 @@ def parse_list(text: str, what: str) -> tuple[float, ...]:
 @dataclass(frozen=True)
 class Fold:
     """A fold of σ̂0(V̂): the local minimum V̂_b and the velocity V̂_c < V̂_b on
-    the lower rising branch with the same stress (MODEL.md, "Quasi-steady
+    the lower rising branch with the same stress (docs/model.md, "Quasi-steady
     relaxation"); dimensionless."""
 
     V_b: float
@@ -385,7 +385,7 @@ def views_csv(views: Views) -> str:
     quoted numbers."""
     inp = views.inputs
     buf = io.StringIO()
-    buf.write("# softbond explore: the curves shown (dimensionless; MODEL.md scales)\n")
+    buf.write("# softbond explore: the curves shown (dimensionless; docs/model.md scales)\n")
     vals = ", ".join(f"{k} = {v!r}" for k, v in inp.params.to_dict().items())
     buf.write(f"# {vals}, V0_hat = {inp.V0_hat!r}, V_bonds = {inp.V_bonds!r}\n")
     for label, value, unit in views.numbers:
