@@ -38,13 +38,15 @@ slices, cost estimates), :mod:`~softbond.sweep.evaluate` (one point, one
 chunk), :mod:`~softbond.sweep.store` (parts, manifest, log, netCDF) and
 :mod:`~softbond.sweep.runner` (dask, interruption, lost workers).
 
-Points where the relaxation runs away, hits an impasse or the solver fails,
-or where the model refuses the point's parameters (``out_of_range``), are
-data, not errors: the ``event`` variable (int8 with CF
-``flag_values``/``flag_meanings``) says what happened and the quantities
-that do not exist there are masked (NaN in memory, ``_FillValue`` in the
-file; the file holds no NaN). Every masked value has a non-zero event
-(``reslide_event`` for the re-slide outputs).
+Points where the relaxation runs away or the solver fails, or where the
+model refuses the point's parameters (``out_of_range``), are data, not
+errors (a relaxation through a fold of the steady law jumps to the slow
+branch and completes; ``n_jumps`` and ``first_jump_t_hat`` say so): the
+``event`` variable (int8 with CF ``flag_values``/``flag_meanings``) says
+what happened and the quantities that do not exist there are masked (NaN
+in memory, ``_FillValue`` in the file; the file holds no NaN). Every
+masked value has a non-zero event (``reslide_event`` for the re-slide
+outputs).
 """
 
 
@@ -68,6 +70,7 @@ from .types import (
 )
 from .types import FORMAT_VERSION as FORMAT_VERSION
 from .types import MAX_AXIS_POINTS as MAX_AXIS_POINTS
+from .types import NO_JUMP_T_HAT as NO_JUMP_T_HAT
 from .types import RelaxationQuery as RelaxationQuery
 from .types import ReslideQuery as ReslideQuery
 from .types import SteadyQuery as SteadyQuery

@@ -19,6 +19,7 @@ from .types import (
     _STEADY_OUTPUTS,
     EVENT_CODES,
     INTERIOR_PEAK_CODES,
+    NO_JUMP_T_HAT,
     RESLIDE_EVENT_CODES,
     ReslideQuery,
     SweepSpec,
@@ -33,9 +34,10 @@ def evaluate_point(spec: SweepSpec, index: int) -> dict[str, Any]:
     :func:`softbond.steady_stress` and :func:`softbond.relax` (with
     ``RelaxationResult.sigma_at`` and ``time_to_fraction`` at each time and
     fraction), and one :func:`softbond.slide_hold_slide` call for all the
-    hold times. A value that does not exist (past a runaway or impasse, or
-    the solver failed) is NaN and the ``event`` (``reslide_event``) entry
-    says why.
+    hold times. A value that does not exist (past a runaway, or the solver
+    failed) is NaN and the ``event`` (``reslide_event``) entry says why; a
+    relaxation through a fold jumps and completes (``n_jumps``,
+    ``first_jump_t_hat``, :data:`NO_JUMP_T_HAT` where there is no jump).
 
     Returns
     -------
@@ -64,6 +66,7 @@ def evaluate_point(spec: SweepSpec, index: int) -> dict[str, Any]:
         res: dict[str, Any] = {
             "decay_constant": np.nan, "sigma0_hat": np.nan, "tail_amplitude": np.nan,
             "event_t_hat": np.nan, "event": EVENT_CODES["completed"],
+            "n_jumps": np.nan, "first_jump_t_hat": np.nan,
             "sigma_c": np.full(nt, np.nan), "time_to_fraction": np.full(nf, np.nan)}
         if not q.needs_path:
             try:
@@ -86,7 +89,8 @@ def evaluate_point(spec: SweepSpec, index: int) -> dict[str, Any]:
             if r is not None:
                 res.update(decay_constant=r.decay_constant, sigma0_hat=r.sigma0_hat,
                            tail_amplitude=r.tail_amplitude, event_t_hat=r.event_t_hat,
-                           event=EVENT_CODES[r.event])
+                           event=EVENT_CODES[r.event], n_jumps=float(len(r.jumps)),
+                           first_jump_t_hat=r.jumps[0].t_hat if r.jumps else NO_JUMP_T_HAT)
                 for i, t in enumerate(q.times):
                     with contextlib.suppress(ParameterError):
                         res["sigma_c"][i] = float(r.sigma_at(t))

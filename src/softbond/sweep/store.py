@@ -28,6 +28,7 @@ from .types import (
     _RELAX_OUTPUTS,
     _RESLIDE_OUTPUTS,
     _STEADY_OUTPUTS,
+    _VARIABLE_ATTRS,
     EVENT_CODES,
     FILL_VALUE,
     FORMAT_VERSION,
@@ -305,7 +306,7 @@ class PartsStore:
             arr = flat[name].reshape((*spec.shape, *flat[name].shape[1:]))
             long = _RELAX_OUTPUTS.get(name) or _RESLIDE_OUTPUTS.get(name) or next(
                 ln for (v, ln) in _STEADY_OUTPUTS.values() if v == name)
-            attrs = {"long_name": long, "units": "1"}
+            attrs = {"long_name": long, "units": "1", **_VARIABLE_ATTRS.get(name, {})}
             if name in _FLAG_VARIABLES:
                 codes = _FLAG_VARIABLES[name]
                 attrs = {"long_name": long,

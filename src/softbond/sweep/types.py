@@ -65,9 +65,20 @@ _RELAX_OUTPUTS = {
     "time_to_fraction": "time t/t* at which sigma_c falls to fraction * sigma0",
     "event": "how the quasi-steady relaxation ended",
     "event_t_hat": "time t/t* of the event (t_end when completed)",
+    "n_jumps": "number of jumps of the creep velocity at folds of the steady law up to t_end",
+    "first_jump_t_hat": "time t/t* of the first jump at a fold of the steady law "
+                        "(-1 where there is none)",
 }
 #: relaxation outputs that need a full relax() call (the others are closed forms)
-_NEEDS_PATH = ("tail_amplitude", "sigma_c", "time_to_fraction", "event", "event_t_hat")
+_NEEDS_PATH = ("tail_amplitude", "sigma_c", "time_to_fraction", "event", "event_t_hat",
+               "n_jumps", "first_jump_t_hat")
+#: first_jump_t_hat where the relaxation passes no fold (a number, so the file holds no NaN
+#: or inf; masked, as every output, only where the solver failed)
+NO_JUMP_T_HAT = -1.0
+#: extra attributes of some variables
+_VARIABLE_ATTRS = {"first_jump_t_hat": {"no_jump_value": NO_JUMP_T_HAT,
+                                        "comment": "-1 where the relaxation passes no fold "
+                                                   "(no jump); a sentinel, not a time"}}
 
 _RESLIDE_OUTPUTS = {
     # spec name = variable name: long name (all but reslide_event have a hold_time dimension)
