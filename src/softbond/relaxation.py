@@ -47,11 +47,11 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
-import numba
 import numpy as np
 from numpy.polynomial import chebyshev as cheb
 from numpy.typing import ArrayLike, NDArray
 
+from ._numba import jit
 from ._results import TableResult
 from .errors import ParameterError, SoftbondError, SolverError
 from .params import StrongBondParams
@@ -228,7 +228,7 @@ def _fit_panel(law: FrictionLaw, hi: float, h: float):
         h *= 0.5
 
 
-@numba.njit(cache=True, nogil=True)
+@jit(nogil=True)
 def _cheb_der(c):
     """Derivative of a Chebyshev series (numpy.polynomial.chebyshev.chebder)."""
     c = c.copy()
@@ -243,7 +243,7 @@ def _cheb_der(c):
     return der
 
 
-@numba.njit(cache=True, nogil=True)
+@jit(nogil=True)
 def _cheb_int(c):
     """Antiderivative of a Chebyshev series, zero at x = -1 (chebint, lbnd=-1)."""
     n = c.shape[0]
@@ -258,7 +258,7 @@ def _cheb_int(c):
     return tmp
 
 
-@numba.njit(cache=True, nogil=True)
+@jit(nogil=True)
 def _panel_analysis(coef, half, sign_x):
     """(dcoef, icoef, F' at sign_x, t(lo) - t(hi)) of one panel's series."""
     dcoef = _cheb_der(coef)
@@ -371,7 +371,7 @@ def _fit_exact(law: FrictionLaw, hi: float, lo: float, builder: _PathBuilder, t_
 _SCAN_X = np.linspace(1.0, -1.0, 257)  # where F is sampled on the way to V̂_c
 
 
-@numba.njit(cache=True, nogil=True)
+@jit(nogil=True)
 def _first_below(coef, mid, half, floor, xs):
     """Index of the first x in xs (descending) where the series' F = g e^w < floor; -1 if none."""
     for k in range(xs.shape[0]):
@@ -488,7 +488,7 @@ def _pad(rows: list[NDArray[np.float64]]) -> NDArray[np.float64]:
     return out
 
 
-@numba.njit(cache=True, nogil=True)
+@jit(nogil=True)
 def _clenshaw(c, x):
     """Chebyshev series c (1-D) at x."""
     b1 = 0.0
@@ -498,7 +498,7 @@ def _clenshaw(c, x):
     return x * b1 - b2 + c[0]
 
 
-@numba.njit(cache=True, nogil=True)
+@jit(nogil=True)
 def _invert_kernel(hi, lo, coef, dcoef, icoef, t_hi, t_lo, c, targets):
     n = targets.shape[0]
     m = hi.shape[0]
