@@ -31,11 +31,12 @@ writes it to netCDF (h5netcdf engine) atomically.
 
 Points where the relaxation runs away or the solver fails are data, not
 errors (a relaxation through a fold of the steady law jumps to the slow
-branch and completes; ``n_jumps`` and ``first_jump_t_hat`` say so): the ``event`` variable (int8 with CF
-``flag_values``/``flag_meanings``) says what happened and the quantities
-that do not exist there are masked (NaN in memory, ``_FillValue`` in the
-file; the file holds no NaN). Every masked value has a non-zero event
-(``reslide_event`` for the re-slide outputs).
+branch and completes; ``n_jumps`` and ``first_jump_t_hat`` say so): the
+``event`` variable (int8 with CF ``flag_values``/``flag_meanings``) says
+what happened and the quantities that do not exist there are masked (NaN
+in memory, ``_FillValue`` in the file; the file holds no NaN). Every
+masked value has a non-zero event (``reslide_event`` for the re-slide
+outputs).
 """
 
 from __future__ import annotations

@@ -17,6 +17,11 @@ def plot_relaxation(results, labels: Sequence[str] | None = None, *, title: str 
                     time_scale: float = 1.0, stress_scale: float = 1.0):
     """Relaxation curves on a linear-time and a log-time panel.
 
+    A jump of the creep velocity at a fold of the steady law
+    (``RelaxationResult.jumps``) is marked by an open circle on the curve at
+    the jump's time and stress (the stress is continuous there) and a thin
+    vertical line.
+
     Parameters
     ----------
     results : RelaxationResult or sequence of them
@@ -41,6 +46,7 @@ def plot_relaxation(results, labels: Sequence[str] | None = None, *, title: str 
         rf"$\hat V_0$ = {r.V0_hat:g}" for r in results]
     fig, axes = new_figure(2)
     lin, log = axes[0]
+    jump_labelled = False
     for i, (r, lab) in enumerate(zip(results, labels, strict=True)):
         style = _STYLES[i % len(_STYLES)]
         t = np.asarray(r.t_hat) * time_scale
@@ -50,11 +56,20 @@ def plot_relaxation(results, labels: Sequence[str] | None = None, *, title: str 
         lin.plot(t, s, style, lw=1.8, label=lab)
         pos = t > 0
         log.semilogx(t[pos], s[pos], style, lw=1.8, label=lab)
+        colour = style[:2] if style[0] == "C" else "k"
+        jumps = [j for j in getattr(r, "jumps", ()) if j.t_hat * time_scale <= t[-1]]
+        for j in jumps:
+            tj, sj = j.t_hat * time_scale, j.sigma_hat * stress_scale
+            for ax in (lin, log):
+                ax.axvline(tj, color=colour, lw=0.6, ls=":", alpha=0.7)
+                first = not jump_labelled and ax is lin
+                ax.plot([tj], [sj], "o", mfc="white", mec=colour, ms=7, mew=1.5,
+                        label=r"jump at a fold ($\hat V_b \to \hat V_c$)" if first else None)
+                jump_labelled = jump_labelled or first
         if r.ended_early:
             for ax in (lin, log):
                 ax.plot([r.event_t_hat * time_scale if r.event_t_hat > 0 else t[-1]],
-                        [s[-1]], "x", color=style[:2] if style[0] == "C" else "k", ms=9,
-                        mew=2)
+                        [s[-1]], "x", color=colour, ms=9, mew=2)
     for ax in (lin, log):
         ax.set_xlabel(time_label)
         ax.set_ylabel(stress_label)
