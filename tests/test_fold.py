@@ -262,3 +262,34 @@ def test_grid_engine_two_folds_and_runaway():
         relaxation_stress(9.0, sb.StrongBondParams(gamma_hat=0.0), np.array([0.0, 1.0]))
     r = sb.relax(9.0, sb.StrongBondParams(gamma_hat=0.0))
     assert r.event == "runaway" and "softbond simulate" in r.message
+
+
+def _max_deviation(kappa, p, t_max=5.0):
+    """max over t̂ in [0, t_max] of |σ̂_sim - σ̂c|/σ̂0 for a stop from steady sliding at 5."""
+    r = sb.relax(V0, p, t_end=t_max)
+    sim = sb.simulate([sb.hold(t_max / kappa)], p, kappa=kappa, initial="steady",
+                      initial_V_hat=V0)
+    t = np.clip(sim.t_relax, 0.0, t_max)
+    assert sim.t_relax[-1] == pytest.approx(t_max, rel=1e-9)
+    return float(np.max(np.abs(sim.sigma_hat - r.sigma_at(t))) / r.sigma0_hat), sim
+
+
+def test_full_model_approaches_the_jump_continued_curve():
+    # the time-dependent model (Eq 3, an independent solver) passes the fold smoothly;
+    # as kappa falls it comes closer to the jump-continued quasi-steady curve (the
+    # table down to 1e-4: examples/fold_convergence.py)
+    p = FOLD_SETS["u_s=0.3"]
+    d2, _ = _max_deviation(1e-2, p)
+    d3, sim = _max_deviation(1e-3, p)
+    assert d3 < d2 / 2.5
+    # after the fold the creep velocity has dropped to about V_c (not stuck at V_b)
+    (j,) = sb.relax(V0, p, t_end=5.0).jumps
+    late = sim.t_relax > 3 * j.t_hat
+    assert np.max(sim.V_hat[late]) < 0.5 * j.V_before
+
+
+@pytest.mark.slow
+def test_full_model_within_1p5_percent_at_kappa_1e4():
+    d4, _ = _max_deviation(1e-4, FOLD_SETS["u_s=0.3"])
+    d3, _ = _max_deviation(1e-3, FOLD_SETS["u_s=0.3"])
+    assert d4 < 0.015 and d4 < d3 / 2.5
