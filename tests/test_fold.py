@@ -293,3 +293,27 @@ def test_full_model_within_1p5_percent_at_kappa_1e4():
     d4, _ = _max_deviation(1e-4, FOLD_SETS["u_s=0.3"])
     d3, _ = _max_deviation(1e-3, FOLD_SETS["u_s=0.3"])
     assert d4 < 0.015 and d4 < d3 / 2.5
+
+
+def test_fit_across_a_fold_recovers_the_generating_values():
+    # synthetic relaxation (exact engine) for u_s = 0.3 through its fold at t ≈ 2.5 s,
+    # 1% noise, fitted with the grid engine (before the jump every trial ended in an
+    # impasse and was rejected)
+    from softbond.data import RelaxationData
+    from softbond.fitting import fit, model_stress
+
+    p = FOLD_SETS["u_s=0.3"]
+    truth = {**p.to_dict(), "sigma_star": 1770.0, "V_star": 2.43e-4, "K_b": 230e3}
+    v0 = V0 * truth["V_star"]
+    t = np.concatenate([[0.0], np.geomspace(0.01, 300.0, 299)])  # s; t* = 31.7 s
+    clean = model_stress("relaxation", t, truth, v0, engine="exact")
+    rng = np.random.default_rng(7)
+    d = RelaxationData(t, clean * (1 + 0.01 * rng.standard_normal(clean.size)), 0.01 * clean,
+                       V0=v0)
+    free = ("sigma_star", "V_star", "u_ws")
+    start = {n: truth[n] * (1.2 if i % 2 == 0 else 0.8) for i, n in enumerate(free)}
+    r = fit(d, free, params=p, values={"K_b": 230e3, **start})
+    assert r.success and not r.flags
+    for n in free:
+        assert abs(r.values[n] - truth[n]) < 3 * r.stderr[n], (n, r.values[n], r.stderr[n])
+    assert abs(r.chisqr - r.nfree) < 4 * math.sqrt(2 * r.nfree)
