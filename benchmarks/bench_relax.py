@@ -1,6 +1,18 @@
-"""Quasi-steady relaxation: softbond.relax against a generic ODE integrator."""
+"""Quasi-steady relaxation: softbond.relax against a generic ODE integrator,
+and the cost of a jump at a fold of the steady law.
+
+``python benchmarks/bench_relax.py`` prints the fold pairs alone: a curve
+with one jump (u_s = 0.3, the paper's Fig 2) against one without (the base
+set), both from V0 = 5 to the same t_end = 50, timed in interleaved pairs
+A B A B in one process; medians and their ratio, for relax() and for the
+fitting's grid engine.
+"""
 
 from __future__ import annotations
+
+import statistics
+import sys
+import time
 
 import numpy as np
 from scipy.integrate import solve_ivp
@@ -57,3 +69,58 @@ CASES = [
     Case("paper Figs 1-6 (16 relaxations, 400 times)",
          lambda: __import__("softbond.paper", fromlist=["x"]).paper_figures(n=400), repeat=3),
 ]
+
+
+# -- the cost of a jump: interleaved pairs --------------------------------------------
+FOLD = sb.StrongBondParams().replace(u_s=0.3)  # one fold below V0 = 5 (jump at t = 0.079)
+FIT_TIMES = np.concatenate([[0.0], np.geomspace(1e-3, 50.0, 299)])
+
+
+def interleaved(a, b, pairs: int = 41) -> tuple[float, float]:
+    """Medians of a() and b() (s), timed alternately a b a b after one warm-up each."""
+    a()
+    b()
+    ta, tb = [], []
+    for _ in range(pairs):
+        t0 = time.perf_counter()
+        a()
+        t1 = time.perf_counter()
+        b()
+        t2 = time.perf_counter()
+        ta.append(t1 - t0)
+        tb.append(t2 - t1)
+    return statistics.median(ta), statistics.median(tb)
+
+
+def fold_pairs(pairs: int = 41) -> dict[str, tuple[float, float]]:
+    """{engine: (median without fold, median with one jump)} in seconds."""
+    from softbond._fastrelax import relaxation_stress
+
+    return {
+        "relax, default grid (1000 times, t_end = 50)": interleaved(
+            lambda: sb.relax(5.0, P, t_end=50.0), lambda: sb.relax(5.0, FOLD, t_end=50.0),
+            pairs),
+        "grid engine (fitting), 300 times": interleaved(
+            lambda: relaxation_stress(5.0, P, FIT_TIMES),
+            lambda: relaxation_stress(5.0, FOLD, FIT_TIMES), pairs),
+    }
+
+
+def _fold_info() -> str:
+    out = []
+    for name, (a, b) in fold_pairs(21).items():
+        out.append(f"[{name}: {a * 1e3:.3f} ms / {b * 1e3:.3f} ms = {b / a:.2f}x]")
+    return "no fold / one jump, interleaved: " + " ".join(out)
+
+
+CASES.append(Case("relax u_s=0.3 V0=5 (one jump), t_end=50",
+                  lambda: sb.relax(5.0, FOLD, t_end=50.0), repeat=15,
+                  reference=lambda: sb.relax(5.0, P, t_end=50.0),
+                  reference_name="relax base set (no fold)", info=_fold_info))
+
+
+if __name__ == "__main__":
+    for name, (a, b) in fold_pairs().items():
+        print(f"{name:48s} no fold {a * 1e3:8.3f} ms   one jump {b * 1e3:8.3f} ms   "
+              f"ratio {b / a:5.2f}")
+    sys.exit(0)

@@ -158,6 +158,9 @@ class _Grid:
 
     def parts(self, i, s):
         """(g_h, dg_h/ds, ∫_0^s g_h du) on interval(s) i at s (arrays or scalars)."""
+        if isinstance(i, int) and np.ndim(s) == 0:  # root finding: the compiled scalar
+            return _parts_scalar(self.g[i], self.g[i + 1], self.h * self.dg[i],
+                                 self.h * self.dg[i + 1], float(s))
         y0, y1 = self.g[i], self.g[i + 1]
         m0, m1 = self.h * self.dg[i], self.h * self.dg[i + 1]
         s2 = s * s
@@ -171,6 +174,10 @@ class _Grid:
             + (-s4 / 2 + s3) * y1 + (s4 / 4 - s3 / 3) * m1
         return val, der, integ
 
+    def coeffs(self, i: int):
+        """(y0, y1, m0, m1, h) of interval i, for the compiled kernels."""
+        return self.g[i], self.g[i + 1], self.h * self.dg[i], self.h * self.dg[i + 1], self.h
+
     def time(self, i, s):
         """T(w) = ∫_w^{w0} F' dw' at (i, s) along the unfolded grid."""
         val, _, integ = self.parts(i, s)
@@ -183,6 +190,8 @@ class _Grid:
 
     def stress(self, i, s):
         val, _, _ = self.parts(i, s)
+        if np.ndim(val) == 0:
+            return val * math.exp(self.w[i] + s * self.h)
         return val * np.exp(self.w[i] + s * self.h)
 
 
@@ -191,8 +200,6 @@ _S = np.linspace(0.0, 1.0, 17)
 
 def _next_fold(grid: _Grid, bad, i0: int, s0: float):
     """(i, s) of the first root of F' after (i0, s0) on a flagged interval, or None."""
-    from scipy.optimize import brentq
-
     for i in bad[bad >= i0]:
         i = int(i)
         lo = s0 if i == i0 else 0.0
@@ -204,15 +211,12 @@ def _next_fold(grid: _Grid, bad, i0: int, s0: float):
         k = int(neg[0])
         if k == 0:
             return i, lo
-        return i, brentq(lambda s, i=i: grid.slope(i, s), ss[k - 1], ss[k], xtol=1e-15,
-                         rtol=1e-15)
+        return i, _root_kernel(*grid.coeffs(i), 0.0, 0.0, float(ss[k - 1]), float(ss[k]))
     return None
 
 
 def _crossing(grid: _Grid, fold) -> tuple[int, float]:
     """(i, s) of V̂_c: the first point below the fold where F_h falls below F_h(V̂_b)."""
-    from scipy.optimize import brentq
-
     i_b, s_b = fold
     f_b = float(grid.stress(i_b, s_b))
     floor = f_b * (1.0 - 1e-13)
@@ -234,7 +238,7 @@ def _crossing(grid: _Grid, fold) -> tuple[int, float]:
         a, b = (ss[j - 1], ss[j]) if j > 0 else (0.0, 0.0)
     if grid.stress(i, a) - f_b <= 0:
         return i, a
-    return i, brentq(lambda s: grid.stress(i, s) - f_b, a, b, xtol=1e-15, rtol=1e-15)
+    return i, _root_kernel(*grid.coeffs(i), grid.w[i], f_b, float(a), float(b))
 
 
 def _branches(grid: _Grid, bad, fold):
@@ -301,6 +305,47 @@ def _parts_scalar(y0, y1, m0, m1, s):
     integ = (s4 / 2 - s3 + s) * y0 + (s4 / 4 - 2 * s3 / 3 + s2 / 2) * m0 \
         + (-s4 / 2 + s3) * y1 + (s4 / 4 - s3 / 3) * m1
     return val, der, integ
+
+
+@numba.njit(cache=True, nogil=True)
+def _root_fn(y0, y1, m0, m1, h, w_i, f_b, s):
+    val, der, _ = _parts_scalar(y0, y1, m0, m1, s)
+    if f_b == 0.0:  # F'(V) = dg_h/dw + g_h (f_b = 0 selects the slope: F_h > 0 always)
+        return der / h + val
+    return val * math.exp(w_i + s * h) - f_b  # F_h - f_b
+
+
+@numba.njit(cache=True, nogil=True)
+def _root_kernel(y0, y1, m0, m1, h, w_i, f_b, a, b):
+    """Root in [a, b] of F' (f_b = 0) or of F_h - f_b on one interval: Illinois
+    regula falsi on a bracket with a sign change, to 1e-15 in s."""
+    fa = _root_fn(y0, y1, m0, m1, h, w_i, f_b, a)
+    fb = _root_fn(y0, y1, m0, m1, h, w_i, f_b, b)
+    if fa == 0.0:
+        return a
+    if fb == 0.0:
+        return b
+    side = 0
+    c_prev = a
+    for _ in range(200):
+        c = (a * fb - b * fa) / (fb - fa)
+        if not (min(a, b) < c < max(a, b)):
+            c = 0.5 * (a + b)
+        fc = _root_fn(y0, y1, m0, m1, h, w_i, f_b, c)
+        if fc == 0.0 or abs(b - a) <= 1e-15 or abs(c - c_prev) <= 1e-16:
+            return c
+        c_prev = c
+        if (fc > 0) == (fb > 0):
+            b, fb = c, fc
+            if side == -1:
+                fa *= 0.5
+            side = -1
+        else:
+            a, fa = c, fc
+            if side == 1:
+                fb *= 0.5
+            side = 1
+    return 0.5 * (a + b)
 
 
 @numba.njit(cache=True, nogil=True)
