@@ -50,7 +50,7 @@ def _integral(F, v_lo, v_hi):
 
 
 @functools.cache
-def _reference(name):
+def _reference(name, n_scan=61):
     """(params, V_b, V_c, t_b, F(V_b), F) for the relaxation from V̂0 = 5, in mpmath."""
     p = FOLD_SETS[name]
     with mp.workdps(DPS):
@@ -61,9 +61,9 @@ def _reference(name):
             return (F(v + h) - F(v - h)) / (2 * h)
 
         # bracket the minimum V_b and the maximum below it from a coarse log scan
-        vs = [mp.mpf(x) for x in np.geomspace(0.05, V0, 41)]
+        vs = [mp.mpf(x) for x in np.geomspace(0.005, V0, n_scan)]
         fs = [F(v) for v in vs]
-        i_min = max(i for i in range(1, 40) if fs[i] < fs[i - 1] and fs[i] <= fs[i + 1])
+        i_min = max(i for i in range(1, n_scan - 1) if fs[i] < fs[i - 1] and fs[i] <= fs[i + 1])
         v_b = mp.findroot(dF, (vs[i_min - 1], vs[i_min + 1]), solver="illinois")
         f_b = F(v_b)
         i_max = max(i for i in range(1, i_min) if fs[i] >= fs[i - 1] and fs[i] > fs[i + 1])
