@@ -133,6 +133,12 @@ def test_fold_curve_continuous_and_decreasing(name):
     assert abs(s_plus - j.sigma_hat) < 2 * eps * j.V_before
     assert r.V_at(j.t_hat - eps) == pytest.approx(j.V_before, rel=1e-3)
     assert r.V_at(j.t_hat + eps) == pytest.approx(j.V_after, rel=1e-6)
+    # times to fall to fractions of σ̂0 just above, just below the jump's stress, and later
+    for f in (j.sigma_hat / r.sigma0_hat * (1 + 1e-4), j.sigma_hat / r.sigma0_hat * (1 - 1e-4),
+              0.1):
+        t_f = r.time_to_fraction(f)
+        assert (t_f < j.t_hat) == (f > j.sigma_hat / r.sigma0_hat)
+        assert r.sigma_at(t_f) == pytest.approx(f * r.sigma0_hat, rel=1e-12)
     # V_c is on a rising branch below V_b at the same stress
     assert j.V_after < j.V_before
     assert sb.steady_stress(j.V_after, p) == pytest.approx(j.sigma_hat, rel=1e-13)
