@@ -76,33 +76,38 @@ FOLD = sb.StrongBondParams().replace(u_s=0.3)  # one fold below V0 = 5 (jump at 
 FIT_TIMES = np.concatenate([[0.0], np.geomspace(1e-3, 50.0, 299)])
 
 
-def interleaved(a, b, pairs: int = 41) -> tuple[float, float]:
-    """Medians of a() and b() (s), timed alternately a b a b after one warm-up each."""
+def interleaved(a, b, pairs: int = 41, clock=time.process_time) -> tuple[float, float]:
+    """Medians of a() and b() (s), timed alternately a b a b after one warm-up each.
+
+    The default clock is the process's CPU time: on a shared, overloaded machine
+    a run of a few ms is often preempted, which inflates wall times at random;
+    pass ``clock=time.perf_counter`` for wall time on a quiet one.
+    """
     a()
     b()
     ta, tb = [], []
     for _ in range(pairs):
-        t0 = time.perf_counter()
+        t0 = clock()
         a()
-        t1 = time.perf_counter()
+        t1 = clock()
         b()
-        t2 = time.perf_counter()
+        t2 = clock()
         ta.append(t1 - t0)
         tb.append(t2 - t1)
     return statistics.median(ta), statistics.median(tb)
 
 
-def fold_pairs(pairs: int = 41) -> dict[str, tuple[float, float]]:
+def fold_pairs(pairs: int = 41, clock=time.process_time) -> dict[str, tuple[float, float]]:
     """{engine: (median without fold, median with one jump)} in seconds."""
     from softbond._fastrelax import relaxation_stress
 
     return {
         "relax, default grid (1000 times, t_end = 50)": interleaved(
             lambda: sb.relax(5.0, P, t_end=50.0), lambda: sb.relax(5.0, FOLD, t_end=50.0),
-            pairs),
+            pairs, clock),
         "grid engine (fitting), 300 times": interleaved(
             lambda: relaxation_stress(5.0, P, FIT_TIMES),
-            lambda: relaxation_stress(5.0, FOLD, FIT_TIMES), pairs),
+            lambda: relaxation_stress(5.0, FOLD, FIT_TIMES), pairs, clock),
     }
 
 
@@ -110,7 +115,7 @@ def _fold_info() -> str:
     out = []
     for name, (a, b) in fold_pairs(21).items():
         out.append(f"[{name}: {a * 1e3:.3f} ms / {b * 1e3:.3f} ms = {b / a:.2f}x]")
-    return "no fold / one jump, interleaved: " + " ".join(out)
+    return "no fold / one jump, interleaved, CPU time: " + " ".join(out)
 
 
 CASES.append(Case("relax u_s=0.3 V0=5 (one jump), t_end=50",
@@ -120,7 +125,8 @@ CASES.append(Case("relax u_s=0.3 V0=5 (one jump), t_end=50",
 
 
 if __name__ == "__main__":
-    for name, (a, b) in fold_pairs().items():
-        print(f"{name:48s} no fold {a * 1e3:8.3f} ms   one jump {b * 1e3:8.3f} ms   "
-              f"ratio {b / a:5.2f}")
+    for label, clock in (("CPU", time.process_time), ("wall", time.perf_counter)):
+        for name, (a, b) in fold_pairs(clock=clock).items():
+            print(f"{label:4s} {name:46s} no fold {a * 1e3:7.3f} ms   one jump "
+                  f"{b * 1e3:7.3f} ms   ratio {b / a:5.2f}")
     sys.exit(0)

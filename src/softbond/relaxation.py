@@ -26,9 +26,9 @@ model, :func:`softbond.simulate`, shows the stick-slip instead). Where F'
 reaches 0 further down (a local minimum V̂_b of F: a **fold**, located as a
 root of the series of F'), σ̂ keeps falling at the rate V̂_b and the only
 quasi-steady states below F(V̂_b) lie on the lower rising branch: V̂ jumps
-at constant stress to the largest V̂_c < V̂_b with F(V̂_c) = F(V̂_b) (found
-from the Chebyshev series of F and F' between their exact roots, then
-polished by Newton steps on F itself), and the panels go on from V̂_c with
+at constant stress to the largest V̂_c < V̂_b with F(V̂_c) = F(V̂_b) (the
+first crossing of the Chebyshev series of F below the fold, polished by
+Newton steps on F itself), and the panels go on from V̂_c with
 t̂ adding ∫F'/v dv along the new branch (:class:`FoldJump`; MODEL.md
 "Quasi-steady relaxation"). The stress is continuous, the velocity is not.
 ``at_fold="stop"`` ends there instead, as an **impasse**.
@@ -42,7 +42,6 @@ linear to rounding).
 from __future__ import annotations
 
 import functools
-import itertools
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -369,13 +368,27 @@ def _fit_exact(law: FrictionLaw, hi: float, lo: float, builder: _PathBuilder, t_
     return t_hi
 
 
-def _slow_branch(law: FrictionLaw, w_b: float, sigma_b: float) -> float:
-    """ln V̂_c: the largest w < w_b with F(e^w) = sigma_b on a rising branch.
+_SCAN_X = np.linspace(1.0, -1.0, 257)  # where F is sampled on the way to V̂_c
 
-    Walks panels down from w_b. On each, F' (a Chebyshev series) is split at
-    its real roots, so F is monotone on every piece; the first piece on
-    which F falls (F' > 0) to below sigma_b holds the crossing, found by
-    Brent's method on the series and polished by Newton steps on F itself.
+
+@numba.njit(cache=True, nogil=True)
+def _first_below(coef, mid, half, floor, xs):
+    """Index of the first x in xs (descending) where the series' F = g e^w < floor; -1 if none."""
+    for k in range(xs.shape[0]):
+        if _clenshaw(coef, xs[k]) * math.exp(mid + half * xs[k]) < floor:
+            return k
+    return -1
+
+
+def _slow_branch(law: FrictionLaw, w_b: float, sigma_b: float) -> float:
+    """ln V̂_c: the largest w < w_b with F(e^w) = sigma_b (on a rising branch).
+
+    Walks panels (Chebyshev series of g, as on the path) down from w_b and
+    samples F = g e^w at 257 points per panel: the first sample below
+    sigma_b brackets the crossing (F first rises from its minimum at w_b,
+    passes a maximum and falls back through sigma_b, so F' > 0 there),
+    found by Brent's method on the series and polished by Newton steps on F
+    itself. A dip below sigma_b narrower than 1/128 of a panel is not seen.
     """
     from scipy.optimize import brentq
 
@@ -384,37 +397,29 @@ def _slow_branch(law: FrictionLaw, w_b: float, sigma_b: float) -> float:
     while hi > _U_FLOOR:
         lo, coef, h_used = _fit_panel(law, hi, h)
         half, mid = 0.5 * h_used, 0.5 * (hi + lo)
-        dcoef = _cheb_der(coef)
-        fp = dcoef / half + coef[: dcoef.size]
-        roots = cheb.chebroots(fp)
-        roots = np.sort(roots[(np.abs(roots.imag) < 1e-10) & (np.abs(roots.real) < 1.0)]
-                        .real)[::-1]
-        edges = np.concatenate([[1.0], roots, [-1.0]])
+        k = _first_below(coef, mid, half, floor, _SCAN_X)
+        if k < 0:
+            hi = lo
+            h = min(2.0 * h_used, _H_MAX)
+            continue
 
         def sig(x, c=coef, m=mid, hf=half):
-            return _clenshaw(c, x) * math.exp(m + hf * x)
+            return _clenshaw(c, x) * math.exp(m + hf * x) - sigma_b
 
-        for xa, xb in itertools.pairwise(edges):
-            if xa - xb <= 0 or _clenshaw(dcoef, 0.5 * (xa + xb)) / half \
-                    + _clenshaw(coef, 0.5 * (xa + xb)) <= 0:
-                continue
-            if sig(xb) >= floor:
-                continue
-            x = xa if sig(xa) <= sigma_b else brentq(lambda x: sig(x) - sigma_b, xb, xa,
-                                                     xtol=1e-15, rtol=1e-15)
-            w = mid + half * x
-            for _ in range(3):  # Newton on F itself: dF/dw = F'(V) V from the series
-                xx = (w - mid) / half
-                slope_w = (_clenshaw(dcoef, xx) / half + _clenshaw(coef, xx)) * math.exp(w)
-                step = (float(law.stress(np.array([math.exp(w)]))[0]) - sigma_b) / slope_w
-                if not (math.isfinite(step) and abs(step) < half):
-                    break
-                w -= step
-                if abs(step) < 1e-15 * max(1.0, abs(w)):
-                    break
-            return min(w, w_b)
-        hi = lo
-        h = min(2.0 * h_used, _H_MAX)
+        xa, xb = (_SCAN_X[k - 1], _SCAN_X[k]) if k > 0 else (1.0, 1.0)
+        x = xa if sig(xa) <= 0 else brentq(sig, xb, xa, xtol=1e-15, rtol=1e-15)
+        w = mid + half * x
+        dcoef = _cheb_der(coef)
+        for _ in range(3):  # Newton on F itself: dF/dw = F'(V) V from the series
+            xx = (w - mid) / half
+            slope_w = (_clenshaw(dcoef, xx) / half + _clenshaw(coef, xx)) * math.exp(w)
+            step = (float(law.stress(np.array([math.exp(w)]))[0]) - sigma_b) / slope_w
+            if not (math.isfinite(step) and abs(step) < half):
+                break
+            w -= step
+            if abs(step) < 1e-15 * max(1.0, abs(w)):
+                break
+        return min(w, w_b)
     raise SolverError(f"no quasi-steady state below the fold at V_hat = {math.exp(w_b):.6g}: "
                       f"the friction law never falls below sigma_hat = {sigma_b:.6g}")
 
