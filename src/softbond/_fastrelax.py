@@ -251,6 +251,10 @@ def _branches(grid: _Grid, bad, fold):
             return out
         t_b = offset + grid.time(*fold) - grid.time(*start)
         start = _crossing(grid, fold)
+        if start <= fold or len(out) > grid.w.size:  # (i, s) must move down the grid
+            raise SolverError(f"the jump at the fold V_hat = "
+                              f"{math.exp(grid.w[fold[0]] + fold[1] * grid.h):.10g} found no "
+                              "lower branch below it on the grid (a degenerate fold)")
         offset = t_b
         fold = _next_fold(grid, bad, start[0], start[1])
 

@@ -457,6 +457,10 @@ def _build_path(law: FrictionLaw, w0: float, t_end: float, at_fold: str = "jump"
                 _fit_exact(law, hi, w_b, b, t_hi, branch)
             sigma_b = float(law.stress(np.array([math.exp(w_b)]))[0])
             w_c = _slow_branch(law, w_b, sigma_b)
+            if not w_c < w_b - 1e-12 * max(1.0, abs(w_b)):
+                raise SolverError(f"the jump at the fold V_hat = {math.exp(w_b):.10g} found no "
+                                  "lower branch below it (a degenerate fold of the friction "
+                                  "law)")
             jumps.append(FoldJump(t_b, sigma_b, math.exp(w_b), math.exp(w_c)))
             branch += 1
             hi, t_hi, h = w_c, t_b, _H_START
