@@ -17,11 +17,11 @@ import contextlib
 import os
 import secrets
 import stat
-from collections.abc import Iterator
+from collections.abc import Iterable, Iterator
 from pathlib import Path
 from typing import IO
 
-__all__ = ["atomic_path", "atomic_write"]
+__all__ = ["atomic_path", "atomic_write", "check_outputs_distinct"]
 
 
 def _create_temp(target: Path, made: list[Path]) -> Path:
@@ -88,3 +88,63 @@ def atomic_write(path: str | os.PathLike[str], mode: str = "w",
         kwargs = {} if "b" in mode else {"encoding": encoding, "newline": newline}
         with open(tmp, mode, **kwargs) as fh:
             yield fh
+
+
+PathLike = str | os.PathLike[str]
+
+
+def _identity(path: PathLike) -> tuple[str, tuple[int, int] | None, bool]:
+    """(resolved path, (device, inode) if it exists, True if not a regular file)."""
+    real = os.path.realpath(os.fspath(path))  # follows symbolic links, also in the parents
+    try:
+        st = os.stat(real)
+    except OSError:
+        return os.path.normcase(real), None, False
+    return os.path.normcase(real), (st.st_dev, st.st_ino), not stat.S_ISREG(st.st_mode)
+
+
+def check_outputs_distinct(outputs: Iterable[tuple[str, PathLike | None]],
+                           inputs: Iterable[tuple[str, PathLike | None]] = ()) -> None:
+    """Refuse, before any work, an output that would replace an input or another output.
+
+    The one place where a command's files are compared. Two names are the
+    same file when they resolve to the same path (symbolic links followed,
+    in the name and its directories) or, for files that exist, when they
+    are the same inode (hard links). Outputs that exist and are not regular
+    files (``/dev/null``, ``/dev/stdout``, a pipe) are never replaced
+    (:func:`atomic_write` writes them in place) and may repeat.
+
+    Parameters
+    ----------
+    outputs, inputs : iterable of (label, path or None)
+        The label names the option or argument in the message (``"--out"``,
+        ``"--plot"``, ``"DATA"``); ``None`` paths (an option not given) are
+        skipped.
+
+    Raises
+    ------
+    ParameterError
+        Naming both options and the path.
+    """
+    from .errors import ParameterError
+
+    seen: list[tuple[str, str, str, tuple[int, int] | None, bool]] = []
+    for role, items in (("input", inputs), ("output", outputs)):
+        for label, path in items:
+            if path is None or not os.fspath(path).strip():
+                continue
+            real, inode, special = _identity(path)
+            if role == "output" and special:
+                continue
+            for other_role, other_label, other_real, other_inode, _ in seen:
+                same = real == other_real or (inode is not None and inode == other_inode)
+                if not same:
+                    continue
+                if other_role == "input":
+                    raise ParameterError(
+                        f"{label} {os.fspath(path)!r} is the input {other_label}: the output "
+                        "would replace it; write the output elsewhere")
+                raise ParameterError(
+                    f"{label} {os.fspath(path)!r} is also the output {other_label}: one would "
+                    "replace the other; give each output its own file")
+            seen.append((role, label, real, inode, special))

@@ -28,6 +28,7 @@ from __future__ import annotations
 import math
 import os
 import re
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -44,7 +45,7 @@ from ._pint import (
     registry,
     to_si,
 )
-from .errors import DataFileError, ParameterError
+from .errors import DataFileError, ParameterError, SoftbondWarning
 
 __all__ = [
     "KINDS",
@@ -316,6 +317,24 @@ def _is_unit(text: str) -> bool:
     return isinstance(q, pint.Quantity) and not q.unitless and q.magnitude == 1
 
 
+def _check_stress_sign(sigma, src: str, lines, name: str) -> None:
+    """Refuse a stress column with no positive value; warn about negative ones.
+
+    The model's stress (friction, or relaxing toward zero) is >= 0: a file of
+    negative stresses has the other sign convention and would "fit" to a
+    curve that never meets it; a few negative values near zero are noise.
+    """
+    if sigma.size and not np.any(sigma > 0):
+        raise DataFileError(f"{src}:{lines[0]}: no stress in column {name!r} is > 0; the "
+                            "model's stress is positive (friction opposes the sliding): "
+                            "check the sign convention")
+    neg = np.flatnonzero(sigma < 0)
+    if neg.size:
+        warnings.warn(f"{src}: {neg.size} of {sigma.size} stresses are negative (first on line "
+                      f"{lines[neg[0]]}); the model's stress is >= 0, so they can only be "
+                      "noise around zero", SoftbondWarning, stacklevel=4)
+
+
 def _unit_factor(unit: str, dimension: str, where: str, column: str) -> float:
     """SI value of one *unit*: a finite number > 0, or a DataFileError."""
     import pint
@@ -373,6 +392,10 @@ def _read(path: str | os.PathLike[str], kind: str, x_unit: str | None,
         if s.startswith("#"):
             m = _META.match(s)
             if m:
+                if v0 is not None:
+                    raise DataFileError(f"{src}:{lineno}: a second '# V0' line (the first is "
+                                        f"line {v0_line}): which pull velocity is meant is "
+                                        "ambiguous; keep one, or pass V0 (--V0)")
                 v0, v0_line = m.group(2).strip(), lineno
             continue
         if header is None:
@@ -453,6 +476,7 @@ def _read(path: str | os.PathLike[str], kind: str, x_unit: str | None,
         if np.any(x <= 0):
             i = int(np.flatnonzero(x <= 0)[0])
             raise DataFileError(f"{src}:{lines_arr[i]}: velocity {rows[i][0]!r} must be > 0")
+    _check_stress_sign(a[:, 1], src, lines_arr, header[1].name)
     out: dict[str, Any] = {"x": x, "sigma": a[:, 1], "sigma_err": err, "source": src}
     if kind == "relaxation" and v0 is not None:
         try:

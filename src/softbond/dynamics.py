@@ -72,7 +72,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from . import _cohorts
+from . import _budget, _cohorts
+from ._checks import as_params, as_real, as_real_array
 from ._results import TableResult
 from .errors import ParameterError, SolverError
 from .params import StrongBondParams
@@ -155,15 +156,7 @@ def hold(duration: float) -> Segment:
 
 
 def _real(value: Any, name: str) -> float:
-    if isinstance(value, bool):
-        raise ParameterError(f"{name} must be a real number; got {value!r}")
-    try:
-        v = float(value)
-    except (TypeError, ValueError, OverflowError):
-        raise ParameterError(f"{name} must be a real number; got {value!r}") from None
-    if math.isnan(v):
-        raise ParameterError(f"{name} must be a number; got NaN")
-    return v
+    return as_real(value, name)
 
 
 # -- results ----------------------------------------------------------------------
@@ -283,7 +276,14 @@ class Simulation(TableResult):
         """Rows of leg *index*, including the row where it starts."""
         rows = np.flatnonzero(self.segment == index)
         if rows.size == 0:
-            raise ParameterError(f"no protocol leg {index}; there are {len(self.protocol)}")
+            if not 0 <= index < len(self.protocol):
+                raise ParameterError(f"no protocol leg {index}; there are {len(self.protocol)} "
+                                     f"(0 to {len(self.protocol) - 1})")
+            # a leg too short for a step at the resolution of the times (1e-300 tau_w
+            # after t_hat = 0): it starts and ends at the last row before it
+            before = np.flatnonzero(self.segment < index)
+            i = int(before[-1]) if before.size else 0
+            return slice(i, i + 1)
         return slice(max(int(rows[0]) - 1, 0), int(rows[-1]) + 1)
 
     def eq5_ratio(self) -> NDArray[np.float64]:
@@ -388,11 +388,9 @@ def quasi_steady_validity(V_hat: ArrayLike, dV_dt_hat: ArrayLike,
         ε, dimensionless, same shape as *V_hat*.
     """
     p = _check_params(params)
-    v = np.atleast_1d(np.asarray(V_hat, dtype=float))
-    a_dot = np.abs(np.atleast_1d(np.asarray(dV_dt_hat, dtype=float)))
+    v = np.atleast_1d(as_real_array(V_hat, "V_hat", "sliding velocity", lo=0.0, finite=True))
+    a_dot = np.abs(np.atleast_1d(as_real_array(dV_dt_hat, "dV_dt_hat", finite=True)))
     v, a_dot = np.broadcast_arrays(v, a_dot)
-    if np.any(~np.isfinite(v)) or np.any(v < 0):
-        raise ParameterError("V_hat must be finite and >= 0")
     out = np.empty(v.shape)
     flat_v, flat_a, flat_o = v.ravel(), a_dot.ravel(), out.ravel()
     for i0 in range(0, flat_v.size, 256):
@@ -427,7 +425,8 @@ def relaxation_validity(relaxation, kappa: float, t_hat: ArrayLike | None = None
     """
     kappa = _positive(kappa, "kappa (block-to-bond stiffness ratio K_b/(M N0))")
     p = params if params is not None else relaxation.params
-    t = np.asarray(relaxation.t_hat if t_hat is None else t_hat, dtype=float)
+    t = as_real_array(relaxation.t_hat if t_hat is None else t_hat, "t_hat", lo=0.0,
+                      finite=True)
     h = 1e-6 * np.maximum(t, 1e-3)
     V = np.asarray(relaxation.V_at(t), dtype=float)
     dV = (np.asarray(relaxation.V_at(t + h)) - np.asarray(relaxation.V_at(np.maximum(t - h, 0))))
@@ -465,20 +464,11 @@ def _dn_dV_l1(v, p, n_age):
 # -- the solver -------------------------------------------------------------------
 
 def _check_params(params: Any) -> StrongBondParams:
-    if params is None:
-        return StrongBondParams()
-    if not isinstance(params, StrongBondParams):
-        raise ParameterError(
-            f"params must be a softbond.StrongBondParams; got {type(params).__name__}")
-    return params
+    return as_params(params)
 
 
 def _positive(value: Any, name: str, *, allow_inf: bool = False) -> float:
-    v = _real(value, name)
-    if not (v > 0 and (allow_inf or math.isfinite(v))):
-        raise ParameterError(f"{name} must be {'> 0' if allow_inf else 'finite and > 0'}; "
-                             f"got {v!r}")
-    return v
+    return as_real(value, name, positive=True, finite=not allow_inf)
 
 
 class _Integrator:
@@ -829,6 +819,7 @@ def simulate(protocol: Sequence[Segment] | Segment, params: StrongBondParams | N
     min_step = _positive(min_step, "min_step (tau_w)")
     prune_tol = _positive(prune_tol, "prune_tol")
     max_stretch_step = _positive(max_stretch_step, "max_stretch_step")
+    _budget.check_solver_accuracy(dt, min_step, prune_tol)
     if initial not in _INITIAL_KINDS:
         raise ParameterError(f"initial must be one of {', '.join(_INITIAL_KINDS)}; "
                              f"got {initial!r}")
@@ -1096,8 +1087,9 @@ def slide_hold_slide(V_hat: float, hold_times: ArrayLike,
     p = _check_params(params)
     V = _positive(V_hat, "V_hat (sliding velocity)")
     kappa = _positive(kappa, "kappa (block-to-bond stiffness ratio K_b/(M N0))")
-    holds = np.atleast_1d(np.asarray(hold_times, dtype=float))
-    if holds.ndim != 1 or holds.size == 0 or np.any(~np.isfinite(holds)) or np.any(holds <= 0):
+    holds = np.atleast_1d(as_real_array(hold_times, "hold_times", "durations in tau_w",
+                                        positive=True, finite=True))
+    if holds.ndim != 1 or holds.size == 0:
         raise ParameterError("hold_times must be a non-empty list of finite durations > 0 "
                              "(tau_w)")
     sigma0 = float(steady_state(V, p).sigma_hat)

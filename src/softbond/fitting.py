@@ -35,6 +35,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.optimize import least_squares
 
+from ._checks import as_real
 from ._fastrelax import (
     RelaxationEnded,
     relaxation_from_grid,
@@ -219,12 +220,7 @@ def _default_bounds(name: str) -> tuple[float, float]:
 def _value(name: str, v: Any) -> float:
     if name in _UNITS:
         return to_si(v, _UNITS[name][0], name)
-    if isinstance(v, bool) or not isinstance(v, (int, float, np.floating, np.integer)):
-        raise ParameterError(f"{name} ({_DESCRIPTIONS[name]}) must be a number; got {v!r}")
-    v = float(v)
-    if math.isnan(v):
-        raise ParameterError(f"{name} must not be NaN")
-    return v
+    return as_real(v, name, _DESCRIPTIONS[name])
 
 
 def _check_fixed(fixed: Mapping[str, float], params: StrongBondParams) -> None:

@@ -11,11 +11,11 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import numbers
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
+from ._checks import as_real
 from .errors import ParameterError
 
 __all__ = [
@@ -42,18 +42,7 @@ _DESCRIPTIONS = {
 
 
 def _check_number(name: str, value: Any) -> float:
-    if isinstance(value, bool) or not isinstance(value, numbers.Real):
-        raise ParameterError(
-            f"{name} ({_DESCRIPTIONS[name]}) must be a real number; got {value!r}"
-        )
-    try:
-        v = float(value)
-    except OverflowError:  # an int beyond the float range
-        raise ParameterError(f"{name} ({_DESCRIPTIONS[name]}) must be a real number; got an "
-                             "integer too large for a float") from None
-    if math.isnan(v):
-        raise ParameterError(f"{name} ({_DESCRIPTIONS[name]}) must be a number; got NaN")
-    return v
+    return as_real(value, name, _DESCRIPTIONS[name])
 
 
 @dataclass(frozen=True, slots=True)

@@ -43,6 +43,7 @@ import numpy as np
 from numpy.polynomial import chebyshev as cheb
 from numpy.typing import ArrayLike, NDArray
 
+from ._checks import as_int, as_real, as_real_array
 from ._results import TableResult
 from .errors import ParameterError, SoftbondError, SolverError
 from .params import StrongBondParams
@@ -90,7 +91,7 @@ class FrictionLaw:
 
     def stress(self, V_hat: ArrayLike) -> NDArray[np.float64]:
         """F(V̂), dimensionless."""
-        v = np.asarray(V_hat, dtype=np.float64)
+        v = as_real_array(V_hat, "V_hat", "dimensionless sliding velocity")
         try:
             out = np.asarray(self._stress(v), dtype=np.float64)
         except (TypeError, ValueError) as exc:
@@ -111,7 +112,7 @@ class FrictionLaw:
 
     def state(self, V_hat: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """(N/N0, N_s/N0) along the path; zeros for a law without bonds."""
-        v = np.asarray(V_hat, dtype=np.float64)
+        v = as_real_array(V_hat, "V_hat", "dimensionless sliding velocity")
         return np.zeros_like(v), np.zeros_like(v)
 
     def describe(self) -> dict[str, Any]:
@@ -469,10 +470,8 @@ class RelaxationResult(TableResult):
         return self.event != "completed"
 
     def _eval(self, t_hat: ArrayLike):
-        t = np.asarray(t_hat, dtype=np.float64)
+        t = as_real_array(t_hat, "t_hat", "time since the stop / t*", lo=0.0, finite=True)
         tt = np.atleast_1d(t).ravel()
-        if np.any(~np.isfinite(tt)) or np.any(tt < 0):
-            raise ParameterError("t_hat (time since the stop / t*) must be finite and >= 0")
         if self.event != "completed" and np.any(tt > self.event_t_hat):
             raise ParameterError(
                 f"t_hat = {float(tt.max()):g} is past the end of the quasi-steady solution "
@@ -506,8 +505,8 @@ class RelaxationResult(TableResult):
         """
         from scipy.optimize import brentq
 
-        if not 0 < fraction < 1:
-            raise ParameterError(f"fraction must be in (0, 1); got {fraction!r}")
+        fraction = as_real(fraction, "fraction", "of sigma0", lo=0.0, hi=1.0, lo_open=True,
+                           hi_open=True)
         target = fraction * self.sigma0_hat
         if self.event == "runaway":
             raise ParameterError("the relaxation ran away at t_hat = 0")
@@ -556,6 +555,9 @@ class RelaxationResult(TableResult):
                                "event": self.event, "event_t_hat": self.event_t_hat,
                                "decay_constant": self.decay_constant,
                                "tail_amplitude": self.tail_amplitude}
+        observation_times = as_real_array(observation_times, "observation_times", lo=0.0,
+                                          finite=True).ravel().tolist()
+        fractions = as_real_array(fractions, "fractions").ravel().tolist()
         for t in observation_times:
             try:
                 out[f"sigma_at_{t:g}"] = float(self.sigma_at(t))
@@ -567,6 +569,17 @@ class RelaxationResult(TableResult):
             except ParameterError:
                 out[f"time_to_{f:g}"] = None
         return out
+
+
+#: most output points of :func:`relax` (eight columns of doubles: 800 MB)
+MAX_POINTS = 10_000_000
+
+
+def _default_grid(t_end: float, n: int) -> NDArray[np.float64]:
+    """t̂ = 0 and n - 1 times geometric from 1e-5·t_end (linear if that underflows)."""
+    if 1e-5 * t_end > 0:
+        return np.concatenate([[0.0], np.geomspace(1e-5 * t_end, t_end, n - 1)])
+    return np.linspace(0.0, t_end, n)
 
 
 def relax(V0_hat: float, params: StrongBondParams | FrictionLaw | None = None,
@@ -599,31 +612,23 @@ def relax(V0_hat: float, params: StrongBondParams | FrictionLaw | None = None,
         keeps the solution up to the event (the grid stops there).
     """
     law = _as_law(params)
-    try:
-        v0 = float(V0_hat)
-    except (TypeError, ValueError):
-        raise ParameterError(f"V0_hat must be a number; got {V0_hat!r}") from None
-    if not (v0 > 0 and math.isfinite(v0)):
-        raise ParameterError(f"V0_hat (pulling velocity / V*) must be finite and > 0; got {v0!r}")
+    v0 = as_real(V0_hat, "V0_hat", "pulling velocity / V*", positive=True, finite=True)
     grid = None
     if times is not None:
-        grid = np.asarray(times, dtype=np.float64).ravel()
-        if grid.size == 0 or np.any(~np.isfinite(grid)) or np.any(grid < 0) \
-                or np.any(np.diff(grid) < 0):
+        grid = as_real_array(times, "times", "output times / t*", lo=0.0, finite=True).ravel()
+        if grid.size == 0 or np.any(np.diff(grid) < 0):
             raise ParameterError("times must be finite, >= 0 and non-decreasing")
         if t_end is None:
             t_end = max(float(grid[-1]), 1e-12)
-    elif not isinstance(n, (int, np.integer)) or isinstance(n, bool) or n < 2:
-        raise ParameterError(f"n (number of output points) must be an integer >= 2; got {n!r}")
+    else:
+        n = as_int(n, "n", "number of output points", lo=2, hi=MAX_POINTS)
     c = float(law.zero_velocity_slope())
     if not (c > 0 and math.isfinite(c)):
         raise SolverError(f"the friction law's zero-velocity slope c = {c!r} is not finite "
                           "and positive; the relaxation has no exponential tail")
     if t_end is None:
         t_end = max(50.0, 10.0 * c)
-    t_end = float(t_end)
-    if not (t_end > 0 and math.isfinite(t_end)):
-        raise ParameterError(f"t_end must be finite and > 0; got {t_end!r}")
+    t_end = as_real(t_end, "t_end", "last output time / t*", positive=True, finite=True)
 
     sigma0 = float(law.stress(np.array([v0]))[0])
     w0 = math.log(v0)
@@ -649,12 +654,12 @@ def relax(V0_hat: float, params: StrongBondParams | FrictionLaw | None = None,
                    f"of the friction law) at t_hat = {ev_t:.10g}; the creep velocity would "
                    "jump and the quasi-steady model cannot go on")
             if grid is None:
-                grid = np.concatenate([[0.0], np.geomspace(1e-5 * ev_t, ev_t, n - 1)])
+                grid = _default_grid(ev_t, n)
             else:
                 grid = grid[grid <= ev_t]
             return _build(law, path, v0, sigma0, grid, "impasse", ev_t, ev_v, msg, c)
     if grid is None:
-        grid = np.concatenate([[0.0], np.geomspace(1e-5 * t_end, t_end, n - 1)])
+        grid = _default_grid(t_end, n)
     v_end, _ = _invert(path, c, t_end, np.array([t_end]))
     msg = f"completed: relaxed to t_hat = {t_end:g}"
     return _build(law, path, v0, sigma0, grid, "completed", t_end, float(v_end[0]), msg, c)

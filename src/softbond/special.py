@@ -47,7 +47,7 @@ import numba as _numba
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .errors import ParameterError
+from ._checks import as_real_array
 
 __all__ = [
     "G1_ZERO",
@@ -88,22 +88,6 @@ _CF_BANDS = (
     (1000.0, 1e4, 4),
     (1e4, np.inf, 3),
 )
-
-
-def _as_argument(x: ArrayLike, name: str = "x") -> NDArray[np.float64]:
-    if x is None:
-        raise ParameterError(f"{name} must be a real number >= 0; got None")
-    try:
-        arr = np.asarray(x, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise ParameterError(f"{name} must be a real number >= 0 or an array of them; "
-                             f"got {x!r}") from None
-    if np.any(np.isnan(arr)):
-        raise ParameterError(f"{name} must be a real number >= 0; got NaN")
-    if np.any(arr < 0):
-        bad = float(arr[arr < 0].flat[0])
-        raise ParameterError(f"{name} must be >= 0 (E1 and G1 are real only there); got {bad!r}")
-    return arr
 
 
 _njit = _numba.njit(cache=True, nogil=True)
@@ -252,7 +236,7 @@ def _core(x: NDArray[np.float64]):
 
 
 def _evaluate(x: ArrayLike):
-    arr = _as_argument(x)
+    arr = as_real_array(x, "x", lo=0.0, reason=" (E1 and G1 are real only there)")
     flat = np.ascontiguousarray(arr, dtype=np.float64).ravel()
     out = _core(flat)
     if arr.ndim == 0:
@@ -323,7 +307,7 @@ def g1_scaled(x: ArrayLike):
         :math:`e^x G_1(x)` (≈ ln x / x for large x); ``-inf`` at 0, 0 at
         ``inf``.
     """
-    arr = _as_argument(x)
+    arr = as_real_array(x, "x", lo=0.0, reason=" (E1 and G1 are real only there)")
     out = _g1_scaled_kernel(np.ascontiguousarray(arr, dtype=np.float64).ravel())
     return float(out[0]) if arr.ndim == 0 else out.reshape(arr.shape)
 

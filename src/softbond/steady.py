@@ -36,6 +36,7 @@ import numba
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from ._checks import as_int, as_params, as_real, as_real_array
 from ._results import TableResult
 from .errors import ParameterError
 from .params import StrongBondParams
@@ -56,33 +57,8 @@ __all__ = [
 _METHODS = ("closed", "quadrature")
 
 
-def _check_params(params: Any) -> StrongBondParams:
-    if params is None:
-        return StrongBondParams()
-    if not isinstance(params, StrongBondParams):
-        raise ParameterError(
-            f"params must be a softbond.StrongBondParams; got {type(params).__name__}"
-        )
-    return params
-
-
 def _check_velocity(V_hat: ArrayLike, name: str = "V_hat") -> NDArray[np.float64]:
-    if V_hat is None:
-        raise ParameterError(f"{name} (dimensionless sliding velocity) is required; got None")
-    try:
-        v = np.asarray(V_hat, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise ParameterError(
-            f"{name} must be a real number or array of them; got {V_hat!r}"
-        ) from None
-    if np.any(np.isnan(v)):
-        raise ParameterError(f"{name} (dimensionless sliding velocity) must not be NaN")
-    if np.any(v < 0) or np.any(np.isinf(v)):
-        bad = float(v[(v < 0) | np.isinf(v)].flat[0])
-        raise ParameterError(
-            f"{name} (dimensionless sliding velocity) must be finite and >= 0; got {bad!r}"
-        )
-    return v
+    return as_real_array(V_hat, name, "dimensionless sliding velocity", lo=0.0, finite=True)
 
 
 def _check_finite(sigma: NDArray[np.float64], v: NDArray[np.float64],
@@ -432,7 +408,7 @@ def steady_stress(V_hat: ArrayLike, params: StrongBondParams | None = None, *,
     float or ndarray
         :math:`\\hat σ_0 = σ_0/σ^*`, dimensionless, same shape as *V_hat*.
     """
-    p = _check_params(params)
+    p = as_params(params)
     v = _check_velocity(V_hat)
     r = _integrals(v, p, method)
     sigma = (r.VJ_w + r.VJ_s) / (1.0 + r.I_w + r.I_s)
@@ -451,7 +427,7 @@ def zero_velocity_slope(params: StrongBondParams | None = None) -> float:
     float
         c, dimensionless.
     """
-    p = _check_params(params)
+    p = as_params(params)
     i_w, i_s, j_w, j_s = rest_integrals(p)
     return (j_w + j_s) / (1.0 + i_w + i_s)
 
@@ -473,7 +449,7 @@ def steady_stress_slope(V_hat: ArrayLike, params: StrongBondParams | None = None
     rel_step : float
         Step h in ln V̂.
     """
-    p = _check_params(params)
+    p = as_params(params)
     v = _check_velocity(V_hat)
     vv = np.atleast_1d(v).ravel()
     out = np.empty_like(vv)
@@ -481,7 +457,7 @@ def steady_stress_slope(V_hat: ArrayLike, params: StrongBondParams | None = None
     out[zero] = zero_velocity_slope(p)
     if np.any(~zero):
         u = np.log(vv[~zero])
-        h = rel_step
+        h = as_real(rel_step, "rel_step", "step in ln V_hat", positive=True, finite=True)
         pts = np.concatenate([u + h, u - h, u + h / 2, u - h / 2])
         f = steady_stress(np.exp(pts), p).reshape(4, -1)
         d1 = (f[0] - f[1]) / (2 * h)
@@ -547,9 +523,7 @@ class SteadyState(TableResult):
         (n_w, n_s) : ndarrays of shape ``V_hat.shape + a_hat.shape``
             Densities (dimensionless); ∫ n_w dâ = N_w/N0, ∫ n_s dâ = N_s/N0.
         """
-        a = np.asarray(a_hat, dtype=np.float64)
-        if np.any(~np.isfinite(a)) or np.any(a < 0):
-            raise ParameterError("a_hat (bond age / tau_w) must be finite and >= 0")
+        a = as_real_array(a_hat, "a_hat", "bond age / tau_w", lo=0.0, finite=True)
         p = self.params
         v = np.asarray(self.V_hat)[(...,) + (None,) * a.ndim]
         births = np.asarray(1.0 - self.bonds)[(...,) + (None,) * a.ndim]
@@ -631,7 +605,7 @@ def steady_state(V_hat: ArrayLike, params: StrongBondParams | None = None, *,
     -------
     SteadyState
     """
-    p = _check_params(params)
+    p = as_params(params)
     v = _check_velocity(V_hat)
     r = _integrals(v, p, method)
     denom = 1.0 + r.I_w + r.I_s
@@ -668,6 +642,14 @@ class StressExtremum:
         return {"V_hat": self.V_hat, "sigma_hat": self.sigma_hat, "kind": self.kind}
 
 
+def _v_range(V_range: Any) -> tuple[float, float]:
+    rng = as_real_array(V_range, "V_range", "(min, max) of V_hat", positive=True, finite=True)
+    if rng.shape != (2,) or not rng[0] < rng[1]:
+        raise ParameterError(f"V_range must be (min, max) with 0 < min < max < inf; got "
+                             f"{V_range!r}")
+    return float(rng[0]), float(rng[1])
+
+
 def steady_extrema(params: StrongBondParams | None = None, *,
                    V_range: tuple[float, float] = (1e-8, 1e5),
                    points_per_decade: int = 40) -> list[StressExtremum]:
@@ -687,10 +669,9 @@ def steady_extrema(params: StrongBondParams | None = None, *,
     """
     from scipy.optimize import minimize_scalar
 
-    p = _check_params(params)
-    lo, hi = (float(x) for x in V_range)
-    if not (0 < lo < hi and math.isfinite(hi)):
-        raise ParameterError(f"V_range must satisfy 0 < min < max < inf; got {V_range!r}")
+    p = as_params(params)
+    lo, hi = _v_range(V_range)
+    points_per_decade = as_int(points_per_decade, "points_per_decade", lo=1, hi=10_000)
     n = max(int(points_per_decade * (math.log10(hi) - math.log10(lo))) + 1, 8)
     u = np.linspace(math.log(lo), math.log(hi), n)
     f = steady_stress(np.exp(u), p)

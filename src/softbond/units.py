@@ -38,6 +38,7 @@ from typing import Any
 
 import numpy as np
 
+from ._checks import as_real, as_real_array
 from ._pint import DIMENSIONS, registry, to_si
 from .errors import ParameterError, SoftbondWarning
 from .params import StrongBondParams, preset
@@ -83,17 +84,9 @@ def _to_si_array(value: Any, dimension: str, name: str) -> float | np.ndarray:
             return to_si(value, dimension, name)
         # check the unit's dimension with the strict scalar parser, then convert
         factor = to_si(registry().Quantity(1.0, str(value.units)), dimension, name)
-        arr = np.asarray(mag, dtype=float) * factor
+        arr = as_real_array(mag, name) * factor
     else:
-        if isinstance(value, (bool, np.bool_)):
-            raise ParameterError(f"{name} must be a {dimension}; got {value!r}")
-        try:
-            arr = np.asarray(value, dtype=float)
-        except (TypeError, ValueError):
-            raise ParameterError(
-                f"{name} must be a {dimension}: a number or array in {_si_unit(dimension)}, "
-                f"a string with a unit, or a pint Quantity; got {type(value).__name__}"
-            ) from None
+        arr = as_real_array(value, name)
         if arr.ndim == 0:
             return to_si(float(arr), dimension, name)
     if np.isnan(arr).any():
@@ -593,9 +586,7 @@ class PhysicalSystem:
         ConsistencyReport
             Every check made, with the numbers.
         """
-        rtol = float(rtol)
-        if not (rtol > 0 and math.isfinite(rtol)):
-            raise ParameterError(f"rtol must be finite and > 0; got {rtol!r}")
+        rtol = as_real(rtol, "rtol", "relative tolerance", positive=True, finite=True)
         m = self.molecular or MolecularParameters()
         checks: list[ConsistencyCheck] = []
 

@@ -40,6 +40,11 @@ def real(text: str) -> float:
     return v
 
 
+#: largest integer an option takes (counts, seeds): far beyond any sensible run, and
+#: a float still represents it exactly
+MAX_INT = 10**15
+
+
 def _int_at_least(text: str, lowest: int) -> int:
     try:
         v = int(text)
@@ -47,6 +52,9 @@ def _int_at_least(text: str, lowest: int) -> int:
         raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
     if v < lowest:
         raise argparse.ArgumentTypeError(f"must be >= {lowest}; got {v}")
+    if v > MAX_INT:
+        shown = str(v) if len(str(v)) <= 20 else f"an integer of {len(str(v))} digits"
+        raise argparse.ArgumentTypeError(f"must be <= {MAX_INT:.0e}; got {shown}")
     return v
 
 
@@ -66,6 +74,22 @@ def positive_finite(text: str) -> float:
     if not 0 < v < math.inf:
         raise argparse.ArgumentTypeError(f"must be finite and > 0; got {text!r}")
     return v
+
+
+def positive_real(text: str) -> float:
+    """argparse type: a real number > 0 (inf allowed)."""
+    v = real(text)
+    if not v > 0:
+        raise argparse.ArgumentTypeError(f"must be > 0; got {text!r}")
+    return v
+
+
+def as_option(value, option: str, **ranges) -> float:
+    """A number from a file or a flag checked by the one argument checker,
+    the message naming the option (see softbond._checks.as_real)."""
+    from .._checks import as_real
+
+    return as_real(value, option, **ranges)
 
 
 def add_param_flags(parser: argparse.ArgumentParser) -> None:
@@ -153,6 +177,19 @@ def add_output_flags(parser: argparse.ArgumentParser, *, plot: bool = True) -> N
     if plot:
         parser.add_argument("--plot", metavar="FILE.png", default=None,
                             help="also draw a plot to this file (png, pdf or svg)")
+
+
+def check_files(outputs, inputs=()) -> None:
+    """Refuse an output that would replace an input or another output of the
+    command (softbond._io.check_outputs_distinct), before any work."""
+    from .._io import check_outputs_distinct
+
+    check_outputs_distinct(outputs, inputs)
+
+
+def param_inputs(args: argparse.Namespace) -> list[tuple[str, str | None]]:
+    """The --params file as an input of the command, if given."""
+    return [("--params", getattr(args, "params", None))]
 
 
 def check_output_path(path: str | None, what: str = "--out") -> None:

@@ -123,7 +123,16 @@ def _read_all(args: argparse.Namespace):
     return out
 
 
+def _data_path(item: str) -> str:
+    for k in ("steady", "relaxation"):
+        if item.startswith(k + ":"):
+            return item[len(k) + 1:]
+    return item
+
+
 def run(args: argparse.Namespace) -> int:
+    _common.check_files([("--out", args.out), ("--plot", args.plot), ("--corner", args.corner)],
+                        [("DATA", _data_path(d)) for d in args.data] + _common.param_inputs(args))
     _common.check_output_path(args.out)
     _common.check_plot_path(args.plot)
     _common.check_plot_path(args.corner, "--corner")

@@ -54,6 +54,7 @@ def _v0_hat(text: str | None, system, default: float | None) -> float:
 
 
 def run(args: argparse.Namespace) -> int:
+    _common.check_files([("--out", args.out), ("--plot", args.plot)], _common.param_inputs(args))
     params, system, v0_default = _common.model_from_args(args)
     _common.check_output_path(args.out)
     _common.check_plot_path(args.plot)

@@ -3,9 +3,11 @@
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 
-from ..dynamics import simulate, slide_hold_slide
+from .._budget import check_budget, format_seconds, protocol_seconds, series_seconds
+from ..dynamics import DEFAULT_DT, simulate, slide_hold_slide
 from ..errors import ParameterError
 from ..protocol import load_protocol
 from . import _common
@@ -40,11 +42,33 @@ def register(sub) -> None:
     p.add_argument("--snapshot-plot", default=None, metavar="FILE.png",
                    help="plot the age distributions (needs --snapshot-times)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--max-hours", type=_common.positive_real, default=1.0, metavar="H",
+                   help="refuse a protocol whose estimated run time is longer (default 1; "
+                        "'inf' allows any)")
     _common.add_output_flags(p)
     p.set_defaults(func=run)
 
 
+def _estimate(spec, dt: float) -> float:
+    """Estimated wall time (s) of the protocol file's run (softbond._budget)."""
+    from ..steady import steady_state
+
+    dt = _common.as_option(dt, "--dt / [solver] dt", positive=True, finite=True)
+    s = spec.slide_hold_slide
+    if s is None:
+        return protocol_seconds([(g.duration, g.V_hat) for g in spec.segments], spec.params, dt)
+    re = s.reslide_duration
+    if re is None:  # slide_hold_slide's default
+        sigma0 = float(steady_state(s.V_hat, spec.params).sigma_hat)
+        re = max(20.0, 3.0 * sigma0 / (spec.kappa * s.V_hat))
+    return series_seconds(s.V_hat, s.hold_times, re, spec.params, dt)
+
+
 def run(args: argparse.Namespace) -> int:
+    _common.check_files([("--out", args.out), ("--plot", args.plot),
+                         ("--snapshots", args.snapshots),
+                         ("--snapshot-plot", args.snapshot_plot)],
+                        [("PROTOCOL.toml", args.protocol)])
     _common.check_output_path(args.out)
     _common.check_plot_path(args.plot)
     _common.check_output_path(args.snapshots, "--snapshots")
@@ -61,6 +85,12 @@ def run(args: argparse.Namespace) -> int:
         opts["snapshot_times"] = args.snapshot_times
     if args.dt is not None:
         opts["dt"] = args.dt
+    estimate = _estimate(spec, opts.get("dt", DEFAULT_DT))
+    hours = estimate / 3600.0
+    check_budget(estimate, 3600.0 * args.max_hours, f"{args.protocol}: this protocol",
+                 f"--max-hours {math.ceil(hours) if hours < 1e6 else f'{hours * 1.01:.2g}'}")
+    if estimate > 60 and not args.quiet:
+        print(f"softbond: estimated run time about {format_seconds(estimate)}", file=sys.stderr)
     from tqdm import tqdm
 
     total = spec.total_time

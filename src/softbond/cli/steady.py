@@ -10,6 +10,9 @@ from ..errors import ParameterError
 from ..steady import steady_state
 from . import _common
 
+#: most velocities of --v-range (one row each)
+MAX_VELOCITIES = 10_000_000
+
 
 def register(sub) -> None:
     p = sub.add_parser(
@@ -45,12 +48,15 @@ def velocities(args: argparse.Namespace) -> np.ndarray:
         n = int(n)
     except ValueError:
         raise ParameterError(f"--v-range: N must be an integer; got {n!r}") from None
-    if not (0 < lo < hi < np.inf) or n < 2:
-        raise ParameterError(f"--v-range needs 0 < MIN < MAX and N >= 2; got {lo} {hi} {n}")
+    if not (0 < lo < hi < np.inf) or not 2 <= n <= MAX_VELOCITIES:
+        shown = n if len(str(n)) <= 20 else f"an integer of {len(str(n))} digits"
+        raise ParameterError(f"--v-range needs 0 < MIN < MAX and N >= 2 (at most "
+                             f"{MAX_VELOCITIES}); got {lo} {hi} {shown}")
     return np.logspace(np.log10(lo), np.log10(hi), n)
 
 
 def run(args: argparse.Namespace) -> int:
+    _common.check_files([("--out", args.out), ("--plot", args.plot)], _common.param_inputs(args))
     params, system, _ = _common.model_from_args(args)
     _common.check_output_path(args.out)
     _common.check_plot_path(args.plot)

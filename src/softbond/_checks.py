@@ -1,0 +1,216 @@
+"""The one argument checker of softbond's public functions.
+
+Like numpy.polynomial's ``polyutils.as_series``: every public function turns
+its numeric arguments into floats or float arrays here, so that each check
+and its message exist once. A refused argument raises
+:class:`~softbond.errors.ParameterError` naming the argument (and what it
+is) and what is allowed, never numpy's own ``TypeError``/``ValueError``.
+
+Accepted: Python and numpy reals, lists and tuples of them, integer and
+float arrays, 0-d arrays, pandas Series (anything ``np.asarray`` turns into
+a real array). Refused: ``None``, strings and bytes, booleans, complex
+numbers (no silent cast to real), dates, arbitrary objects, integers beyond
+the float range, NaN (always) and, unless allowed, ±inf.
+
+Ranges are given as ``lo``/``hi`` with ``lo_open``/``hi_open`` (open ends
+by default at 0 for ``positive``); the message says the range in words.
+"""
+
+from __future__ import annotations
+
+import numbers
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .errors import ParameterError
+
+__all__ = ["as_int", "as_params", "as_real", "as_real_array", "check_range", "describe",
+           "is_real_scalar"]
+
+
+def describe(name: str, what: str | None = None) -> str:
+    """``name (what)`` for a message, or just the name."""
+    return f"{name} ({what})" if what else name
+
+
+def _short(value: Any) -> str:
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
+def _range_text(lo: float | None, hi: float | None, lo_open: bool, hi_open: bool,
+                finite: bool) -> str:
+    parts = []
+    if lo is not None:
+        parts.append(f"{'>' if lo_open else '>='} {lo:g}")
+    if hi is not None:
+        parts.append(f"{'<' if hi_open else '<='} {hi:g}")
+    text = " and ".join(parts)
+    if finite:
+        text = f"finite and {text}" if text else "finite"
+    return text or "a real number"
+
+
+def _refuse_kind(value: Any, label: str, plural: bool) -> ParameterError:
+    kind = "a real number or an array of real numbers" if plural else "a real number"
+    if isinstance(value, (complex, np.complexfloating)) or (
+            isinstance(value, np.ndarray) and value.dtype.kind == "c"):
+        why = "complex values are not accepted (no silent cast to real)"
+        return ParameterError(f"{label} must be {kind}; got {_short(value)}: {why}")
+    if value is None:
+        return ParameterError(f"{label} must be {kind} and is required; got None")
+    return ParameterError(f"{label} must be {kind}; got {type(value).__name__} "
+                          f"{_short(value)}")
+
+
+def is_real_scalar(x: Any) -> bool:
+    """True for a Python or numpy real number that is not a bool."""
+    return isinstance(x, (numbers.Real, np.integer, np.floating)) and not isinstance(
+        x, (bool, np.bool_))
+
+
+def _holds_bool(seq: list | tuple) -> bool:
+    return any(isinstance(x, (bool, np.bool_)) or (isinstance(x, (list, tuple))
+                                                    and _holds_bool(x)) for x in seq)
+
+
+def _float_array(value: Any, label: str) -> NDArray[np.float64]:
+    """*value* as a float64 array, refusing what is not real numbers."""
+    if value is None or isinstance(value, (str, bytes, bool, np.bool_, dict, set)):
+        raise _refuse_kind(value, label, True)
+    if isinstance(value, (list, tuple)) and _holds_bool(value):  # numpy would make it 0/1
+        raise ParameterError(f"{label} must be real numbers; got a boolean in {_short(value)}")
+    try:
+        arr = np.asarray(value)
+    except Exception:  # ragged lists, objects whose __array__ fails, ...
+        raise _refuse_kind(value, label, True) from None
+    kind = arr.dtype.kind
+    if kind == "O":
+        flat = arr.ravel()
+        if not all(is_real_scalar(x) for x in flat):
+            bad = next(x for x in flat if not is_real_scalar(x))
+            raise _refuse_kind(bad if arr.ndim else value, label, True)
+        try:
+            return np.array([float(x) for x in flat], dtype=np.float64).reshape(arr.shape)
+        except OverflowError:
+            raise ParameterError(f"{label} must be a real number; got an integer too large "
+                                 "for a float") from None
+    if kind not in "iuf":
+        raise _refuse_kind(value, label, True)
+    return arr.astype(np.float64, copy=False)
+
+
+def check_range(arr: NDArray[np.float64] | float, label: str, *, lo: float | None = None,
+                hi: float | None = None, lo_open: bool = False, hi_open: bool = False,
+                finite: bool = True, reason: str = "") -> None:
+    """Raise ParameterError naming *label* for the first value of *arr* out of range."""
+    a = np.asarray(arr, dtype=np.float64)
+    if np.isnan(a).any():
+        raise ParameterError(f"{label} must be a number; got NaN")
+    bad = np.zeros(a.shape, dtype=bool)
+    if finite:
+        bad |= ~np.isfinite(a)
+    if lo is not None:
+        bad |= (a <= lo) if lo_open else (a < lo)
+    if hi is not None:
+        bad |= (a >= hi) if hi_open else (a > hi)
+    if bad.any():
+        first = float(a[bad].flat[0])
+        allowed = _range_text(lo, hi, lo_open, hi_open, finite)
+        where = "" if a.ndim == 0 else " (first at flat index " \
+            f"{int(np.flatnonzero(bad.ravel())[0])})"
+        raise ParameterError(f"{label} must be {allowed}{reason}; got {first!r}{where}")
+
+
+def as_real(value: Any, name: str, what: str | None = None, *, positive: bool = False,
+            lo: float | None = None, hi: float | None = None, lo_open: bool = False,
+            hi_open: bool = False, finite: bool = False, reason: str = "") -> float:
+    """*value* as a Python float, or ParameterError naming *name*.
+
+    Parameters
+    ----------
+    value : real scalar (Python or numpy number, 0-d array)
+    name, what : str
+        The argument's name and, optionally, what it is (for the message).
+    positive : bool
+        Shorthand for ``lo=0, lo_open=True``.
+    lo, hi, lo_open, hi_open : range, closed ends unless open
+    finite : bool
+        Refuse ±inf (NaN is always refused).
+    reason : str
+        Appended to the range in the message (e.g. " (E1 is real only there)").
+    """
+    label = describe(name, what)
+    if is_real_scalar(value):
+        try:
+            v = float(value)
+        except OverflowError:
+            raise ParameterError(f"{label} must be a real number; got an integer too large "
+                                 "for a float") from None
+    else:
+        arr = _float_array(value, label) if isinstance(value, np.ndarray) else None
+        if arr is None or arr.ndim != 0:
+            if arr is not None:
+                raise ParameterError(f"{label} must be a single real number; got an array "
+                                     f"of shape {arr.shape}")
+            raise _refuse_kind(value, label, False)
+        v = float(arr)
+    if positive:
+        lo, lo_open = 0.0, True
+    check_range(v, label, lo=lo, hi=hi, lo_open=lo_open, hi_open=hi_open, finite=finite,
+                reason=reason)
+    return v
+
+
+def as_real_array(value: Any, name: str, what: str | None = None, *,
+                  positive: bool = False, lo: float | None = None, hi: float | None = None,
+                  lo_open: bool = False, hi_open: bool = False, finite: bool = False,
+                  reason: str = "") -> NDArray[np.float64]:
+    """*value* (a real scalar or array-like) as a float64 array, or ParameterError.
+
+    Same ranges as :func:`as_real`; a scalar gives a 0-d array.
+    """
+    label = describe(name, what)
+    if is_real_scalar(value):
+        arr = np.asarray(as_real(value, name, what), dtype=np.float64)
+    else:
+        arr = _float_array(value, label)
+    if positive:
+        lo, lo_open = 0.0, True
+    check_range(arr, label, lo=lo, hi=hi, lo_open=lo_open, hi_open=hi_open, finite=finite,
+                reason=reason)
+    return arr
+
+
+def as_int(value: Any, name: str, what: str | None = None, *, lo: int | None = None,
+           hi: int | None = None) -> int:
+    """*value* as a Python int (an integer, not a bool or a float), or ParameterError."""
+    label = describe(name, what)
+    if isinstance(value, np.ndarray) and value.ndim == 0:
+        value = value[()]
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (numbers.Integral,
+                                                                     np.integer)):
+        got = "None" if value is None else f"{type(value).__name__} {_short(value)}"
+        raise ParameterError(f"{label} must be an integer; got {got}")
+    v = int(value)
+    if (lo is not None and v < lo) or (hi is not None and v > hi):
+        allowed = " and ".join(t for t in (None if lo is None else f">= {lo}",
+                                           None if hi is None else f"<= {hi}") if t)
+        shown = str(v) if len(str(v)) <= 30 else f"an integer of {len(str(v))} digits"
+        raise ParameterError(f"{label} must be an integer {allowed}; got {shown}")
+    return v
+
+
+def as_params(params: Any, name: str = "params"):
+    """*params* as a StrongBondParams (None: the defaults), or ParameterError."""
+    from .params import StrongBondParams
+
+    if params is None:
+        return StrongBondParams()
+    if not isinstance(params, StrongBondParams):
+        raise ParameterError(
+            f"{name} must be a softbond.StrongBondParams; got {type(params).__name__}")
+    return params
+
