@@ -124,7 +124,7 @@ CASES = [
       needle="--v0: '1 kPa' is a stress, not a velocity"),
     P("relax", "--v0", "5", "--t-end", "inf", needle="t_end"),
     P("relax", "--v0", "5", "--n", "-1", needle="--n: must be >= 1"),
-    P("relax", "--v0", "5", "--n", "100000000000000", needle="not enough memory"),
+    P("relax", "--v0", "5", "--n", "100000000000000", needle="<= 10000000"),
     P("relax", "--v0", "5", "--out", "nodir/r.csv", needle="--out: directory 'nodir'"),
     P("relax", "--v0", "5", "--plot", "adir", needle="--plot: 'adir' is a directory"),
     # simulate

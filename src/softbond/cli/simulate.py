@@ -53,7 +53,7 @@ def _estimate(spec, dt: float) -> float:
     """Estimated wall time (s) of the protocol file's run (softbond._budget)."""
     from ..steady import steady_state
 
-    dt = _common.as_option(dt, "--dt / [solver] dt", positive=True, finite=True)
+    dt = _common.as_option(dt, "dt (resolution, tau_w)", positive=True, finite=True)
     s = spec.slide_hold_slide
     if s is None:
         return protocol_seconds([(g.duration, g.V_hat) for g in spec.segments], spec.params, dt)
