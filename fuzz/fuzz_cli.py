@@ -1,0 +1,531 @@
+"""Fuzz whole ``softbond`` commands: hypothesis-generated argument lists and files.
+
+One contract from the command line to the last computation (issue 13):
+
+> every input either **runs** (exit status 0, or 3 for a relaxation that
+> ends early and says so) or is **refused** with exit status 2 and a line
+> ``softbond: error: ...`` (``softbond CMD: error: ...`` from the argument
+> parser) on stderr. Anything else is a bug: a traceback (any exception out
+> of the CLI's ``main``), another exit status, a refusal without the error
+> line, a Python warning other than softbond's own (``RuntimeWarning`` from
+> numpy: a NaN or overflow on the way), an output file left behind by a
+> refused command, or an input that takes longer than the deadline.
+
+Commands are run in-process through :func:`softbond.cli.main` -- the function
+the console script ``softbond`` calls after installing its Ctrl-C handler, so
+the same code path -- in a fresh temporary directory holding the input files;
+one input in ``--script-every`` (default 500) is also run through the real
+console script in a subprocess, and its exit status and error line must match.
+
+The inputs: a subcommand (steady, relax, fit, simulate, presets, figures;
+``sweep`` belongs to the sweep harness), options drawn from the command's
+own flags plus misspelled and foreign ones, values from good ranges, nasty
+numbers (NaN, inf, 400-digit integers, 1e-320, ...), units and junk; files
+(parameter files, protocol files, data files) from the reader fuzzer's
+strategies (``fuzz_readers.py``); outputs that are an input, another output,
+a symbolic or hard link to one, a directory or a missing directory.
+
+Long work is bounded by the program's own guards, not by the harness:
+``simulate`` runs with ``--max-hours 2e-4`` (an estimated 0.7 s), so the
+cost estimate of issue 13 item 4 is what stops long protocols, and the
+deadline checks that it does; relaxation grids and fits are kept small by
+the strategies (``--n`` up to 300, ``--starts`` 1-2, MCMC rare and short).
+
+Usage::
+
+    python fuzz/fuzz_cli.py --examples 100000 --seed 1
+
+See ``fuzz/README.md``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import datetime as dt
+import functools
+import io
+import os
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+import traceback
+import warnings
+from collections import Counter
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from hypothesis import HealthCheck, Phase, given, settings
+from hypothesis import seed as hypothesis_seed
+from hypothesis import strategies as st
+
+import fuzz_readers as fr
+
+__all__ = ["CliCase", "CliStats", "check_cli_case", "main", "run_cli"]
+
+#: seconds one input may take before it counts as a hang (hypothesis deadline)
+DEADLINE = 20.0
+#: seconds after which a running input is interrupted
+HARD_LIMIT = 60.0
+#: statuses of a command that ran (3: a relaxation that ended early, said why)
+RAN = (0, 3)
+_ERROR_LINE = re.compile(r"^softbond(?: [a-z]+)?: error: \S", re.MULTILINE)
+
+
+@dataclass(frozen=True)
+class CliCase:
+    """One input: the argument list and the files written before the run."""
+
+    argv: tuple[str, ...]
+    files: tuple[tuple[str, bytes], ...] = ()
+    links: tuple[tuple[str, str, str], ...] = ()  # (kind 'sym'|'hard', name, target)
+
+    def __repr__(self) -> str:
+        return f"CliCase(argv={self.argv!r}, files={self.files!r}, links={self.links!r})"
+
+
+@dataclass
+class CliStats:
+    """Outcome counts of a run."""
+
+    total: int = 0
+    statuses: Counter = field(default_factory=Counter)
+    commands: Counter = field(default_factory=Counter)
+    script_runs: int = 0
+    slowest: float = 0.0
+    slowest_argv: tuple[str, ...] = ()
+    seconds: float = 0.0
+
+    def line(self) -> str:
+        st_ = ", ".join(f"exit {k}: {v}" for k, v in sorted(self.statuses.items()))
+        cm = ", ".join(f"{k} {v}" for k, v in sorted(self.commands.items()))
+        return (f"{self.total} inputs in {self.seconds:.0f} s ({st_}); by command: {cm}; "
+                f"{self.script_runs} also through the console script; slowest "
+                f"{self.slowest:.2f} s")
+
+
+class CliFailure(Exception):
+    """A command broke the contract."""
+
+
+# ============================================================================ running
+def _use_one_parser() -> None:
+    """Build the argument parser once (about 20 ms a command otherwise).
+
+    ``argparse`` keeps no state between ``parse_args`` calls, so reusing the
+    parser runs the same code; the console-script sample (fresh processes)
+    checks that the outcomes agree.
+    """
+    import softbond.cli as cli
+
+    if not hasattr(cli.build_parser, "cache_info"):
+        cli.build_parser = functools.cache(cli.build_parser)
+
+
+def _run_in_process(argv: list[str], hard_limit: float) -> tuple[int, str, str, list[str]]:
+    from softbond.cli import main as cli_main
+
+    _use_one_parser()
+
+    out, err = io.StringIO(), io.StringIO()
+    caught: list[str] = []
+    with warnings.catch_warnings(record=True) as rec:
+        warnings.simplefilter("always")
+        with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+            try:
+                with fr._time_limit(hard_limit):
+                    status = cli_main(argv)
+            except SystemExit as exc:  # argparse: --help (0) or a usage error (2)
+                status = exc.code if isinstance(exc.code, int) else 2
+            except fr._Hang:
+                raise CliFailure(f"no answer after {hard_limit} s (hang)") from None
+            except BaseException as exc:  # the bug class: a traceback
+                tb = "".join(traceback.format_exception(exc))
+                raise CliFailure(f"traceback {type(exc).__name__}: {exc}\n{tb}") from exc
+    from softbond.errors import SoftbondWarning
+
+    for w in rec:  # the CLI shows softbond's warnings itself; others are foreign
+        if not issubclass(w.category, SoftbondWarning):
+            caught.append(f"{w.category.__name__}: {w.message} ({w.filename}:{w.lineno})")
+    return status, out.getvalue(), err.getvalue(), caught
+
+
+def _error_line(stderr: str) -> str | None:
+    m = _ERROR_LINE.search(stderr)
+    return stderr[m.start():].split("\n", 1)[0] if m else None
+
+
+def _files_in(d: Path) -> set[str]:
+    return {str(p.relative_to(d)) for p in d.rglob("*")}
+
+
+def check_cli_case(case: CliCase, stats: CliStats | None = None, *,
+                   hard_limit: float = HARD_LIMIT, script: bool = False) -> int:
+    """Run one input in a fresh directory; returns the exit status.
+
+    Raises
+    ------
+    CliFailure
+        On a traceback, a foreign warning, an exit status other than 0, 2, 3,
+        an exit status 2 without a ``softbond: error:`` line, a refused
+        command that left a file behind, or (with *script*) a console-script
+        run that disagrees.
+    """
+    d = Path(tempfile.mkdtemp(prefix="softbond-fuzz-cli-"))
+    old = os.getcwd()
+    t0 = time.perf_counter()
+    try:
+        for name, blob in case.files:
+            (d / name).write_bytes(blob)
+        for kind, name, target in case.links:
+            with contextlib.suppress(OSError):
+                (os.symlink if kind == "sym" else os.link)(d / target, d / name)
+        before = _files_in(d)
+        os.chdir(d)
+        try:
+            status, _out, err, foreign = _run_in_process(list(case.argv), hard_limit)
+        finally:
+            os.chdir(old)
+        elapsed = time.perf_counter() - t0
+        if foreign:
+            raise CliFailure(f"foreign warning(s): {foreign[:3]}\nstderr: {err[-2000:]}")
+        if "Traceback (most recent call last)" in err:
+            raise CliFailure(f"a traceback on stderr:\n{err[-4000:]}")
+        if status not in (*RAN, 2):
+            raise CliFailure(f"exit status {status!r}\nstderr: {err[-2000:]}")
+        line = _error_line(err)
+        if status == 2 and line is None:
+            raise CliFailure(f"exit status 2 without a 'softbond: error:' line: {err[-2000:]!r}")
+        if status == 2:
+            left = _files_in(d) - before
+            if left:
+                raise CliFailure(f"a refused command left {sorted(left)} behind ({line})")
+        if script:
+            _compare_with_script(case, d, status, line, hard_limit)
+            if stats is not None:
+                stats.script_runs += 1
+    except CliFailure as exc:
+        exc.case = case
+        raise
+    finally:
+        os.chdir(old)
+        shutil.rmtree(d, ignore_errors=True)
+    if stats is not None:
+        stats.total += 1
+        stats.statuses[status] += 1
+        stats.commands[case.argv[0] if case.argv else "(none)"] += 1
+        if elapsed > stats.slowest:
+            stats.slowest, stats.slowest_argv = elapsed, case.argv
+    return status
+
+
+def _compare_with_script(case: CliCase, d: Path, status: int, line: str | None,
+                         hard_limit: float) -> None:
+    """Run the same input through the console script in a copy of the files."""
+    exe = shutil.which("softbond") or str(Path(sys.executable).with_name("softbond"))
+    e = Path(tempfile.mkdtemp(prefix="softbond-fuzz-script-"))
+    try:
+        for name, blob in case.files:
+            (e / name).write_bytes(blob)
+        for kind, name, target in case.links:
+            with contextlib.suppress(OSError):
+                (os.symlink if kind == "sym" else os.link)(e / target, e / name)
+        r = subprocess.run([exe, *case.argv], cwd=e, capture_output=True, text=True,
+                           timeout=hard_limit + 30, errors="replace")
+    finally:
+        shutil.rmtree(e, ignore_errors=True)
+    if "Traceback (most recent call last)" in r.stderr:
+        raise CliFailure(f"the console script printed a traceback:\n{r.stderr[-4000:]}")
+    if r.returncode != status:
+        raise CliFailure(f"the console script exited {r.returncode}, in-process {status}\n"
+                         f"stderr: {r.stderr[-2000:]}")
+    if status == 2 and _error_line(r.stderr) != line:
+        raise CliFailure(f"error lines differ: script {_error_line(r.stderr)!r}, "
+                         f"in-process {line!r}")
+
+
+# ======================================================================= strategies
+def _nasty() -> st.SearchStrategy[str]:
+    return st.sampled_from([*fr.NASTY_NUMBER_TEXT, "1e-320", "-1e-320", "1e-300", "9" * 400,
+                            "0.1", "1", "2", "5", "10", "-0.5"])
+
+
+def _num(lo: float, hi: float, nasty_share: int = 3) -> st.SearchStrategy[str]:
+    good = st.floats(lo, hi).map(lambda v: f"{v:.6g}")
+    return st.one_of(*[good] * nasty_share, _nasty(), fr._line_text(8))
+
+
+def _int(lo: int, hi: int) -> st.SearchStrategy[str]:
+    return st.one_of(st.integers(lo, hi).map(str), st.integers(lo, hi).map(str),
+                     st.sampled_from(["0", "-1", "1", "2", "2.5", "1e3", "9" * 400, "9" * 20,
+                                      "", "x", "0x10", "1_0", "١٢"]))
+
+
+def _param_flags() -> st.SearchStrategy[list[str]]:
+    flag = st.sampled_from(["--u-w", "--u-ws", "--t-wsw", "--tau-ws", "--lambda-ws",
+                            "--gamma-hat"])
+    one = st.tuples(flag, _num(0.05, 10)).map(list)
+    scale = st.tuples(st.sampled_from(["--sigma-star", "--v-star", "--k-b"]),
+                      st.one_of(fr._quantity(), _num(1e-3, 1e6))).map(list)
+    preset = st.tuples(st.just("--preset"), st.sampled_from(fr.PRESETS)).map(list)
+    params = st.just(["--params", "params.toml"])
+    pieces = st.lists(st.one_of(one, one, scale, preset, params), max_size=3)
+    return pieces.map(lambda ps: [t for p in ps for t in p])
+
+
+_OUT_NAMES = ["out.csv", "out.json", "plot.png", "plot.pdf", "x.svg", "params.toml",
+              "protocol.toml", "data.csv", "link.csv", "hard.csv", "sub/out.csv",
+              "missing/out.csv", "dir", ".", "", "out.txt", "plot.jpg", "data2.csv"]
+
+
+def _out_flags(names: list[str], plot_share: int = 6) -> st.SearchStrategy[list[str]]:
+    """--out / --plot style options, pointing anywhere (inputs, links, dirs ...)."""
+    def build(draw_list):
+        return [t for p in draw_list for t in p]
+    opt = st.tuples(st.sampled_from(names), st.sampled_from(_OUT_NAMES)).map(list)
+    return st.lists(opt, max_size=2).map(build)
+
+
+def _garbage_tokens() -> st.SearchStrategy[list[str]]:
+    tok = st.one_of(st.sampled_from(["--v", "--n", "--t-end", "--v0", "--out", "--plot",
+                                     "--free", "--fix", "--dt", "--help", "-h", "--version",
+                                     "--params", "--preset", "--quiet", "--", "-", "--v-rang",
+                                     "--u_w", "--u-w=1", "--n=5", "steady", "relax"]),
+                    _nasty(), fr._line_text(6))
+    return st.lists(tok, max_size=6)
+
+
+@functools.cache
+def _toml_blob(target: str) -> st.SearchStrategy[bytes]:
+    # built once: a strategy is validated when first drawn from
+    return fr.TARGETS[target].strategy().map(lambda c: c.blob)
+
+
+@st.composite
+def _data_blob(draw, kind: str) -> bytes:
+    """A data file: model-built or a mutated seed (the reader fuzzer's long
+    files and random bytes are left to it: a fit of 20 000 rows is slow)."""
+    _kind, text = draw(st.one_of(fr._data_model(), fr._mutated_data_seed()))
+    return draw(fr._damage(fr._encode(text, draw), rate=20))
+
+
+@st.composite
+def _steady(draw) -> tuple[list[str], list[tuple[str, bytes]]]:
+    argv = ["steady"]
+    if draw(st.integers(0, 1)):
+        argv += ["--v", *draw(st.lists(_num(0, 1e3), min_size=1, max_size=4))]
+    else:
+        argv += ["--v-range", draw(_num(1e-4, 1)), draw(_num(1, 1e4)), draw(_int(2, 200))]
+    if draw(st.integers(0, 5)) == 0:
+        argv += ["--method", draw(st.sampled_from(["closed", "quadrature", "exact", ""]))]
+    argv += draw(_param_flags()) + draw(_out_flags(["--out", "--out", "--plot"]))
+    return argv, []
+
+
+@st.composite
+def _relax(draw) -> tuple[list[str], list[tuple[str, bytes]]]:
+    argv = ["relax"]
+    if draw(st.integers(0, 4)):
+        argv += ["--v0", draw(st.one_of(_num(0.01, 50), fr._quantity("velocity")))]
+    if draw(st.integers(0, 2)):
+        argv += ["--t-end", draw(_num(0.01, 200))]
+    if draw(st.integers(0, 2)):
+        argv += ["--n", draw(_int(2, 300))]
+    else:
+        argv += ["--n", "60"]
+    argv += draw(_param_flags()) + draw(_out_flags(["--out", "--out", "--plot"]))
+    return argv, []
+
+
+@st.composite
+def _simulate(draw) -> tuple[list[str], list[tuple[str, bytes]]]:
+    argv = ["simulate", "protocol.toml", "--quiet"]
+    if draw(st.integers(0, 9)):
+        argv += ["--max-hours", "2e-4"]
+    else:
+        argv += ["--max-hours", draw(st.sampled_from(["0", "-1", "nan", "x", "1e-9", "2e-4"]))]
+    if draw(st.integers(0, 3)) == 0:
+        argv += ["--dt", draw(_num(0.005, 0.5))]
+    if draw(st.integers(0, 4)) == 0:
+        argv.append("--validity")
+    if draw(st.integers(0, 5)) == 0:
+        argv += ["--snapshot-times", *draw(st.lists(_num(0, 50), min_size=1, max_size=3))]
+        if draw(st.booleans()):
+            argv += ["--snapshots", draw(st.sampled_from(_OUT_NAMES))]
+    argv += draw(_out_flags(["--out", "--out", "--plot", "--snapshot-plot"]))
+    return argv, [("protocol.toml", draw(_toml_blob("protocol")))]
+
+
+@st.composite
+def _fit(draw) -> tuple[list[str], list[tuple[str, bytes]]]:
+    argv = ["fit", draw(st.sampled_from(["data.csv", "data.csv", "steady:data.csv",
+                                         "relaxation:data.csv", "missing.csv"]))]
+    files = [("data.csv", draw(_data_blob("relaxation")))]
+    if draw(st.integers(0, 3)) == 0:
+        argv.append("data2.csv")
+        files.append(("data2.csv", draw(_data_blob("steady"))))
+    if draw(st.integers(0, 3)) == 0:
+        argv += ["--kind", draw(st.sampled_from(["steady", "relaxation", "x"]))]
+    free = draw(st.lists(st.sampled_from(["u_ws", "t_wsw", "sigma_star", "V_star", "t_star",
+                                          "K_b", "u_w", "gamma_hat", "bogus", ""]),
+                         min_size=1, max_size=2))
+    argv += ["--free", ",".join(free)]
+    for flag in ("--fix", "--init", "--bounds"):
+        if draw(st.integers(0, 4)) == 0:
+            name = draw(st.sampled_from(["u_ws", "t_wsw", "sigma_star", "K_b", "V_star", "x"]))
+            val = draw(st.one_of(_num(0.1, 1e4), fr._quantity())) if flag != "--bounds" else \
+                f"{draw(_num(0.1, 2))}:{draw(_num(2, 100))}"
+            argv += [flag, f"{name}={val}"]
+    if draw(st.integers(0, 2)) == 0:
+        argv += ["--V0", draw(fr._quantity("velocity"))]
+    argv += ["--starts", draw(st.sampled_from(["1", "1", "2", "0", "x"]))]
+    if draw(st.integers(0, 30)) == 0:
+        argv += ["--mcmc", "--steps", "20", "--walkers", "8", "--no-progress"]
+    if draw(st.integers(0, 3)) == 0:
+        argv += ["--preset", draw(st.sampled_from(["gelatin-5pct", "base", "nope"]))]
+    argv += draw(_out_flags(["--out", "--out", "--plot", "--corner"]))
+    return argv, files
+
+
+@st.composite
+def _presets(draw) -> tuple[list[str], list[tuple[str, bytes]]]:
+    argv = ["presets"]
+    if draw(st.booleans()):
+        argv.append(draw(st.sampled_from(fr.PRESETS)))
+    if draw(st.booleans()):
+        argv += ["--format", draw(st.sampled_from(["text", "json", "toml", "yaml"]))]
+    return argv + draw(_out_flags(["--out"])), []
+
+
+@st.composite
+def _figures(draw) -> tuple[list[str], list[tuple[str, bytes]]]:
+    # refused variants only (a full run takes minutes): a bad --n, --gamma-hat or --out
+    bad = draw(st.sampled_from(["n", "gamma", "out"]))
+    if bad == "n":
+        return ["figures", "--n", draw(st.sampled_from(["0", "-1", "x", "9" * 400, "2.5"]))], []
+    if bad == "gamma":
+        return ["figures", "--gamma-hat", draw(st.sampled_from(["nan", "-1", "x", "inf",
+                                                                "-inf", "1e999"]))], []
+    return ["figures", "--out", draw(st.sampled_from(["data.csv", "missing/x", "", " "]))], \
+        [("data.csv", b"t,sigma\n0,1\n")]
+
+
+@st.composite
+def cli_cases(draw) -> CliCase:
+    """A whole command: subcommand, options, files and links among them."""
+    which = draw(st.sampled_from(["steady"] * 6 + ["relax"] * 5 + ["simulate"] * 4
+                                 + ["fit"] * 2 + ["presets"] * 2 + ["figures", "garbage",
+                                                                    "garbage"]))
+    if which == "garbage":
+        argv = [draw(st.sampled_from(["steady", "relax", "fit", "simulate", "presets",
+                                      "figures", "nope", "", "--help"]))]
+        argv += draw(_garbage_tokens())
+        files: list[tuple[str, bytes]] = []
+    else:
+        argv, files = draw({"steady": _steady(), "relax": _relax(), "simulate": _simulate(),
+                            "fit": _fit(), "presets": _presets(),
+                            "figures": _figures()}[which])
+    if "params.toml" in argv:
+        files.append(("params.toml", draw(_toml_blob("config"))))
+    links = []
+    if draw(st.integers(0, 3)) == 0:
+        target = draw(st.sampled_from([n for n, _ in files] or ["data.csv"]))
+        links.append((draw(st.sampled_from(["sym", "hard"])),
+                      draw(st.sampled_from(["link.csv", "hard.csv"])), target))
+    if draw(st.integers(0, 5)) == 0:
+        files.append(("out.csv", b"old output\n"))  # an existing output to replace
+    return CliCase(tuple(argv), tuple(files), tuple(links))
+
+
+# ========================================================================== the run
+def _warm_up() -> None:
+    """Import the CLI and compile the kernels outside the deadline."""
+    for argv in (["steady", "--v", "1"], ["relax", "--v0", "5", "--n", "20"],
+                 ["presets"], ["steady", "--v", "1", "--plot", "plot.png"],
+                 ["relax", "--v0", "5", "--n", "20", "--plot", "plot.pdf"],
+                 ["steady", "--v", "1", "--plot", "x.svg"]):
+        with contextlib.suppress(CliFailure):
+            check_cli_case(CliCase(tuple(argv)))
+    proto = (fr.EXAMPLES / "slide-hold-slide.toml").read_bytes()
+    with contextlib.suppress(CliFailure):
+        check_cli_case(CliCase(("simulate", "protocol.toml", "--quiet"),
+                               (("protocol.toml", proto),)))
+
+
+def run_cli(examples: int, *, seed: int | None = None, deadline: float | None = DEADLINE,
+            hard_limit: float = HARD_LIMIT, script_every: int = 500,
+            stats: CliStats | None = None) -> CliStats:
+    """Fuzz the command line with *examples* hypothesis examples.
+
+    Raises
+    ------
+    CliFailure
+        On the first input that breaks the contract (after shrinking).
+    """
+    _warm_up()
+    stats = stats or CliStats()
+    counter = [0]
+
+    @settings(max_examples=examples, database=None, report_multiple_bugs=False,
+              deadline=None if deadline is None else dt.timedelta(seconds=deadline),
+              suppress_health_check=list(HealthCheck), derandomize=False,
+              phases=[Phase.explicit, Phase.generate, Phase.shrink], print_blob=True)
+    @given(case=cli_cases())
+    def fuzz(case: CliCase) -> None:
+        counter[0] += 1
+        script = script_every > 0 and counter[0] % script_every == 0
+        check_cli_case(case, stats, hard_limit=hard_limit, script=script)
+
+    if seed is not None:
+        fuzz = hypothesis_seed(seed)(fuzz)
+    t0 = time.perf_counter()
+    try:
+        fuzz()
+    finally:
+        stats.seconds = time.perf_counter() - t0
+    return stats
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Command line: ``fuzz_cli.py --examples N [--seed S]``."""
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--examples", type=int, default=1000, metavar="N")
+    ap.add_argument("--seed", type=int, default=None, metavar="S")
+    ap.add_argument("--deadline", type=float, default=DEADLINE, metavar="SECONDS")
+    ap.add_argument("--script-every", type=int, default=500, metavar="K",
+                    help="run every K-th input through the console script too (0: never)")
+    ap.add_argument("--batch", type=int, default=5000, metavar="B",
+                    help="hypothesis examples per batch (a progress line after each)")
+    args = ap.parse_args(argv)
+    print(f"softbond command fuzzing: {args.examples} examples, seed {args.seed}", flush=True)
+    stats = CliStats()
+    t0 = time.perf_counter()
+    done, batch_no = 0, 0
+    while done < args.examples:
+        n = min(args.batch, args.examples - done)
+        seed = None if args.seed is None else args.seed * 100_003 + batch_no
+        try:
+            run_cli(n, seed=seed, deadline=args.deadline, script_every=args.script_every,
+                    stats=stats)
+        except Exception as exc:  # CliFailure, or hypothesis' DeadlineExceeded / Flaky
+            print(f"\nFAILED after {stats.total} inputs: {type(exc).__name__}: {exc}",
+                  file=sys.stderr)
+            traceback.print_exception(exc, file=sys.stderr)
+            case = getattr(exc, "case", None)
+            if case is not None:
+                print(f"\nReproducer: {case!r}", file=sys.stderr)
+            return 1
+        done += n
+        batch_no += 1
+        stats.seconds = time.perf_counter() - t0
+        print(f"[{time.strftime('%H:%M:%S')}] {stats.line()}", flush=True)
+    print(f"total {stats.total} inputs in {time.perf_counter() - t0:.0f} s; no traceback, "
+          "no foreign warning, no run past the deadline", flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

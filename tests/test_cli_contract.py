@@ -1,0 +1,248 @@
+"""Issue 13's contract from the command line to the last computation: each
+input runs or is refused (exit 2, ``softbond: error: ...``), outputs never
+replace inputs, long work and inaccurate solver settings are refused before
+they start. One regression test per example class of the issue (each failed
+on main 9a714d9 unless its comment says otherwise)."""
+
+from __future__ import annotations
+
+import math
+import os
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import softbond as sb
+from softbond._io import check_outputs_distinct
+from softbond.cli import main
+from softbond.data import read_relaxation
+from softbond.errors import DataFileError, ParameterError
+
+from clitools import run_cli
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+
+
+def _run(capsys, *argv):
+    try:
+        status = main(list(map(str, argv)))
+    except SystemExit as exc:  # the argument parser's refusal
+        status = exc.code
+    out, err = capsys.readouterr()
+    assert "Traceback" not in err
+    return status, out, err
+
+
+def _refused(capsys, *argv) -> str:
+    status, _out, err = _run(capsys, *argv)
+    assert status == 2, err
+    line = next(s for s in err.splitlines() if s.startswith("softbond")
+                and ": error: " in s)
+    return line
+
+
+def _files(d: Path) -> dict[str, bytes]:
+    return {str(p.relative_to(d)): p.read_bytes() for p in sorted(d.rglob("*")) if p.is_file()}
+
+
+# -- tracebacks from input that passed the readers -------------------------------------
+def test_relax_with_an_underflowing_grid_runs(capsys):
+    # was: ValueError from np.geomspace (1e-5 t_end = 0)
+    status, out, _ = _run(capsys, "relax", "--v0", "5", "--t-end", "1e-320", "--n", "50")
+    assert status == 0
+    rows = np.array([[float(x) for x in line.split(",")] for line in out.splitlines()[1:]])
+    assert rows.shape[0] == 50
+    t, sigma = rows[:, 0], rows[:, 1]
+    assert t[0] == 0 and np.all(np.diff(t) >= 0) and t[-1] == pytest.approx(1e-320, rel=1e-3)
+    # no time to relax: the stress is still the steady stress at V0 (closed form)
+    assert np.allclose(sigma, sb.steady_stress(5.0), rtol=1e-12, atol=0)
+
+
+@pytest.mark.parametrize("argv, needle", [
+    (["relax", "--v0", "5", "--n", "9" * 400], "--n: must be <= 1e+15"),
+    (["steady", "--v-range", "0.1", "1", "9" * 400], "an integer of 400 digits"),
+    (["relax", "--v0", "5", "--n", "100000000"], "n (number of output points)"),
+    (["relax", "--v0", "5", "--n", "9" * 5000], "--n: not an integer"),
+])
+def test_huge_counts_are_refused(capsys, argv, needle):
+    # was: OverflowError (float of a 400-digit int), ValueError from np.logspace
+    assert needle in _refused(capsys, *argv)
+
+
+def _protocol(tmp_path: Path, text: str) -> Path:
+    p = tmp_path / "p.toml"
+    p.write_text(text)
+    return p
+
+
+def test_a_slide_at_1e300_is_refused_by_its_cost_estimate(capsys, tmp_path):
+    # was: ValueError "Maximum allowed dimension exceeded" deep in the integrator
+    p = _protocol(tmp_path, 'kappa = 0.01\n[[segment]]\nkind = "slide"\nV_hat = 1e300\n'
+                            'duration = 1.0\n')
+    line = _refused(capsys, "simulate", p, "--quiet")
+    assert "would take about" in line and "--max-hours" in line
+
+
+def test_a_kappa_1e_12_protocol_is_refused_by_its_cost_estimate(capsys, tmp_path):
+    # was: accepted without a word (a relaxation time of 1e12 tau_w)
+    p = _protocol(tmp_path, 'kappa = 1e-12\n[[segment]]\nkind = "slide"\nV_hat = 1\n'
+                            'duration_relax = 1.0\n')
+    line = _refused(capsys, "simulate", p, "--quiet")
+    # 1e12 tau_w at 1/(0.6 dt) = 167 cells per tau_w, 1 µs each: ~5 years
+    assert "years" in line and "--max-hours 46297" in line
+
+
+def test_the_cost_limit_is_an_option(capsys, tmp_path):
+    p = _protocol(tmp_path, 'kappa = 0.1\n[[segment]]\nkind = "slide"\nV_hat = 1\n'
+                            'duration = 10.0\n')
+    # 10 tau_w / (0.6 * 0.01) = 1667 cells: ~1.7 ms estimated
+    assert "--max-hours 1" in _refused(capsys, "simulate", p, "--quiet", "--max-hours", "1e-9")
+    status, out, _ = _run(capsys, "simulate", p, "--quiet", "--max-hours", "1e-5")
+    assert status == 0 and out.startswith("t_hat,")
+
+
+def test_hold_times_from_1e_300_to_1e12(capsys, tmp_path):
+    # was: "no protocol leg 0; there are 2" (the 1e-300 hold takes no step), and a
+    # 1e12 tau_w hold was accepted without a word about its cost
+    p = _protocol(tmp_path, 'kappa = 0.01\n[slide_hold_slide]\nV_hat = 1.0\n'
+                            'hold_times = [1e-300, 1e12]\n')
+    assert "would take about" in _refused(capsys, "simulate", p, "--quiet")
+    s = sb.slide_hold_slide(1.0, [1e-300, 1.0], kappa=0.01, reslide_duration=30.0)
+    # a hold of 1e-300 is no hold: it ends at the steady stress (closed form)
+    assert s.hold_end_sigma_hat[0] == pytest.approx(sb.steady_stress(1.0), rel=1e-4)
+    assert abs(s.peak_minus_steady[0]) < 1e-4 * s.steady_sigma_hat
+    with pytest.raises(ParameterError, match=r"no protocol leg 5; there are 2 \(0 to 1\)"):
+        s_runs = sb.simulate([sb.hold(1.0), sb.slide(1.0, 1.0)], kappa=0.1)
+        s_runs.segment_slice(5)
+
+
+# -- silent wrong answers ----------------------------------------------------------------
+def test_a_file_of_negative_stresses_is_refused(tmp_path):
+    # was: fitted "successfully"
+    f = tmp_path / "neg.csv"
+    f.write_text("# V0 = 0.37 mm/s\nt [s], sigma [kPa]\n0, -1.5\n1, -1.2\n2, -1.0\n")
+    with pytest.raises(DataFileError, match="sign convention"):
+        read_relaxation(f)
+
+
+def test_a_few_negative_stresses_near_zero_are_warned_about(tmp_path):
+    f = tmp_path / "noisy.csv"
+    f.write_text("t [s], sigma [kPa]\n0, 1.5\n1, 0.2\n2, -0.01\n")
+    with pytest.warns(sb.SoftbondWarning, match="1 of 3 stresses are negative"):
+        d = read_relaxation(f)
+    assert d.sigma[2] == -10.0
+
+
+def test_two_v0_lines_are_ambiguous(tmp_path):
+    # was: the last one won silently
+    f = tmp_path / "two.csv"
+    f.write_text("# V0 = 0.37 mm/s\n# V0 = 1 mm/s\nt [s], sigma [kPa]\n0, 1.5\n1, 1.2\n")
+    with pytest.raises(DataFileError, match=r"two.csv:2: a second '# V0' line .* line 1"):
+        read_relaxation(f)
+
+
+def test_uncertainties_of_1e_200_are_refused(capsys, tmp_path):
+    # (refused on main 9a714d9 already, by fit's scale check; kept as the class's test)
+    f = tmp_path / "err.csv"
+    f.write_text("# V0 = 0.37 mm/s\nt [s], sigma [kPa], sigma_err [kPa]\n0, 1.5, 1e-200\n"
+                 "1, 1.2, 1e-200\n2, 1.0, 1e-200\n5, 0.8, 1e-200\n")
+    line = _refused(capsys, "fit", f, "--free", "u_ws", "--preset", "gelatin-5pct")
+    assert "uncertainty" in line
+
+
+@pytest.mark.parametrize("solver, needle", [
+    ("dt = 1e6", "dt = 1e+06 is beyond the solver's range"),
+    ("min_step = 100", "min_step = 100 is more than 100 dt"),
+    ("prune_tol = 1e-3", "prune_tol = 0.001 drops cohorts"),
+])
+def test_solver_settings_that_cannot_give_the_accuracy_are_refused(capsys, tmp_path, solver,
+                                                                   needle):
+    # was: results 1-90 % off without a word
+    text = (EXAMPLES / "stop-and-relax.toml").read_text()
+    p = _protocol(tmp_path, f"{text}\n[solver]\n{solver}\n")
+    assert needle in _refused(capsys, "simulate", p, "--quiet")
+
+
+def test_coarse_solver_settings_warn_with_their_cost(capsys):
+    with pytest.warns(sb.SoftbondWarning, match=r"dt = 0.5 is coarse: .* relative"):
+        sb.simulate([sb.slide(1.0, 1.0)], kappa=0.1, dt=0.5)
+    with pytest.warns(sb.SoftbondWarning, match=r"min_step = 0.1 is above dt"):
+        sb.simulate([sb.slide(1.0, 1.0)], kappa=0.1, min_step=0.1)
+
+
+def test_the_accuracy_thresholds_match_measured_errors():
+    # the coarse-dt warning says ~2e-5 (dt/0.01)^2: check it at dt = 0.1 against a
+    # fine run (dt = 0.0025), for a slide then a hold
+    p = sb.StrongBondParams()
+    legs = [sb.slide(1.0, 30.0), sb.hold(30.0)]
+    ref = sb.simulate(legs, p, kappa=0.1, dt=0.0025)
+    s = sb.simulate(legs, p, kappa=0.1, dt=0.1)
+    err = np.max(np.abs(np.interp(ref.t_hat, s.t_hat, s.sigma_hat) - ref.sigma_hat))
+    assert 0.2 < err / np.max(ref.sigma_hat) / 2e-3 < 5
+
+
+# -- inputs destroyed ------------------------------------------------------------------
+@pytest.fixture
+def work(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "data.csv").write_bytes((EXAMPLES / "relaxation_synthetic.csv").read_bytes())
+    (tmp_path / "p.toml").write_bytes((EXAMPLES / "stop-and-relax.toml").read_bytes())
+    (tmp_path / "params.toml").write_bytes((EXAMPLES / "gelatin.toml").read_bytes())
+    os.symlink("data.csv", tmp_path / "sym.csv")
+    os.link(tmp_path / "data.csv", tmp_path / "hard.csv")
+    os.symlink("p.toml", tmp_path / "sym.toml")
+    return tmp_path
+
+
+@pytest.mark.parametrize("argv, needle", [
+    (["fit", "data.csv", "--free", "u_ws", "--out", "data.csv"], "--out 'data.csv' is the input"),
+    (["fit", "data.csv", "--free", "u_ws", "--out", "sym.csv"], "--out 'sym.csv' is the input"),
+    (["fit", "data.csv", "--free", "u_ws", "--out", "hard.csv"], "--out 'hard.csv' is the input"),
+    (["fit", "relaxation:data.csv", "--free", "u_ws", "--plot", "f.png", "--corner", "./f.png",
+      "--mcmc"], "--corner './f.png' is also the output --plot"),
+    (["simulate", "p.toml", "--out", "p.toml"], "--out 'p.toml' is the input PROTOCOL.toml"),
+    (["simulate", "sym.toml", "--plot", "p.toml"], "the input PROTOCOL.toml"),
+    (["simulate", "p.toml", "--snapshot-times", "1", "--snapshots", "s.csv", "--out", "s.csv"],
+     "also the output"),
+    (["steady", "--v", "1", "--out", "x.png", "--plot", "x.png"], "--plot 'x.png' is also"),
+    (["relax", "--v0", "1", "--params", "params.toml", "--out", "params.toml"],
+     "is the input --params"),
+    (["steady", "--v", "1", "--params", "params.toml", "--plot", "params.toml"],
+     "is the input --params"),
+])
+def test_an_output_never_replaces_an_input_or_another_output(capsys, work, argv, needle):
+    before = _files(work)
+    assert needle in _refused(capsys, *argv)
+    assert _files(work) == before  # refused before any work: nothing written, nothing lost
+
+
+def test_input_as_output_through_the_console_script(work):
+    before = _files(work)
+    r = run_cli("simulate", "p.toml", "--out", "sym.toml", cwd=work, timeout=120)
+    assert r.returncode == 2 and "Traceback" not in r.stderr
+    assert "softbond: error: --out 'sym.toml' is the input PROTOCOL.toml" in r.stderr
+    assert _files(work) == before
+
+
+def test_check_outputs_distinct(tmp_path):
+    a, b = tmp_path / "a", tmp_path / "b"
+    a.write_text("x")
+    check_outputs_distinct([("--out", b), ("--plot", None)], [("IN", a)])
+    check_outputs_distinct([("--out", "/dev/null"), ("--plot", "/dev/null")])
+    (tmp_path / "d").mkdir()
+    os.symlink(tmp_path / "d", tmp_path / "e")  # a linked directory
+    with pytest.raises(ParameterError, match="is also the output --out"):
+        check_outputs_distinct([("--out", tmp_path / "d" / "o"), ("--plot", tmp_path / "e/o")])
+    with pytest.raises(ParameterError, match="is the input IN"):
+        check_outputs_distinct([("--out", str(a))], [("IN", tmp_path / "." / "a")])
+
+
+def test_library_api_examples_of_the_issue():
+    r = sb.relax(5.0, t_end=5.0, n=20)
+    for call, name in [(lambda: r.time_to_fraction("abc"), "fraction"),
+                       (lambda: r.sigma_at(3 + 0j), "t_hat"),
+                       (lambda: sb.steady_state([1.0]).age_density(None), "a_hat")]:
+        with pytest.raises(ParameterError, match=name):
+            call()
+    assert math.isfinite(r.time_to_fraction(np.float32(0.5)))
