@@ -72,6 +72,7 @@ DEADLINE = 20.0
 HARD_LIMIT = 60.0
 #: statuses of a command that ran (3: a relaxation that ended early, said why)
 RAN = (0, 3)
+_FOREIGN_WARNING = re.compile(r"^.*:\d+: \w*Warning: .*$", re.MULTILINE)
 _ERROR_LINE = re.compile(r"^softbond(?: [a-z]+)?: error: \S", re.MULTILINE)
 
 
@@ -150,6 +151,9 @@ def _run_in_process(argv: list[str], hard_limit: float) -> tuple[int, str, str, 
     for w in rec:  # the CLI shows softbond's warnings itself; others are foreign
         if not issubclass(w.category, SoftbondWarning):
             caught.append(f"{w.category.__name__}: {w.message} ({w.filename}:{w.lineno})")
+    # the CLI's main shows warnings itself (softbond's as 'softbond: warning: ...',
+    # others in Python's format, 'FILE:LINE: CATEGORY: message'), so look there too
+    caught += _FOREIGN_WARNING.findall(err.getvalue())
     return status, out.getvalue(), err.getvalue(), caught
 
 

@@ -103,3 +103,77 @@ def test_harness_fails_on_a_broken_promise():
     target = dataclasses.replace(fr.TARGETS["data"], call=lambda path, options: fake)
     with pytest.raises(fr.ForeignFailure, match="increasing"):
         fr.check_case(target, fr.Case(b"", ".csv"))
+
+
+# -- whole commands (fuzz/fuzz_cli.py) ---------------------------------------------------
+import fuzz_cli as fc  # noqa: E402
+
+#: whole-command examples in the suite: a few hundred, ~10 ms of CPU each
+CLI_EXAMPLES = 300
+
+
+def test_commands_survive_fuzzing():
+    stats = fc.run_cli(CLI_EXAMPLES, seed=2026, deadline=DEADLINE * 3, script_every=150)
+    assert stats.total >= 0.9 * CLI_EXAMPLES
+    # both outcomes are reached, and only them (check_cli_case raises on anything else)
+    assert stats.statuses[0] >= 0.05 * stats.total, stats.line()
+    assert stats.statuses[2] >= 0.3 * stats.total, stats.line()
+    assert set(stats.statuses) <= {0, 2, 3}
+    assert stats.script_runs >= 1  # the console script agreed on a sample
+    assert {"steady", "relax", "simulate", "fit"} <= set(stats.commands)
+
+
+def _fails_with(monkeypatch, behaviour, needle):
+    import softbond.cli as cli
+
+    monkeypatch.setattr(cli, "_main", behaviour)
+    with pytest.raises(fc.CliFailure, match=needle):
+        fc.check_cli_case(fc.CliCase(("steady", "--v", "1")))
+
+
+def test_cli_harness_fails_on_a_traceback(monkeypatch):
+    def boom(argv):
+        raise KeyError("x")
+    _fails_with(monkeypatch, boom, "traceback KeyError")
+
+
+def test_cli_harness_fails_on_a_refusal_without_the_error_line(monkeypatch):
+    _fails_with(monkeypatch, lambda argv: 2, "without a 'softbond: error:' line")
+
+
+def test_cli_harness_fails_on_another_exit_status(monkeypatch):
+    _fails_with(monkeypatch, lambda argv: 1, "exit status 1")
+
+
+def test_cli_harness_fails_on_a_foreign_warning(monkeypatch):
+    def warns(argv):
+        np.float64(1e308) * 10.0  # overflow: a RuntimeWarning
+        return 0
+    _fails_with(monkeypatch, warns, "foreign warning")
+
+
+def test_cli_harness_fails_on_a_partial_file(monkeypatch):
+    import sys
+    from pathlib import Path
+
+    def leaves(argv):
+        Path("half.csv").write_text("t_hat\n")
+        print("softbond: error: bad", file=sys.stderr)
+        return 2
+    _fails_with(monkeypatch, leaves, r"left \['half.csv'\] behind")
+
+
+def test_cli_harness_fails_on_a_hang(monkeypatch):
+    import softbond.cli as cli
+
+    def sleeps(argv):
+        try:
+            time.sleep(5)
+        except Exception:
+            return 0
+        return 0
+    monkeypatch.setattr(cli, "_main", sleeps)
+    t0 = time.perf_counter()
+    with pytest.raises(fc.CliFailure, match="hang"):
+        fc.check_cli_case(fc.CliCase(("steady",)), hard_limit=0.2)
+    assert time.perf_counter() - t0 < 2
