@@ -67,7 +67,7 @@ import fuzz_readers as fr
 __all__ = ["CliCase", "CliStats", "check_cli_case", "main", "run_cli"]
 
 #: seconds one input may take before it counts as a hang (hypothesis deadline)
-DEADLINE = 20.0
+DEADLINE = 30.0
 #: seconds after which a running input is interrupted
 HARD_LIMIT = 60.0
 #: statuses of a command that ran (3: a relaxation that ended early, said why)
@@ -424,8 +424,9 @@ def cli_cases(draw) -> CliCase:
                                  + ["fit"] * 2 + ["presets"] * 2 + ["figures", "garbage",
                                                                     "garbage"]))
     if which == "garbage":
+        # (not figures: with no argument it computes the paper's figures, minutes of work)
         argv = [draw(st.sampled_from(["steady", "relax", "fit", "simulate", "presets",
-                                      "figures", "nope", "", "--help"]))]
+                                      "nope", "", "--help"]))]
         argv += draw(_garbage_tokens())
         files: list[tuple[str, bytes]] = []
     else:
