@@ -246,3 +246,22 @@ def test_library_api_examples_of_the_issue():
         with pytest.raises(ParameterError, match=name):
             call()
     assert math.isfinite(r.time_to_fraction(np.float32(0.5)))
+
+
+def test_validity_of_a_stick_slip_run_has_no_overflow(capsys, tmp_path):
+    # found by fuzz_cli: 'simulate load-from-rest.toml --validity' warned "overflow
+    # encountered in exp" (the weak-bond hazard at large V_hat * age)
+    import warnings
+
+    from softbond.steady import survival_log
+
+    p = sb.StrongBondParams(gamma_hat=0.0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", RuntimeWarning)
+        ln_s = survival_log(np.array([8.0, 8.0]), np.array([1e3, 1e6]), p)
+        status, out, err = _run(capsys, "simulate", EXAMPLES / "load-from-rest.toml", "--quiet",
+                                "--validity")
+    assert np.all(np.exp(ln_s) == 0.0)  # no bond lives 1e3 tau_w at V_hat = 8
+    assert status == 0 and "Warning" not in err
+    ratio = np.array([float(r.split(",")[-1]) for r in out.splitlines()[1:]])
+    assert np.all(np.isfinite(ratio)) and np.all(ratio >= 0)

@@ -572,11 +572,14 @@ def survival_log(V_hat: ArrayLike, a_hat: ArrayLike,
         vp, ap, awp = v[pos], a[pos], aw[pos]
         with np.errstate(divide="ignore"):
             # H_w(â) = z expm1(V â); above t_wsw add H_s = Y expm1(V (â - t)/λ)
-            hw = np.exp(math.log(k1) - np.log(vp) - g * vp + _log_expm1_safe(vp * awp))
+            # each hazard capped at e^708 (the survival is 0 long before): no overflow,
+            # also in their sum
+            hw = np.exp(np.minimum(math.log(k1) - np.log(vp) - g * vp
+                                   + _log_expm1_safe(vp * awp), 708.0))
             if math.isfinite(t):
                 s = np.maximum(ap - t, 0.0)
                 ln_y = (_ln_us_over_beta(p) - np.log(vp) - g * vp / lam + vp * t / lam)
-                hs = np.exp(np.minimum(ln_y + _log_expm1_safe(vp * s / lam), 709.0))
+                hs = np.exp(np.minimum(ln_y + _log_expm1_safe(vp * s / lam), 708.0))
             else:
                 hs = 0.0
         out[pos] = -(hw + hs)
