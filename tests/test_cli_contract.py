@@ -265,3 +265,21 @@ def test_validity_of_a_stick_slip_run_has_no_overflow(capsys, tmp_path):
     assert status == 0 and "Warning" not in err
     ratio = np.array([float(r.split(",")[-1]) for r in out.splitlines()[1:]])
     assert np.all(np.isfinite(ratio)) and np.all(ratio >= 0)
+
+
+def test_a_snapshot_just_after_the_start_is_taken_there():
+    # found by fuzz_cli: --snapshot-times 4.3943e-55 made a step of 4e-55 whose velocity
+    # estimate D/h was rounding: ValueError "Maximum allowed dimension exceeded"
+    import warnings
+
+    p = sb.experiment("gelatin-5pct").params.replace(gamma_hat=0.0)
+    legs = [sb.slide(2.0, 10.0), sb.hold(500.0)]
+    kw = dict(kappa=0.001, initial="steady", initial_V_hat=5.0, dt=0.5, max_steps=1000)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", sb.SoftbondWarning)  # dt = 0.5 is coarse
+        sim = sb.simulate(legs, p, snapshot_times=[4.3943e-55], **kw)
+        start = sb.simulate(legs, p, snapshot_times=[0.0], **kw)
+    # taken at the start: the initial steady population, as a snapshot at 0 gives it
+    assert len(sim.snapshots) == 1
+    assert np.array_equal(sim.snapshots[0].bonds, start.snapshots[0].bonds)
+    assert np.array_equal(sim.sigma_hat, start.sigma_hat)

@@ -909,6 +909,11 @@ def _run_leg(it: _Integrator, rec: _Recorder, seg: Segment, k: int, t_end: float
         if it.steps >= it.max_steps:
             raise SolverError(f"gave up after max_steps = {it.max_steps} steps at t_hat = "
                               f"{it.t:.6g} (leg {k}, {seg.kind} at V_hat = {Vp:g})")
+        while snap_i < len(snaps) and snaps[snap_i] - it.t <= eps:
+            # at the current time (4e-55 after a leg's start): taken now, since a
+            # step that short makes the velocity estimate D/h pure rounding
+            snapshots.append(it.snapshot())
+            snap_i += 1
         target = t_end
         if snap_i < len(snaps) and snaps[snap_i] < t_end - eps:
             target = snaps[snap_i]
