@@ -153,6 +153,7 @@ def test_uncertainties_of_1e_200_are_refused(capsys, tmp_path):
 
 @pytest.mark.parametrize("solver, needle", [
     ("dt = 1e6", "dt = 1e+06 is beyond the solver's range"),
+    ("dt = 1.3407807929942597e+152", "beyond the solver's range"),  # (dt/0.01)**2 overflowed
     ("min_step = 100", "min_step = 100 is more than 100 dt"),
     ("prune_tol = 1e-3", "prune_tol = 0.001 drops cohorts"),
 ])
@@ -283,3 +284,12 @@ def test_a_snapshot_just_after_the_start_is_taken_there():
     assert len(sim.snapshots) == 1
     assert np.array_equal(sim.snapshots[0].bonds, start.snapshots[0].bonds)
     assert np.array_equal(sim.sigma_hat, start.sigma_hat)
+
+
+def test_a_fixed_scale_whose_derived_scale_underflows_is_refused(capsys, tmp_path):
+    # found by fuzz_cli: --fix K_b=5e-324 gave ZeroDivisionError in t* = sigma*/(K_b V*)
+    f = tmp_path / "d.csv"
+    f.write_text("# V0 = 0.37 mm/s\nt [ms], sigma [kPa]\n0, 1.5\n250, 1.25\n")
+    line = _refused(capsys, "fit", f, "--free", "u_ws", "--fix", "K_b=5e-324", "--starts", "1",
+                    "--preset", "gelatin-5pct")
+    assert "t_star = sigma*/(K_b V*)" in line and "not a positive finite double" in line

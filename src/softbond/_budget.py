@@ -99,13 +99,13 @@ def check_solver_accuracy(dt: float, min_step: float, prune_tol: float) -> None:
     min_step > dt, prune_tol > 1e-9; refused: dt > 1, min_step > 100 dt,
     prune_tol > 1e-4.
     """
-    err = _ERR_AT_DEFAULT * (dt / _DEFAULT_DT) ** 2
     if dt > DT_MAX:
         raise ParameterError(
             f"dt = {dt:g} is beyond the solver's range: the error grows as dt² (2e-5 relative "
             f"at dt = 0.01, 3e-2 at dt = 1, 31% measured at dt = 1e6); use dt <= {DT_MAX:g} "
             f"(default {_DEFAULT_DT:g})")
     if dt > DT_WARN:
+        err = _ERR_AT_DEFAULT * (dt / _DEFAULT_DT) ** 2  # (dt <= DT_MAX: no overflow)
         warnings.warn(f"dt = {dt:g} is coarse: the solver's error grows as dt², about "
                       f"{min(err, 0.03):.1%} relative here (2e-5 at the default dt = 0.01)",
                       SoftbondWarning, stacklevel=3)

@@ -98,7 +98,7 @@ def _scales(v: Mapping[str, float], need_time: bool) -> tuple[float, float, floa
         if t is None or K is None:
             raise ParameterError("V_star (velocity scale, m/s) needs a value, or t_star and K_b "
                                  "to derive it from t* = sigma*/(K_b V*)")
-        V = s / (K * t)
+        V = _derived(s, K * t, "V_star = sigma*/(K_b t*)")
     if t is None:
         if K is None:
             if need_time:
@@ -106,10 +106,19 @@ def _scales(v: Mapping[str, float], need_time: bool) -> tuple[float, float, floa
                                      "Pa/m) to set the time scale t* = sigma*/(K_b V*)")
             K = t = math.nan
         else:
-            t = s / (K * V)
+            t = _derived(s, K * V, "t_star = sigma*/(K_b V*)")
     elif K is None:
-        K = s / (t * V)
+        K = _derived(s, t * V, "K_b = sigma*/(t* V*)")
     return s, V, t, K
+
+
+def _derived(num: float, den: float, what: str) -> float:
+    """num/den for a derived scale, or ParameterError if it is not a positive double."""
+    q = num / den if den > 0 and math.isfinite(den) else math.nan
+    if not (math.isfinite(q) and q > 0):
+        raise ParameterError(f"{what} = {num:g}/{den:g} is not a positive finite double: the "
+                             "scales are too far apart (check their units)")
+    return q
 
 
 ENGINES = ("fast", "exact")
