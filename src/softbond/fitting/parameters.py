@@ -16,6 +16,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from .._checks import as_real
 from .._pint import to_si
 from ..errors import ParameterError
 from ..params import StrongBondParams
@@ -142,12 +143,7 @@ class _Space:
 def _value(name: str, v: Any) -> float:
     if name in _UNITS:
         return to_si(v, _UNITS[name][0], name)
-    if isinstance(v, bool) or not isinstance(v, (int, float, np.floating, np.integer)):
-        raise ParameterError(f"{name} ({_DESCRIPTIONS[name]}) must be a number; got {v!r}")
-    v = float(v)
-    if math.isnan(v):
-        raise ParameterError(f"{name} must not be NaN")
-    return v
+    return as_real(v, name, _DESCRIPTIONS[name])
 
 
 def _check_names(free: Sequence[str] | str, values: Mapping[str, Any],
