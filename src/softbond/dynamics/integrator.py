@@ -96,9 +96,18 @@ class _Integrator:
         a, m, w = a[keep], m[keep], w[keep]
         order = np.argsort(-a)  # oldest first
         a, m, w = a[order], m[order], w[order]
-        self._load(-a, -V * a, m, w, V * w)
-        self.Xp = self.sigma / self.kappa
+        self._load(self.t - a, self.x - V * a, m, w, V * w)
+        self.Xp = self.x + self.sigma / self.kappa
         self.V_mid_prev = V
+
+    def restart_steady(self, V: float, t: float, x: float, Xp: float) -> None:
+        """Replace the population by the steady one at V (the hybrid's hand-back)
+        at time t, base position x; the puller stays at Xp."""
+        self.t, self.x = t, x
+        self.start("steady", V)
+        self.Xp = Xp
+        self.merge()
+        self.enforce_cap()
 
     def _initial_edges(self, V: float) -> NDArray[np.float64]:
         """Age-cell edges of the steady (or rest) population at V, 0 … lifetime.
@@ -291,15 +300,26 @@ class _Recorder:
     """One row per step in a growing float array (10 columns)."""
 
     def __init__(self) -> None:
-        self.buf = np.empty((1024, 10))
+        self.buf = np.empty((1024, 11))
         self.n = 0
 
     def add(self, it: _Integrator, V_mid: float, Vp: float, seg: int) -> None:
+        self.add_row((it.t, it.sigma, V_mid, Vp, it.x, it.N, it.Ns, it.births.s,
+                      it.ruptures.s, seg, 0.0))
+
+    def add_row(self, row) -> None:
+        """One row: t, σ, V, V_p, x, N, N_s, births, ruptures, leg, quasi-steady flag."""
         if self.n == self.buf.shape[0]:
             self.buf = np.concatenate([self.buf, np.empty_like(self.buf)])
-        self.buf[self.n] = (it.t, it.sigma, V_mid, Vp, it.x, it.N, it.Ns, it.births.s,
-                            it.ruptures.s, seg)
+        self.buf[self.n] = row
         self.n += 1
+
+    def add_rows(self, rows) -> None:
+        rows = np.asarray(rows, dtype=float)
+        while self.n + rows.shape[0] > self.buf.shape[0]:
+            self.buf = np.concatenate([self.buf, np.empty_like(self.buf)])
+        self.buf[self.n:self.n + rows.shape[0]] = rows
+        self.n += rows.shape[0]
 
     def arrays(self) -> NDArray[np.float64]:
         return self.buf[:self.n].copy()
@@ -325,7 +345,8 @@ def _velocity_at_nodes(t, V_mid, seg):
 
 def _run_leg(it: _Integrator, rec: _Recorder, seg: Segment, k: int, t_end: float,
              snaps: list[float], snap_i: int, snapshots: list[AgeSnapshot], t_total: float,
-             callback) -> None:
+             callback, until=None) -> bool:
+    """Step leg *k* to t_end; False if ``until(it)`` asked to stop early."""
     Vp = seg.V_hat
     dt = it.dt
     # restart the step control at every leg: the puller's velocity jumps
@@ -374,6 +395,8 @@ def _run_leg(it: _Integrator, rec: _Recorder, seg: Segment, k: int, t_end: float
         rec.add(it, V_mid, Vp, k)
         if callback is not None:
             callback(it.t, t_total)
+        if until is not None and it.t < t_end - eps and until(it):
+            return False
         if landed and snap_i < len(snaps) and abs(snaps[snap_i] - it.t) <= eps:
             while snap_i < len(snaps) and abs(snaps[snap_i] - it.t) <= eps:
                 snapshots.append(it.snapshot())
@@ -406,3 +429,4 @@ def _run_leg(it: _Integrator, rec: _Recorder, seg: Segment, k: int, t_end: float
         if abs(V_mid) > 0:
             h_new = min(h_new, it.max_stretch_step / abs(V_mid))
         h = max(min(h_new, it.max_step), it.min_step)
+    return True

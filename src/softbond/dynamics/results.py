@@ -94,7 +94,16 @@ class Simulation(TableResult):
         Age distributions at the requested times.
     stats : dict
         Steps, rejected steps, Newton iterations, largest cohort count,
-        pruned bonds.
+        pruned bonds; for the hybrid also ``handovers``,
+        ``quasi_steady_t_hat`` (τ_w spent on the quasi-steady law) and
+        ``error_estimate_max``.
+    method : str
+        ``"direct"`` or ``"hybrid"`` (see :func:`simulate`).
+    error_sigma_hat : ndarray or None
+        Hybrid only: the estimated bound on |σ̂ - σ̂_direct| at each row
+        (the direct method at the same ``dt``), dimensionless.
+    quasi_steady : ndarray of bool or None
+        Hybrid only: rows computed from the quasi-steady law.
     """
 
     t_hat: NDArray[np.float64]
@@ -115,6 +124,9 @@ class Simulation(TableResult):
     dt: float
     snapshots: tuple[AgeSnapshot, ...] = ()
     stats: dict[str, Any] = field(default_factory=dict)
+    method: str = "direct"
+    error_sigma_hat: NDArray[np.float64] | None = None
+    quasi_steady: NDArray[np.bool_] | None = None
 
     @property
     def t_relax(self) -> NDArray[np.float64]:
@@ -140,7 +152,7 @@ class Simulation(TableResult):
         return quasi_steady_validity(self.V_hat, dVdt, self.params)
 
     def columns(self) -> dict[str, NDArray[Any]]:
-        return {
+        cols = {
             "t_hat": self.t_hat,
             "t_relax": self.t_relax,
             "sigma_hat": self.sigma_hat,
@@ -154,6 +166,11 @@ class Simulation(TableResult):
             "ruptures": self.ruptures,
             "segment": self.segment,
         }
+        if self.error_sigma_hat is not None:
+            cols["error_sigma_hat"] = self.error_sigma_hat
+        if self.quasi_steady is not None:
+            cols["quasi_steady"] = self.quasi_steady.astype(np.int64)
+        return cols
 
     def snapshot_columns(self) -> dict[str, NDArray[Any]]:
         """The age snapshots as one long table, a row per cohort.
@@ -177,5 +194,5 @@ class Simulation(TableResult):
         return {"kappa": self.kappa, "params": self.params.to_dict(),
                 "protocol": [s.to_dict() for s in self.protocol],
                 "initial": self.initial, "initial_V_hat": self.initial_V_hat,
-                "dt": self.dt, "stats": dict(self.stats),
+                "dt": self.dt, "stats": dict(self.stats), "method": self.method,
                 "snapshot_times": [s.t_hat for s in self.snapshots]}

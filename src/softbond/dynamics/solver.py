@@ -9,6 +9,7 @@ import numpy as np
 from ..errors import ParameterError
 from ..params import StrongBondParams
 from ._args import _check_params, _positive, _real
+from .hybrid import run_hybrid
 from .integrator import (
     _INITIAL_KINDS,
     DEFAULT_DT,
@@ -27,7 +28,8 @@ def simulate(protocol: Sequence[Segment] | Segment, params: StrongBondParams | N
              prune_tol: float = 1e-17, max_stretch_step: float = 0.5,
              snapshot_times: Iterable[float] = (), max_steps: int = 5_000_000,
              max_cohorts: int = 200_000,
-             callback: Callable[[float, float], None] | None = None) -> Simulation:
+             callback: Callable[[float, float], None] | None = None,
+             method: str = "auto", tol: float = 1e-4) -> Simulation:
     """Integrate the time-dependent strong bond model (Eq 3) through a protocol.
 
     Parameters
@@ -68,6 +70,22 @@ def simulate(protocol: Sequence[Segment] | Segment, params: StrongBondParams | N
         the accuracy is then no longer O(dt²)).
     callback : callable, optional
         ``callback(t_hat, t_end)`` after every step (progress bars).
+    method : {"auto", "direct", "hybrid"}
+        ``"direct"``: the cohort solver throughout (cost grows like 1/κ for
+        a relaxation to a given κ t̂). ``"hybrid"``: the cohort solver where
+        the population is out of quasi-steady state and the quasi-steady
+        law F'(V̂) dV̂/dt̂_relax = V̂_p - V̂ where Eq 5's measure and the
+        measured stress lag say that is within *tol* (see
+        :mod:`softbond.dynamics.hybrid`); its cost does not grow as κ → 0
+        and ``error_sigma_hat`` bounds its difference from the direct method.
+        ``"auto"`` (default): ``"hybrid"``, unless *snapshot_times* are
+        asked for (they need the population itself: ``"direct"``). The
+        hybrid falls back to the direct method wherever its error estimate
+        would exceed *tol*, so it is never less accurate than that.
+    tol : float
+        Hybrid only: the largest error estimate allowed, as a fraction of
+        the largest steady stress of the protocol (σ̂0 at its fastest
+        velocity), > 0.
 
     Returns
     -------
@@ -80,17 +98,76 @@ def simulate(protocol: Sequence[Segment] | Segment, params: StrongBondParams | N
     SolverError
         If a step cannot be solved (the message says where and why).
     """
+    p, segs, opts = _check_options(protocol, params, locals())
+    if method == "auto":
+        method = "direct" if opts["snaps"] else "hybrid"
+    if method == "hybrid" and opts["snaps"]:
+        raise ParameterError("snapshot_times need method='direct' (the hybrid does not keep "
+                             "the population in its quasi-steady phases)")
+    it = _Integrator(p, opts["kappa"], opts["dt"], opts["max_step"], opts["min_step"],
+                     opts["prune_tol"], opts["max_stretch_step"], max_steps, max_cohorts)
+    it.start(initial, opts["initial_V_hat"])
+    it.merge()
+    it.enforce_cap()
+    it.max_cohorts = it.nc
+    rec = _Recorder()
+    V0 = opts["initial_V_hat"] if initial == "steady" else 0.0
+    rec.add(it, V0, V0, -1)
+    snapshots: list[AgeSnapshot] = []
+    extra: dict = {}
+    if method == "direct":
+        _run_direct(it, rec, segs, opts["snaps"], snapshots, callback)
+    else:
+        extra = run_hybrid(it, rec, segs, p, V0, tol, callback)
+    arr = rec.arrays()
+    seg_col = arr[:, 9].astype(np.int64)
+    qs = arr[:, 10] > 0
+    groups = seg_col + (len(segs) + 1) * np.cumsum(np.r_[0, np.diff(qs.astype(int)) != 0])
+    groups[0] = -1
+    V_nodes = _velocity_at_nodes(arr[:, 0], arr[:, 2], groups)
+    V_nodes[qs] = arr[qs, 2]
+    stats = {"steps": it.steps, "rejected_steps": it.rejected,
+             "newton_iterations": it.newton, "max_cohorts": it.max_cohorts,
+             "final_cohorts": it.nc, "pruned_bonds": it.pruned,
+             "forced_merges": it.forced_merges}
+    stats.update(extra.get("stats", {}))
+    return Simulation(
+        t_hat=arr[:, 0], sigma_hat=arr[:, 1], V_hat=V_nodes, puller_V_hat=arr[:, 3],
+        x_hat=arr[:, 4], bonds=arr[:, 5], strong_bonds=arr[:, 6], births=arr[:, 7],
+        ruptures=arr[:, 8], segment=seg_col, kappa=opts["kappa"], params=p, protocol=segs,
+        initial=initial, initial_V_hat=opts["initial_V_hat"], dt=opts["dt"],
+        snapshots=tuple(snapshots), stats=stats, method=method,
+        error_sigma_hat=extra.get("error"), quasi_steady=qs if method == "hybrid" else None)
+
+
+def _run_direct(it, rec, segs, snaps, snapshots, callback) -> None:
+    t_total = float(sum(s.duration for s in segs))
+    snap_i = 0
+    while snap_i < len(snaps) and snaps[snap_i] <= 0.0:
+        snapshots.append(it.snapshot())
+        snap_i += 1
+    t_start = 0.0
+    for k, seg in enumerate(segs):
+        t_end = t_start + seg.duration
+        _run_leg(it, rec, seg, k, t_end, snaps, snap_i, snapshots, t_total, callback)
+        snap_i = len(snapshots)
+        t_start = t_end
+
+
+def _check_options(protocol, params, a) -> tuple[StrongBondParams, tuple[Segment, ...], dict]:
+    """Check simulate's arguments (``a``: its locals); return params, legs, options."""
     p = _check_params(params)
     segs = (protocol,) if isinstance(protocol, Segment) else tuple(protocol)
     if not segs or not all(isinstance(s, Segment) for s in segs):
         raise ParameterError("protocol must be a non-empty sequence of softbond Segment "
                              "(see softbond.slide, softbond.hold)")
-    kappa = _positive(kappa, "kappa (block-to-bond stiffness ratio K_b/(M N0))")
-    dt = _positive(dt, "dt (resolution, tau_w)")
-    max_step = _positive(max_step, "max_step (tau_w)")
-    min_step = _positive(min_step, "min_step (tau_w)")
-    prune_tol = _positive(prune_tol, "prune_tol")
-    max_stretch_step = _positive(max_stretch_step, "max_stretch_step")
+    o = {"kappa": _positive(a["kappa"], "kappa (block-to-bond stiffness ratio K_b/(M N0))"),
+         "dt": _positive(a["dt"], "dt (resolution, tau_w)"),
+         "max_step": _positive(a["max_step"], "max_step (tau_w)"),
+         "min_step": _positive(a["min_step"], "min_step (tau_w)"),
+         "prune_tol": _positive(a["prune_tol"], "prune_tol"),
+         "max_stretch_step": _positive(a["max_stretch_step"], "max_stretch_step")}
+    initial, initial_V_hat = a["initial"], a["initial_V_hat"]
     if initial not in _INITIAL_KINDS:
         raise ParameterError(f"initial must be one of {', '.join(_INITIAL_KINDS)}; "
                              f"got {initial!r}")
@@ -101,48 +178,21 @@ def simulate(protocol: Sequence[Segment] | Segment, params: StrongBondParams | N
     elif initial_V_hat is not None:
         raise ParameterError(f"initial_V_hat is only for initial='steady' (got initial="
                              f"{initial!r})")
+    o["initial_V_hat"] = initial_V_hat
     t_total = float(sum(s.duration for s in segs))
-    snaps = sorted(_real(s, "snapshot_times") for s in snapshot_times)
+    snaps = sorted(_real(s, "snapshot_times") for s in a["snapshot_times"])
     if snaps and (snaps[0] < 0 or snaps[-1] > t_total):
         raise ParameterError(f"snapshot_times must lie in [0, {t_total:g}] (the protocol's "
                              f"length in tau_w); got {snaps[0]:g} ... {snaps[-1]:g}")
-
+    o["snaps"] = snaps
+    max_steps, max_cohorts = a["max_steps"], a["max_cohorts"]
     if isinstance(max_steps, bool) or not isinstance(max_steps, int) or max_steps < 1:
         raise ParameterError(f"max_steps must be an integer >= 1; got {max_steps!r}")
     if isinstance(max_cohorts, bool) or not isinstance(max_cohorts, int) or max_cohorts < 1000:
         raise ParameterError(f"max_cohorts must be an integer >= 1000; got {max_cohorts!r}")
-    it = _Integrator(p, kappa, dt, max_step, min_step, prune_tol, max_stretch_step, max_steps,
-                     max_cohorts)
-    it.start(initial, initial_V_hat)
-    it.merge()
-    it.enforce_cap()
-    it.max_cohorts = it.nc
-    rec = _Recorder()
-    V0 = initial_V_hat if initial == "steady" else 0.0
-    rec.add(it, V0, V0, -1)
-    snapshots: list[AgeSnapshot] = []
-    snap_i = 0
-    while snap_i < len(snaps) and snaps[snap_i] <= 0.0:
-        snapshots.append(it.snapshot())
-        snap_i += 1
-
-    t_start = 0.0
-    for k, seg in enumerate(segs):
-        t_end = t_start + seg.duration
-        _run_leg(it, rec, seg, k, t_end, snaps, snap_i, snapshots, t_total, callback)
-        snap_i = len(snapshots)
-        t_start = t_end
-
-    arr = rec.arrays()
-    seg_col = arr[:, 9].astype(np.int64)
-    V_nodes = _velocity_at_nodes(arr[:, 0], arr[:, 2], seg_col)
-    return Simulation(
-        t_hat=arr[:, 0], sigma_hat=arr[:, 1], V_hat=V_nodes, puller_V_hat=arr[:, 3],
-        x_hat=arr[:, 4], bonds=arr[:, 5], strong_bonds=arr[:, 6], births=arr[:, 7],
-        ruptures=arr[:, 8], segment=seg_col, kappa=kappa, params=p, protocol=segs,
-        initial=initial, initial_V_hat=initial_V_hat, dt=dt, snapshots=tuple(snapshots),
-        stats={"steps": it.steps, "rejected_steps": it.rejected,
-               "newton_iterations": it.newton, "max_cohorts": it.max_cohorts,
-               "final_cohorts": it.nc, "pruned_bonds": it.pruned,
-               "forced_merges": it.forced_merges},
-    )
+    if a["method"] not in ("auto", "direct", "hybrid"):
+        raise ParameterError(f"method must be 'auto', 'direct' or 'hybrid'; got {a['method']!r}")
+    tol = _positive(a["tol"], "tol (hybrid error tolerance, fraction of the steady stress)")
+    if tol >= 1:
+        raise ParameterError(f"tol (hybrid error tolerance) must be in (0, 1); got {tol!r}")
+    return p, segs, o
