@@ -7,6 +7,8 @@ quadrature), conservation of bonds, and the kinematics of a stuck base.
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 import pytest
 
@@ -15,10 +17,14 @@ from softbond.dynamics import (
     DEFAULT_DT,
     hold,
     quasi_steady_validity,
-    simulate,
     slide,
     slide_hold_slide,
 )
+from softbond.dynamics import simulate as _simulate
+
+# These tests are of the cohort solver itself (orders of accuracy, conservation,
+# transients): method="direct". The hybrid is tested in tests/test_hybrid.py.
+simulate = functools.partial(_simulate, method="direct")
 
 BASE = sb.preset("base")
 GELATIN = sb.preset("gelatin-5pct")

@@ -178,17 +178,28 @@ def run_quasi_steady(law: QuasiSteadyLaw, kappa: float, t0: float, V0: float, Vp
         dF = float(law.dF(V))
         return kappa * (Vp - V) / dF if dF > 0 else math.copysign(math.inf, Vp - V)
 
+    # state: ln V̂ in a hold (V̂ decays exponentially), V̂ itself in a slide
+    # (from V̂ ≈ 0 after a long hold ln V̂ would be stiff)
+    log_state = Vp == 0.0
+
+    def vel(y):
+        if log_state:
+            return math.exp(min(max(y, -690.0), 60.0))  # (a trial step may overshoot)
+        return max(y, 0.0)
+
     def rhs(_s, y):
-        V = math.exp(y[0])
+        V = vel(y[0])
         a = accel(V)
-        return [a / (kappa * V) if math.isfinite(a) else math.copysign(1e30, a)]
+        if not math.isfinite(a):
+            return [math.copysign(1e30, a)]
+        return [a / (kappa * V) if log_state else a / kappa]
 
     def lag(V):
         a = accel(V)
         return abs(float(law.Phi(V)) * a) if math.isfinite(a) else math.inf
 
     def invalid(_s, y):
-        V = math.exp(y[0])
+        V = vel(y[0])
         a = accel(V)
         if not math.isfinite(a):
             return 1.0
@@ -198,18 +209,21 @@ def run_quasi_steady(law: QuasiSteadyLaw, kappa: float, t0: float, V0: float, Vp
     invalid.terminal = True
     invalid.direction = 1.0
     s0, s1 = kappa * t0, kappa * t_end
-    if invalid(s0, [math.log(V0)]) > 0:
+    y0 = math.log(V0) if log_state else V0
+    if invalid(s0, [y0]) > 0:
         ended, grid, V = "invalid", np.array([s0]), np.array([V0])
     else:
-        sol = solve_ivp(rhs, (s0, s1), [math.log(V0)], method="DOP853", rtol=1e-10,
-                        atol=1e-12, events=invalid, dense_output=True)
+        sol = solve_ivp(rhs, (s0, s1), [y0], method="DOP853", rtol=1e-10,
+                        atol=1e-12 * max(Vp, 1e-300) if not log_state else 1e-12,
+                        events=invalid, dense_output=True)
         if sol.status < 0:
             raise SolverError(f"the quasi-steady law could not be integrated from t_hat = "
                               f"{t0:.6g} (V_hat = {V0:.6g}): {sol.message}")
         ended = "invalid" if sol.status == 1 else "end"
         s_stop = float(sol.t[-1])
         grid = np.union1d(sol.t, np.linspace(s0, s_stop, n_min))
-        V = np.exp(sol.sol(grid)[0])
+        y = sol.sol(grid)[0]
+        V = np.exp(y) if log_state else np.maximum(y, 0.0)
         V[0] = V0
     st = steady_state(V, law.p)
     acc = kappa * (Vp - V) / np.maximum(law.dF(V), 1e-300)
