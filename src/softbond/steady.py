@@ -289,6 +289,10 @@ def _closed_scalar(v, u_w, ln_us_over_beta, lam, t, finite_t, g):
         vj_w = _v_times(mk_z, sk_z - 2.0 * lnv, v, lnv)
         if not finite_t:
             return i_w, 0.0, vj_w, 0.0
+        if ln_gw < -1500.0 and lnv > 0.0:
+            # g_w(t_wsw) = 0 in doubles and every later term carries it with a
+            # factor <= e^{20}/V̂: exactly 0 (saves two of the three E1/G1 pairs)
+            return i_w, 0.0, vj_w, 0.0
         ln_Z = ln_z + v * t
         Z = math.exp(min(ln_Z, 800.0))
         me_Z, se_Z, mk_Z, sk_Z = scaled_log_scalar(Z, ln_Z)
@@ -318,6 +322,61 @@ def _closed_kernel(v, u_w, ln_us_over_beta, lam, t, finite_t, g):
         out[2, i] = c
         out[3, i] = d
     return out[0], out[1], out[2], out[3]
+
+
+@numba.njit(cache=True, nogil=True)
+def _stress_kernel(v, out, u_w, ln_us_over_beta, lam, t, finite_t, g):
+    """σ̂0 = (V̂Ĵ_w + V̂Ĵ_s)/(1 + Î_w + Î_s) into *out*, one pass, no temporaries.
+
+    Checks as it goes; returns (0, number of zero velocities), or (code,
+    index) of the first bad entry: 1 NaN, 2 negative or infinite, 3 a
+    non-finite stress.
+    """
+    zeros = 0
+    for i in range(v.shape[0]):
+        x = v[i]
+        if x != x:
+            return 1, i
+        if x < 0.0 or x == math.inf:
+            return 2, i
+        if x == 0.0:
+            out[i] = 0.0
+            zeros += 1
+            continue
+        a, b, c, d = _closed_scalar(x, u_w, ln_us_over_beta, lam, t, finite_t, g)
+        sig = (c + d) / (1.0 + a + b)
+        if not math.isfinite(sig):
+            return 3, i
+        out[i] = sig
+    return 0, zeros
+
+
+def _closed_stress(V_hat: ArrayLike, p: StrongBondParams):
+    """steady_stress(method="closed") streamed through :func:`_stress_kernel`
+    (linear in the number of velocities: the output is the only array made)."""
+    if V_hat is None:
+        raise ParameterError("V_hat (dimensionless sliding velocity) is required; got None")
+    try:
+        v = np.asarray(V_hat, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ParameterError(
+            f"V_hat must be a real number or array of them; got {V_hat!r}") from None
+    flat = np.ascontiguousarray(v).reshape(-1)
+    out = np.empty(flat.size)
+    t = p.t_wsw
+    code, i = _stress_kernel(flat, out, p.u_w, _ln_us_over_beta(p), p.lambda_ws,
+                             t if math.isfinite(t) else 0.0, math.isfinite(t), p.gamma_hat)
+    if code == 1:
+        raise ParameterError("V_hat (dimensionless sliding velocity) must not be NaN")
+    if code == 2:
+        raise ParameterError("V_hat (dimensionless sliding velocity) must be finite and >= 0; "
+                             f"got {float(flat[i])!r}")
+    if code == 3:
+        _check_finite(np.array([np.inf]), flat[i:i + 1], p)
+    if i > 0:
+        rest_integrals(p)  # at rest: says so if the bonds never rupture
+    out = out.reshape(v.shape)
+    return float(out) if out.ndim == 0 else out
 
 
 # -- direct quadrature of the survival function -------------------------------
@@ -433,6 +492,8 @@ def steady_stress(V_hat: ArrayLike, params: StrongBondParams | None = None, *,
         :math:`\\hat σ_0 = σ_0/σ^*`, dimensionless, same shape as *V_hat*.
     """
     p = _check_params(params)
+    if method == "closed":
+        return _closed_stress(V_hat, p)
     v = _check_velocity(V_hat)
     r = _integrals(v, p, method)
     sigma = (r.VJ_w + r.VJ_s) / (1.0 + r.I_w + r.I_s)

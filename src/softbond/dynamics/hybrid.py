@@ -47,7 +47,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from ..errors import SolverError
+from ..errors import ParameterError, SolverError
 from ..params import StrongBondParams
 from ..steady import steady_state, steady_stress, steady_stress_slope, survival_log
 from .validity import quasi_steady_validity
@@ -110,12 +110,17 @@ class QuasiSteadyLaw:
     parameter set (dimensionless)."""
 
     def __init__(self, p: StrongBondParams, V_hi: float):
+        if not (p.weak_rest_rate > 0 and (not math.isfinite(p.t_wsw) or p.strong_rest_rate > 0)):
+            raise ParameterError("the bonds never rupture at rest (a rest rupture rate "
+                                 "underflows to 0): no steady state to hand over to")
         self.p = p
-        lv = np.linspace(math.log(_V_FLOOR), math.log(max(V_hi, 1.0) * 10.0), 161)
+        lv = np.linspace(math.log(_V_FLOOR), math.log(max(V_hi, 1.0) * 3.0), 161)
         self.lnV = lv
-        # ε = |dV̂/dt̂| L(V̂): the velocity factor of quasi_steady_validity
-        self.L_tab = quasi_steady_validity(np.exp(lv), np.ones(lv.size), p)
-        self.Phi_tab = np.array([lag_coefficient(v, p) for v in np.exp(lv)])
+        # ε = |dV̂/dt̂| L(V̂): the velocity factor of quasi_steady_validity.
+        # (A hazard that overflows at old ages means survival 0 there: no warning.)
+        with np.errstate(over="ignore", under="ignore"):
+            self.L_tab = quasi_steady_validity(np.exp(lv), np.ones(lv.size), p)
+            self.Phi_tab = np.array([lag_coefficient(v, p) for v in np.exp(lv)])
         st = steady_state(np.exp(lv), p)
         self.life_tab = np.asarray(st.sigma_hat) / np.exp(lv) / np.asarray(st.bonds)
 
@@ -313,15 +318,23 @@ def run_hybrid(it, rec, segs, p: StrongBondParams, V0: float, tol: float, callba
 
     kappa = it.kappa
     V_top = max([s.V_hat for s in segs] + [V0])
-    law = QuasiSteadyLaw(p, V_top)
-    tol_abs = tol * max(float(law.F(V_top)), 1e-300)
-    sw = _Switch(law, kappa, tol_abs, rec)
     t_total = float(sum(s.duration for s in segs))
+    try:
+        law = QuasiSteadyLaw(p, V_top)
+        tol_abs = tol * max(float(law.F(V_top)), 1e-300)
+    except (ParameterError, ArithmeticError) as exc:  # no quasi-steady law: direct only
+        t0 = 0.0
+        for k, seg in enumerate(segs):
+            _run_leg(it, rec, seg, k, t0 + seg.duration, [], 0, [], t_total, callback)
+            t0 += seg.duration
+        return {"error": np.zeros(rec.n), "stats": {"hybrid_unavailable": str(exc)}}
+    sw = _Switch(law, kappa, tol_abs, rec)
     err_rows = [0.0]         # one per recorded row
     err_now = 0.0
     mode = "direct"
     qs_time = 0.0
     handovers = 0
+    rebuilt = 0.0
     t_start = 0.0
     sw.reset(0.0, V0, segs[0].V_hat)
     V_qs = 0.0
@@ -357,7 +370,12 @@ def run_hybrid(it, rec, segs, p: StrongBondParams, V0: float, tol: float, callba
                 if callback is not None:
                     callback(it.t, t_total)
             if ph.ended == "invalid":
+                N_before = it.N
                 it.restart_steady(V_qs, it.t, it.x, it.Xp)
+                # the rebuilt cohorts hold N to O(dt²): book the difference as
+                # ruptures (or negative ones) so that births - ruptures = ΔN exactly
+                it.ruptures.add(N_before - it.N)
+                rebuilt += abs(N_before - it.N)
                 it.V_mid_prev = V_qs
                 mode = "direct"
                 handovers += 1
@@ -367,4 +385,5 @@ def run_hybrid(it, rec, segs, p: StrongBondParams, V0: float, tol: float, callba
             sw.reset(it.t, it.V_mid_prev, segs[k + 1].V_hat if k + 1 < len(segs) else 0.0)
     return {"error": np.asarray(err_rows), "stats": {
         "handovers": handovers, "quasi_steady_t_hat": qs_time,
+        "rebuild_bond_adjustment": rebuilt,
         "error_estimate_max": float(max(err_rows))}}

@@ -1,0 +1,97 @@
+"""The hybrid time-dependent solver (softbond.dynamics.hybrid).
+
+References by independent routes: the direct cohort solver (method="direct"),
+the quasi-steady relaxation by quadrature (softbond.relax), and the stress
+lag measured on the cohort solution against the first-order κ-expansion.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import softbond as sb
+from softbond.dynamics.hybrid import QuasiSteadyLaw
+
+BASE = sb.preset("base")
+V0 = 5.0
+
+
+def _stop_and_relax(kappa, t_relax, method, **kw):
+    return sb.simulate([sb.hold(t_relax / kappa)], BASE, kappa=kappa, initial="steady",
+                       initial_V_hat=V0, method=method, **kw)
+
+
+def test_lag_coefficient_matches_the_cohort_solver():
+    # the full population's stress lag behind sigma0(V) in a relaxation, measured
+    # on the direct solver, against Phi(V) dV/dt (first order in kappa)
+    kappa = 1e-3
+    d = _stop_and_relax(kappa, 2.0, "direct")
+    law = QuasiSteadyLaw(BASE, V0)
+    rows = [min(np.searchsorted(d.t_relax, tr), d.t_hat.size - 1)
+            for tr in (0.01, 0.03, 0.1, 0.5, 1.0, 2.0)]
+    V = d.V_hat[rows]
+    measured = d.sigma_hat[rows] - law.F(V)
+    accel = kappa * (-V) / law.dF(V)
+    predicted = law.Phi(V) * accel
+    # first order holds where Eq 5's ratio is small (near V = 0.7 the base set is
+    # almost flat, F' = 0.02, and the ratio reaches 0.005); the lag changes sign
+    # near V = 0.2, so compare against its largest size
+    eps = np.abs(accel) * law.L(V)
+    ok = eps < 5e-3
+    assert ok.sum() >= 4
+    err = np.abs(measured - predicted)[ok]
+    assert np.max(err) <= 0.05 * np.max(np.abs(predicted[ok]))
+
+
+def test_hybrid_agrees_with_direct_within_its_error_estimate():
+    kappa = 3e-3
+    h = _stop_and_relax(kappa, 10.0, "hybrid")
+    d = _stop_and_relax(kappa, 10.0, "direct")
+    assert h.stats["quasi_steady_t_hat"] > 0.5 * h.t_hat[-1]  # it did hand over
+    assert h.stats["steps"] < 0.6 * d.stats["steps"]
+    diff = np.abs(h.sigma_hat - np.interp(h.t_hat, d.t_hat, d.sigma_hat))
+    s0 = float(sb.steady_stress(V0, BASE))
+    # the estimate bounds the true difference (interpolating the direct rows adds ~1e-9)
+    assert np.all(diff <= h.error_sigma_hat + 1e-8 * s0)
+    assert diff.max() <= 1e-4 * s0
+    assert h.error_sigma_hat.max() <= 1e-4 * s0 * (1 + 1e-12)
+
+
+def test_hybrid_at_tiny_kappa_is_the_quasi_steady_relaxation():
+    # kappa -> 0: the relaxation of Eqs 43-45 (softbond.relax, a quadrature)
+    kappa = 1e-7
+    h = _stop_and_relax(kappa, 5.0, "auto")
+    assert h.method == "hybrid" and h.stats["steps"] < 200
+    q = sb.relax(V0, BASE, times=h.t_relax)
+    s0 = float(sb.steady_stress(V0, BASE))
+    assert np.max(np.abs(h.sigma_hat - q.sigma_hat)) <= 2e-6 * s0
+    # bonds balance through the hand-over (births - ruptures = change in N)
+    balance = h.bonds - h.bonds[0] - (h.births - h.ruptures)
+    assert np.max(np.abs(balance)) <= 1e-12 * (1 + h.births[-1])
+
+
+def test_hybrid_slide_hold_slide_at_small_kappa_runs_through_a_reslide():
+    # re-sliding after a long hold starts from V ~ 0: the law is integrated in V
+    p = sb.preset("gelatin-5pct")
+    kappa = 1e-7
+    s = sb.slide_hold_slide(1.5, [10.0 / kappa], p, kappa=kappa, keep_runs=True)
+    r = s.runs[0]
+    assert r.method == "hybrid" and np.all(np.isfinite(r.sigma_hat))
+    # quasi-steady re-loading on a rising F: the stress climbs to sigma0(V)
+    # (Eq 42) from below without an overshoot (no static peak at this stiffness)
+    sig = r.sigma_hat[r.segment_slice(1)]
+    assert np.all(np.diff(sig) >= -1e-12) and not s.interior_peak[0]
+    assert s.steady_sigma_hat * 0.99 <= sig[-1] <= s.steady_sigma_hat
+
+
+def test_method_and_tol_are_checked():
+    with pytest.raises(sb.ParameterError, match="method"):
+        _stop_and_relax(1e-2, 0.1, "fast")
+    with pytest.raises(sb.ParameterError, match="tol"):
+        _stop_and_relax(1e-2, 0.1, "hybrid", tol=0.0)
+    with pytest.raises(sb.ParameterError, match="snapshot_times"):
+        _stop_and_relax(1e-2, 0.1, "hybrid", snapshot_times=[1.0])
+    # auto with snapshots is the direct method
+    r = _stop_and_relax(1e-2, 0.1, "auto", snapshot_times=[1.0])
+    assert r.method == "direct" and len(r.snapshots) == 1
