@@ -1,13 +1,26 @@
-"""Time-dependent model: load to steady sliding, stop, relax to κ t̂ = 10.
+"""Time-dependent model: stop-and-relax to κ t̂ = 10, loading, first use.
 
-softbond.simulate (second-order cohort solver, numba, adaptive steps) against
-a plain first-order version in numpy: the same cohorts on a fixed step h,
-rupture rates from the stretch at the start of the step and the previous
-step's velocity, births at the old N, and the force balance then linear in
-the new base position.
+* The hybrid solver (``simulate(method="auto")``) at κ = 1e-5 against the
+  same at κ = 1e-2: its cost must not grow as κ → 0 (ratio >= 0.5), and at
+  the gelatin stiffness κ = 3.2e-8 it completes (<= 30 s).
+* The hybrid against the direct cohort solver (dt = 0.01) at κ = 1e-3 and
+  1e-4: the info column gives max |Δσ̂|/σ̂0 over the whole run and the
+  hybrid's own error estimate beside it (it must bound the difference).
+* Load from rest, stop, relax (κ = 1e-3) against a plain first-order
+  cohort scheme in numpy.
+* First use: ``softbond relax`` in a fresh process with an empty numba
+  cache (NUMBA_CACHE_DIR) against the second run (CPU time, subprocesses).
+
+Stop-and-relax: steady sliding at V̂0 = 5 (the block loaded to σ̂0), then a
+hold of 10/κ τ_w (base set).
 """
 
 from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import tempfile
 
 import numpy as np
 
@@ -16,8 +29,37 @@ import softbond as sb
 from run import Case
 
 P = sb.preset("base")
-KAPPA = 1e-3
 V0 = 5.0
+S0 = float(sb.steady_stress(V0, P))
+_last: dict = {}
+
+
+def _stop_relax(kappa, method="auto", params=P, V=V0):
+    r = sb.simulate([sb.hold(10.0 / kappa)], params, kappa=kappa, initial="steady",
+                    initial_V_hat=V, method=method)
+    _last[(kappa, method)] = r
+    return r
+
+
+def _accuracy(kappa):
+    def info():
+        h, d = _last[(kappa, "auto")], _last[(kappa, "direct")]
+        diff = np.abs(h.sigma_hat - np.interp(h.t_hat, d.t_hat, d.sigma_hat))
+        bound = bool(np.all(diff <= h.error_sigma_hat + 1e-8 * S0))
+        est = h.error_sigma_hat.max() / S0
+        return (f"[max|dsigma|/sigma0 = {diff.max() / S0:.2e}, estimate {est:.2e}"
+                f" (bounds it at every row: {bound}); steps {h.stats['steps']} vs "
+                f"{d.stats['steps']}]")
+    return info
+
+
+def _steps(kappa):
+    return lambda: (f"[{_last[(kappa, 'auto')].stats['steps']} cohort steps, "
+                    f"{_last[(kappa, 'auto')].stats['handovers']} hand-overs]")
+
+
+# -- load from rest, stop, relax: against a first-order numpy scheme -----------------
+KAPPA = 1e-3
 T_LOAD = 1000.0            # tau_w of sliding at V0 from rest (steady to ~1e-6)
 T_RELAX = 10.0 / KAPPA     # tau_w of relaxation: kappa t_hat = 10
 PROBE = np.array([0.01, 0.1, 1.0, 3.0])  # relaxation times compared
@@ -42,7 +84,6 @@ def _reference(h: float = 0.05):
     tb = np.empty(cap)
     xi = np.empty(cap)
     m = np.empty(cap)
-    # rest population at t = 0
     a = (np.arange(int(150 / h)) + 0.5) * h
     lng = -cw * np.minimum(a, tw) - cs * np.maximum(a - tw, 0.0)
     S = h * np.exp(lng).sum()
@@ -86,8 +127,44 @@ def _info():
             f"{', '.join(f'{v:g}' for v in PROBE)}]")
 
 
+# -- first use: numba compiling into an empty cache ----------------------------------
+_cpu: dict = {}
+
+
+def _relax_cli(env) -> float:
+    t0 = os.times()
+    subprocess.run([sys.executable, "-m", "softbond", "relax", "--v0", "5", "--out",
+                    os.devnull], env=env, check=True)
+    t1 = os.times()
+    return (t1.children_user - t0.children_user) + (t1.children_system - t0.children_system)
+
+
+def _first_use():
+    with tempfile.TemporaryDirectory() as d:
+        env = dict(os.environ, NUMBA_CACHE_DIR=d)
+        _cpu["cold"] = _relax_cli(env)
+        _cpu["warm"] = _relax_cli(env)
+
+
 CASES = [
+    Case("stop-relax hybrid kappa=1e-5 (ref: kappa=1e-2)", lambda: _stop_relax(1e-5),
+         reference=lambda: _stop_relax(1e-2), reference_name="the same at kappa = 1e-2",
+         repeat=3, note="(target: ratio >= 0.5)", info=_steps(1e-5)),
+    Case("stop-relax hybrid kappa=3.2e-8", lambda: _stop_relax(3.2e-8), repeat=3,
+         note="(target: <= 30 s)", info=_steps(3.2e-8)),
+    Case("stop-relax hybrid kappa=3.2e-8, gelatin-5pct",
+         lambda: _stop_relax(3.2e-8, params=sb.preset("gelatin-5pct"), V=1.5226),
+         repeat=3, note="(V0 = 0.37 mm/s)"),
+    Case("stop-relax hybrid vs direct, kappa=1e-3", lambda: _stop_relax(1e-3),
+         reference=lambda: _stop_relax(1e-3, "direct"), reference_name="direct dt = 0.01",
+         repeat=1, warmup=False, info=_accuracy(1e-3)),
+    Case("stop-relax hybrid vs direct, kappa=1e-4", lambda: _stop_relax(1e-4),
+         reference=lambda: _stop_relax(1e-4, "direct"), reference_name="direct dt = 0.01",
+         repeat=1, warmup=False, info=_accuracy(1e-4)),
     Case("simulate: load, stop, relax to kappa t = 10", _softbond, reference=_reference,
          reference_name="numpy first-order fixed step h = 0.05", repeat=3, info=_info),
+    Case("first 'softbond relax', empty numba cache", _first_use, repeat=1, warmup=False,
+         note="(target: cold CPU <= 2x warm)",
+         info=lambda: f"[CPU cold {_cpu['cold']:.2f} s, warm {_cpu['warm']:.2f} s: "
+                      f"{_cpu['cold'] / _cpu['warm']:.2f}x]"),
 ]
-

@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import statistics
+import time
+
 import numpy as np
 import scipy.special as sc
 
@@ -48,3 +51,28 @@ CASES = [
          reference=lambda: sb.steady_stress(V_SMALL, P, method="quadrature"),
          reference_name="direct quadrature (scipy.quad)", repeat=3),
 ]
+
+
+# -- steady_stress per velocity, in scipy-exp1-call equivalents (target <= 4) ----------
+def _per_velocity_case(n: int) -> Case:
+    Vn = np.logspace(-8, 5, n)
+    times: dict[str, list[float]] = {"s": [], "e": []}
+
+    def timed(key, fn):
+        def run():
+            t0 = time.perf_counter()
+            fn()
+            times[key].append(time.perf_counter() - t0)
+        return run
+
+    def info():
+        ts, te = statistics.median(times["s"][1:]), statistics.median(times["e"][1:])
+        return f"[{ts / (n * te / X.size):.2f} exp1-call equivalents per velocity]"
+
+    return Case(f"steady_stress, {n:.0e} velocities", timed("s", lambda: sb.steady_stress(Vn, P)),
+                reference=timed("e", lambda: sc.exp1(X)),
+                reference_name="scipy exp1 on 1e6 points", repeat=3 if n >= 10**7 else 7,
+                note="(target: <= 4 per velocity)", info=info)
+
+
+CASES += [_per_velocity_case(n) for n in (10**4, 10**6, 10**7)]

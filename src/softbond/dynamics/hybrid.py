@@ -45,7 +45,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.integrate import solve_ivp
 
 from ..errors import ParameterError, SolverError
 from ..params import StrongBondParams
@@ -213,6 +212,8 @@ def run_quasi_steady(law: QuasiSteadyLaw, kappa: float, t0: float, V0: float, Vp
 
     invalid.terminal = True
     invalid.direction = 1.0
+    from scipy.integrate import solve_ivp  # (lazy: scipy.integrate costs 0.3-0.9 s to import)
+
     s0, s1 = kappa * t0, kappa * t_end
     y0 = math.log(V0) if log_state else V0
     if invalid(s0, [y0]) > 0:
