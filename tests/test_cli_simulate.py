@@ -125,3 +125,27 @@ def test_simulate_snapshot_options_checked(tmp_path, args, needle):
     r = run_cli("simulate", prot, "--quiet", *args, cwd=tmp_path)
     assert r.returncode == 2 and needle in r.stderr and "Traceback" not in r.stderr
     assert not (tmp_path / "s.csv").exists()
+
+
+def test_simulate_method_flag(tmp_path):
+    # the default (hybrid) adds its error estimate; --method direct gives the
+    # cohort solver's columns only, and both agree within that estimate
+    prot = tmp_path / "p.toml"
+    prot.write_text(SHORT.replace("kappa = 0.1", "kappa = 1e-4").replace(
+        "duration = 5.0", "duration = 3000.0"))
+    out_h, out_d = tmp_path / "h.csv", tmp_path / "d.csv"
+    assert run_cli("simulate", prot, "--out", out_h, "--quiet").returncode == 0
+    r = run_cli("simulate", prot, "--out", out_d, "--quiet", "--method", "direct")
+    assert r.returncode == 0, r.stderr
+    h = np.genfromtxt(out_h, delimiter=",", names=True)
+    d = np.genfromtxt(out_d, delimiter=",", names=True)
+    assert "error_sigma_hat" in h.dtype.names and "error_sigma_hat" not in d.dtype.names
+    assert h["quasi_steady"].max() == 1
+    legs = [h["segment"] == k for k in (0, 1)]
+    for k, rows in enumerate(legs):
+        dk = d["segment"] == k
+        diff = np.abs(h["sigma_hat"][rows] - np.interp(h["t_hat"][rows], d["t_hat"][dk],
+                                                       d["sigma_hat"][dk]))
+        assert np.all(diff <= h["error_sigma_hat"][rows] + 1e-7)
+    bad = run_cli("simulate", prot, "--method", "fast")
+    assert bad.returncode == 2 and "invalid choice" in bad.stderr

@@ -20,13 +20,18 @@ def register(sub) -> None:
                     "the block through the legs of PROTOCOL.toml (format: README, section "
                     "'Protocol files'). Writes a CSV with columns t_hat,t_relax,sigma_hat,"
                     "V_hat,puller_V_hat,x_hat,bonds,weak_bonds,strong_bonds,births,ruptures,"
-                    "segment (t_hat in tau_w, t_relax = kappa t_hat); for a [slide_hold_slide] "
+                    "segment (t_hat in tau_w, t_relax = kappa t_hat), and with the default hybrid "
+                    "solver error_sigma_hat,quasi_steady; for a [slide_hold_slide] "
                     "file one row per hold: hold_t_hat,hold_t_relax,peak_sigma_hat,"
                     "peak_minus_steady,... All values dimensionless.",
     )
     p.add_argument("protocol", metavar="PROTOCOL.toml", help="the protocol file")
     p.add_argument("--dt", type=_common.real, default=None, metavar="DT",
                    help="resolution (overrides [solver] dt; error ~ dt^2)")
+    p.add_argument("--method", choices=("auto", "direct", "hybrid"), default=None,
+                   help="solver: the cohort population throughout ('direct') or only where it "
+                        "is out of quasi-steady state ('hybrid'; cost independent of kappa); "
+                        "default 'auto' (hybrid unless snapshots are asked for)")
     p.add_argument("--validity", action="store_true",
                    help="add the column eq5_ratio, the quasi-steady validity measure (Eq 5)")
     p.add_argument("--time", choices=("t_hat", "t_relax"), default="t_hat",
@@ -61,6 +66,8 @@ def run(args: argparse.Namespace) -> int:
         opts["snapshot_times"] = args.snapshot_times
     if args.dt is not None:
         opts["dt"] = args.dt
+    if args.method is not None:
+        opts["method"] = args.method
     from tqdm import tqdm
 
     total = spec.total_time
