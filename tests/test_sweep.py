@@ -34,7 +34,7 @@ V_hat = [0.5, 5.0]
 
 [quantities.relaxation]
 outputs = ["decay_constant", "sigma0_hat", "sigma_c", "time_to_fraction", "event",
-           "event_t_hat", "tail_amplitude"]
+           "event_t_hat", "tail_amplitude", "n_jumps", "first_jump_t_hat"]
 times = [0.0, 1.0, 5.0]
 fractions = [0.5, 0.1]
 """
@@ -169,7 +169,8 @@ def _expected_point(spec: sw.SweepSpec, index: int) -> dict:
     nan = float("nan")
     out.update(decay_constant=r.decay_constant, sigma0_hat=r.sigma0_hat,
                tail_amplitude=r.tail_amplitude, event_t_hat=r.event_t_hat,
-               event=sw.EVENT_CODES[r.event],
+               event=sw.EVENT_CODES[r.event], n_jumps=float(len(r.jumps)),
+               first_jump_t_hat=r.jumps[0].t_hat if r.jumps else -1.0,
                sigma_c=np.array([nan if summ[f"sigma_at_{t:g}"] is None
                                  else summ[f"sigma_at_{t:g}"] for t in q.times]),
                time_to_fraction=np.array([nan if summ[f"time_to_{f:g}"] is None
@@ -188,13 +189,19 @@ def test_grid_equals_point_by_point_calls(tmp_path):
         for name, want in exp.items():
             got = ds[name].isel(idx).values
             assert np.array_equal(got, want, equal_nan=True), (name, idx, got, want)
-    # the grid covers all three ways a relaxation ends
-    assert events == {0, 1, 2}
+    # the grid covers both ways a relaxation ends: folds are jumped, no point is left
+    # as an impasse (it used to be, at gamma_hat = 0, V0 = 2 and 4)
+    assert events == {0, 1}
+    assert ds.attrs["n_runaway"] > 0 and ds.attrs["n_impasse"] == 0
+    jumped = ds.n_jumps.values > 0
+    assert np.any(jumped) and np.all(ds.event.values[jumped] == 0)
+    assert np.all((ds.first_jump_t_hat.values > 0) == jumped)
+    assert np.all(ds.first_jump_t_hat.values[~jumped & (ds.event.values == 0)] == -1.0)
+    assert ds.first_jump_t_hat.attrs["no_jump_value"] == -1.0
     # every masked value is explained by a non-zero event
     for name in ("sigma_c", "time_to_fraction"):
         masked = np.isnan(ds[name]).any(dim=[d for d in ds[name].dims if d not in spec.dims])
         assert not np.any(masked.values & (ds.event.values == 0))
-    assert ds.attrs["n_runaway"] > 0 and ds.attrs["n_impasse"] > 0
 
 
 def test_file_has_fill_values_not_nan_and_round_trips(tmp_path):
@@ -211,7 +218,7 @@ def test_file_has_fill_values_not_nan_and_round_trips(tmp_path):
             if f[name].dtype.kind == "f":
                 assert not np.any(np.isnan(f[name][...])), name
         ev = f["event"][...]
-        assert list(f["event"].attrs["flag_values"]) == [0, 1, 2, 3]
+        assert list(f["event"].attrs["flag_values"]) == [0, 1, 2, 3, 4]
     assert np.any(raw == sw.FILL_VALUE)
     assert np.all((raw == sw.FILL_VALUE).any(axis=-1) <= (ev != 0))
     back = sw.open_result(tmp_path / "s.nc")
@@ -372,7 +379,7 @@ def test_reslide_grid_equals_point_by_point_calls(tmp_path):
         assert ds[name].attrs["long_name"], name
     assert ds.peak_sigma_hat.attrs["units"] == "1"
     assert ds.hold_time.attrs["long_name"] == "hold duration t_h/tau_w"
-    assert list(ds.reslide_event.attrs["flag_values"]) == [0, 3]
+    assert list(ds.reslide_event.attrs["flag_values"]) == [0, 3, 4]
     assert ds.attrs["n_reslide_completed"] == 4 and ds.attrs["n_reslide_solver_error"] == 0
     # the static friction grows with the hold, and with kappa (a stiffer block)
     assert np.all(ds.peak_sigma_hat.diff("hold_time") > 0)
@@ -397,14 +404,14 @@ def test_reslide_hold_times_in_relaxation_units_follow_kappa(tmp_path):
 def test_reslide_solver_error_is_an_event_with_fill_values(tmp_path, monkeypatch):
     import h5netcdf
 
-    real = sw.slide_hold_slide
+    real = sw.evaluate.slide_hold_slide
 
     def flaky(V_hat, holds, params, **kw):
         if kw["kappa"] == 1.0 and params.u_s == 0.5:
             raise sb.SolverError("step cannot be solved (test)")
         return real(V_hat, holds, params, **kw)
 
-    monkeypatch.setattr(sw, "slide_hold_slide", flaky)
+    monkeypatch.setattr(sw.evaluate, "slide_hold_slide", flaky)
     text = RESLIDE_SPEC.replace("dt = 0.1", "dt = 0.2")
     ds = sw.run_sweep(_spec(text), tmp_path / "e.nc")
     ev = ds.reslide_event.values
