@@ -175,8 +175,9 @@ def full_model_comparison(kappas: Sequence[float] = FIG8_KAPPAS, *, V0_hat: floa
     q = relax(V0_hat, p, t_end=t_max, n=600, at_fold="jump")
     sims = []
     for i, k in enumerate(kappas, 1):
+        # the full model itself (the hybrid would hand over to the quasi-steady law)
         sims.append(simulate([hold(t_max / k)], p, kappa=k, initial="steady",
-                             initial_V_hat=V0_hat))
+                             initial_V_hat=V0_hat, method="direct"))
         if progress:
             progress(i, len(kappas))
     return FullModelComparison(q, tuple(sims), float(t_max))

@@ -422,7 +422,7 @@ class Explorer:
             r = self.views.curves["relax"]
             t_show = min(2.0 * self._linear_end(self.views), _MAX_HOLD * k)
             sim = simulate([hold(t_show / k)], p, kappa=k, initial="steady", initial_V_hat=v0,
-                           callback=callback)
+                           callback=callback, method="direct")
             t = sim.t_hat * k
             keep = t > 0
             ref = (r["t_hat"] > 0) & (r["t_hat"] <= t_show)

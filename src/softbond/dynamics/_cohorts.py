@@ -33,7 +33,7 @@ import math
 
 import numpy as np
 
-from ._numba import jit
+from .._numba import jit
 
 #: ln H above which a cohort is taken as fully ruptured over the step.
 _LN_H_CAP = 700.0
