@@ -1,8 +1,19 @@
-"""Shared conversions for frozen result objects: table, CSV, JSON."""
+"""Shared behaviour of frozen result objects: table, CSV, JSON, a short
+``repr``, an HTML view for notebooks and ``.plot()``.
+
+:class:`ResultRepr` gives every result a ``__repr__`` of at most
+:data:`MAX_REPR_LINES` lines (what it is and its key numbers; arrays as
+shape and range, never their values) and a ``_repr_html_`` table with the
+same content; :class:`TableResult` adds the table conversions and
+``plot(ax=None, ...)``, which calls the plotting layer (imported lazily).
+"""
 
 from __future__ import annotations
 
 import csv
+import dataclasses
+import html
+import importlib
 import io
 import json
 import math
@@ -14,7 +25,11 @@ import numpy as np
 
 from ._io import atomic_write
 
-__all__ = ["TableResult", "format_csv", "jsonable"]
+__all__ = ["MAX_REPR_LINES", "ResultRepr", "TableResult", "format_csv", "format_value",
+           "jsonable"]
+
+#: The most lines a result's ``repr`` has.
+MAX_REPR_LINES = 15
 
 
 def jsonable(value: Any) -> Any:
@@ -61,12 +76,151 @@ def _fmt(v: Any) -> str:
     return str(v)
 
 
-class TableResult:
+def format_value(v: Any, *, width: int = 96) -> str:
+    """A short text for one value in a ``repr``: numbers with 6 significant
+    digits, arrays as shape and range, long texts cut at *width* characters."""
+    if isinstance(v, (bool, np.bool_)):
+        return str(bool(v))
+    if isinstance(v, (int, np.integer)):
+        return str(int(v))
+    if isinstance(v, (float, np.floating)):
+        return f"{float(v):.6g}"
+    if isinstance(v, np.ndarray):
+        return _format_array(v)
+    if isinstance(v, str):
+        text = v
+    elif isinstance(v, (list, tuple)) and len(v) > 6:
+        text = f"{type(v).__name__} of {len(v)}"
+    else:
+        text = repr(v) if isinstance(v, (list, tuple, type(None))) else _short_object(v)
+    text = " ".join(text.split())
+    return text if len(text) <= width else text[: width - 1] + "…"
+
+
+def _format_array(a: np.ndarray) -> str:
+    if a.ndim == 0:
+        return format_value(a.item())
+    if a.size == 0:
+        return f"array{a.shape} (empty)"
+    if a.ndim == 1 and a.size <= 4:
+        body = ", ".join(format_value(x) for x in a.tolist())
+        return f"[{body}]"
+    if np.issubdtype(a.dtype, np.number) and not np.issubdtype(a.dtype, np.complexfloating):
+        finite = a[np.isfinite(a)] if np.issubdtype(a.dtype, np.floating) else a
+        span = (f"{format_value(finite.min())} … {format_value(finite.max())}"
+                if finite.size else "no finite values")
+        return f"{a.size} values, {span}" if a.ndim == 1 else f"array{a.shape}, {span}"
+    return f"array{a.shape} of {a.dtype}"
+
+
+def _short_object(v: Any) -> str:
+    if isinstance(v, np.generic):
+        return format_value(v.item())
+    r = repr(v)
+    return r if "\n" not in r else type(v).__name__
+
+
+class ResultRepr:
+    """Mixin: a short ``repr`` and an HTML table for notebooks.
+
+    The lines are :meth:`_repr_items` — by default the public dataclass
+    fields shown in ``repr`` — after a title from :meth:`_repr_title`.
+    Subclasses override either to show their key numbers. A dataclass
+    subclass keeps this ``__repr__`` (the decorator does not replace a
+    ``__repr__`` the class body already has, which :meth:`__init_subclass__`
+    provides).
+    """
+
+    __slots__ = ()
+
+    def __init_subclass__(cls, **kwargs: Any) -> None:
+        super().__init_subclass__(**kwargs)
+        if "__repr__" not in cls.__dict__:
+            cls.__repr__ = ResultRepr.__repr__  # type: ignore[method-assign]
+
+    def _repr_title(self) -> str:
+        return ""
+
+    def _repr_items(self) -> list[tuple[str, Any]]:
+        if not dataclasses.is_dataclass(self):
+            return []
+        return [(f.name, getattr(self, f.name)) for f in dataclasses.fields(self)
+                if f.repr and not f.name.startswith("_")]
+
+    def _repr_lines(self) -> tuple[str, list[tuple[str, str]]]:
+        title = type(self).__name__
+        extra = self._repr_title()
+        if extra:
+            title = f"{title}: {extra}"
+        items = [(k, format_value(v)) for k, v in self._repr_items()]
+        room = MAX_REPR_LINES - 1
+        if len(items) > room:
+            hidden = len(items) - room + 1
+            items = [*items[: room - 1], ("…", f"{hidden} more")]
+        return title, items
+
+    def __repr__(self) -> str:
+        title, items = self._repr_lines()
+        if not items:
+            return f"<{title}>"
+        w = max(len(k) for k, _ in items)
+        return "\n".join([f"<{title}>", *(f"  {k:<{w}} : {v}" for k, v in items)])
+
+    def _repr_html_(self) -> str:
+        title, items = self._repr_lines()
+        rows = "".join(f"<tr><th style='text-align:left'>{html.escape(k)}</th>"
+                       f"<td style='text-align:left'>{html.escape(v)}</td></tr>"
+                       for k, v in items)
+        return (f"<div class='softbond-result'><strong>{html.escape(title)}</strong>"
+                f"<table>{rows}</table></div>")
+
+
+class Plottable:
+    """Mixin: ``plot(ax=None, **kwargs)`` through a function of
+    :mod:`softbond.plotting` named by the class attribute ``_plot_function``."""
+
+    __slots__ = ()
+    _plot_function: str = ""
+
+    def plot(self, ax=None, **kwargs: Any):
+        """Plot this result; returns the matplotlib Figure.
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes or sequence of Axes, optional
+            Where to draw (a new figure if omitted).
+        **kwargs
+            Passed to the plotting function (see :mod:`softbond.plotting`).
+        """
+        if not self._plot_function:
+            from .errors import SoftbondError
+
+            raise SoftbondError(f"{type(self).__name__} has no plot")
+        plotting = importlib.import_module("softbond.plotting")
+        return getattr(plotting, self._plot_function)(self, ax=ax, **kwargs)
+
+
+def require_pandas():
+    """Import pandas, or raise :class:`~softbond.errors.OptionalDependencyError`
+    naming the extra that installs it."""
+    try:
+        import pandas as pd
+    except ImportError as exc:
+        from .errors import OptionalDependencyError
+
+        raise OptionalDependencyError(
+            "this needs pandas, which is optional: pip install 'softbond[pandas]'") from exc
+    return pd
+
+
+class TableResult(ResultRepr, Plottable):
     """Mixin for frozen results that are tables of columns plus metadata.
 
     Subclasses implement :meth:`columns` (ordered name → 1-D array) and
     :meth:`metadata` (JSON-able dict).
     """
+
+    __slots__ = ()
 
     def columns(self) -> dict[str, np.ndarray]:  # pragma: no cover - abstract
         raise NotImplementedError
@@ -79,11 +233,47 @@ class TableResult:
         return {"metadata": jsonable(self.metadata()),
                 "columns": {k: jsonable(np.asarray(v)) for k, v in self.columns().items()}}
 
-    def to_dataframe(self):
-        """The columns as a :class:`pandas.DataFrame` (metadata in ``.attrs``)."""
-        import pandas as pd
+    def si_columns(self, system=None) -> dict[str, np.ndarray]:
+        """:meth:`columns` followed by their SI twins (``t_s``, ``sigma_Pa``,
+        ``V_m_per_s``, ...), from *system* or the result's own ``system``.
 
-        df = pd.DataFrame({k: np.asarray(v) for k, v in self.columns().items()})
+        Parameters
+        ----------
+        system : softbond.PhysicalSystem, optional
+            The physical scales; required unless the result carries them.
+        """
+        system = system if system is not None else getattr(self, "system", None)
+        if system is None:
+            from .errors import ParameterError
+
+            raise ParameterError("units='SI' needs the physical scales: pass system= "
+                                 "(a softbond.PhysicalSystem, e.g. sb.experiment("
+                                 "'gelatin-5pct').system)")
+        return system.with_si_columns(self.columns())
+
+    def to_dataframe(self, units: str = "dimensionless", *, system=None):
+        """The columns as a :class:`pandas.DataFrame` (metadata in ``.attrs``).
+
+        Parameters
+        ----------
+        units : {"dimensionless", "SI"}
+            ``"SI"`` appends the SI twin of each dimensionless column (see
+            :meth:`si_columns`); it needs the physical scales.
+        system : softbond.PhysicalSystem, optional
+            The scales for ``units="SI"``.
+
+        Raises
+        ------
+        OptionalDependencyError
+            If pandas is not installed (``pip install 'softbond[pandas]'``).
+        """
+        if units not in ("dimensionless", "SI"):
+            from .errors import ParameterError
+
+            raise ParameterError(f"units must be 'dimensionless' or 'SI'; got {units!r}")
+        pd = require_pandas()
+        cols = self.si_columns(system) if units == "SI" else self.columns()
+        df = pd.DataFrame({k: np.asarray(v) for k, v in cols.items()})
         df.attrs.update(jsonable(self.metadata()))
         return df
 

@@ -44,6 +44,7 @@ from ._pint import (
     registry,
     to_si,
 )
+from ._results import ResultRepr
 from .errors import DataFileError, ParameterError
 
 __all__ = [
@@ -75,7 +76,7 @@ def _frozen(a: NDArray[np.float64]) -> NDArray[np.float64]:
 
 
 @dataclass(frozen=True)
-class _Dataset:
+class _Dataset(ResultRepr):
     x: NDArray[np.float64]
     sigma: NDArray[np.float64]
     sigma_err: NDArray[np.float64] | None = None
@@ -138,7 +139,9 @@ class _Dataset:
 
     def to_dataframe(self):
         """The points as a :class:`pandas.DataFrame` in SI units."""
-        import pandas as pd
+        from ._results import require_pandas
+
+        pd = require_pandas()
 
         df = pd.DataFrame({k: np.asarray(v) for k, v in self.columns().items()})
         df.attrs.update({"kind": self.kind, "source": self.source, "name": self.name})

@@ -73,7 +73,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import _cohorts
-from ._results import TableResult
+from ._results import ResultRepr, TableResult
 from .errors import ParameterError, SolverError
 from .params import StrongBondParams
 from .steady import steady_state, survival_log
@@ -169,7 +169,7 @@ def _real(value: Any, name: str) -> float:
 # -- results ----------------------------------------------------------------------
 
 @dataclass(frozen=True)
-class AgeSnapshot:
+class AgeSnapshot(ResultRepr):
     """The bond population at one instant, cohort by cohort.
 
     Attributes
@@ -268,6 +268,18 @@ class Simulation(TableResult):
     dt: float
     snapshots: tuple[AgeSnapshot, ...] = ()
     stats: dict[str, Any] = field(default_factory=dict)
+
+    _plot_function = "plot_simulation"
+
+    def _repr_title(self) -> str:
+        return (f"time-dependent run, {len(self.protocol)} segment(s), kappa = "
+                f"{self.kappa:.6g}, {self.t_hat.size} points")
+
+    def _repr_items(self) -> list[tuple[str, Any]]:
+        names = ("t_hat", "sigma_hat", "V_hat", "bonds", "strong_bonds", "protocol",
+                 "initial", "dt", "params")
+        items = [(n, getattr(self, n)) for n in names]
+        return [*items, ("snapshots", f"{len(self.snapshots)} AgeSnapshot(s)")]
 
     @property
     def t_relax(self) -> NDArray[np.float64]:
@@ -1034,6 +1046,12 @@ class HoldSlideSeries(TableResult):
     kappa: float
     params: StrongBondParams
     runs: tuple[Simulation, ...] = ()
+
+    _plot_function = "plot_hold_slide"
+
+    def _repr_title(self) -> str:
+        return (f"slide-hold-slide at V_hat = {self.V_hat:.6g}, {self.hold_t_hat.size} "
+                f"hold(s), kappa = {self.kappa:.6g}")
 
     @property
     def hold_t_relax(self) -> NDArray[np.float64]:

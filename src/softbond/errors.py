@@ -11,6 +11,7 @@ from __future__ import annotations
 __all__ = [
     "ConfigError",
     "DataFileError",
+    "OptionalDependencyError",
     "ParameterError",
     "SoftbondError",
     "SoftbondWarning",
@@ -36,6 +37,11 @@ class DataFileError(SoftbondError, ValueError):
 
 class SolverError(SoftbondError, RuntimeError):
     """A numerical solver cannot go on; the message says why."""
+
+
+class OptionalDependencyError(SoftbondError, ImportError):
+    """An optional package is missing; the message names the extra that
+    installs it (``pip install 'softbond[pandas]'``)."""
 
 
 class SoftbondWarning(UserWarning):

@@ -42,7 +42,7 @@ from ._fastrelax import (
     velocity_grid,
 )
 from ._pint import to_si
-from ._results import jsonable
+from ._results import Plottable, ResultRepr, jsonable
 from .data import RelaxationData, SteadyData
 from .errors import DataFileError, ParameterError, SoftbondError
 from .params import StrongBondParams
@@ -259,7 +259,7 @@ def _parse_bounds(name: str, b: Any) -> tuple[float, float]:
 # -- results -----------------------------------------------------------------------
 
 @dataclass(frozen=True)
-class Posterior:
+class Posterior(ResultRepr):
     """Posterior sample of the free parameters (emcee).
 
     Attributes
@@ -296,6 +296,15 @@ class Posterior:
     message: str
     acceptance: float
 
+    def _repr_title(self) -> str:
+        state = "converged" if self.converged else "NOT converged"
+        return f"emcee posterior, {self.samples.shape[0]} samples, {state}"
+
+    def _repr_items(self) -> list[tuple[str, Any]]:
+        items = [(n, f"{self.median[n]:.6g} (68%: {self.lower[n]:.4g} … {self.upper[n]:.4g})")
+                 for n in self.names]
+        return [*items, ("acceptance", self.acceptance), ("message", self.message)]
+
     def to_dict(self, include_samples: bool = False) -> dict[str, Any]:
         d = {"names": list(self.names), "median": self.median, "lower_16": self.lower,
              "upper_84": self.upper, "autocorr_time": self.autocorr_time,
@@ -308,7 +317,7 @@ class Posterior:
 
 
 @dataclass(frozen=True)
-class FitResult:
+class FitResult(ResultRepr, Plottable):
     """The outcome of :func:`fit` (frozen).
 
     Attributes
@@ -384,6 +393,31 @@ class FitResult:
     posterior: Posterior | None = None
     elapsed: float = 0.0
     notes: tuple[str, ...] = field(default=())
+
+    _plot_function = "plot_fit"
+
+    def _repr_title(self) -> str:
+        state = "success" if self.success else "FAILED"
+        return f"fit of {len(self.free)} parameter(s) to {self.ndata} points, {state}"
+
+    def _repr_items(self) -> list[tuple[str, Any]]:
+        items: list[tuple[str, Any]] = []
+        for n in (*self.free, *self.derived):
+            v, e = self.values[n], self.stderr.get(n, math.nan)
+            unit = _UNITS.get(n, ("", ""))[1]
+            text = f"{v:.6g} ± {e:.2g}" if math.isfinite(e) else f"{v:.6g}"
+            text = f"{text} {unit}".rstrip()
+            if n in self.flags:
+                text += " (not identifiable)"
+            elif n in self.derived:
+                text += " (derived)"
+            items.append((n, text))
+        items += [("redchi", self.redchi), ("starts", f"{self.n_best} of {self.n_starts} "
+                                                      "reached the best chi-square"),
+                  ("message", self.message)]
+        if self.posterior is not None:
+            items.append(("posterior", "emcee sample (.posterior)"))
+        return items
 
     # -- convenience ---------------------------------------------------------
     @property
@@ -462,7 +496,9 @@ class FitResult:
 
     def to_dataframe(self):
         """Parameter table (one row per parameter) as a :class:`pandas.DataFrame`."""
-        import pandas as pd
+        from ._results import require_pandas
+
+        pd = require_pandas()
 
         rows = []
         for n in (*self.free, *self.fixed, *self.derived):

@@ -20,6 +20,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
+from ._results import ResultRepr
 from .params import PAPER_GAMMA_HAT, StrongBondParams
 from .relaxation import RelaxationResult, relax
 
@@ -31,7 +32,7 @@ T_END = 25.0
 
 
 @dataclass(frozen=True)
-class PaperFigure:
+class PaperFigure(ResultRepr):
     """One of the paper's Figs 1-6: its curves, the claim and the verdict.
 
     Attributes
@@ -234,7 +235,7 @@ def report_markdown(figures: list[PaperFigure], gamma_hat: float = PAPER_GAMMA_H
 
 
 @dataclass(frozen=True)
-class GelatinFigure:
+class GelatinFigure(ResultRepr):
     """The paper's Fig 7: gelatin 5% on glass relaxing after a stop, in SI.
 
     Attributes

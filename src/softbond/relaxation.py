@@ -438,6 +438,11 @@ class RelaxationResult(TableResult):
     law: FrictionLaw = field(repr=False, compare=False)
     _path: _Path = field(repr=False, compare=False)
 
+    _plot_function = "plot_relaxation"
+
+    def _repr_title(self) -> str:
+        return f"quasi-steady relaxation from V0_hat = {self.V0_hat:.6g}, {self.event}"
+
     @functools.cached_property
     def _state(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         return self.law.state(self.V_hat)

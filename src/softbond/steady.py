@@ -36,7 +36,7 @@ import numba
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ._results import TableResult
+from ._results import ResultRepr, TableResult
 from .errors import ParameterError
 from .params import StrongBondParams
 from .special import scaled_log_scalar
@@ -521,6 +521,11 @@ class SteadyState(TableResult):
     params: StrongBondParams
     method: str = "closed"
 
+    _plot_function = "plot_steady"
+
+    def _repr_title(self) -> str:
+        return f"steady sliding at {np.size(self.V_hat)} velocities"
+
     @property
     def zero_velocity_slope(self) -> float:
         """c = lim σ̂0/V̂ as V̂ → 0, dimensionless."""
@@ -647,7 +652,7 @@ def steady_state(V_hat: ArrayLike, params: StrongBondParams | None = None, *,
 
 
 @dataclass(frozen=True)
-class StressExtremum:
+class StressExtremum(ResultRepr):
     """A local extremum of σ̂0(V̂).
 
     Attributes

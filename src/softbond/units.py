@@ -39,6 +39,7 @@ from typing import Any
 import numpy as np
 
 from ._pint import DIMENSIONS, registry, to_si
+from ._results import ResultRepr
 from .errors import ParameterError, SoftbondWarning
 from .params import StrongBondParams, preset
 
@@ -637,7 +638,7 @@ class PhysicalSystem:
 
 
 @dataclass(frozen=True, slots=True)
-class ConsistencyCheck:
+class ConsistencyCheck(ResultRepr):
     """One comparison of a given value with the value molecular parameters imply.
 
     Attributes
@@ -695,11 +696,21 @@ class ConsistencyCheck:
 
 
 @dataclass(frozen=True, slots=True)
-class ConsistencyReport:
+class ConsistencyReport(ResultRepr):
     """All checks made by :meth:`PhysicalSystem.consistency`."""
 
     checks: tuple[ConsistencyCheck, ...] = ()
     rtol: float = 0.1
+
+    def _repr_title(self) -> str:
+        if not self.checks:
+            return "nothing to check"
+        bad = len(self.mismatches)
+        return f"{len(self.checks)} check(s), {bad} mismatch(es), rtol = {self.rtol:g}"
+
+    def _repr_items(self) -> list[tuple[str, Any]]:
+        return [(c.quantity, f"implied/given = {c.ratio:.4g} "
+                             f"({'consistent' if c.ok else 'MISMATCH'})") for c in self.checks]
 
     @property
     def mismatches(self) -> tuple[ConsistencyCheck, ...]:
