@@ -62,7 +62,7 @@ def run(args: argparse.Namespace) -> int:
     if args.plot:
         from ..plotting import plot_relaxation
 
-        _common.save_figure(plot_relaxation(result), args.plot)
+        _common.save_figure(plot_relaxation(result, system=system), args.plot)
     if system is not None and system.K_b is not None:
         from .._results import format_csv
 

@@ -58,7 +58,7 @@ def run(args: argparse.Namespace) -> int:
     if args.plot:
         from ..plotting import plot_steady
 
-        _common.save_figure(plot_steady(result), args.plot)
+        _common.save_figure(plot_steady(result, system=system), args.plot)
     if system is None:
         _common.emit_csv(result, args.out)
     else:

@@ -4,10 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._common import new_figure
+from ._common import figure_axes
 
 
-def plot_simulation(sim, *, time: str = "t_hat", quasi_steady=None, title: str | None = None):
+def plot_simulation(sim, *, time: str = "t_hat", quasi_steady=None, title: str | None = None,
+                    ax=None):
     """Stress, base velocity and bond fractions against time.
 
     Parameters
@@ -20,6 +21,9 @@ def plot_simulation(sim, *, time: str = "t_hat", quasi_steady=None, title: str |
         A quasi-steady relaxation (:func:`softbond.relax`) to overlay; it is
         drawn from the start of the last hold, on the relaxation time.
     title : str, optional
+        Figure title.
+    ax : sequence of matplotlib Axes, optional
+        Where to draw (three Axes: stress, velocities, bond fractions); default a new figure.
 
     Returns
     -------
@@ -29,7 +33,8 @@ def plot_simulation(sim, *, time: str = "t_hat", quasi_steady=None, title: str |
         raise ValueError(f"time must be 't_hat' or 't_relax'; got {time!r}")
     t = sim.t_hat if time == "t_hat" else sim.t_relax
     xlabel = r"time $\hat t = t/\tau_w$" if time == "t_hat" else r"time $\kappa\hat t = t/t^*$"
-    fig, axes = new_figure(1, 3, width=7.0, height=2.4, sharex=True)
+    fig, axes = figure_axes(ax, 1, 3, what="plot_simulation", width=7.0, height=2.4,
+                            sharex=True)
     ax0, ax1, ax2 = axes[:, 0]
     ax0.plot(t, sim.sigma_hat, "k-", lw=1.4, label="time-dependent")
     if quasi_steady is not None:
@@ -63,7 +68,7 @@ def plot_simulation(sim, *, time: str = "t_hat", quasi_steady=None, title: str |
     return fig
 
 
-def plot_snapshots(sim, *, title: str | None = None):
+def plot_snapshots(sim, *, title: str | None = None, ax=None):
     """Bond age distributions of a simulation's snapshots.
 
     Top: the age density n̂(â) ≈ bonds/width of each snapshot (log scale),
@@ -75,6 +80,9 @@ def plot_snapshots(sim, *, title: str | None = None):
     sim : softbond.Simulation
         From :func:`softbond.simulate` with ``snapshot_times``.
     title : str, optional
+        Figure title.
+    ax : sequence of matplotlib Axes, optional
+        Where to draw (two Axes: age density and stretch); default a new figure.
 
     Returns
     -------
@@ -82,7 +90,8 @@ def plot_snapshots(sim, *, title: str | None = None):
     """
     if not sim.snapshots:
         raise ValueError("the simulation has no snapshots (give snapshot_times)")
-    fig, axes = new_figure(1, 2, width=6.0, height=2.6, sharex=True)
+    fig, axes = figure_axes(ax, 1, 2, what="plot_snapshots", width=6.0, height=2.6,
+                            sharex=True)
     ax0, ax1 = axes[:, 0]
     for i, sn in enumerate(sim.snapshots):
         keep = sn.bonds > 0
@@ -104,7 +113,7 @@ def plot_snapshots(sim, *, title: str | None = None):
     return fig
 
 
-def plot_hold_slide(series, *, title: str | None = None):
+def plot_hold_slide(series, *, title: str | None = None, ax=None):
     """Static friction against hold time: the re-slide peak, and the peak
     minus the steady stress, on a logarithmic time axis.
 
@@ -113,12 +122,15 @@ def plot_hold_slide(series, *, title: str | None = None):
     series : softbond.HoldSlideSeries
         From :func:`softbond.slide_hold_slide`.
     title : str, optional
+        Figure title.
+    ax : sequence of matplotlib Axes, optional
+        Where to draw (two Axes: peak and peak minus steady); default a new figure.
 
     Returns
     -------
     matplotlib.figure.Figure
     """
-    fig, axes = new_figure(2)
+    fig, axes = figure_axes(ax, 2, what="plot_hold_slide")
     ax0, ax1 = axes[0]
     th = np.asarray(series.hold_t_hat)
     ax0.semilogx(th, series.peak_sigma_hat, "ko-", lw=1.4, label="peak on re-sliding")

@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._common import new_figure
+from ._common import figure_axes
 
 
-def plot_fit(result, *, log_time: bool = False, title: str | None = None):
+def plot_fit(result, *, log_time: bool = False, title: str | None = None, ax=None):
     """Data, fitted model and residuals of every dataset of a fit.
 
     Parameters
@@ -19,6 +19,9 @@ def plot_fit(result, *, log_time: bool = False, title: str | None = None):
         always drawn against log velocity).
     title : str, optional
         Figure title (default: the reduced χ² and the free parameters).
+    ax : matplotlib.axes.Axes or sequence of them, optional
+        Where to draw: 2 n Axes for n datasets: the stress row, then the residual row.
+        Default: a new figure.
 
     Returns
     -------
@@ -28,8 +31,9 @@ def plot_fit(result, *, log_time: bool = False, title: str | None = None):
         below.
     """
     n = len(result.datasets)
-    fig, axes = new_figure(n, 2, width=5.0, height=2.6, sharex="col",
-                           gridspec_kw={"height_ratios": [3, 1.3]})
+    own = ax is None
+    fig, axes = figure_axes(ax, n, 2, what="plot_fit", width=5.0, height=2.6, sharex="col",
+                            gridspec_kw={"height_ratios": [3, 1.3]})
     for i, d in enumerate(result.datasets):
         ax, axr = axes[0][i], axes[1][i]
         x = np.asarray(d["x"], dtype=float)
@@ -72,6 +76,8 @@ def plot_fit(result, *, log_time: bool = False, title: str | None = None):
         ax.legend(frameon=False)
         ax.grid(True, which="both", alpha=0.25)
         axr.grid(True, which="both", alpha=0.25)
+    if not own and title is None:
+        return fig
     fig.suptitle(title or (f"fit of {', '.join(result.free)}: reduced "
                            rf"$\chi^2$ = {result.redchi:.4g}"))
     return fig

@@ -6,7 +6,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from ._common import new_figure
+from ._common import figure_axes
 
 _STYLES = ("k-", "C3-", "C2-", "C0-", "C1-", "C4-")
 
@@ -14,7 +14,8 @@ _STYLES = ("k-", "C3-", "C2-", "C0-", "C1-", "C4-")
 def plot_relaxation(results, labels: Sequence[str] | None = None, *, title: str | None = None,
                     time_label: str = r"time since stop $\hat t = t/t^*$",
                     stress_label: str = r"stress $\hat\sigma_c = \sigma_c/\sigma^*$",
-                    time_scale: float = 1.0, stress_scale: float = 1.0):
+                    time_scale: float = 1.0, stress_scale: float = 1.0, ax=None,
+                    system=None):
     """Relaxation curves on a linear-time and a log-time panel.
 
     Parameters
@@ -30,6 +31,11 @@ def plot_relaxation(results, labels: Sequence[str] | None = None, *, title: str 
     time_scale, stress_scale : float
         Factors applied to t̂ and σ̂c before plotting (t* in s and σ* in Pa,
         say, or their multiples).
+    ax : matplotlib.axes.Axes or sequence of them, optional
+        Where to draw (two Axes: linear and log time); default a new figure.
+    system : softbond.PhysicalSystem, optional
+        Physical scales: time in s and stress in Pa (sets the scales and
+        labels unless given).
 
     Returns
     -------
@@ -39,7 +45,11 @@ def plot_relaxation(results, labels: Sequence[str] | None = None, *, title: str 
         results = [results]
     labels = list(labels) if labels is not None else [
         rf"$\hat V_0$ = {r.V0_hat:g}" for r in results]
-    fig, axes = new_figure(2)
+    if system is not None and system.K_b is not None:
+        if time_scale == 1.0 and stress_scale == 1.0:
+            time_scale, stress_scale = system.t_star, system.sigma_star
+            time_label, stress_label = "time since stop $t$ (s)", r"stress $\sigma_c$ (Pa)"
+    fig, axes = figure_axes(ax, 2, what="plot_relaxation")
     lin, log = axes[0]
     for i, (r, lab) in enumerate(zip(results, labels, strict=True)):
         style = _STYLES[i % len(_STYLES)]

@@ -6,7 +6,7 @@ from collections.abc import Mapping
 
 import numpy as np
 
-from ._common import new_figure
+from ._common import figure_axes
 
 
 def _edges(values: np.ndarray, log: bool) -> np.ndarray:
@@ -32,7 +32,7 @@ def _is_log(coord) -> bool:
 
 def plot_sweep_map(ds, variable: str, x: str, y: str, *,
                    select: Mapping[str, float] | None = None, log_color: bool | None = None,
-                   title: str | None = None):
+                   title: str | None = None, ax=None):
     """Heat map of ``ds[variable]`` over dimensions *x* and *y*.
 
     Parameters
@@ -51,6 +51,8 @@ def plot_sweep_map(ds, variable: str, x: str, y: str, *,
         span more than two decades.
     title : str, optional
         Figure title (default: the variable and the fixed coordinates).
+    ax : matplotlib.axes.Axes or sequence of them, optional
+        Where to draw (one Axes); default a new figure.
 
     Returns
     -------
@@ -76,7 +78,7 @@ def plot_sweep_map(ds, variable: str, x: str, y: str, *,
     xs, ys = np.asarray(ds[x].values, float), np.asarray(ds[y].values, float)
     xlog, ylog = _is_log(ds[x]), _is_log(ds[y])
     vals = np.asarray(da.values)
-    fig, axes = new_figure(1, width=6.4, height=4.8)
+    fig, axes = figure_axes(ax, 1, what="plot_sweep_map", width=6.4, height=4.8)
     ax = axes[0][0]
     xe, ye = _edges(xs, xlog), _edges(ys, ylog)
     if "flag_meanings" in ds[variable].attrs:  # event, reslide_event, interior_peak
