@@ -160,9 +160,10 @@ class RelaxationData(_Dataset):
         Shear stress, Pa.
     sigma_err : ndarray or None
         Standard uncertainty of the stress, Pa, > 0; None if not given.
-    V0 : float or None
-        Pull velocity before the stop, m/s, > 0; None if not known (give it
-        to the fit then).
+    V0 : float, str or None
+        Pull velocity before the stop, m/s, > 0 (a string with a unit such
+        as ``"0.37 mm/s"`` or a pint Quantity is converted); None if not
+        known (give it to the fit then).
     source : str
         File the data came from (used in messages).
     name : str
@@ -183,7 +184,8 @@ class RelaxationData(_Dataset):
             raise DataFileError(f"{self.source}: point {i + 2}: time {t[i + 1]!r} s is not "
                                 f"greater than the previous {t[i]!r} s (time must increase)")
         if self.V0 is not None:
-            v0 = float(self.V0)
+            # a string with a unit ("0.37 mm/s"), a pint Quantity or m/s
+            v0 = to_si(self.V0, "velocity", f"{self.source}: V0")
             if not (math.isfinite(v0) and v0 > 0):
                 raise DataFileError(f"{self.source}: V0 (pull velocity before the stop) must "
                                     f"be finite and > 0 m/s; got {self.V0!r}")

@@ -366,7 +366,7 @@ def _node_derivative(t, y, segment):
 def quasi_steady_validity(V_hat: ArrayLike, dV_dt_hat: ArrayLike,
                           params: StrongBondParams | None = None, *,
                           n_age: int = 400) -> NDArray[np.float64]:
-    """Eq 5's ratio |∂n/∂t| / |∂n/∂t_a| for a population at the steady
+    """Eq 5's ratio ``|∂n/∂t| / |∂n/∂t_a|`` for a population at the steady
     distribution of a changing velocity.
 
     If the bonds follow :math:`\\hat n = \\hat n_{ss}(\\hat a; \\hat V_c(\\hat t))`
