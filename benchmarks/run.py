@@ -52,9 +52,24 @@ def _load(path: Path):
 
 
 def main(argv: list[str]) -> int:
+    import argparse
+
     here = Path(__file__).parent
-    wanted = set(argv)
     files = sorted(here.glob("bench_*.py"))
+    names = [f.stem.removeprefix("bench_") for f in files]
+    parser = argparse.ArgumentParser(
+        prog="python benchmarks/run.py",
+        description="Median wall times of softbond's benchmark cases, each with the ratio "
+                    "against its reference measured in the same run (nothing is asserted).")
+    parser.add_argument("names", nargs="*", metavar="NAME",
+                        help=f"benchmark files to run, without bench_ ({', '.join(names)}); "
+                             "default all")
+    args = parser.parse_args(argv)
+    unknown = sorted(set(args.names) - set(names))
+    if unknown:
+        parser.error(f"unknown benchmark(s): {', '.join(unknown)}; choose from "
+                     f"{', '.join(names)}")
+    wanted = set(args.names)
     print(f"{'case':44s} {'softbond':>11s} {'reference':>11s} {'ratio':>8s}  reference / note")
     for f in files:
         if wanted and f.stem.removeprefix("bench_") not in wanted:

@@ -5,8 +5,8 @@ interfacial bonds that form weak and turn strong with age. See the README
 for a tour; every quantity is dimensionless unless its name says otherwise.
 """
 
-from __future__ import annotations
-
+# (no "from __future__ import annotations" here: it would put the name
+# "annotations" into dir(softbond))
 from .config import dumps_config, load_config, loads_config
 from .dynamics import (
     AgeSnapshot,

@@ -354,13 +354,23 @@ def load_config(path: str | os.PathLike[str]) -> Experiment:
     return read_spec(path).build()
 
 
+def _round15(value: float) -> float:
+    """*value* to 15 significant digits: a product such as V0 = V̂0 V* is
+    written 0.00037, not 0.00037000000000000005 (a relative change below
+    5e-16, far inside every tolerance of the model)."""
+    v = float(value)
+    return float(f"{v:.15g}") if math.isfinite(v) else v
+
+
 def _q(value: float, unit: str) -> str:
-    return f"\"{value!r} {unit}\"" if unit else repr(value)
+    v = _round15(value)
+    return f"\"{v!r} {unit}\"" if unit else repr(v)
 
 
 def dumps_config(exp: Experiment) -> str:
     """A parameter file (TOML) that :func:`loads_config` reads back into the
-    same experiment; values written in SI with 17 significant digits."""
+    same experiment; values written in SI with 15 significant digits
+    (no floating-point noise such as 0.00037000000000000005)."""
     lines = ["# softbond parameter file (values in SI; any unit pint knows is accepted)"]
     if exp.note:
         lines.append(f"description = {_toml_str(exp.note)}")
@@ -396,7 +406,7 @@ def dumps_config(exp: Experiment) -> str:
 def _toml_float(v: float) -> str:
     if math.isinf(v):
         return "inf" if v > 0 else "-inf"
-    return repr(float(v))
+    return repr(_round15(v))
 
 
 def _toml_str(s: str) -> str:

@@ -777,7 +777,8 @@ def simulate(protocol: Sequence[Segment] | Segment, params: StrongBondParams | N
              prune_tol: float = 1e-17, max_stretch_step: float = 0.5,
              snapshot_times: Iterable[float] = (), max_steps: int = 5_000_000,
              max_cohorts: int = 200_000,
-             callback: Callable[[float, float], None] | None = None) -> Simulation:
+             callback: Callable[[float, float], None] | None = None,
+             progress: bool = False) -> Simulation:
     """Integrate the time-dependent strong bond model (Eq 3) through a protocol.
 
     Parameters
@@ -818,6 +819,8 @@ def simulate(protocol: Sequence[Segment] | Segment, params: StrongBondParams | N
         the accuracy is then no longer O(dt²)).
     callback : callable, optional
         ``callback(t_hat, t_end)`` after every step (progress bars).
+    progress : bool
+        Show a progress bar (simulated time, τ_w) on stderr.
 
     Returns
     -------
@@ -830,6 +833,15 @@ def simulate(protocol: Sequence[Segment] | Segment, params: StrongBondParams | N
     SolverError
         If a step cannot be solved (the message says where and why).
     """
+    if progress:  # a bar on stderr, moved by the solver's callback
+        from ._progress import progress_callback
+
+        with progress_callback(None, unit="tau_w", desc="simulate", chain=callback) as cb:
+            return simulate(protocol, params, kappa=kappa, initial=initial,
+                            initial_V_hat=initial_V_hat, dt=dt, max_step=max_step,
+                            min_step=min_step, prune_tol=prune_tol,
+                            max_stretch_step=max_stretch_step, snapshot_times=snapshot_times,
+                            max_steps=max_steps, max_cohorts=max_cohorts, callback=cb)
     p = _check_params(params)
     segs = (protocol,) if isinstance(protocol, Segment) else tuple(protocol)
     if not segs or not all(isinstance(s, Segment) for s in segs):
@@ -1077,7 +1089,7 @@ def slide_hold_slide(V_hat: float, hold_times: ArrayLike,
                      reslide_duration: float | None = None, dt: float = DEFAULT_DT,
                      keep_runs: bool = False,
                      callback: Callable[[float, float], None] | None = None,
-                     **solver_options: Any) -> HoldSlideSeries:
+                     progress: bool = False, **solver_options: Any) -> HoldSlideSeries:
     """Static friction against waiting time: slide, hold, re-slide.
 
     For each hold time t_h: steady sliding at V̂ (the initial state), a hold
@@ -1104,6 +1116,8 @@ def slide_hold_slide(V_hat: float, hold_times: ArrayLike,
         Keep every :class:`Simulation` in ``runs``.
     callback : callable, optional
         ``callback(done, total)`` with the summed simulated time.
+    progress : bool
+        Show a progress bar (summed simulated time, τ_w) on stderr.
     **solver_options
         Passed to :func:`simulate`.
 
@@ -1111,6 +1125,14 @@ def slide_hold_slide(V_hat: float, hold_times: ArrayLike,
     -------
     HoldSlideSeries
     """
+    if progress:
+        from ._progress import progress_callback
+
+        with progress_callback(None, unit="tau_w", desc="slide-hold-slide",
+                               chain=callback) as cb:
+            return slide_hold_slide(V_hat, hold_times, params, kappa=kappa,
+                                    reslide_duration=reslide_duration, dt=dt,
+                                    keep_runs=keep_runs, callback=cb, **solver_options)
     p = _check_params(params)
     V = _positive(V_hat, "V_hat (sliding velocity)")
     kappa = _positive(kappa, "kappa (block-to-bond stiffness ratio K_b/(M N0))")

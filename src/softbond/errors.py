@@ -16,6 +16,7 @@ __all__ = [
     "SoftbondError",
     "SoftbondWarning",
     "SolverError",
+    "warn",
 ]
 
 
@@ -47,3 +48,18 @@ class OptionalDependencyError(SoftbondError, ImportError):
 class SoftbondWarning(UserWarning):
     """A result or input that is legal but questionable (for example molecular
     parameters that do not give the fitted scales); never raised, only warned."""
+
+
+def warn(message: str, category: type[Warning] = SoftbondWarning) -> None:
+    """Issue a warning that points at the first line outside softbond (the
+    caller's), however deep in the package it was raised."""
+    import os
+    import sys
+    import warnings
+
+    package = os.path.dirname(os.path.abspath(__file__)) + os.sep
+    level, frame = 2, sys._getframe(1)
+    while frame is not None and os.path.abspath(frame.f_code.co_filename).startswith(package):
+        frame = frame.f_back
+        level += 1
+    warnings.warn(category(message), stacklevel=level)

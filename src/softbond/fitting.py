@@ -795,7 +795,7 @@ def fit(data: Any, free: Sequence[str] | str, *, params: StrongBondParams | None
         Sampler settings (walkers default max(4 n_free, 16); burn-in default
         3 × the longest autocorrelation time).
     progress : bool
-        Show emcee's tqdm progress bar on stderr.
+        Show progress bars on stderr: the local fits, and emcee's sampling.
     engine : {"fast", "exact"}
         Relaxation solver (see :func:`model_stress`).
 
@@ -930,7 +930,8 @@ def fit(data: Any, free: Sequence[str] | str, *, params: StrongBondParams | None
     # multi-start: screen, then local fits from the initial point and the best screened
     rng = np.random.default_rng(seed)
     per_fit = max_nfev if max_nfev is not None else 100 * (k + 1)
-    best, costs = _search(obj, x0, lo, hi, space, n_starts, n_screen, spread, rng, per_fit)
+    best, costs = _search(obj, x0, lo, hi, space, n_starts, n_screen, spread, rng, per_fit,
+                          progress)
     th, active = best.x, best.active_mask
     chisqr = float(costs.min())
     n_best = int(np.sum(costs <= chisqr * (1 + 1e-3) + 1e-300))
@@ -1030,7 +1031,7 @@ def fit(data: Any, free: Sequence[str] | str, *, params: StrongBondParams | None
 
 
 def _search(obj: _Objective, x0, lo, hi, space: _Space, n_starts: int, n_screen: int | None,
-            spread: float, rng, per_fit: int):
+            spread: float, rng, per_fit: int, progress: bool = False):
     """Multi-start local least squares; returns (best local fit, χ² of each local fit).
 
     Screens Latin-hypercube points by one evaluation each, then runs local fits from
@@ -1066,16 +1067,23 @@ def _search(obj: _Objective, x0, lo, hi, space: _Space, n_starts: int, n_screen:
     # every start to a coarse tolerance; then only the best is polished
     coarse = 1e-4 if len(starts) > 1 else 1e-8
     fits = []
-    for s0 in starts:
-        r = least_squares(obj, np.clip(s0, lo, hi), bounds=(lo, hi), method="trf",
-                          jac="2-point", x_scale="jac", max_nfev=per_fit, ftol=coarse,
-                          xtol=coarse, gtol=coarse)
-        fits.append(r)
-    chi = np.array([2 * f.cost for f in fits])
-    best = fits[int(np.argmin(chi))]
+    from ._progress import progress_bar
+
+    with progress_bar(len(starts) + (len(starts) > 1), unit="local fit", desc="fit",
+                      enabled=progress) as bar:
+        for s0 in starts:
+            r = least_squares(obj, np.clip(s0, lo, hi), bounds=(lo, hi), method="trf",
+                              jac="2-point", x_scale="jac", max_nfev=per_fit, ftol=coarse,
+                              xtol=coarse, gtol=coarse)
+            fits.append(r)
+            bar.update(1)
+        chi = np.array([2 * f.cost for f in fits])
+        best = fits[int(np.argmin(chi))]
+        if len(starts) > 1:
+            best = least_squares(obj, best.x, bounds=(lo, hi), method="trf", jac="2-point",
+                                 x_scale="jac", max_nfev=per_fit)
+            bar.update(1)
     if len(starts) > 1:
-        best = least_squares(obj, best.x, bounds=(lo, hi), method="trf", jac="2-point",
-                             x_scale="jac", max_nfev=per_fit)
         chi = np.append(chi, 2 * best.cost)
         chi[int(np.argmin(chi[:-1]))] = chi[-1]
         chi = chi[:-1]

@@ -31,7 +31,6 @@ from __future__ import annotations
 
 import math
 import numbers
-import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass, field, fields
 from typing import Any
@@ -40,7 +39,8 @@ import numpy as np
 
 from ._pint import DIMENSIONS, registry, to_si
 from ._results import ResultRepr
-from .errors import ParameterError, SoftbondWarning
+from .errors import ParameterError
+from .errors import warn as warn_at_caller
 from .params import StrongBondParams, preset
 
 __all__ = [
@@ -633,7 +633,7 @@ class PhysicalSystem:
         report = ConsistencyReport(checks=tuple(checks), rtol=rtol)
         if warn:
             for c in report.mismatches:
-                warnings.warn(SoftbondWarning(c.message), stacklevel=2)
+                warn_at_caller(c.message)  # a SoftbondWarning at the caller's line
         return report
 
 

@@ -57,7 +57,8 @@ def register(sub) -> None:
                    help="MCMC walkers (default max(4 x free, 16))")
     m.add_argument("--corner", metavar="FILE.png", default=None,
                    help="corner plot of the posterior (with --mcmc)")
-    m.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+    m.add_argument("--quiet", "--no-progress", dest="no_progress", action="store_true",
+                   help="no progress bar on stderr")
     _common.add_param_flags(p)
     p.set_defaults(func=run)
 

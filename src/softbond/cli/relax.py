@@ -25,8 +25,9 @@ def register(sub) -> None:
                    help="pulling velocity before the stop: V0/V* (dimensionless, > 0), or a "
                         "velocity with a unit ('0.37 mm/s') when physical scales are known; "
                         "default: the preset's or parameter file's V0")
-    p.add_argument("--t-end", type=_common.real, default=None, metavar="T",
-                   help="last output time t/t* (default max(50, 10c))")
+    p.add_argument("--t-end", default=None, metavar="T",
+                   help="last output time: t/t* (dimensionless), or a time with a unit "
+                        "('60 s') when physical scales are known; default max(50, 10c)")
     p.add_argument("--n", type=_common.positive_int, default=1000, metavar="N",
                    help="number of output times (default 1000)")
     _common.add_param_flags(p)
@@ -53,12 +54,30 @@ def _v0_hat(text: str | None, system, default: float | None) -> float:
     return float(system.velocity_to_hat(to_si(text, "velocity", "--v0")))
 
 
+def _t_end_hat(text: str | None, system) -> float | None:
+    from .._pint import to_si
+    from ..errors import ParameterError
+
+    if text is None:
+        return None
+    try:
+        return _common.real(text)
+    except argparse.ArgumentTypeError as exc:
+        if "NaN" in str(exc):
+            raise ParameterError(f"--t-end: {exc}") from None
+    if system is None or system.K_b is None:
+        raise ParameterError(f"--t-end {text!r}: a time with a unit needs physical scales "
+                             "with K_b (--params FILE, --preset gelatin-5pct, or --sigma-star, "
+                             "--v-star and --k-b)")
+    return float(system.time_to_hat(to_si(text, "time", "--t-end")))
+
+
 def run(args: argparse.Namespace) -> int:
     params, system, v0_default = _common.model_from_args(args)
     _common.check_output_path(args.out)
     _common.check_plot_path(args.plot)
     v0 = _v0_hat(args.v0, system, v0_default)
-    result = relax(v0, params, t_end=args.t_end, n=max(args.n, 2))
+    result = relax(v0, params, t_end=_t_end_hat(args.t_end, system), n=max(args.n, 2))
     if args.plot:
         from ..plotting import plot_relaxation
 

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import sys
 
 from ..dynamics import simulate, slide_hold_slide
 from ..errors import ParameterError
@@ -39,7 +38,8 @@ def register(sub) -> None:
                         "bonds,width,density,strong,strong_share (needs --snapshot-times)")
     p.add_argument("--snapshot-plot", default=None, metavar="FILE.png",
                    help="plot the age distributions (needs --snapshot-times)")
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--quiet", "--no-progress", dest="quiet", action="store_true",
+                   help="no progress bar on stderr")
     _common.add_output_flags(p)
     p.set_defaults(func=run)
 
@@ -61,18 +61,9 @@ def run(args: argparse.Namespace) -> int:
         opts["snapshot_times"] = args.snapshot_times
     if args.dt is not None:
         opts["dt"] = args.dt
-    from tqdm import tqdm
+    from .._progress import progress_callback
 
-    total = spec.total_time
-    with tqdm(total=total, unit="tau_w", file=sys.stderr, disable=args.quiet, leave=False,
-              dynamic_ncols=True, mininterval=0.5, delay=0.5,
-              bar_format="{l_bar}{bar}| {n:.4g}/{total:.4g} tau_w [{elapsed}<{remaining}]"
-              ) as bar:
-        def progress(done: float, tot: float) -> None:
-            if bar.total != tot:
-                bar.total = tot
-            bar.update(done - bar.n)
-
+    with progress_callback(spec.total_time, unit="tau_w", enabled=not args.quiet) as progress:
         if spec.slide_hold_slide is not None:
             s = spec.slide_hold_slide
             result = slide_hold_slide(s.V_hat, s.hold_times, spec.params, kappa=spec.kappa,

@@ -44,7 +44,8 @@ def register(sub) -> None:
                    help="discard chunks left in OUT.parts/ by an earlier run and start over")
     g.add_argument("--keep-parts", action="store_true",
                    help="keep OUT.parts/ after the netCDF file is written")
-    g.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+    g.add_argument("--quiet", "--no-progress", dest="no_progress", action="store_true",
+                   help="no progress bar on stderr")
     g = p.add_argument_group("heat map")
     g.add_argument("--plot", metavar="FILE.png", default=None,
                    help="draw a heat map of a 2-D slice to this file (png, pdf or svg)")
