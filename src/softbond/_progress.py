@@ -63,6 +63,10 @@ def progress_callback(total: float | None, *, unit: str, desc: str | None = None
 
         def update(done: float, tot: float) -> None:
             nonlocal started
+            if bar.disable:
+                if chain is not None:
+                    chain(done, tot)
+                return
             if bar.total != tot:
                 bar.total = tot
             if not started:
