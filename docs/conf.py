@@ -137,6 +137,7 @@ sphinx_gallery_conf = {
     "capture_repr": ("_repr_html_", "__repr__"),
     "show_memory": False,
     "write_computation_times": False,
+    "run_stale_examples": True,  # every build runs every example
 }
 
 # -- MyST (Markdown pages: the model, the changelog) ------------------------------

@@ -59,7 +59,9 @@ def _parse(path: Path) -> _Links:
 def broken_links(html_dir: Path) -> list[str]:
     """Every internal link (relative path, optional #anchor) of every page
     that names a missing file or a missing anchor, as 'page: link'."""
-    pages = {p.resolve(): _parse(p) for p in html_dir.rglob("*.html")}
+    # the pages (not the theme's templates that sit in _static as *.html)
+    pages = {p.resolve(): _parse(p) for p in html_dir.rglob("*.html")
+             if "_static" not in p.relative_to(html_dir).parts}
     broken = []
     for page, parsed in pages.items():
         for link in parsed.links:

@@ -79,4 +79,5 @@ def progress_callback(total: float | None, *, unit: str, desc: str | None = None
             if chain is not None:
                 chain(done, tot)
 
+        update.bar = bar  # type: ignore[attr-defined]
         yield update
