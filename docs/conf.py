@@ -24,7 +24,7 @@ import softbond  # noqa: E402
 
 project = "softbond"
 author = "softbond developers"
-copyright = "2026, softbond developers"  # noqa: A001
+copyright = "2026, softbond developers"
 version = release = softbond.__version__
 
 extensions = [
@@ -39,10 +39,10 @@ extensions = [
 ]
 
 source_suffix = {".rst": "restructuredtext", ".md": "markdown"}
-exclude_patterns = ["_build", "sg_execution_times.rst", "generated/*.rst.inc", "generated/README.md",
-                    "_api_names.rst"]
-templates_path = ["_templates"]
+exclude_patterns = ["_build", "sg_execution_times.rst", "generated/*.rst.inc",
+                    "generated/README.md", "_api_names.rst"]
 html_static_path = ["_static"]
+html_css_files = ["softbond.css"]
 
 # -- API reference -------------------------------------------------------------
 # _api_names.rst (written below, included by api.rst) is read for stubs too

@@ -156,6 +156,15 @@ def test_to_dataframe_in_si_units(results):
         r.to_dataframe(units="cgs")
 
 
+def test_simulation_si_columns_use_tau_w(results):
+    # a Simulation's t_hat is in tau_w = kappa t*, its x_hat in V* tau_w
+    sim = results["Simulation"]
+    cols = sim.si_columns(sb.experiment("gelatin-5pct").system)
+    np.testing.assert_allclose(cols["t_s"], sim.t_hat * 0.1 * T_STAR, rtol=1e-12)
+    np.testing.assert_allclose(cols["x_m"], sim.x_hat * V_STAR * 0.1 * T_STAR, rtol=1e-12)
+    np.testing.assert_array_equal(cols["t_hat"], sim.t_hat)
+
+
 def test_pandas_missing_names_the_extra(results, monkeypatch):
     monkeypatch.setitem(sys.modules, "pandas", None)  # import pandas -> ImportError
     for obj in (results["SteadyState"], results["FitResult"], results["RelaxationData"]):

@@ -221,6 +221,10 @@ class TableResult(ResultRepr, Plottable):
     """
 
     __slots__ = ()
+    #: column -> attribute whose value multiplies it before the SI conversion,
+    #: for columns in another scale than the relaxation's (a Simulation's
+    #: t_hat is in tau_w = kappa t*, its x_hat in V* tau_w = kappa sigma*/K_b)
+    _si_rescale: tuple[tuple[str, str], ...] = ()
 
     def columns(self) -> dict[str, np.ndarray]:  # pragma: no cover - abstract
         raise NotImplementedError
@@ -249,7 +253,12 @@ class TableResult(ResultRepr, Plottable):
             raise ParameterError("units='SI' needs the physical scales: pass system= "
                                  "(a softbond.PhysicalSystem, e.g. sb.experiment("
                                  "'gelatin-5pct').system)")
-        return system.with_si_columns(self.columns())
+        cols = self.columns()
+        scaled = {k: np.asarray(cols[k]) * getattr(self, a)
+                  for k, a in self._si_rescale if k in cols}
+        out = system.with_si_columns({**cols, **scaled})
+        out.update({k: np.asarray(cols[k]) for k in scaled})  # the dimensionless ones as they were
+        return out
 
     def to_dataframe(self, units: str = "dimensionless", *, system=None):
         """The columns as a :class:`pandas.DataFrame` (metadata in ``.attrs``).

@@ -270,6 +270,7 @@ class Simulation(TableResult):
     stats: dict[str, Any] = field(default_factory=dict)
 
     _plot_function = "plot_simulation"
+    _si_rescale = (("t_hat", "kappa"), ("x_hat", "kappa"))  # tau_w = kappa t*, V* tau_w
 
     def _repr_title(self) -> str:
         return (f"time-dependent run, {len(self.protocol)} segment(s), kappa = "
