@@ -55,12 +55,25 @@ def results():
         "ConsistencyCheck": report.checks[0],
         "GelatinFigure": gelatin_figure(t_end_s=30.0, n=50),
     }
+    from softbond.fitting import Posterior
+    from softbond.paper import PaperFigure
+
+    rng = np.random.default_rng(1)
+    out["Posterior"] = Posterior(
+        names=("a", "b"), samples=rng.normal(size=(4000, 2)), median={"a": 0.0, "b": 1.0},
+        lower={"a": -1.0, "b": 0.0}, upper={"a": 1.0, "b": 2.0},
+        autocorr_time={"a": 30.0, "b": 31.0}, n_walkers=16, n_steps=2000, burn=500, thin=1,
+        converged=True, message="chain 65 autocorrelation times long", acceptance=0.4)
+    out["PaperFigure"] = PaperFigure(
+        number=2, title="u_s", claim="c", labels=("a", "b"),
+        results=(out["RelaxationResult"], out["RelaxationResult"]), rule="r", holds=True,
+        finding="f")
     return out
 
 
 NAMES = ["SteadyState", "StressExtremum", "RelaxationResult", "Simulation", "AgeSnapshot",
          "HoldSlideSeries", "FitResult", "RelaxationData", "SteadyData", "ConsistencyReport",
-         "ConsistencyCheck", "GelatinFigure"]
+         "ConsistencyCheck", "GelatinFigure", "Posterior", "PaperFigure"]
 
 
 @pytest.mark.parametrize("name", NAMES)
@@ -94,6 +107,8 @@ def test_repr_shows_key_numbers(results):
     c = float(sb.steady_stress(1e-12, P)) / 1e-12
     assert f"decay_constant : {c:.6g}" in text
     assert "completed" in text and "1000 values, 0 … 50" in text
+    assert "results : 2 × RelaxationResult" in repr(results["PaperFigure"])
+    assert "result     : <RelaxationResult: quasi-steady" in repr(results["GelatinFigure"])
     fitted = repr(results["FitResult"])
     assert "sigma_star" in fitted and "Pa" in fitted and "±" in fitted
 

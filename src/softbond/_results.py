@@ -87,8 +87,13 @@ def format_value(v: Any, *, width: int = 96) -> str:
         return f"{float(v):.6g}"
     if isinstance(v, np.ndarray):
         return _format_array(v)
-    if isinstance(v, str):
+    if isinstance(v, ResultRepr):  # a nested result: its title line
+        text = repr(v).splitlines()[0]
+    elif isinstance(v, str):
         text = v
+    elif isinstance(v, (list, tuple)) and any(isinstance(x, ResultRepr) for x in v):
+        kinds = sorted({type(x).__name__ for x in v})
+        text = f"{len(v)} × {', '.join(kinds)}"
     elif isinstance(v, (list, tuple)) and len(v) > 6:
         text = f"{type(v).__name__} of {len(v)}"
     else:
