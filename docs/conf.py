@@ -18,6 +18,7 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
 sys.path.insert(0, str(ROOT / "src"))
+sys.path.insert(0, str(HERE / "_ext"))
 os.environ.setdefault("MPLBACKEND", "Agg")
 
 import softbond  # noqa: E402
@@ -132,7 +133,9 @@ sphinx_gallery_conf = {
     "remove_config_comments": True,
     "within_subsection_order": "FileNameSortKey",
     "matplotlib_animations": False,
-    "image_scrapers": ("matplotlib",),
+    # softbond's Figures first (made without pyplot: see docs/_ext/gallery_scraper.py)
+    "image_scrapers": ("gallery_scraper.softbond_figures", "matplotlib"),
+    "ignore_repr_types": r"matplotlib\.figure\.Figure",
     "reset_modules": ("matplotlib",),
     "capture_repr": ("_repr_html_", "__repr__"),
     "show_memory": False,

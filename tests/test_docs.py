@@ -2,14 +2,15 @@
 and no internal link of the built HTML is broken.
 
 The build is the README's command (``python -m sphinx -W -b html docs
-OUT``) into a temporary directory; it is skipped when the documentation
-tools (``pip install '.[docs]'``) are not installed.
+OUT``) on a copy of the sources in a temporary directory; it is skipped
+when the documentation tools (``pip install '.[docs]'``) are not installed.
 """
 
 from __future__ import annotations
 
 import importlib.util
 import os
+import shutil
 import subprocess
 import sys
 from html.parser import HTMLParser
@@ -83,51 +84,56 @@ def broken_links(html_dir: Path) -> list[str]:
     return broken
 
 
-@pytest.fixture(scope="module")
-def built_site(tmp_path_factory) -> Path:
-    out = tmp_path_factory.mktemp("docs")
-    html, doctrees = out / "html", out / "doctrees"
+def build_site(out: Path) -> Path:
+    """The README's docs command on a copy of the documentation sources in
+    *out* (sphinx-gallery writes its pages next to the sources, so parallel
+    builds must not share them); returns the HTML directory."""
+    src = out / "src-tree"
+    src.mkdir()
+    for name in ("docs", "examples"):
+        shutil.copytree(ROOT / name, src / name,
+                        ignore=shutil.ignore_patterns("_build", "generated", "auto_examples",
+                                                      "_api_names.rst"))
+    for name in ("README.md", "CHANGELOG.md", "CITATION.cff", "LICENSE"):
+        shutil.copy2(ROOT / name, src / name)
+    (src / "src").symlink_to(ROOT / "src", target_is_directory=True)
+    html = out / "html"
     env = dict(os.environ, MPLBACKEND="Agg")
     proc = subprocess.run(
         [sys.executable, "-m", "sphinx", "-W", "--keep-going", "-q", "-b", "html",
-         "-d", str(doctrees), str(DOCS), str(html)],
-        capture_output=True, text=True, env=env, cwd=ROOT, timeout=900)
+         "-d", str(out / "doctrees"), "docs", str(html)],
+        capture_output=True, text=True, env=env, cwd=src, timeout=900)
     assert proc.returncode == 0, f"sphinx -W failed:\n{proc.stderr[-6000:]}"
     return html
 
 
-def test_build_has_every_page(built_site):
+def test_site_builds_runs_the_gallery_and_has_no_broken_link(tmp_path):
+    # one test (not a fixture shared by several): one build per test run, also under xdist
     import softbond as sb
-
-    for page in ("index", "guide", "api", "cli", "changelog", "citing",
-                 "auto_examples/index"):
-        assert (built_site / f"{page}.html").exists(), page
-    if (DOCS / "model.md").exists():
-        assert (built_site / "model.html").exists()
-    # the API reference covers softbond.__all__ (one page per documented name)
-    missing = [n for n in sb.__all__ if not n.startswith("__") and callable(getattr(sb, n))
-               and not (built_site / "generated" / f"softbond.{n}.html").exists()]
-    assert not missing, missing
-    # the CLI reference is generated from the parser: every subcommand is there
     from softbond.cli import SUBCOMMANDS
 
-    cli = (built_site / "cli.html").read_text(encoding="utf-8")
+    site = build_site(tmp_path)
+    for page in ("index", "guide", "api", "cli", "changelog", "citing",
+                 "auto_examples/index"):
+        assert (site / f"{page}.html").exists(), page
+    if (DOCS / "model.md").exists():
+        assert (site / "model.html").exists()
+    # the API reference covers softbond.__all__ (one page per documented name)
+    missing = [n for n in sb.__all__ if not n.startswith("__") and callable(getattr(sb, n))
+               and not (site / "generated" / f"softbond.{n}.html").exists()]
+    assert not missing, missing
+    # the CLI reference is generated from the parser: every subcommand is there
+    cli = (site / "cli.html").read_text(encoding="utf-8")
     for name in SUBCOMMANDS:
         assert f'id="softbond-{name}"' in cli, name
-
-
-def test_gallery_examples_ran(built_site):
-    # each example's page has the figures it drew (sphinx-gallery runs them)
+    # each example's page shows the figures it drew: sphinx-gallery ran it
     assert GALLERY
     for script in GALLERY:
-        page = built_site / "auto_examples" / f"{script.stem}.html"
+        page = site / "auto_examples" / f"{script.stem}.html"
         assert page.exists(), script.name
         text = page.read_text(encoding="utf-8")
         assert f"sphx_glr_{script.stem}_001.png" in text, f"{script.name} drew no figure"
-
-
-def test_no_broken_internal_link(built_site):
-    assert not broken_links(built_site)
+    assert not broken_links(site)
 
 
 def test_link_checker_finds_broken_links(tmp_path):

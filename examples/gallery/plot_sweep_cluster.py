@@ -41,4 +41,4 @@ if __name__ == "__main__":
 # The decay constant c = lim σ̂0/V̂ of the late tail over the grid (grey
 # cells: no value, e.g. an impasse; see the ``event`` variable):
 if __name__ == "__main__":
-    plot_sweep_map(ds, "decay_constant", "u_s", "t_wsw")
+    fig = plot_sweep_map(ds, "decay_constant", "u_s", "t_wsw")
