@@ -68,12 +68,15 @@ def results():
         number=2, title="u_s", claim="c", labels=("a", "b"),
         results=(out["RelaxationResult"], out["RelaxationResult"]), rule="r", holds=True,
         finding="f")
+    from softbond.sweep import load_spec
+
+    out["SweepSpec"] = load_spec("examples/sweep_relaxation.toml")
     return out
 
 
 NAMES = ["SteadyState", "StressExtremum", "RelaxationResult", "Simulation", "AgeSnapshot",
          "HoldSlideSeries", "FitResult", "RelaxationData", "SteadyData", "ConsistencyReport",
-         "ConsistencyCheck", "GelatinFigure", "Posterior", "PaperFigure"]
+         "ConsistencyCheck", "GelatinFigure", "Posterior", "PaperFigure", "SweepSpec"]
 
 
 @pytest.mark.parametrize("name", NAMES)

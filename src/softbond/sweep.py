@@ -59,6 +59,7 @@ from numpy.typing import NDArray
 
 from . import _toml
 from ._io import atomic_path, atomic_write
+from ._results import ResultRepr
 from .dynamics import DEFAULT_DT, slide_hold_slide
 from .errors import ConfigError, ParameterError, SoftbondError, SolverError
 from .params import StrongBondParams, preset, preset_names
@@ -244,7 +245,7 @@ class ReslideQuery:
 
 
 @dataclass(frozen=True)
-class SweepSpec:
+class SweepSpec(ResultRepr):
     """A parsed sweep specification (see :func:`parse_spec` for the format).
 
     Attributes
@@ -279,6 +280,15 @@ class SweepSpec:
     reslide: ReslideQuery | None = None
     source: str = "<spec>"
     text: str = field(default="", compare=False)
+
+    def _repr_title(self) -> str:
+        return f"{self.n_points} points in {self.n_chunks} chunk(s), from {self.source}"
+
+    def _repr_items(self) -> list[tuple[str, Any]]:
+        axes = [(f"grid {a.name}", np.asarray(a.values)) for a in self.axes]
+        asked = [k for k in ("steady", "relaxation", "reslide") if getattr(self, k) is not None]
+        return [*axes, ("quantities", ", ".join(asked)), ("base", self.base),
+                ("title", self.title)]
 
     # -- grid -------------------------------------------------------------
     @property
