@@ -19,6 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ._results import ResultRepr
 from .dynamics import Simulation, hold, simulate
 from .params import StrongBondParams
 from .relaxation import RelaxationResult, relax
@@ -30,7 +31,7 @@ FIG8_KAPPAS = (1e-2, 1e-3, 1e-4)
 
 
 @dataclass(frozen=True)
-class FullModelComparison:
+class FullModelComparison(ResultRepr):
     """``simulate`` stops at several κ against the quasi-steady relaxation.
 
     Attributes

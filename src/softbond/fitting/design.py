@@ -31,7 +31,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .._results import jsonable
+from .._results import ResultRepr, jsonable
 from ..data import RelaxationData, SteadyData
 from ..errors import ParameterError, SoftbondError
 from .core import fit
@@ -46,7 +46,7 @@ UNDETERMINED = 1.0
 
 
 @dataclass(frozen=True)
-class Planned:
+class Planned(ResultRepr):
     """One planned experiment.
 
     Attributes
@@ -141,7 +141,7 @@ def _combination(v: NDArray[np.float64], space) -> str:
 
 
 @dataclass(frozen=True)
-class Proposal:
+class Proposal(ResultRepr):
     """A candidate next experiment and what it would give."""
 
     experiment: Planned
@@ -156,7 +156,7 @@ class Proposal:
 
 
 @dataclass(frozen=True)
-class Design:
+class Design(ResultRepr):
     """What a set of experiments determines, at a parameter guess (frozen).
 
     Attributes
