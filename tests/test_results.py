@@ -65,9 +65,9 @@ def results():
         autocorr_time={"a": 30.0, "b": 31.0}, n_walkers=16, n_steps=2000, burn=500, thin=1,
         converged=True, message="chain 65 autocorrelation times long", acceptance=0.4)
     out["PaperFigure"] = PaperFigure(
-        number=2, title="u_s", claim="c", labels=("a", "b"),
-        results=(out["RelaxationResult"], out["RelaxationResult"]), rule="r", holds=True,
-        finding="f")
+        number=2, title="u_s", claim="c", labels=("a", "b"), tex_labels=("a", "b"),
+        results=(out["RelaxationResult"], out["RelaxationResult"]), rule="r",
+        verdict="holds", headline="h", finding="f")
     from softbond.sweep import load_spec
 
     out["SweepSpec"] = load_spec("examples/sweep_relaxation.toml")

@@ -16,7 +16,7 @@ from softbond.paper import gelatin_figure, paper_figures
 
 figures = paper_figures(n=200)
 for f in figures:
-    print(f"Fig {f.number} ({f.title}): trend {'holds' if f.holds else 'does NOT hold'}")
+    print(f"Fig {f.number} ({f.title}): {f.verdict}; {f.headline}")
 
 # %%
 # Figs 2 and 3 on a log time axis: each curve is a :class:`softbond.RelaxationResult`.
