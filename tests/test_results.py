@@ -5,6 +5,7 @@ caller's line (softbond._results, softbond._progress, softbond.plotting)."""
 from __future__ import annotations
 
 import html
+import re
 import sys
 import warnings
 
@@ -98,7 +99,7 @@ def test_repr_html_is_an_escaped_table_of_the_same_lines(results, name):
     assert page.startswith("<div") and "<table>" in page and name in page
     # every value line of the text repr is in the table, escaped
     for line in repr(obj).splitlines()[1:]:
-        key, _, value = line.strip().partition(" : ")
+        key, _, value = line[2:].partition(" : ")
         assert f"<th style='text-align:left'>{html.escape(key.strip())}</th>" in page
         assert html.escape(value) in page
 
@@ -110,8 +111,8 @@ def test_repr_shows_key_numbers(results):
     c = float(sb.steady_stress(1e-12, P)) / 1e-12
     assert f"decay_constant : {c:.6g}" in text
     assert "completed" in text and "1000 values, 0 … 50" in text
-    assert "results : 2 × RelaxationResult" in repr(results["PaperFigure"])
-    assert "result     : <RelaxationResult: quasi-steady" in repr(results["GelatinFigure"])
+    assert re.search(r"results +: 2 × RelaxationResult", repr(results["PaperFigure"]))
+    assert re.search(r"result +: <RelaxationResult: quasi-steady", repr(results["GelatinFigure"]))
     fitted = repr(results["FitResult"])
     assert "sigma_star" in fitted and "Pa" in fitted and "±" in fitted
 

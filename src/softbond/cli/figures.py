@@ -30,7 +30,7 @@ def register(sub) -> None:
                     "(figN.csv, long format curve,t_hat,sigma_hat,V_hat,branch), fig7 (the "
                     "gelatin relaxation in seconds and pascals), fig8 (full-model stops at "
                     "kappa = 1e-2, 1e-3, 1e-4 against the quasi-steady curve, with "
-                    "fig8.csv holding max |delta sigma|/sigma0 against kappa) and "
+                    "fig8.csv holding max abs(delta sigma)/sigma0 against kappa) and "
                     "DIR/report.md stating, per figure, the paper's claim, the numbers "
                     "and the verdict.",
         epilog=_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter,

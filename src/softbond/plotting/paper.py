@@ -18,7 +18,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from ._common import new_figure
+from ._common import figure_axes
 
 __all__ = ["LOG_TIME_RANGE", "OKABE_ITO", "plot_full_model_comparison", "plot_paper_figure"]
 
@@ -57,7 +57,7 @@ def plot_paper_figure(results, labels: Sequence[str], *, title: str | None = Non
                       time_label: str = r"$\hat t = t/t^*$",
                       stress_label: str = r"$\hat\sigma_c = \sigma_c/\sigma^*$",
                       time_scale: float = 1.0, stress_scale: float = 1.0,
-                      time_unit: str | None = None):
+                      time_unit: str | None = None, ax=None):
     """One figure of the study: linear time, log time and log stress panels.
 
     Parameters
@@ -94,7 +94,7 @@ def plot_paper_figure(results, labels: Sequence[str], *, title: str | None = Non
         linear_t_max = max(_time_to(r, 0.05) for r in results)
     if tail_t_max is None:
         tail_t_max = max(6.0 * r.decay_constant for r in results)
-    fig, axes = new_figure(3, width=4.1, height=3.4)
+    fig, axes = figure_axes(ax, 3, what="plot_paper_figure", width=4.1, height=3.4)
     lin, logt, tail = axes[0]
     done = [False]
     slopes: list[float] = []
@@ -162,7 +162,7 @@ def _time_to(r, fraction: float) -> float:
     return max(r.time_to_fraction(fraction), r.decay_constant)
 
 
-def plot_full_model_comparison(comparison, *, title: str | None = None):
+def plot_full_model_comparison(comparison, *, title: str | None = None, ax=None):
     """Fig 8: ``simulate`` stops at several κ over the jump-continued relaxation.
 
     Parameters
@@ -177,7 +177,8 @@ def plot_full_model_comparison(comparison, *, title: str | None = None):
         and the jump, (c) |σ̂_sim - σ̂c|/σ̂0 against t̂.
     """
     q = comparison.relaxation
-    fig, axes = new_figure(3, width=4.1, height=3.4)
+    fig, axes = figure_axes(ax, 3, what="plot_full_model_comparison", width=4.1,
+                            height=3.4)
     sig, vel, err = axes[0]
     t_max = comparison.t_max
     tq = np.linspace(0.0, t_max, 600)
