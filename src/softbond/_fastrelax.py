@@ -40,10 +40,10 @@ from __future__ import annotations
 
 import math
 
-import numba
 import numpy as np
 from numpy.typing import NDArray
 
+from ._numba import jit
 from .errors import SolverError
 from .params import StrongBondParams
 from .steady import steady_stress, zero_velocity_slope
@@ -297,7 +297,7 @@ def _newton_stress(grid: _Grid, i, lo, hi, target):
                           np.ascontiguousarray(target, dtype=np.float64))
 
 
-@numba.njit(cache=True, nogil=True)
+@jit(nogil=True)
 def _parts_scalar(y0, y1, m0, m1, s):
     s2 = s * s
     s3 = s2 * s
@@ -311,7 +311,7 @@ def _parts_scalar(y0, y1, m0, m1, s):
     return val, der, integ
 
 
-@numba.njit(cache=True, nogil=True)
+@jit(nogil=True)
 def _root_fn(y0, y1, m0, m1, h, w_i, f_b, s):
     val, der, _ = _parts_scalar(y0, y1, m0, m1, s)
     if f_b == 0.0:  # F'(V) = dg_h/dw + g_h (f_b = 0 selects the slope: F_h > 0 always)
@@ -319,7 +319,7 @@ def _root_fn(y0, y1, m0, m1, h, w_i, f_b, s):
     return val * math.exp(w_i + s * h) - f_b  # F_h - f_b
 
 
-@numba.njit(cache=True, nogil=True)
+@jit(nogil=True)
 def _root_kernel(y0, y1, m0, m1, h, w_i, f_b, a, b):
     """Root in [a, b] of F' (f_b = 0) or of F_h - f_b on one interval: Illinois
     regula falsi on a bracket with a sign change, to 1e-15 in s."""
@@ -352,7 +352,7 @@ def _root_kernel(y0, y1, m0, m1, h, w_i, f_b, a, b):
     return 0.5 * (a + b)
 
 
-@numba.njit(cache=True, nogil=True)
+@jit(nogil=True)
 def _newton_kernel(w, h, g, dg, t, ii, lo, hi, target):
     n = target.shape[0]
     out = np.empty(n)
