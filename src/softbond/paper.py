@@ -22,6 +22,7 @@ from typing import Any
 
 import numpy as np
 
+from ._results import ResultRepr
 from .params import PAPER_GAMMA_HAT, StrongBondParams
 from .relaxation import RelaxationResult, relax
 from .steady import stress_maximum
@@ -40,7 +41,7 @@ HOLDS, PARTLY, FAILS, NOT_SHOWN = "holds", "holds in part", "does not hold", "no
 
 
 @dataclass(frozen=True)
-class PaperFigure:
+class PaperFigure(ResultRepr):
     """One of the paper's Figs 1-6: its curves, the claim and the verdict.
 
     Attributes
@@ -445,7 +446,7 @@ def report_markdown(figures: list[PaperFigure], gamma_hat: float = PAPER_GAMMA_H
 
 
 @dataclass(frozen=True)
-class GelatinFigure:
+class GelatinFigure(ResultRepr):
     """The paper's Fig 7: gelatin 5% on glass relaxing after a stop, in SI.
 
     Attributes

@@ -31,7 +31,6 @@ from __future__ import annotations
 
 import math
 import numbers
-import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass, field, fields
 from typing import Any
@@ -40,7 +39,9 @@ import numpy as np
 
 from ._checks import as_real, as_real_array
 from ._pint import DIMENSIONS, registry, to_si
-from .errors import ParameterError, SoftbondWarning
+from ._results import ResultRepr
+from .errors import ParameterError
+from .errors import warn as warn_at_caller
 from .params import StrongBondParams, preset
 
 __all__ = [
@@ -623,12 +624,12 @@ class PhysicalSystem:
         report = ConsistencyReport(checks=tuple(checks), rtol=rtol)
         if warn:
             for c in report.mismatches:
-                warnings.warn(SoftbondWarning(c.message), stacklevel=2)
+                warn_at_caller(c.message)  # a SoftbondWarning at the caller's line
         return report
 
 
 @dataclass(frozen=True, slots=True)
-class ConsistencyCheck:
+class ConsistencyCheck(ResultRepr):
     """One comparison of a given value with the value molecular parameters imply.
 
     Attributes
@@ -686,11 +687,21 @@ class ConsistencyCheck:
 
 
 @dataclass(frozen=True, slots=True)
-class ConsistencyReport:
+class ConsistencyReport(ResultRepr):
     """All checks made by :meth:`PhysicalSystem.consistency`."""
 
     checks: tuple[ConsistencyCheck, ...] = ()
     rtol: float = 0.1
+
+    def _repr_title(self) -> str:
+        if not self.checks:
+            return "nothing to check"
+        bad = len(self.mismatches)
+        return f"{len(self.checks)} check(s), {bad} mismatch(es), rtol = {self.rtol:g}"
+
+    def _repr_items(self) -> list[tuple[str, Any]]:
+        return [(c.quantity, f"implied/given = {c.ratio:.4g} "
+                             f"({'consistent' if c.ok else 'MISMATCH'})") for c in self.checks]
 
     @property
     def mismatches(self) -> tuple[ConsistencyCheck, ...]:

@@ -46,7 +46,8 @@ def register(sub) -> None:
                         "bonds,width,density,strong,strong_share (needs --snapshot-times)")
     p.add_argument("--snapshot-plot", default=None, metavar="FILE.png",
                    help="plot the age distributions (needs --snapshot-times)")
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--quiet", "--no-progress", dest="quiet", action="store_true",
+                   help="no progress bar on stderr")
     p.add_argument("--max-hours", type=_common.positive_real, default=1.0, metavar="H",
                    help="refuse a protocol whose estimated run time is longer (default 1; "
                         "'inf' allows any)")
@@ -98,18 +99,9 @@ def run(args: argparse.Namespace) -> int:
         print(f"softbond: estimated run time about {format_seconds(estimate)}", file=sys.stderr)
     if args.method is not None:
         opts["method"] = args.method
-    from tqdm import tqdm
+    from .._progress import progress_callback
 
-    total = spec.total_time
-    with tqdm(total=total, unit="tau_w", file=sys.stderr, disable=args.quiet, leave=False,
-              dynamic_ncols=True, mininterval=0.5, delay=0.5,
-              bar_format="{l_bar}{bar}| {n:.4g}/{total:.4g} tau_w [{elapsed}<{remaining}]"
-              ) as bar:
-        def progress(done: float, tot: float) -> None:
-            if bar.total != tot:
-                bar.total = tot
-            bar.update(done - bar.n)
-
+    with progress_callback(spec.total_time, unit="tau_w", enabled=not args.quiet) as progress:
         if spec.slide_hold_slide is not None:
             s = spec.slide_hold_slide
             result = slide_hold_slide(s.V_hat, s.hold_times, spec.params, kappa=spec.kappa,

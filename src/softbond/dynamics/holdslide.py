@@ -65,6 +65,12 @@ class HoldSlideSeries(TableResult):
     params: StrongBondParams
     runs: tuple[Simulation, ...] = ()
 
+    _plot_function = "plot_hold_slide"
+
+    def _repr_title(self) -> str:
+        return (f"slide-hold-slide at V_hat = {self.V_hat:.6g}, {self.hold_t_hat.size} "
+                f"hold(s), kappa = {self.kappa:.6g}")
+
     @property
     def hold_t_relax(self) -> NDArray[np.float64]:
         """Hold durations in the relaxation scale κ t̂."""
@@ -89,7 +95,7 @@ def slide_hold_slide(V_hat: float, hold_times: ArrayLike,
                      reslide_duration: float | None = None, dt: float = DEFAULT_DT,
                      keep_runs: bool = False,
                      callback: Callable[[float, float], None] | None = None,
-                     **solver_options: Any) -> HoldSlideSeries:
+                     progress: bool = False, **solver_options: Any) -> HoldSlideSeries:
     """Static friction against waiting time: slide, hold, re-slide.
 
     For each hold time t_h: steady sliding at V̂ (the initial state), a hold
@@ -116,6 +122,8 @@ def slide_hold_slide(V_hat: float, hold_times: ArrayLike,
         Keep every :class:`Simulation` in ``runs``.
     callback : callable, optional
         ``callback(done, total)`` with the summed simulated time.
+    progress : bool
+        Show a progress bar (summed simulated time, τ_w) on stderr.
     **solver_options
         Passed to :func:`simulate`.
 
@@ -123,6 +131,14 @@ def slide_hold_slide(V_hat: float, hold_times: ArrayLike,
     -------
     HoldSlideSeries
     """
+    if progress:
+        from .._progress import progress_callback
+
+        with progress_callback(None, unit="tau_w", desc="slide-hold-slide",
+                               chain=callback) as cb:
+            return slide_hold_slide(V_hat, hold_times, params, kappa=kappa,
+                                    reslide_duration=reslide_duration, dt=dt,
+                                    keep_runs=keep_runs, callback=cb, **solver_options)
     p = _check_params(params)
     V = _positive(V_hat, "V_hat (sliding velocity)")
     kappa = _positive(kappa, "kappa (block-to-bond stiffness ratio K_b/(M N0))")

@@ -8,7 +8,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .._results import TableResult
+from .._results import ResultRepr, TableResult
 from ..errors import ParameterError
 from ..params import StrongBondParams
 from .segments import Segment
@@ -16,7 +16,7 @@ from .validity import _node_derivative, quasi_steady_validity
 
 
 @dataclass(frozen=True)
-class AgeSnapshot:
+class AgeSnapshot(ResultRepr):
     """The bond population at one instant, cohort by cohort.
 
     Attributes
@@ -124,6 +124,19 @@ class Simulation(TableResult):
     dt: float
     snapshots: tuple[AgeSnapshot, ...] = ()
     stats: dict[str, Any] = field(default_factory=dict)
+
+    _plot_function = "plot_simulation"
+    _si_rescale = (("t_hat", "kappa"), ("x_hat", "kappa"))  # tau_w = kappa t*, V* tau_w
+
+    def _repr_title(self) -> str:
+        return (f"time-dependent run ({self.method}), {len(self.protocol)} segment(s), "
+                f"kappa = {self.kappa:.6g}, {self.t_hat.size} points")
+
+    def _repr_items(self) -> list[tuple[str, Any]]:
+        names = ("t_hat", "sigma_hat", "V_hat", "bonds", "strong_bonds", "protocol",
+                 "initial", "dt", "params")
+        items = [(n, getattr(self, n)) for n in names]
+        return [*items, ("snapshots", f"{len(self.snapshots)} AgeSnapshot(s)")]
     method: str = "direct"
     error_sigma_hat: NDArray[np.float64] | None = None
     quasi_steady: NDArray[np.bool_] | None = None

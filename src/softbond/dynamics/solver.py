@@ -30,7 +30,7 @@ def simulate(protocol: Sequence[Segment] | Segment, params: StrongBondParams | N
              snapshot_times: Iterable[float] = (), max_steps: int = 5_000_000,
              max_cohorts: int = 200_000,
              callback: Callable[[float, float], None] | None = None,
-             method: str = "auto", tol: float = 1e-4) -> Simulation:
+             method: str = "auto", tol: float = 1e-4, progress: bool = False) -> Simulation:
     """Integrate the time-dependent strong bond model (Eq 3) through a protocol.
 
     Parameters
@@ -87,6 +87,8 @@ def simulate(protocol: Sequence[Segment] | Segment, params: StrongBondParams | N
         Hybrid only: the largest error estimate allowed, as a fraction of
         the largest steady stress of the protocol (σ̂0 at its fastest
         velocity), > 0.
+    progress : bool
+        Show a progress bar (simulated time, τ_w) on stderr.
 
     Returns
     -------
@@ -99,6 +101,16 @@ def simulate(protocol: Sequence[Segment] | Segment, params: StrongBondParams | N
     SolverError
         If a step cannot be solved (the message says where and why).
     """
+    if progress:  # a bar on stderr, moved by the solver's callback
+        from .._progress import progress_callback
+
+        with progress_callback(None, unit="tau_w", desc="simulate", chain=callback) as cb:
+            return simulate(protocol, params, kappa=kappa, initial=initial,
+                            initial_V_hat=initial_V_hat, dt=dt, max_step=max_step,
+                            min_step=min_step, prune_tol=prune_tol,
+                            max_stretch_step=max_stretch_step, snapshot_times=snapshot_times,
+                            max_steps=max_steps, max_cohorts=max_cohorts, callback=cb,
+                            method=method, tol=tol)
     p, segs, opts = _check_options(protocol, params, locals())
     if method == "auto":
         method = "direct" if opts["snaps"] else "hybrid"

@@ -229,7 +229,7 @@ def fit(data: Any, free: Sequence[str] | str, *, params: Any = None,
     max_steps : int
         Cap of the adaptive chain length (default 20000 steps).
     progress : bool
-        Show a tqdm progress bar of the sampler on stderr.
+        Show progress bars on stderr: the local fits, and the sampler's.
     profile : bool
         Also compute the profile likelihood of every free parameter and its
         1σ and 2σ intervals (:class:`Profile`, in ``result.profiles``).
@@ -270,7 +270,7 @@ def fit(data: Any, free: Sequence[str] | str, *, params: Any = None,
     # search: multi-start local fits
     per_fit = max_nfev if max_nfev is not None else 100 * (k + 1)
     best, costs = _search(obj, x0, lo, hi, space, n_starts, n_screen, spread,
-                          np.random.default_rng(seed), per_fit)
+                          np.random.default_rng(seed), per_fit, progress)
     th = best.x
     resid = obj(th)
     if np.all(resid == obj.penalty):

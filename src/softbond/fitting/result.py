@@ -9,13 +9,13 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .._results import TableResult, jsonable
+from .._results import ResultRepr, TableResult, jsonable
 from ..params import StrongBondParams
 from .model import _UNITS, DIMENSIONLESS, model_stress
 
 
 @dataclass(frozen=True)
-class Profile:
+class Profile(ResultRepr):
     """The profile likelihood of one free parameter (as lmfit's ``conf_interval``).
 
     Attributes
@@ -48,7 +48,7 @@ class Profile:
 
 
 @dataclass(frozen=True)
-class Posterior:
+class Posterior(ResultRepr):
     """Posterior sample of the free parameters (emcee).
 
     Attributes
@@ -84,6 +84,15 @@ class Posterior:
     converged: bool
     message: str
     acceptance: float
+
+    def _repr_title(self) -> str:
+        state = "converged" if self.converged else "NOT converged"
+        return f"emcee posterior, {self.samples.shape[0]} samples, {state}"
+
+    def _repr_items(self) -> list[tuple[str, Any]]:
+        items = [(n, f"{self.median[n]:.6g} (68%: {self.lower[n]:.4g} … {self.upper[n]:.4g})")
+                 for n in self.names]
+        return [*items, ("acceptance", self.acceptance), ("message", self.message)]
 
     def to_dict(self, include_samples: bool = False) -> dict[str, Any]:
         d = {"names": list(self.names), "median": self.median, "lower_16": self.lower,
@@ -178,6 +187,31 @@ class FitResult(TableResult):
     posterior: Posterior | None = None
     elapsed: float = 0.0
     notes: tuple[str, ...] = field(default=())
+
+    _plot_function = "plot_fit"
+
+    def _repr_title(self) -> str:
+        state = "success" if self.success else "FAILED"
+        return f"fit of {len(self.free)} parameter(s) to {self.ndata} points, {state}"
+
+    def _repr_items(self) -> list[tuple[str, Any]]:
+        items: list[tuple[str, Any]] = []
+        for n in (*self.free, *self.derived):
+            v, e = self.values[n], self.stderr.get(n, math.nan)
+            unit = _UNITS.get(n, ("", ""))[1]
+            text = f"{v:.6g} ± {e:.2g}" if math.isfinite(e) else f"{v:.6g}"
+            text = f"{text} {unit}".rstrip()
+            if n in self.flags:
+                text += " (not identifiable)"
+            elif n in self.derived:
+                text += " (derived)"
+            items.append((n, text))
+        items += [("redchi", self.redchi), ("starts", f"{self.n_best} of {self.n_starts} "
+                                                      "reached the best chi-square"),
+                  ("message", self.message)]
+        if self.posterior is not None:
+            items.append(("posterior", "emcee sample (.posterior)"))
+        return items
     profiles: tuple[Profile, ...] = field(default=())
 
     # -- convenience ---------------------------------------------------------
@@ -278,7 +312,9 @@ class FitResult(TableResult):
 
     def correlation_table(self):
         """The correlations of the free parameters as a DataFrame labelled by name."""
-        import pandas as pd
+        from .._results import require_pandas
+
+        pd = require_pandas()
 
         return pd.DataFrame(np.asarray(self.correlation), index=list(self.free),
                             columns=list(self.free))

@@ -35,7 +35,7 @@ def _starts(x0, lo, hi, space: _Space, n: int, spread: float, rng) -> list[NDArr
 
 
 def _search(obj: _Objective, x0, lo, hi, space: _Space, n_starts: int, n_screen: int | None,
-            spread: float, rng, per_fit: int):
+            spread: float, rng, per_fit: int, progress: bool = False):
     """Multi-start local least squares; returns (best local fit, χ² of each local fit).
 
     Screens Latin-hypercube points by one evaluation each, then runs local fits from
@@ -71,16 +71,23 @@ def _search(obj: _Objective, x0, lo, hi, space: _Space, n_starts: int, n_screen:
     # every start to a coarse tolerance; then only the best is polished
     coarse = 1e-4 if len(starts) > 1 else 1e-8
     fits = []
-    for s0 in starts:
-        r = least_squares(obj, np.clip(s0, lo, hi), bounds=(lo, hi), method="trf",
-                          jac="2-point", x_scale="jac", max_nfev=per_fit, ftol=coarse,
-                          xtol=coarse, gtol=coarse)
-        fits.append(r)
-    chi = np.array([2 * f.cost for f in fits])
-    best = fits[int(np.argmin(chi))]
+    from .._progress import progress_bar
+
+    with progress_bar(len(starts) + (len(starts) > 1), unit="local fit", desc="fit",
+                      enabled=progress) as bar:
+        for s0 in starts:
+            r = least_squares(obj, np.clip(s0, lo, hi), bounds=(lo, hi), method="trf",
+                              jac="2-point", x_scale="jac", max_nfev=per_fit, ftol=coarse,
+                              xtol=coarse, gtol=coarse)
+            fits.append(r)
+            bar.update(1)
+        chi = np.array([2 * f.cost for f in fits])
+        best = fits[int(np.argmin(chi))]
+        if len(starts) > 1:
+            best = least_squares(obj, best.x, bounds=(lo, hi), method="trf", jac="2-point",
+                                 x_scale="jac", max_nfev=per_fit)
+            bar.update(1)
     if len(starts) > 1:
-        best = least_squares(obj, best.x, bounds=(lo, hi), method="trf", jac="2-point",
-                             x_scale="jac", max_nfev=per_fit)
         chi = np.append(chi, 2 * best.cost)
         chi[int(np.argmin(chi[:-1]))] = chi[-1]
         chi = chi[:-1]

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._common import new_figure
+from ._common import figure_axes, new_figure
 
 
 def _title(result) -> str:
@@ -18,7 +18,7 @@ def _title(result) -> str:
 
 
 def plot_fit(result, *, log_time: bool = False, title: str | None = None,
-             band: float | None = 2.0):
+             band: float | None = 2.0, ax=None):
     """Data, fitted model and residuals of every dataset of a fit.
 
     Parameters
@@ -34,6 +34,9 @@ def plot_fit(result, *, log_time: bool = False, title: str | None = None,
     band : float or None
         Draw the fitted curve's confidence band of ± *band* standard errors
         (:meth:`FitResult.band`, Jacobian propagation; default 2); None: no band.
+    ax : matplotlib.axes.Axes or sequence of them, optional
+        Where to draw: 2 n Axes for n datasets: the stress row, then the residual row.
+        Default: a new figure.
 
     Returns
     -------
@@ -43,8 +46,9 @@ def plot_fit(result, *, log_time: bool = False, title: str | None = None,
         below.
     """
     n = len(result.datasets)
-    fig, axes = new_figure(n, 2, width=5.0, height=2.6, sharex="col",
-                           gridspec_kw={"height_ratios": [3, 1.3]})
+    own = ax is None
+    fig, axes = figure_axes(ax, n, 2, what="plot_fit", width=5.0, height=2.6, sharex="col",
+                            gridspec_kw={"height_ratios": [3, 1.3]})
     for i, d in enumerate(result.datasets):
         ax, axr = axes[0][i], axes[1][i]
         x = np.asarray(d["x"], dtype=float)
@@ -92,6 +96,8 @@ def plot_fit(result, *, log_time: bool = False, title: str | None = None,
         ax.legend(frameon=False)
         ax.grid(True, which="both", alpha=0.25)
         axr.grid(True, which="both", alpha=0.25)
+    if not own and title is None:
+        return fig
     fig.suptitle(title or _title(result))
     return fig
 

@@ -16,6 +16,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from .._results import ResultRepr
 from ..dynamics import DEFAULT_DT
 from ..errors import ParameterError
 from ..params import StrongBondParams
@@ -194,7 +195,7 @@ class ReslideQuery:
 
 
 @dataclass(frozen=True)
-class SweepSpec:
+class SweepSpec(ResultRepr):
     """A parsed sweep specification (see :func:`parse_spec` for the format).
 
     Attributes
@@ -229,6 +230,15 @@ class SweepSpec:
     reslide: ReslideQuery | None = None
     source: str = "<spec>"
     text: str = field(default="", compare=False)
+
+    def _repr_title(self) -> str:
+        return f"{self.n_points} points in {self.n_chunks} chunk(s), from {self.source}"
+
+    def _repr_items(self) -> list[tuple[str, Any]]:
+        axes = [(f"grid {a.name}", np.asarray(a.values)) for a in self.axes]
+        asked = [k for k in ("steady", "relaxation", "reslide") if getattr(self, k) is not None]
+        return [*axes, ("quantities", ", ".join(asked)), ("base", self.base),
+                ("title", self.title)]
 
     # -- grid -------------------------------------------------------------
     @property
