@@ -104,7 +104,7 @@ def main(argv: list[str]) -> int:
     args = ap.parse_args(argv)
     unknown = sorted(set(args.files) - set(names))
     if unknown:
-        ap.error(f"no benchmark file {', '.join(unknown)}; choose from {', '.join(names)}")
+        ap.error(f"unknown benchmark file(s) {', '.join(unknown)}; choose from {', '.join(names)}")
     print(f"load average (1, 5, 15 min): {_load_average()}; {os.cpu_count()} CPUs")
     print(f"{'case':50s} {'softbond':>11s} {'reference':>11s} {'ratio':>7s} "
           f"{'spread':>13s}  reference / note")

@@ -100,7 +100,7 @@ class Simulation(TableResult):
     method : str
         ``"direct"`` or ``"hybrid"`` (see :func:`simulate`).
     error_sigma_hat : ndarray or None
-        Hybrid only: the estimated bound on |σ̂ - σ̂_direct| at each row
+        Hybrid only: the estimated bound on ``|σ̂ - σ̂_direct|`` at each row
         (the direct method at the same ``dt``), dimensionless.
     quasi_steady : ndarray of bool or None
         Hybrid only: rows computed from the quasi-steady law.
