@@ -229,6 +229,8 @@ def check_cli_case(case: CliCase, stats: CliStats | None = None, *,
 def _compare_with_script(case: CliCase, d: Path, status: int, line: str | None,
                          hard_limit: float) -> None:
     """Run the same input through the console script in a copy of the files."""
+    if any("\x00" in a for a in case.argv):
+        return  # no command line can carry a NUL byte (execve ends the string there)
     exe = shutil.which("softbond") or str(Path(sys.executable).with_name("softbond"))
     e = Path(tempfile.mkdtemp(prefix="softbond-fuzz-script-"))
     try:
