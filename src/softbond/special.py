@@ -148,34 +148,38 @@ def _g1_near_zero_scalar(x: float) -> float:
 
 @jit(nogil=True)
 def _core_scalar(x: float):
-    """(e^x E1, K, E1, G1) at one x >= 0 (0 and inf included)."""
+    """(e^x E1, K, E1, G1, e^x G1) at one x >= 0 (0 and inf included)."""
     if x == 0.0:
-        return np.inf, np.inf, np.inf, -np.inf
+        return np.inf, np.inf, np.inf, -np.inf, -np.inf
     if np.isinf(x):
-        return 0.0, 0.0, 0.0, 0.0
+        return 0.0, 0.0, 0.0, 0.0, 0.0
     lx = np.log(x)
     if x <= 1.0:
         e, k = _series_scalar(x, lx)
         ex = np.exp(x)
         if _ZERO_BAND[0] <= x <= _ZERO_BAND[1]:
             g = _g1_near_zero_scalar(x)
-            return ex * e, ex * (g - lx * e), e, g
-        return ex * e, ex * k, e, k + lx * e
+            return ex * e, ex * (g - lx * e), e, g, ex * g
+        g = k + lx * e
+        return ex * e, ex * k, e, g, ex * g
     c, dc = _cf_scalar(x)
     emx = np.exp(-x)
-    return c, dc, emx * c, emx * (lx * c + dc)
+    gs = lx * c + dc
+    return c, dc, emx * c, emx * gs, gs
+
+
+#: the columns _core_kernel can fill, in _core_scalar's order
+_COLUMNS = {"e1_scaled": 0, "k_scaled": 1, "e1": 2, "g1": 3, "g1_scaled": 4}
 
 
 @jit(nogil=True)
-def _core_kernel(x):
-    n = x.shape[0]
-    es = np.empty(n)
-    kk = np.empty(n)
-    e1v = np.empty(n)
-    g1v = np.empty(n)
-    for i in range(n):
-        es[i], kk[i], e1v[i], g1v[i] = _core_scalar(x[i])
-    return es, kk, e1v, g1v
+def _core_kernel(x, which, out):
+    """out[j, i] = column which[j] of _core_scalar(x[i]): the one kernel of every
+    public function here (one pass, only the arrays asked for)."""
+    for i in range(x.shape[0]):
+        vals = _core_scalar(x[i])
+        for j in range(which.shape[0]):
+            out[j, i] = vals[which[j]]
 
 
 @jit(nogil=True)
@@ -190,7 +194,7 @@ def scaled_log_scalar(x: float, lx: float):
         c, dc = _cf_scalar(x)
         return x * c, -lx, (x * dc) * x, -2.0 * lx
     if x > 1e-300:
-        es, kk, _, _ = _core_scalar(x)
+        es, kk, _, _, _ = _core_scalar(x)
         return es, 0.0, kk, 0.0
     # x <= 1e-300, perhaps subnormal (imprecise) or underflowed to 0: from L =
     # ln x alone, E1 = -γ - L and K = C + γL + L²/2 to rounding (the series'
@@ -211,40 +215,21 @@ def _slf_kernel(x, lx):
     return m_e, s_e, m_k, s_k
 
 
-@jit(nogil=True)
-def _g1_scaled_kernel(x):
-    n = x.shape[0]
-    out = np.empty(n)
-    for i in range(n):
-        xi = x[i]
-        es, kk, _, g = _core_scalar(xi)
-        if xi == 0.0:
-            out[i] = -np.inf
-        elif np.isinf(xi):
-            out[i] = 0.0
-        elif xi <= 1.0:
-            out[i] = np.exp(xi) * g
-        else:
-            out[i] = np.log(xi) * es + kk
-    return out
-
-
-def _core(x: NDArray[np.float64]):
-    """(e^x E1, K, E1, G1) for a 1-D array x >= 0."""
-    return _core_kernel(np.ascontiguousarray(x, dtype=np.float64))
-
-
-def _evaluate(x: ArrayLike):
+def _evaluate(x: ArrayLike, *names: str):
+    """The functions *names* (keys of _COLUMNS) at x, checked, in x's shape."""
     arr = as_real_array(x, "x", lo=0.0, reason=" (E1 and G1 are real only there)")
     flat = np.ascontiguousarray(arr, dtype=np.float64).ravel()
-    out = _core(flat)
+    which = np.array([_COLUMNS[n] for n in names], dtype=np.int64)
+    out = np.empty((which.size, flat.size))
+    _core_kernel(flat, which, out)
     if arr.ndim == 0:
-        return tuple(float(o[0]) for o in out)
-    return tuple(o.reshape(arr.shape) for o in out)
+        res = tuple(float(o[0]) for o in out)
+    else:
+        res = tuple(o.reshape(arr.shape) for o in out)
+    return res if len(res) > 1 else res[0]
 
-def e1(x: ArrayLike):
-    """Exponential integral :math:`E_1(x)` (the paper's Eq 30).
 
+_ARGUMENT = """
     Parameters
     ----------
     x : float or array_like
@@ -252,83 +237,41 @@ def e1(x: ArrayLike):
 
     Returns
     -------
-    float or ndarray
+    """
+
+
+def _public(name: str, summary: str, returns: str):
+    """A public function of x computing column *name*, with its numpydoc docstring."""
+    def fn(x: ArrayLike):
+        return _evaluate(x, name)
+
+    fn.__name__ = fn.__qualname__ = name
+    fn.__module__ = __name__
+    fn.__doc__ = f"{summary}\n{_ARGUMENT}{returns}\n    "
+    return fn
+
+
+e1 = _public("e1", "Exponential integral :math:`E_1(x)` (the paper's Eq 30).", """float or ndarray
         :math:`E_1(x)`; ``inf`` at ``x = 0``, 0 at ``x = inf`` (and wherever
-        it underflows, beyond x ≈ 740).
-    """
-    return _evaluate(x)[2]
-
-
-def g1(x: ArrayLike):
-    """:math:`G_1(x) = \\int_x^\\infty e^{-y} \\ln y / y\\,dy` (the paper's Eq 33).
-
-    Parameters
-    ----------
-    x : float or array_like
-        Argument, dimensionless, ``x >= 0``.
-
-    Returns
-    -------
-    float or ndarray
+        it underflows, beyond x ≈ 740).""")
+g1 = _public("g1", ":math:`G_1(x) = \\int_x^\\infty e^{-y} \\ln y / y\\,dy` (the paper's Eq 33).",
+             """float or ndarray
         :math:`G_1(x)`; ``-inf`` at ``x = 0`` (it falls like -ln²x/2), 0 at
-        ``x = inf``. One real zero, :data:`G1_ZERO`; negative below it.
-    """
-    return _evaluate(x)[3]
-
-
-def e1_scaled(x: ArrayLike):
-    """Scaled exponential integral :math:`e^x E_1(x)`, finite for all x > 0.
-
-    Parameters
-    ----------
-    x : float or array_like
-        Argument, dimensionless, ``x >= 0``.
-
-    Returns
-    -------
-    float or ndarray
-        :math:`e^x E_1(x)` (≈ 1/x for large x); ``inf`` at 0, 0 at ``inf``.
-    """
-    return _evaluate(x)[0]
-
-
-def g1_scaled(x: ArrayLike):
-    """Scaled integral :math:`e^x G_1(x)`, finite for all x > 0.
-
-    Parameters
-    ----------
-    x : float or array_like
-        Argument, dimensionless, ``x >= 0``.
-
-    Returns
-    -------
-    float or ndarray
+        ``x = inf``. One real zero, :data:`G1_ZERO`; negative below it.""")
+e1_scaled = _public("e1_scaled",
+                    "Scaled exponential integral :math:`e^x E_1(x)`, finite for all x > 0.",
+                    """float or ndarray
+        :math:`e^x E_1(x)` (≈ 1/x for large x); ``inf`` at 0, 0 at ``inf``.""")
+g1_scaled = _public("g1_scaled", "Scaled integral :math:`e^x G_1(x)`, finite for all x > 0.",
+                    """float or ndarray
         :math:`e^x G_1(x)` (≈ ln x / x for large x); ``-inf`` at 0, 0 at
-        ``inf``.
-    """
-    arr = as_real_array(x, "x", lo=0.0, reason=" (E1 and G1 are real only there)")
-    out = _g1_scaled_kernel(np.ascontiguousarray(arr, dtype=np.float64).ravel())
-    return float(out[0]) if arr.ndim == 0 else out.reshape(arr.shape)
-
-
-def k_scaled(x: ArrayLike):
-    """Cancellation-free :math:`K(x) = e^x [G_1(x) - \\ln x\\,E_1(x)]`.
+        ``inf``.""")
+k_scaled = _public("k_scaled", """Cancellation-free :math:`K(x) = e^x [G_1(x) - \\ln x\\,E_1(x)]`.
 
     Equal to :math:`\\int_0^\\infty e^{-s}\\ln(1+s/x)/(x+s)\\,ds`, positive,
     ≈ 1/x² for large x. It is the combination in which G1 enters the steady
-    stress (docs/model.md §5, "Special functions").
-
-    Parameters
-    ----------
-    x : float or array_like
-        Argument, dimensionless, ``x >= 0``.
-
-    Returns
-    -------
-    float or ndarray
-        :math:`K(x)`; ``inf`` at 0, 0 at ``inf``.
-    """
-    return _evaluate(x)[1]
+    stress (docs/model.md §5, "Special functions").""", """float or ndarray
+        :math:`K(x)`; ``inf`` at 0, 0 at ``inf``.""")
 
 
 def e1_g1(x: ArrayLike):
@@ -344,8 +287,7 @@ def e1_g1(x: ArrayLike):
     (e1, g1) : tuple of float or ndarray
         See :func:`e1` and :func:`g1`.
     """
-    out = _evaluate(x)
-    return out[2], out[3]
+    return _evaluate(x, "e1", "g1")
 
 
 def scaled_log_form(x: NDArray[np.float64], logx: NDArray[np.float64]):

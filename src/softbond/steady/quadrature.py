@@ -1,0 +1,82 @@
+"""Direct quadrature of the survival function (``method="quadrature"``): the independent check."""
+
+from __future__ import annotations
+
+import itertools
+import math
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..params import StrongBondParams
+from ._common import _Integrals, _ln_us_over_beta, _log1p_exp, log_expm1
+
+
+def _quadrature_integrals(v: NDArray[np.float64], p: StrongBondParams) -> _Integrals:
+    """Î and Ĵ by adaptive quadrature of g(â) itself (no E1, G1)."""
+    from scipy.integrate import quad
+
+    out = np.empty((4, v.size))
+    for i, vi in enumerate(v):
+        out[:, i] = _quadrature_one(float(vi), p, quad)
+    out[2:] *= v  # V̂·Ĵ
+    return _Integrals(*out)
+
+
+def _quadrature_one(v: float, p: StrongBondParams, quad) -> tuple[float, float, float, float]:
+    t = p.t_wsw
+    g = p.gamma_hat
+    lam = p.lambda_ws
+    ln_z = math.log(p.u_w) - math.log(v) - g * v  # H_w(â) = z (e^{Vâ} - 1)
+    a = v / lam
+    ln_Y = _ln_us_over_beta(p) - math.log(v) - g * v / lam
+    ln_Y += v * t / lam if math.isfinite(t) else math.inf
+
+    def h_weak(s: float) -> float:
+        x = v * s
+        if x == 0.0:
+            return 0.0
+        return math.exp(min(ln_z + log_expm1(x), 700.0))
+
+    def h_strong(s: float) -> float:  # s = â - t_wsw >= 0
+        x = a * s
+        if x == 0.0:
+            return 0.0
+        return math.exp(min(ln_Y + log_expm1(x), 700.0))
+
+    def age_at_weak(hval: float) -> float:  # z expm1(V â) = h  ->  â = log1p(h/z)/V
+        return _log1p_exp(math.log(hval) - ln_z) / v
+
+    def age_at_strong(hval: float) -> float:  # Y expm1(a s) = h
+        return _log1p_exp(math.log(hval) - ln_Y) / a
+
+    # breakpoints where the cumulative hazard H reaches these values: below
+    # H = 1e-16 the integrand is polynomial to rounding, so no bump is missed
+    levels = (1e-16, 1e-12, 1e-9, 1e-6, 1e-3, 0.1, 1.0, 3.0, 8.0, 20.0, 45.0)
+    kw = dict(epsabs=0.0, epsrel=1e-13, limit=400)
+
+    # weak segment [0, min(t, end)]
+    t_end_w = t if math.isfinite(t) else age_at_weak(80.0)
+    pts = sorted({0.0, t_end_w, *(min(age_at_weak(h), t_end_w) for h in levels)})
+    i_w = j_w = 0.0
+    for lo, hi in itertools.pairwise(pts):
+        if hi <= lo:
+            continue
+        i_w += quad(lambda s: math.exp(-h_weak(s)), lo, hi, **kw)[0]
+        j_w += quad(lambda s: s * math.exp(-h_weak(s)), lo, hi, **kw)[0]
+    if not math.isfinite(t):
+        return i_w, 0.0, j_w, 0.0
+    ln_gw = -h_weak(t)
+    gw = math.exp(ln_gw)
+    if gw == 0.0:
+        return i_w, 0.0, j_w, 0.0
+    # strong segment, s = â - t from 0 to where the strong hazard reaches 80
+    s_end = age_at_strong(80.0)
+    pts = sorted({0.0, s_end, *(min(age_at_strong(h), s_end) for h in levels)})
+    i_s = j_s = 0.0
+    for lo, hi in itertools.pairwise(pts):
+        if hi <= lo:
+            continue
+        i_s += quad(lambda s: math.exp(-h_strong(s)), lo, hi, **kw)[0]
+        j_s += quad(lambda s: (t + s) * math.exp(-h_strong(s)), lo, hi, **kw)[0]
+    return i_w, gw * i_s, j_w, gw * j_s

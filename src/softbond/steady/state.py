@@ -1,0 +1,281 @@
+"""Steady stress, slope and state: the public front of the steady law (Eqs 11-26, 42)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .._checks import as_params, as_real, as_real_array
+from .._results import TableResult
+from ..errors import ParameterError
+from ..params import StrongBondParams
+from ._closed import _closed_integrals, _closed_stress
+from ._common import (
+    _METHODS,
+    _check_finite,
+    _check_velocity,
+    _Integrals,
+    _ln_us_over_beta,
+    log_expm1_array,
+    rest_integrals,
+)
+from .quadrature import _quadrature_integrals
+
+
+def _integrals(v: NDArray[np.float64], p: StrongBondParams, method: str) -> _Integrals:
+    if method not in _METHODS:
+        raise ParameterError(f"method must be one of {', '.join(_METHODS)}; got {method!r}")
+    flat = v.ravel()
+    pos = flat > 0
+    res = np.empty((4, flat.size))
+    if np.any(~pos):  # at rest: Î from the elementary forms, V̂·Ĵ = 0
+        i_w, i_s, _, _ = rest_integrals(p)
+        res[:, ~pos] = np.array([i_w, i_s, 0.0, 0.0])[:, None]
+    if np.any(pos):
+        fn = _closed_integrals if method == "closed" else _quadrature_integrals
+        r = fn(flat[pos], p)
+        res[:, pos] = np.vstack([r.I_w, r.I_s, r.VJ_w, r.VJ_s])
+    res = res.reshape((4, *v.shape))
+    return _Integrals(*res)
+
+
+def steady_stress(V_hat: ArrayLike, params: StrongBondParams | None = None, *,
+                  method: str = "closed"):
+    """Steady friction stress :math:`\\hat σ_0(\\hat V)` (Eq 42; docs/model.md).
+
+    Parameters
+    ----------
+    V_hat : float or array_like
+        Steady sliding velocity :math:`\\hat V = V/V^*_w`, dimensionless,
+        >= 0 (0 gives 0).
+    params : StrongBondParams, optional
+        Model parameters; default the paper's base set.
+    method : {"closed", "quadrature"}
+        ``"closed"``: the closed form in E1 and G1 (fast, vectorised).
+        ``"quadrature"``: adaptive quadrature of the survival function
+        (slow; an independent check).
+
+    Returns
+    -------
+    float or ndarray
+        :math:`\\hat σ_0 = σ_0/σ^*`, dimensionless, same shape as *V_hat*.
+    """
+    p = as_params(params)
+    if method == "closed":
+        return _closed_stress(V_hat, p)
+    v = _check_velocity(V_hat)
+    r = _integrals(v, p, method)
+    sigma = (r.VJ_w + r.VJ_s) / (1.0 + r.I_w + r.I_s)
+    _check_finite(sigma, v, p)
+    return float(sigma) if np.ndim(sigma) == 0 else sigma
+
+
+def zero_velocity_slope(params: StrongBondParams | None = None) -> float:
+    """:math:`c = \\lim_{\\hat V\\to 0} \\hat σ_0/\\hat V` (docs/model.md).
+
+    It is the late-time decay constant of the quasi-steady relaxation
+    (σ̂c ≈ C e^{-t̂/c}). Elementary: ``c = Ĵ(0)/(1 + Î(0))`` at rest.
+
+    Returns
+    -------
+    float
+        c, dimensionless.
+    """
+    p = as_params(params)
+    i_w, i_s, j_w, j_s = rest_integrals(p)
+    return (j_w + j_s) / (1.0 + i_w + i_s)
+
+
+def steady_stress_slope(V_hat: ArrayLike, params: StrongBondParams | None = None, *,
+                        rel_step: float = 2e-3):
+    """Slope :math:`d\\hat σ_0/d\\hat V`, dimensionless.
+
+    By a Richardson-extrapolated central difference in ln V̂ (error
+    O(h⁴) ≈ 1e-11 relative at the default step), and the exact limit c at
+    V̂ = 0. Its sign tells velocity strengthening (> 0) from weakening.
+
+    Parameters
+    ----------
+    V_hat : float or array_like
+        Velocity, dimensionless, >= 0.
+    params : StrongBondParams, optional
+        Model parameters.
+    rel_step : float
+        Step h in ln V̂.
+    """
+    p = as_params(params)
+    v = _check_velocity(V_hat)
+    vv = np.atleast_1d(v).ravel()
+    out = np.empty_like(vv)
+    zero = vv == 0
+    out[zero] = zero_velocity_slope(p)
+    if np.any(~zero):
+        u = np.log(vv[~zero])
+        h = as_real(rel_step, "rel_step", "step in ln V_hat", positive=True, finite=True)
+        pts = np.concatenate([u + h, u - h, u + h / 2, u - h / 2])
+        f = steady_stress(np.exp(pts), p).reshape(4, -1)
+        d1 = (f[0] - f[1]) / (2 * h)
+        d2 = (f[2] - f[3]) / h
+        out[~zero] = (4 * d2 - d1) / 3 / vv[~zero]
+    out = out.reshape(v.shape)
+    return float(out) if out.ndim == 0 else out
+
+
+@dataclass(frozen=True)
+class SteadyState(TableResult):
+    """Steady sliding state at one or more velocities (Eqs 11-26, 42).
+
+    Attributes
+    ----------
+    V_hat : ndarray
+        Sliding velocity V/V*_w, dimensionless.
+    sigma_hat : ndarray
+        Friction stress σ0/σ*, dimensionless (Eq 42).
+    bonds : ndarray
+        Total bond fraction N/N0, dimensionless (Eq 21).
+    weak_bonds : ndarray
+        Weak bond fraction N_w/N0 (Eq 17), dimensionless.
+    strong_bonds : ndarray
+        Strong bond fraction N_s/N0 (Eq 18), dimensionless.
+    params : StrongBondParams
+        The parameters used.
+    method : str
+        ``"closed"`` or ``"quadrature"``.
+    """
+
+    V_hat: NDArray[np.float64]
+    sigma_hat: NDArray[np.float64]
+    bonds: NDArray[np.float64]
+    weak_bonds: NDArray[np.float64]
+    strong_bonds: NDArray[np.float64]
+    params: StrongBondParams
+    method: str = "closed"
+
+    _plot_function = "plot_steady"
+
+    def _repr_title(self) -> str:
+        return f"steady sliding at {np.size(self.V_hat)} velocities"
+
+    @property
+    def zero_velocity_slope(self) -> float:
+        """c = lim σ̂0/V̂ as V̂ → 0, dimensionless."""
+        return zero_velocity_slope(self.params)
+
+    @property
+    def strong_bond_fraction(self) -> NDArray[np.float64]:
+        """N_s/N, the share of bonds that are strong, dimensionless."""
+        with np.errstate(invalid="ignore", divide="ignore"):
+            return np.where(self.bonds > 0, self.strong_bonds / self.bonds, 0.0)
+
+    def age_density(self, a_hat: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Bond age densities n̂_w(â), n̂_s(â) (Eqs 22-23), per τ_w per N0.
+
+        ``n̂(â) = (1 - N/N0) g(â)``, weak below t_wsw and strong above.
+
+        Parameters
+        ----------
+        a_hat : array_like
+            Bond ages â = t_a/τ_w, dimensionless, >= 0.
+
+        Returns
+        -------
+        (n_w, n_s) : ndarrays of shape ``V_hat.shape + a_hat.shape``
+            Densities (dimensionless); ∫ n_w dâ = N_w/N0, ∫ n_s dâ = N_s/N0.
+        """
+        a = as_real_array(a_hat, "a_hat", "bond age / tau_w", lo=0.0, finite=True)
+        p = self.params
+        v = np.asarray(self.V_hat)[(...,) + (None,) * a.ndim]
+        births = np.asarray(1.0 - self.bonds)[(...,) + (None,) * a.ndim]
+        ln_g = survival_log(v, a, p)
+        n = births * np.exp(ln_g)
+        weak = a < p.t_wsw
+        return np.where(weak, n, 0.0), np.where(weak, 0.0, n)
+
+    def columns(self) -> dict[str, NDArray[np.float64]]:
+        return {
+            "V_hat": np.atleast_1d(self.V_hat),
+            "sigma_hat": np.atleast_1d(self.sigma_hat),
+            "bonds": np.atleast_1d(self.bonds),
+            "weak_bonds": np.atleast_1d(self.weak_bonds),
+            "strong_bonds": np.atleast_1d(self.strong_bonds),
+        }
+
+    def metadata(self) -> dict[str, Any]:
+        return {"params": self.params.to_dict(), "method": self.method,
+                "zero_velocity_slope": self.zero_velocity_slope}
+
+
+def survival_log(V_hat: ArrayLike, a_hat: ArrayLike,
+                 params: StrongBondParams) -> NDArray[np.float64]:
+    """ln g(â) at steady sliding, the log survival probability (Eqs 12, 14, 36-37).
+
+    Broadcasts *V_hat* against *a_hat*; dimensionless.
+    """
+    v = np.asarray(V_hat, dtype=np.float64)
+    a = np.asarray(a_hat, dtype=np.float64)
+    v, a = np.broadcast_arrays(v, a)
+    p = params
+    t = p.t_wsw
+    g = p.gamma_hat
+    lam = p.lambda_ws
+    k1, k2 = p.weak_rest_rate, p.strong_rest_rate
+    aw = np.minimum(a, t)
+    out = np.empty(v.shape)
+    zero = v == 0
+    if math.isfinite(t):
+        out[zero] = -k1 * aw[zero] - k2 * np.maximum(a[zero] - t, 0.0)
+    else:
+        out[zero] = -k1 * a[zero]
+    pos = ~zero
+    if np.any(pos):
+        vp, ap, awp = v[pos], a[pos], aw[pos]
+        with np.errstate(divide="ignore"):
+            # H_w(â) = z expm1(V â); above t_wsw add H_s = Y expm1(V (â - t)/λ)
+            # each hazard capped at e^708 (the survival is 0 long before): no overflow,
+            # also in their sum
+            hw = np.exp(np.minimum(math.log(k1) - np.log(vp) - g * vp
+                                   + log_expm1_array(vp * awp), 708.0))
+            if math.isfinite(t):
+                s = np.maximum(ap - t, 0.0)
+                ln_y = (_ln_us_over_beta(p) - np.log(vp) - g * vp / lam + vp * t / lam)
+                hs = np.exp(np.minimum(ln_y + log_expm1_array(vp * s / lam), 708.0))
+            else:
+                hs = 0.0
+        out[pos] = -(hw + hs)
+    return out
+
+
+def steady_state(V_hat: ArrayLike, params: StrongBondParams | None = None, *,
+                 method: str = "closed") -> SteadyState:
+    """Steady sliding state: stress, bond fractions and age distribution.
+
+    Parameters
+    ----------
+    V_hat : float or array_like
+        Sliding velocity V/V*_w, dimensionless, >= 0.
+    params : StrongBondParams, optional
+        Model parameters; default the paper's base set.
+    method : {"closed", "quadrature"}
+        See :func:`steady_stress`.
+
+    Returns
+    -------
+    SteadyState
+    """
+    p = as_params(params)
+    v = _check_velocity(V_hat)
+    r = _integrals(v, p, method)
+    denom = 1.0 + r.I_w + r.I_s
+    return SteadyState(
+        V_hat=v,
+        sigma_hat=_check_finite((r.VJ_w + r.VJ_s) / denom, v, p),
+        bonds=(r.I_w + r.I_s) / denom,
+        weak_bonds=r.I_w / denom,
+        strong_bonds=r.I_s / denom,
+        params=p,
+        method=method,
+    )
