@@ -275,19 +275,13 @@ k_scaled = _public("k_scaled", """Cancellation-free :math:`K(x) = e^x [G_1(x) - 
 
 
 def e1_g1(x: ArrayLike):
-    """Both :math:`E_1(x)` and :math:`G_1(x)` from one evaluation.
+    return _evaluate(x, "e1", "g1")
 
-    Parameters
-    ----------
-    x : float or array_like
-        Argument, dimensionless, ``x >= 0``.
 
-    Returns
-    -------
-    (e1, g1) : tuple of float or ndarray
+e1_g1.__doc__ = f"""Both :math:`E_1(x)` and :math:`G_1(x)` from one evaluation.
+{_ARGUMENT}(e1, g1) : tuple of float or ndarray
         See :func:`e1` and :func:`g1`.
     """
-    return _evaluate(x, "e1", "g1")
 
 
 def scaled_log_form(x: NDArray[np.float64], logx: NDArray[np.float64]):
