@@ -55,15 +55,20 @@ def _quadrature_one(v: float, p: StrongBondParams, quad) -> tuple[float, float, 
     levels = (1e-16, 1e-12, 1e-9, 1e-6, 1e-3, 0.1, 1.0, 3.0, 8.0, 20.0, 45.0)
     kw = dict(epsabs=0.0, epsrel=1e-13, limit=400)
 
+    def segment(hazard, age_at, end: float, age0: float) -> tuple[float, float]:
+        """∫_0^end (1, age0 + s) e^{-hazard(s)} ds, split where the hazard reaches *levels*."""
+        pts = sorted({0.0, end, *(min(age_at(h), end) for h in levels)})
+        i = j = 0.0
+        for lo, hi in itertools.pairwise(pts):
+            if hi <= lo:
+                continue
+            i += quad(lambda s: math.exp(-hazard(s)), lo, hi, **kw)[0]
+            j += quad(lambda s: (age0 + s) * math.exp(-hazard(s)), lo, hi, **kw)[0]
+        return i, j
+
     # weak segment [0, min(t, end)]
     t_end_w = t if math.isfinite(t) else age_at_weak(80.0)
-    pts = sorted({0.0, t_end_w, *(min(age_at_weak(h), t_end_w) for h in levels)})
-    i_w = j_w = 0.0
-    for lo, hi in itertools.pairwise(pts):
-        if hi <= lo:
-            continue
-        i_w += quad(lambda s: math.exp(-h_weak(s)), lo, hi, **kw)[0]
-        j_w += quad(lambda s: s * math.exp(-h_weak(s)), lo, hi, **kw)[0]
+    i_w, j_w = segment(h_weak, age_at_weak, t_end_w, 0.0)
     if not math.isfinite(t):
         return i_w, 0.0, j_w, 0.0
     ln_gw = -h_weak(t)
@@ -72,11 +77,5 @@ def _quadrature_one(v: float, p: StrongBondParams, quad) -> tuple[float, float, 
         return i_w, 0.0, j_w, 0.0
     # strong segment, s = â - t from 0 to where the strong hazard reaches 80
     s_end = age_at_strong(80.0)
-    pts = sorted({0.0, s_end, *(min(age_at_strong(h), s_end) for h in levels)})
-    i_s = j_s = 0.0
-    for lo, hi in itertools.pairwise(pts):
-        if hi <= lo:
-            continue
-        i_s += quad(lambda s: math.exp(-h_strong(s)), lo, hi, **kw)[0]
-        j_s += quad(lambda s: (t + s) * math.exp(-h_strong(s)), lo, hi, **kw)[0]
+    i_s, j_s = segment(h_strong, age_at_strong, s_end, t)
     return i_w, gw * i_s, j_w, gw * j_s
