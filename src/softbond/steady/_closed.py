@@ -27,10 +27,9 @@ def _closed_integrals(v: NDArray[np.float64], p: StrongBondParams) -> _Integrals
     never do, and every term is one mantissa times one exponential of a
     sum of logarithms, so no intermediate overflows.
     """
-    t = p.t_wsw
-    out = _closed_kernel(np.ascontiguousarray(v, dtype=np.float64), p.u_w,
-                         _ln_us_over_beta(p), p.lambda_ws, t if math.isfinite(t) else 0.0,
-                         math.isfinite(t), p.gamma_hat)
+    v = np.ascontiguousarray(v, dtype=np.float64)
+    out = np.empty((4, v.shape[0]))
+    _closed_kernel(v, out, True, False, *_kernel_args(p))
     return _Integrals(*out)
 
 
@@ -40,14 +39,13 @@ def closed_form_stress(params: StrongBondParams):
     For solvers that call the steady law many times on arrays they built
     themselves (the relaxation's panels); users call :func:`steady_stress`.
     """
-    t = params.t_wsw
-    args = (params.u_w, _ln_us_over_beta(params), params.lambda_ws,
-            t if math.isfinite(t) else 0.0, math.isfinite(t), params.gamma_hat)
+    args = _kernel_args(params)
 
     def stress(v: NDArray[np.float64]) -> NDArray[np.float64]:
         v = np.ascontiguousarray(v, dtype=np.float64)
-        i_w, i_s, vj_w, vj_s = _closed_kernel(v, *args)
-        return (vj_w + vj_s) / (1.0 + i_w + i_s)
+        out = np.empty((1, v.shape[0]))
+        _closed_kernel(v, out, False, False, *args)
+        return out[0]
 
     return stress
 
@@ -139,55 +137,57 @@ def _closed_scalar(v, u_w, ln_us_over_beta, lam, t, finite_t, g):
 
 
 @jit(nogil=True)
-def _closed_kernel(v, u_w, ln_us_over_beta, lam, t, finite_t, g):
-    n = v.shape[0]
-    out = np.empty((4, n))
-    for i in range(n):
-        a, b, c, d = _closed_scalar(v[i], u_w, ln_us_over_beta, lam, t, finite_t, g)
-        out[0, i] = a
-        out[1, i] = b
-        out[2, i] = c
-        out[3, i] = d
-    return out[0], out[1], out[2], out[3]
+def _closed_kernel(v, out, integrals, strict, u_w, ln_us_over_beta, lam, t, finite_t, g):
+    """The closed form at every v[i], one pass, no temporaries: the one kernel of
+    :func:`steady_stress`, :func:`steady_state` and :func:`closed_form_stress`.
 
-
-@jit(nogil=True)
-def _stress_kernel(v, out, u_w, ln_us_over_beta, lam, t, finite_t, g):
-    """σ̂0 = (V̂Ĵ_w + V̂Ĵ_s)/(1 + Î_w + Î_s) into *out*, one pass, no temporaries.
-
-    Checks as it goes; returns (0, number of zero velocities), or (code,
-    index) of the first bad entry: 1 NaN, 2 negative or infinite, 3 a
-    non-finite stress.
+    *integrals*: out[:, i] = (Î_w, Î_s, V̂Ĵ_w, V̂Ĵ_s) (out has 4 rows); else
+    out[0, i] = σ̂0 = (V̂Ĵ_w + V̂Ĵ_s)/(1 + Î_w + Î_s). *strict* checks as it
+    goes and returns (code, index) of the first bad entry: 1 NaN, 2 negative
+    or infinite, 3 a non-finite stress; else (0, number of zero velocities),
+    a zero velocity giving σ̂0 = 0. Not strict: v > 0 trusted, no checks.
     """
     zeros = 0
     for i in range(v.shape[0]):
         x = v[i]
-        if x != x:
-            return 1, i
-        if x < 0.0 or x == math.inf:
-            return 2, i
-        if x == 0.0:
-            out[i] = 0.0
-            zeros += 1
-            continue
+        if strict:
+            if x != x:
+                return 1, i
+            if x < 0.0 or x == math.inf:
+                return 2, i
+            if x == 0.0:
+                out[0, i] = 0.0
+                zeros += 1
+                continue
         a, b, c, d = _closed_scalar(x, u_w, ln_us_over_beta, lam, t, finite_t, g)
+        if integrals:
+            out[0, i] = a
+            out[1, i] = b
+            out[2, i] = c
+            out[3, i] = d
+            continue
         sig = (c + d) / (1.0 + a + b)
-        if not math.isfinite(sig):
+        if strict and not math.isfinite(sig):
             return 3, i
-        out[i] = sig
+        out[0, i] = sig
     return 0, zeros
 
 
+def _kernel_args(p: StrongBondParams) -> tuple:
+    """The parameters as _closed_kernel takes them (after v, out, integrals, strict)."""
+    t = p.t_wsw
+    return (p.u_w, _ln_us_over_beta(p), p.lambda_ws, t if math.isfinite(t) else 0.0,
+            math.isfinite(t), p.gamma_hat)
+
+
 def _closed_stress(V_hat: ArrayLike, p: StrongBondParams):
-    """steady_stress(method="closed") streamed through :func:`_stress_kernel`
+    """steady_stress(method="closed") streamed through :func:`_closed_kernel`
     (linear in the number of velocities: the output is the only array made)."""
     # types refused here, ranges checked by the kernel in the same pass (no temporaries)
     v = as_real_array(V_hat, "V_hat", "dimensionless sliding velocity")
     flat = np.ascontiguousarray(v).reshape(-1)
-    out = np.empty(flat.size)
-    t = p.t_wsw
-    code, i = _stress_kernel(flat, out, p.u_w, _ln_us_over_beta(p), p.lambda_ws,
-                             t if math.isfinite(t) else 0.0, math.isfinite(t), p.gamma_hat)
+    out = np.empty((1, flat.size))
+    code, i = _closed_kernel(flat, out, False, True, *_kernel_args(p))
     if code == 1:
         raise ParameterError("V_hat (dimensionless sliding velocity) must not be NaN")
     if code == 2:
@@ -197,5 +197,5 @@ def _closed_stress(V_hat: ArrayLike, p: StrongBondParams):
         _check_finite(np.array([np.inf]), flat[i:i + 1], p)
     if i > 0:
         rest_integrals(p)  # at rest: says so if the bonds never rupture
-    out = out.reshape(v.shape)
+    out = out[0].reshape(v.shape)
     return float(out) if out.ndim == 0 else out
