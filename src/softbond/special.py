@@ -43,6 +43,8 @@ allowed) and return float64 of the same shape; negative or NaN input raises
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
@@ -93,6 +95,70 @@ _CF_BANDS = (
 _CF_EDGES = np.array([hi for _, hi, _ in _CF_BANDS], dtype=np.float64)
 _CF_DEPTHS = np.array([d for _, _, d in _CF_BANDS], dtype=np.int64)
 _NB = len(_CF_BANDS)
+
+
+# Taylor expansions of C = e^x E1 and K about the centres 1.125, 1.375, ...,
+# 3.875 (|x - centre| <= 1/8), used for 1 < x < 4, where the continued
+# fraction needs 46-110 terms: C' = C - 1/x and K' = K - C/x give every
+# coefficient from the two values at the centre (mpmath, 50 digits), and the
+# recurrence in doubles adds below 3e-17 relative to the sum (measured
+# against the same recurrence at 50 digits); the terms kept make the
+# truncation below 1e-19 relative.
+_TAYLOR_BAND = (1.0, 4.0)
+_TAYLOR_STEP = 0.25
+_TAYLOR_C0 = (  # e^c E1(c) at c = 1.125 + 0.25 j
+    0.550135130314249, 0.477452105347217, 0.4226097637823574, 0.37957997735336896,
+    0.3448215886508828, 0.3161033385332597, 0.2919427424594487, 0.27131291545385705,
+    0.2534782133824123, 0.2378967810371892, 0.22416006752820822, 0.21195382865938625,
+)
+_TAYLOR_K0 = (  # K(c) = e^c [G1(c) - ln c E1(c)]
+    0.22933798983600548, 0.17664871953754616, 0.14097587019727756, 0.11551613445171519,
+    0.096615410268425, 0.08214698325997685, 0.07079541461104481, 0.061707147089645795,
+    0.054306435525296626, 0.0481922668299553, 0.04307768157801505, 0.03875253830920197,
+)
+
+
+def _taylor_tables() -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Centres, term counts, and the coefficient rows of C and K (highest first)."""
+    nc = len(_TAYLOR_C0)
+    centres = _TAYLOR_BAND[0] + _TAYLOR_STEP * (np.arange(nc) + 0.5)
+    terms = np.ceil(19 * math.log(10) / np.log(centres / (_TAYLOR_STEP / 2))).astype(np.int64) + 1
+    nmax = int(terms.max())
+    ca = np.zeros((nc, nmax + 1))
+    cb = np.zeros((nc, nmax + 1))
+    for j, c in enumerate(centres):
+        inv = [(-1.0) ** m / c ** (m + 1) for m in range(nmax + 1)]  # 1/x about c
+        a, b = [_TAYLOR_C0[j]], [_TAYLOR_K0[j]]
+        for n in range(1, nmax + 1):
+            a.append((a[n - 1] - inv[n - 1]) / n)
+            b.append((b[n - 1] - sum(a[i] * inv[n - 1 - i] for i in range(n))) / n)
+        ca[j, : terms[j] + 1] = a[terms[j]::-1]
+        cb[j, : terms[j] + 1] = b[terms[j]::-1]
+    return centres, terms, ca, cb
+
+
+_T_CENTRES, _T_TERMS, _T_C, _T_K = _taylor_tables()
+
+
+@jit(nogil=True)
+def _taylor_scalar(x: float):
+    """For 1 < x < 4: (C, K) = (e^x E1, K) from the Taylor tables (Horner)."""
+    j = min(int((x - _TAYLOR_BAND[0]) / _TAYLOR_STEP), _T_CENTRES.shape[0] - 1)
+    h = x - _T_CENTRES[j]
+    c = _T_C[j, 0]
+    k = _T_K[j, 0]
+    for n in range(1, _T_TERMS[j] + 1):
+        c = c * h + _T_C[j, n]
+        k = k * h + _T_K[j, n]
+    return c, k
+
+
+@jit(nogil=True)
+def _upper_scalar(x: float):
+    """(e^x E1, K) for x > 1: Taylor below 4, the continued fraction above."""
+    if x < _TAYLOR_BAND[1]:
+        return _taylor_scalar(x)
+    return _cf_scalar(x)
 
 
 @jit(nogil=True)
@@ -162,7 +228,7 @@ def _core_scalar(x: float):
             return ex * e, ex * (g - lx * e), e, g, ex * g
         g = k + lx * e
         return ex * e, ex * k, e, g, ex * g
-    c, dc = _cf_scalar(x)
+    c, dc = _upper_scalar(x)
     emx = np.exp(-x)
     gs = lx * c + dc
     return c, dc, emx * c, emx * gs, gs
@@ -191,7 +257,7 @@ def scaled_log_scalar(x: float, lx: float):
         inv = 1.0 / x if x < np.inf else 0.0
         return 1.0 - inv, -lx, 1.0 - 3.0 * inv, -2.0 * lx
     if x > 1.0:  # the same switch as _core_scalar, so both give one value at x = 1
-        c, dc = _cf_scalar(x)
+        c, dc = _upper_scalar(x)
         return x * c, -lx, (x * dc) * x, -2.0 * lx
     if x > 1e-300:
         es, kk, _, _, _ = _core_scalar(x)
