@@ -76,3 +76,49 @@ def _per_velocity_case(n: int) -> Case:
 
 
 CASES += [_per_velocity_case(n) for n in (10**4, 10**6, 10**7)]
+
+
+# -- first use after a fresh install: numba compiling (issue 15, item 5; target <= 2) --
+def _first_use_case() -> Case:
+    """`softbond relax --v0 5` with an empty numba cache (a fresh NUMBA_CACHE_DIR)
+    against the same command run again on the cache the first run wrote; CPU
+    time of the child (resource.getrusage(RUSAGE_CHILDREN)), not wall time."""
+    import os
+    import resource
+    import shutil
+    import subprocess
+    import sys
+    import tempfile
+
+    cpu: dict[str, list[float]] = {"first": [], "second": []}
+    state = {"dir": None}
+    out = os.path.join(tempfile.mkdtemp(prefix="softbond-bench-"), "relax.csv")
+    cmd = [sys.executable, "-c", "import _softbond_cli; _softbond_cli.run()",
+           "relax", "--v0", "5", "--out", out]
+
+    def run(key: str, cache: str) -> None:
+        env = dict(os.environ, NUMBA_CACHE_DIR=cache)
+        r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
+        subprocess.run(cmd, env=env, check=True, capture_output=True)
+        r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+        cpu[key].append(r1.ru_utime - r0.ru_utime + r1.ru_stime - r0.ru_stime)
+
+    def first() -> None:
+        if state["dir"] is not None:
+            shutil.rmtree(state["dir"], ignore_errors=True)
+        state["dir"] = tempfile.mkdtemp(prefix="softbond-numba-bench-")
+        run("first", state["dir"])
+
+    def second() -> None:
+        run("second", state["dir"])
+
+    def info() -> str:
+        f, s = statistics.median(cpu["first"]), statistics.median(cpu["second"])
+        return f"[CPU {f:.2f} s first, {s:.2f} s second: {f / s:.2f}x]"
+
+    return Case("relax --v0 5, first run on an empty numba cache", first, reference=second,
+                reference_name="the same command again (cache written by the first)",
+                repeat=3, note="(target: first <= 2x second, CPU)", info=info)
+
+
+CASES.append(_first_use_case())

@@ -93,11 +93,11 @@ def _weak_segment_quadrature(v, ln_z, t):
 
 
 @jit(nogil=True)
-def _closed_scalar(v, u_w, ln_us_over_beta, lam, t, finite_t, g):
+def _closed_scalar(v, ln_u_w, ln_us_over_beta, lam, ln_lam, t, finite_t, g):
     """Î_w, Î_s, V̂Ĵ_w, V̂Ĵ_s at one v > 0 (docs/model.md closed form, log space)."""
     lnv = math.log(v)
     # weak segment: z = (u_w/V) e^{-γV}, Z = z e^{V t}, g_w(t) = exp(-(Z - z))
-    ln_z = math.log(u_w) - lnv - g * v
+    ln_z = ln_u_w - lnv - g * v
     ln_h = -math.inf  # ln of the weak hazard at t_wsw, and ln g_w = -hazard
     ln_gw = 0.0
     if finite_t:
@@ -126,7 +126,7 @@ def _closed_scalar(v, u_w, ln_us_over_beta, lam, t, finite_t, g):
                  + t * _v_times(me_Z, se_Z + ln_gw - lnv, v, lnv))
     # strong segment: z_s = (u_s/(βV)) e^{-γV/λ}, Y = z_s e^{V t/λ}, a = V/λ
     # Î_s = g_w e^Y E1(Y)/a ;  Ĵ_s a² = g_w [K(Y) + a t e^Y E1(Y)]
-    ln_a = lnv - math.log(lam)
+    ln_a = lnv - ln_lam
     ln_Y = ln_us_over_beta - lnv - g * v / lam + v * t / lam
     Y = math.exp(min(ln_Y, 800.0))
     me_Y, se_Y, mk_Y, sk_Y = scaled_log_scalar(Y, ln_Y)
@@ -148,6 +148,8 @@ def _closed_kernel(v, out, integrals, strict, u_w, ln_us_over_beta, lam, t, fini
     a zero velocity giving σ̂0 = 0. Not strict: v > 0 trusted, no checks.
     """
     zeros = 0
+    ln_u_w = math.log(u_w)  # once, not per velocity
+    ln_lam = math.log(lam)
     for i in range(v.shape[0]):
         x = v[i]
         if strict:
@@ -159,7 +161,7 @@ def _closed_kernel(v, out, integrals, strict, u_w, ln_us_over_beta, lam, t, fini
                 out[0, i] = 0.0
                 zeros += 1
                 continue
-        a, b, c, d = _closed_scalar(x, u_w, ln_us_over_beta, lam, t, finite_t, g)
+        a, b, c, d = _closed_scalar(x, ln_u_w, ln_us_over_beta, lam, ln_lam, t, finite_t, g)
         if integrals:
             out[0, i] = a
             out[1, i] = b
