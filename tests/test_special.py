@@ -139,3 +139,23 @@ def test_scaled_log_form_matches_plain_forms():
     # an argument that underflowed to 0 is evaluated from its logarithm
     m_e, s_e, m_k, s_k = scaled_log_form(np.array([0.0]), np.array([-5000.0]))
     assert m_e[0] == pytest.approx(-np.euler_gamma + 5000.0, rel=1e-15, abs=0)
+
+
+def test_taylor_band_within_two_ulp_of_mpmath():
+    # 1 < x < 4: e^x E1 and K from the Taylor tables about the centres
+    # 1.125 + 0.25 j; dense on the band, both edges of every sub-band included
+    from softbond.special import _TAYLOR_BAND, _TAYLOR_STEP
+
+    mp.mp.dps = 30
+    lo, hi = _TAYLOR_BAND
+    edges = np.arange(lo + _TAYLOR_STEP, hi, _TAYLOR_STEP)
+    x = np.concatenate([np.linspace(lo, hi, 241)[1:-1], np.nextafter(edges, 0),
+                        np.nextafter(edges, 10), [np.nextafter(lo, 2), np.nextafter(hi, 0)]])
+    es, kk = sb.e1_scaled(x), sb.k_scaled(x)
+    eps = np.finfo(float).eps
+    for xi, e, k in zip(x, es, kk, strict=True):
+        xm = mp.mpf(float(xi))
+        e_ref = mp.exp(xm) * mp.e1(xm)
+        k_ref = mp.exp(xm) * (mp_g1(float(xi)) - mp.log(xm) * mp.e1(xm))
+        assert abs(mp.mpf(float(e)) / e_ref - 1) <= 2 * eps, xi
+        assert abs(mp.mpf(float(k)) / k_ref - 1) <= 2 * eps, xi
