@@ -43,6 +43,8 @@ allowed) and return float64 of the same shape; negative or NaN input raises
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
@@ -93,6 +95,70 @@ _CF_BANDS = (
 _CF_EDGES = np.array([hi for _, hi, _ in _CF_BANDS], dtype=np.float64)
 _CF_DEPTHS = np.array([d for _, _, d in _CF_BANDS], dtype=np.int64)
 _NB = len(_CF_BANDS)
+
+
+# Taylor expansions of C = e^x E1 and K about the centres 1.125, 1.375, ...,
+# 3.875 (|x - centre| <= 1/8), used for 1 < x < 4, where the continued
+# fraction needs 46-110 terms: C' = C - 1/x and K' = K - C/x give every
+# coefficient from the two values at the centre (mpmath, 50 digits), and the
+# recurrence in doubles adds below 3e-17 relative to the sum (measured
+# against the same recurrence at 50 digits); the terms kept make the
+# truncation below 1e-19 relative.
+_TAYLOR_BAND = (1.0, 4.0)
+_TAYLOR_STEP = 0.25
+_TAYLOR_C0 = (  # e^c E1(c) at c = 1.125 + 0.25 j
+    0.550135130314249, 0.477452105347217, 0.4226097637823574, 0.37957997735336896,
+    0.3448215886508828, 0.3161033385332597, 0.2919427424594487, 0.27131291545385705,
+    0.2534782133824123, 0.2378967810371892, 0.22416006752820822, 0.21195382865938625,
+)
+_TAYLOR_K0 = (  # K(c) = e^c [G1(c) - ln c E1(c)]
+    0.22933798983600548, 0.17664871953754616, 0.14097587019727756, 0.11551613445171519,
+    0.096615410268425, 0.08214698325997685, 0.07079541461104481, 0.061707147089645795,
+    0.054306435525296626, 0.0481922668299553, 0.04307768157801505, 0.03875253830920197,
+)
+
+
+def _taylor_tables() -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Centres, term counts, and the coefficient rows of C and K (highest first)."""
+    nc = len(_TAYLOR_C0)
+    centres = _TAYLOR_BAND[0] + _TAYLOR_STEP * (np.arange(nc) + 0.5)
+    terms = np.ceil(19 * math.log(10) / np.log(centres / (_TAYLOR_STEP / 2))).astype(np.int64) + 1
+    nmax = int(terms.max())
+    ca = np.zeros((nc, nmax + 1))
+    cb = np.zeros((nc, nmax + 1))
+    for j, c in enumerate(centres):
+        inv = [(-1.0) ** m / c ** (m + 1) for m in range(nmax + 1)]  # 1/x about c
+        a, b = [_TAYLOR_C0[j]], [_TAYLOR_K0[j]]
+        for n in range(1, nmax + 1):
+            a.append((a[n - 1] - inv[n - 1]) / n)
+            b.append((b[n - 1] - sum(a[i] * inv[n - 1 - i] for i in range(n))) / n)
+        ca[j, : terms[j] + 1] = a[terms[j]::-1]
+        cb[j, : terms[j] + 1] = b[terms[j]::-1]
+    return centres, terms, ca, cb
+
+
+_T_CENTRES, _T_TERMS, _T_C, _T_K = _taylor_tables()
+
+
+@jit(nogil=True)
+def _taylor_scalar(x: float):
+    """For 1 < x < 4: (C, K) = (e^x E1, K) from the Taylor tables (Horner)."""
+    j = min(int((x - _TAYLOR_BAND[0]) / _TAYLOR_STEP), _T_CENTRES.shape[0] - 1)
+    h = x - _T_CENTRES[j]
+    c = _T_C[j, 0]
+    k = _T_K[j, 0]
+    for n in range(1, _T_TERMS[j] + 1):
+        c = c * h + _T_C[j, n]
+        k = k * h + _T_K[j, n]
+    return c, k
+
+
+@jit(nogil=True)
+def _upper_scalar(x: float):
+    """(e^x E1, K) for x > 1: Taylor below 4, the continued fraction above."""
+    if x < _TAYLOR_BAND[1]:
+        return _taylor_scalar(x)
+    return _cf_scalar(x)
 
 
 @jit(nogil=True)
@@ -148,34 +214,38 @@ def _g1_near_zero_scalar(x: float) -> float:
 
 @jit(nogil=True)
 def _core_scalar(x: float):
-    """(e^x E1, K, E1, G1) at one x >= 0 (0 and inf included)."""
+    """(e^x E1, K, E1, G1, e^x G1) at one x >= 0 (0 and inf included)."""
     if x == 0.0:
-        return np.inf, np.inf, np.inf, -np.inf
+        return np.inf, np.inf, np.inf, -np.inf, -np.inf
     if np.isinf(x):
-        return 0.0, 0.0, 0.0, 0.0
+        return 0.0, 0.0, 0.0, 0.0, 0.0
     lx = np.log(x)
     if x <= 1.0:
         e, k = _series_scalar(x, lx)
         ex = np.exp(x)
         if _ZERO_BAND[0] <= x <= _ZERO_BAND[1]:
             g = _g1_near_zero_scalar(x)
-            return ex * e, ex * (g - lx * e), e, g
-        return ex * e, ex * k, e, k + lx * e
-    c, dc = _cf_scalar(x)
+            return ex * e, ex * (g - lx * e), e, g, ex * g
+        g = k + lx * e
+        return ex * e, ex * k, e, g, ex * g
+    c, dc = _upper_scalar(x)
     emx = np.exp(-x)
-    return c, dc, emx * c, emx * (lx * c + dc)
+    gs = lx * c + dc
+    return c, dc, emx * c, emx * gs, gs
+
+
+#: the columns _core_kernel can fill, in _core_scalar's order
+_COLUMNS = {"e1_scaled": 0, "k_scaled": 1, "e1": 2, "g1": 3, "g1_scaled": 4}
 
 
 @jit(nogil=True)
-def _core_kernel(x):
-    n = x.shape[0]
-    es = np.empty(n)
-    kk = np.empty(n)
-    e1v = np.empty(n)
-    g1v = np.empty(n)
-    for i in range(n):
-        es[i], kk[i], e1v[i], g1v[i] = _core_scalar(x[i])
-    return es, kk, e1v, g1v
+def _core_kernel(x, which, out):
+    """out[j, i] = column which[j] of _core_scalar(x[i]): the one kernel of every
+    public function here (one pass, only the arrays asked for)."""
+    for i in range(x.shape[0]):
+        vals = _core_scalar(x[i])
+        for j in range(which.shape[0]):
+            out[j, i] = vals[which[j]]
 
 
 @jit(nogil=True)
@@ -187,10 +257,10 @@ def scaled_log_scalar(x: float, lx: float):
         inv = 1.0 / x if x < np.inf else 0.0
         return 1.0 - inv, -lx, 1.0 - 3.0 * inv, -2.0 * lx
     if x > 1.0:  # the same switch as _core_scalar, so both give one value at x = 1
-        c, dc = _cf_scalar(x)
+        c, dc = _upper_scalar(x)
         return x * c, -lx, (x * dc) * x, -2.0 * lx
     if x > 1e-300:
-        es, kk, _, _ = _core_scalar(x)
+        es, kk, _, _, _ = _core_scalar(x)
         return es, 0.0, kk, 0.0
     # x <= 1e-300, perhaps subnormal (imprecise) or underflowed to 0: from L =
     # ln x alone, E1 = -γ - L and K = C + γL + L²/2 to rounding (the series'
@@ -211,40 +281,21 @@ def _slf_kernel(x, lx):
     return m_e, s_e, m_k, s_k
 
 
-@jit(nogil=True)
-def _g1_scaled_kernel(x):
-    n = x.shape[0]
-    out = np.empty(n)
-    for i in range(n):
-        xi = x[i]
-        es, kk, _, g = _core_scalar(xi)
-        if xi == 0.0:
-            out[i] = -np.inf
-        elif np.isinf(xi):
-            out[i] = 0.0
-        elif xi <= 1.0:
-            out[i] = np.exp(xi) * g
-        else:
-            out[i] = np.log(xi) * es + kk
-    return out
-
-
-def _core(x: NDArray[np.float64]):
-    """(e^x E1, K, E1, G1) for a 1-D array x >= 0."""
-    return _core_kernel(np.ascontiguousarray(x, dtype=np.float64))
-
-
-def _evaluate(x: ArrayLike):
+def _evaluate(x: ArrayLike, *names: str):
+    """The functions *names* (keys of _COLUMNS) at x, checked, in x's shape."""
     arr = as_real_array(x, "x", lo=0.0, reason=" (E1 and G1 are real only there)")
     flat = np.ascontiguousarray(arr, dtype=np.float64).ravel()
-    out = _core(flat)
+    which = np.array([_COLUMNS[n] for n in names], dtype=np.int64)
+    out = np.empty((which.size, flat.size))
+    _core_kernel(flat, which, out)
     if arr.ndim == 0:
-        return tuple(float(o[0]) for o in out)
-    return tuple(o.reshape(arr.shape) for o in out)
+        res = tuple(float(o[0]) for o in out)
+    else:
+        res = tuple(o.reshape(arr.shape) for o in out)
+    return res if len(res) > 1 else res[0]
 
-def e1(x: ArrayLike):
-    """Exponential integral :math:`E_1(x)` (the paper's Eq 30).
 
+_ARGUMENT = """
     Parameters
     ----------
     x : float or array_like
@@ -252,100 +303,51 @@ def e1(x: ArrayLike):
 
     Returns
     -------
-    float or ndarray
+    """
+
+
+def _public(name: str, summary: str, returns: str):
+    """A public function of x computing column *name*, with its numpydoc docstring."""
+    def fn(x: ArrayLike):
+        return _evaluate(x, name)
+
+    fn.__name__ = fn.__qualname__ = name
+    fn.__module__ = __name__
+    fn.__doc__ = f"{summary}\n{_ARGUMENT}{returns}\n    "
+    return fn
+
+
+e1 = _public("e1", "Exponential integral :math:`E_1(x)` (the paper's Eq 30).", """float or ndarray
         :math:`E_1(x)`; ``inf`` at ``x = 0``, 0 at ``x = inf`` (and wherever
-        it underflows, beyond x ≈ 740).
-    """
-    return _evaluate(x)[2]
-
-
-def g1(x: ArrayLike):
-    """:math:`G_1(x) = \\int_x^\\infty e^{-y} \\ln y / y\\,dy` (the paper's Eq 33).
-
-    Parameters
-    ----------
-    x : float or array_like
-        Argument, dimensionless, ``x >= 0``.
-
-    Returns
-    -------
-    float or ndarray
+        it underflows, beyond x ≈ 740).""")
+g1 = _public("g1", ":math:`G_1(x) = \\int_x^\\infty e^{-y} \\ln y / y\\,dy` (the paper's Eq 33).",
+             """float or ndarray
         :math:`G_1(x)`; ``-inf`` at ``x = 0`` (it falls like -ln²x/2), 0 at
-        ``x = inf``. One real zero, :data:`G1_ZERO`; negative below it.
-    """
-    return _evaluate(x)[3]
-
-
-def e1_scaled(x: ArrayLike):
-    """Scaled exponential integral :math:`e^x E_1(x)`, finite for all x > 0.
-
-    Parameters
-    ----------
-    x : float or array_like
-        Argument, dimensionless, ``x >= 0``.
-
-    Returns
-    -------
-    float or ndarray
-        :math:`e^x E_1(x)` (≈ 1/x for large x); ``inf`` at 0, 0 at ``inf``.
-    """
-    return _evaluate(x)[0]
-
-
-def g1_scaled(x: ArrayLike):
-    """Scaled integral :math:`e^x G_1(x)`, finite for all x > 0.
-
-    Parameters
-    ----------
-    x : float or array_like
-        Argument, dimensionless, ``x >= 0``.
-
-    Returns
-    -------
-    float or ndarray
+        ``x = inf``. One real zero, :data:`G1_ZERO`; negative below it.""")
+e1_scaled = _public("e1_scaled",
+                    "Scaled exponential integral :math:`e^x E_1(x)`, finite for all x > 0.",
+                    """float or ndarray
+        :math:`e^x E_1(x)` (≈ 1/x for large x); ``inf`` at 0, 0 at ``inf``.""")
+g1_scaled = _public("g1_scaled", "Scaled integral :math:`e^x G_1(x)`, finite for all x > 0.",
+                    """float or ndarray
         :math:`e^x G_1(x)` (≈ ln x / x for large x); ``-inf`` at 0, 0 at
-        ``inf``.
-    """
-    arr = as_real_array(x, "x", lo=0.0, reason=" (E1 and G1 are real only there)")
-    out = _g1_scaled_kernel(np.ascontiguousarray(arr, dtype=np.float64).ravel())
-    return float(out[0]) if arr.ndim == 0 else out.reshape(arr.shape)
-
-
-def k_scaled(x: ArrayLike):
-    """Cancellation-free :math:`K(x) = e^x [G_1(x) - \\ln x\\,E_1(x)]`.
+        ``inf``.""")
+k_scaled = _public("k_scaled", """Cancellation-free :math:`K(x) = e^x [G_1(x) - \\ln x\\,E_1(x)]`.
 
     Equal to :math:`\\int_0^\\infty e^{-s}\\ln(1+s/x)/(x+s)\\,ds`, positive,
     ≈ 1/x² for large x. It is the combination in which G1 enters the steady
-    stress (docs/model.md §5, "Special functions").
-
-    Parameters
-    ----------
-    x : float or array_like
-        Argument, dimensionless, ``x >= 0``.
-
-    Returns
-    -------
-    float or ndarray
-        :math:`K(x)`; ``inf`` at 0, 0 at ``inf``.
-    """
-    return _evaluate(x)[1]
+    stress (docs/model.md §5, "Special functions").""", """float or ndarray
+        :math:`K(x)`; ``inf`` at 0, 0 at ``inf``.""")
 
 
 def e1_g1(x: ArrayLike):
-    """Both :math:`E_1(x)` and :math:`G_1(x)` from one evaluation.
+    return _evaluate(x, "e1", "g1")
 
-    Parameters
-    ----------
-    x : float or array_like
-        Argument, dimensionless, ``x >= 0``.
 
-    Returns
-    -------
-    (e1, g1) : tuple of float or ndarray
+e1_g1.__doc__ = f"""Both :math:`E_1(x)` and :math:`G_1(x)` from one evaluation.
+{_ARGUMENT}(e1, g1) : tuple of float or ndarray
         See :func:`e1` and :func:`g1`.
     """
-    out = _evaluate(x)
-    return out[2], out[3]
 
 
 def scaled_log_form(x: NDArray[np.float64], logx: NDArray[np.float64]):
