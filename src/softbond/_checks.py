@@ -26,7 +26,7 @@ from numpy.typing import NDArray
 
 from .errors import ParameterError
 
-__all__ = ["as_int", "as_params", "as_real", "as_real_array", "check_range", "describe",
+__all__ = ["as_int", "as_real", "as_real_array", "check_range", "describe",
            "is_real_scalar"]
 
 
@@ -201,16 +201,3 @@ def as_int(value: Any, name: str, what: str | None = None, *, lo: int | None = N
         shown = str(v) if len(str(v)) <= 30 else f"an integer of {len(str(v))} digits"
         raise ParameterError(f"{label} must be an integer {allowed}; got {shown}")
     return v
-
-
-def as_params(params: Any, name: str = "params"):
-    """*params* as a StrongBondParams (None: the defaults), or ParameterError."""
-    from .params import StrongBondParams
-
-    if params is None:
-        return StrongBondParams()
-    if not isinstance(params, StrongBondParams):
-        raise ParameterError(
-            f"{name} must be a softbond.StrongBondParams; got {type(params).__name__}")
-    return params
-

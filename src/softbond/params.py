@@ -239,3 +239,18 @@ def preset(name: str) -> StrongBondParams:
         raise ParameterError(
             f"unknown preset {name!r}; available: {', '.join(PRESETS)}"
         ) from None
+
+
+def as_params(params: Any, name: str = "params") -> StrongBondParams:
+    """*params* as a StrongBondParams (None: the defaults), or ParameterError.
+
+    The argument check every model function makes of its parameter set (it
+    lives here, not in :mod:`softbond._checks`, because the checker sits
+    below the parameters in the layers).
+    """
+    if params is None:
+        return StrongBondParams()
+    if not isinstance(params, StrongBondParams):
+        raise ParameterError(
+            f"{name} must be a softbond.StrongBondParams; got {type(params).__name__}")
+    return params

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from typing import Any
 
-from .._checks import as_params, as_real
-from ..params import StrongBondParams
+from .._checks import as_real
+from ..params import StrongBondParams, as_params
 
 
 def _real(value: Any, name: str) -> float:

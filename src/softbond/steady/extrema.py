@@ -8,10 +8,10 @@ from typing import Any
 
 import numpy as np
 
-from .._checks import as_int, as_params, as_real_array
+from .._checks import as_int, as_real_array
 from .._results import ResultRepr
 from ..errors import ParameterError
-from ..params import StrongBondParams
+from ..params import StrongBondParams, as_params
 from .state import steady_stress
 
 

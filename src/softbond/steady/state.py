@@ -9,10 +9,10 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._checks import as_params, as_real, as_real_array
+from .._checks import as_real, as_real_array
 from .._results import TableResult
 from ..errors import ParameterError
-from ..params import StrongBondParams
+from ..params import StrongBondParams, as_params
 from ._closed import _closed_integrals, _closed_stress
 from ._common import (
     _METHODS,
