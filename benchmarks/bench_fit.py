@@ -6,7 +6,7 @@ exact solver ``softbond.relax``, 1% noise): relaxation curves after stops from
 Free: sigma_star, V_star, t_wsw, gamma_hat, tau_ws, started 30% away.
 The like-for-like reference is the same single-start fit with
 ``engine="exact"`` (softbond.relax at every model evaluation instead of the
-fixed-grid quadrature of softbond._fastrelax).
+fixed-grid quadrature of softbond.relaxation.grid, through the front relaxation_stress).
 """
 
 from __future__ import annotations

@@ -99,7 +99,7 @@ def interleaved(a, b, pairs: int = 41, clock=time.process_time) -> tuple[float, 
 
 def fold_pairs(pairs: int = 41, clock=time.process_time) -> dict[str, tuple[float, float]]:
     """{engine: (median without fold, median with one jump)} in seconds."""
-    from softbond._fastrelax import relaxation_stress
+    from softbond.relaxation import relaxation_stress
 
     return {
         "relax, default grid (1000 times, t_end = 50)": interleaved(

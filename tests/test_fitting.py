@@ -14,11 +14,10 @@ import numpy as np
 import pytest
 
 import softbond as sb
-from softbond._fastrelax import RelaxationEnded, relaxation_stress
 from softbond.data import RelaxationData, SteadyData
 from softbond.errors import DataFileError, ParameterError
 from softbond.fitting import _Objective, _Space, fit, model_stress
-from softbond.relaxation import relax
+from softbond.relaxation import RelaxationEnded, relax, relaxation_stress
 
 P = sb.preset("gelatin-5pct")
 SCALES = {"sigma_star": 1770.0, "V_star": 2.43e-4, "K_b": 230e3}

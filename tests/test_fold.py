@@ -18,8 +18,7 @@ import numpy as np
 import pytest
 
 import softbond as sb
-from softbond._fastrelax import RelaxationEnded, relaxation_stress
-from softbond.relaxation import FrictionLaw
+from softbond.relaxation import FrictionLaw, RelaxationEnded, relaxation_stress
 
 from conftest import mp_closed_stress
 

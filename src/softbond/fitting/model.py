@@ -17,9 +17,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .._fastrelax import RelaxationEnded, relaxation_stress
 from ..errors import ParameterError, SoftbondError
 from ..params import StrongBondParams
+from ..relaxation import RelaxationEnded, relaxation_stress
 from ..steady import steady_stress
 
 DIMENSIONLESS = StrongBondParams.field_names()
@@ -81,23 +81,20 @@ def _derived(num: float, den: float, what: str) -> float:
 
 
 ENGINES = ("fast", "exact")
+#: fit's engine names -> the relaxation front's (softbond.relaxation.ENGINES)
+_FRONT_ENGINE = {"fast": "grid", "exact": "exact"}
 
 
 def _relaxation_stress_hat(V0_hat: float, p: StrongBondParams, t_hat: NDArray[np.float64],
-                           engine: str = "fast") -> NDArray[np.float64]:
-    """σ̂c at *t_hat*; raises _Rejected if the relaxation ends before the last time."""
-    if engine == "fast":
-        try:
-            return relaxation_stress(V0_hat, p, t_hat)
-        except RelaxationEnded as exc:
-            raise _Rejected(str(exc)) from None
-    from ..relaxation import relax
-
-    t_end = float(t_hat[-1])
-    r = relax(V0_hat, p, t_end=t_end if t_end > 0 else None)
-    if r.event != "completed":
-        raise _Rejected(f"relaxation from V0_hat = {V0_hat:.4g} ends in {r.event}")
-    return np.asarray(r.sigma_at(t_hat), dtype=np.float64)
+                           engine: str = "fast", F: NDArray[np.float64] | None = None
+                           ) -> NDArray[np.float64]:
+    """σ̂c at *t_hat* through the relaxation front (*F*: σ̂0 on its velocity
+    grid, fast engine only); raises _Rejected if the relaxation ends before
+    the last time."""
+    try:
+        return relaxation_stress(V0_hat, p, t_hat, engine=_FRONT_ENGINE[engine], F=F)
+    except RelaxationEnded as exc:
+        raise _Rejected(str(exc)) from None
 
 
 def model_stress(kind: str, x: Any, values: Mapping[str, float], V0: float | None = None,
@@ -120,7 +117,7 @@ def model_stress(kind: str, x: Any, values: Mapping[str, float], V0: float | Non
         Pull velocity, m/s (relaxation only).
     engine : {"fast", "exact"}
         Relaxation solver: ``"fast"``, the fixed-grid quadrature of
-        :mod:`softbond._fastrelax` (about 0.5 ms a curve, within ~1e-7 of the
+        :mod:`softbond.relaxation.grid` (about 0.5 ms a curve, within ~1e-7 of the
         exact one), or ``"exact"``, :func:`softbond.relax` (about 3 ms).
 
     Returns

@@ -16,10 +16,10 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .._fastrelax import RelaxationEnded, relaxation_from_grid, velocity_grid
 from ..data import RelaxationData, SteadyData
 from ..errors import DataFileError, ParameterError, SoftbondError, SoftbondWarning
 from ..params import StrongBondParams
+from ..relaxation import velocity_grid
 from ..steady import steady_stress
 from .model import DIMENSIONLESS, _Rejected, _relaxation_stress_hat, _scales
 from .parameters import Parameters, _Space
@@ -133,30 +133,23 @@ class _Objective:
     def model(self, v: Mapping[str, float]) -> NDArray[np.float64]:
         p = StrongBondParams(**{n: v[n] for n in DIMENSIONLESS})
         s, V, t, _ = _scales(v, self.need_time)
-        if self.engine == "fast":
-            # one call of the friction law for every curve: its fixed cost dominates
-            parts = [d.x / V if d.kind == "steady" else velocity_grid(d.V0 / V)
-                     for d in self.datasets]
-            F = np.asarray(steady_stress(np.concatenate(parts), p), dtype=np.float64)
-            out, off = [], 0
-            for d, part in zip(self.datasets, parts, strict=True):
-                f = F[off:off + part.size]
-                off += part.size
-                if d.kind == "steady":
-                    out.append(s * f)
-                else:
-                    try:
-                        out.append(s * relaxation_from_grid(d.V0 / V, p, d.x / t, f))
-                    except RelaxationEnded as exc:
-                        raise _Rejected(str(exc)) from None
-            return np.concatenate(out)
-        out = []
-        for d in self.datasets:
+        # one call of the friction law for every curve (its fixed cost dominates):
+        # the steady data's velocities and, for the fast engine, each relaxation's grid
+        grid = self.engine == "fast"
+        parts = [d.x / V if d.kind == "steady"
+                 else velocity_grid(d.V0 / V) if grid else np.empty(0)
+                 for d in self.datasets]
+        every = np.concatenate(parts)
+        F = np.asarray(steady_stress(every, p), dtype=np.float64) if every.size else every
+        out, off = [], 0
+        for d, part in zip(self.datasets, parts, strict=True):
+            f = F[off:off + part.size]
+            off += part.size
             if d.kind == "steady":
-                m = s * np.asarray(steady_stress(d.x / V, p), dtype=np.float64)
+                out.append(s * f)
             else:
-                m = s * _relaxation_stress_hat(d.V0 / V, p, d.x / t, self.engine)
-            out.append(m)
+                out.append(s * _relaxation_stress_hat(d.V0 / V, p, d.x / t, self.engine,
+                                                      f if grid else None))
         return np.concatenate(out)
 
     def __call__(self, th: NDArray[np.float64]) -> NDArray[np.float64]:

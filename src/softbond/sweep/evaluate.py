@@ -12,6 +12,7 @@ from ..dynamics import slide_hold_slide
 from ..errors import ParameterError, SolverError
 from ..params import StrongBondParams
 from ..relaxation import relax
+from ..relaxation.events import COMPLETED
 from ..steady import steady_state, steady_stress, zero_velocity_slope
 from .types import (
     _FLAG_VARIABLES,
@@ -65,7 +66,7 @@ def evaluate_point(spec: SweepSpec, index: int) -> dict[str, Any]:
         nt, nf = len(q.times), len(q.fractions)
         res: dict[str, Any] = {
             "decay_constant": np.nan, "sigma0_hat": np.nan, "tail_amplitude": np.nan,
-            "event_t_hat": np.nan, "event": EVENT_CODES["completed"],
+            "event_t_hat": np.nan, "event": EVENT_CODES[COMPLETED],
             "n_jumps": np.nan, "first_jump_t_hat": np.nan,
             "sigma_c": np.full(nt, np.nan), "time_to_fraction": np.full(nf, np.nan)}
         if not q.needs_path:
@@ -98,7 +99,7 @@ def evaluate_point(spec: SweepSpec, index: int) -> dict[str, Any]:
                     with contextlib.suppress(ParameterError):
                         res["time_to_fraction"][i] = r.time_to_fraction(f)
                 finite = all(np.all(np.isfinite(res[k])) for k in q.outputs if k != "event")
-                if r.event == "completed" and not finite:
+                if r.event == COMPLETED and not finite:
                     res["event"] = EVENT_CODES["solver_error"]
                     out["message"] = "relaxation: a summary came out non-finite"
         for o in q.outputs:
@@ -124,7 +125,7 @@ def _evaluate_reslide(q: ReslideQuery, params: StrongBondParams, kappa: float | 
     n = holds.size
     res: dict[str, Any] = {name: np.full(n, np.nan) for name in _RESLIDE_OUTPUTS}
     res["interior_peak"] = np.full(n, INTERIOR_PEAK_CODES["not_computed"], dtype=np.int8)
-    res["reslide_event"] = RESLIDE_EVENT_CODES["completed"]
+    res["reslide_event"] = RESLIDE_EVENT_CODES[COMPLETED]
     message = ""
     code = RESLIDE_EVENT_CODES["solver_error"]
     try:

@@ -20,6 +20,7 @@ from .._results import ResultRepr
 from ..dynamics import DEFAULT_DT
 from ..errors import ParameterError
 from ..params import StrongBondParams
+from ..relaxation.events import COMPLETED, EVENTS
 
 #: Format of the parts directory and of the spec hash; bump on any change
 #: that makes old chunk files unusable.
@@ -28,15 +29,17 @@ FORMAT_VERSION = 1
 #: Fill value written for masked values (netCDF's default for doubles).
 FILL_VALUE = 9.969209968386869e36
 
-#: Event codes of the ``event`` variable.
-#: ``out_of_range``: the model cannot be evaluated at that grid point (a ParameterError
-#: from the model, e.g. a steady stress beyond the largest double): the point's event,
-#: not the end of the sweep.
-EVENT_CODES = {"completed": 0, "runaway": 1, "impasse": 2, "solver_error": 3,
+#: Event codes of the ``event`` variable: the relaxation's own events
+#: (:data:`softbond.relaxation.EVENTS`, numbered in that order: completed 0,
+#: runaway 1, impasse 2; these numbers are the netCDF format) and two of the sweep's:
+#: ``solver_error`` 3, and ``out_of_range`` 4: the model cannot be evaluated at that
+#: grid point (a ParameterError from the model, e.g. a steady stress beyond the
+#: largest double): the point's event, not the end of the sweep.
+EVENT_CODES = {**{event: code for code, event in enumerate(EVENTS)}, "solver_error": 3,
                "out_of_range": 4}
 
 #: Event codes of the ``reslide_event`` variable (same numbers as EVENT_CODES).
-RESLIDE_EVENT_CODES = {"completed": 0, "solver_error": 3, "out_of_range": 4}
+RESLIDE_EVENT_CODES = {COMPLETED: EVENT_CODES[COMPLETED], "solver_error": 3, "out_of_range": 4}
 
 #: Codes of the ``interior_peak`` variable (-1 where the simulation failed).
 INTERIOR_PEAK_CODES = {"not_computed": -1, "rising_at_end": 0, "interior_peak": 1}

@@ -1,6 +1,7 @@
-"""A fast quasi-steady relaxation curve for fitting (many model evaluations).
+"""The grid engine: a fast quasi-steady relaxation curve for fitting (many model evaluations).
 
-:func:`softbond.relax` solves the quasi-steady relaxation to full accuracy
+Called through the front, :func:`softbond.relaxation.relaxation_stress`
+(``engine="grid"``). :func:`softbond.relax` solves the quasi-steady relaxation to full accuracy
 with adaptive spectral panels and Newton inversion, about 3 ms a curve. A
 fit evaluates the model hundreds of times, so here the same quadrature
 (docs/model.md §6, "Quasi-steady relaxation") is done on one fixed grid, which also
@@ -43,27 +44,16 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
-from ._numba import jit
-from .errors import SolverError
-from .params import StrongBondParams
-from .steady import steady_stress, zero_velocity_slope
+from .._numba import jit
+from ..errors import SolverError
+from ..params import StrongBondParams
+from ..steady import steady_stress, zero_velocity_slope
+from .events import IMPASSE, RUNAWAY, RelaxationEnded
 
-__all__ = ["RelaxationEnded", "relaxation_from_grid", "relaxation_stress", "velocity_grid"]
+__all__ = ["relaxation_from_grid", "relaxation_stress", "velocity_grid"]
 
 _N = 768
 _W_FLOOR = math.log(1e-9)
-
-
-class RelaxationEnded(SolverError):
-    """The quasi-steady relaxation ends before the times asked: ``event`` is
-    "runaway" (V̂0 on a velocity-weakening branch) or, with at_fold="stop",
-    "impasse" (a fold), the vocabulary of :func:`softbond.relax`."""
-
-    def __init__(self, event: str, t_hat: float, V0_hat: float):
-        self.event = event
-        self.t_hat = t_hat
-        super().__init__(f"quasi-steady relaxation from V0_hat = {V0_hat:.6g} ends in {event} "
-                         f"at t_hat = {t_hat:.6g}")
 
 
 def relaxation_stress(V0_hat: float, params: StrongBondParams,
@@ -124,7 +114,7 @@ def relaxation_from_grid(V0_hat: float, params: StrongBondParams, t_hat: NDArray
     slope = dg + g  # F'(V) = dt/d(-w)
     t_max = float(t_hat[-1]) if t_hat.size else 0.0
     if slope[0] <= 0:
-        raise RelaxationEnded("runaway", 0.0, V0_hat)
+        raise RelaxationEnded(RUNAWAY, 0.0, V0_hat)
     bad = np.flatnonzero((np.diff(t) <= 0) | (slope[1:] <= 0))
     if bad.size:
         grid = _Grid(w, h, g, dg, t)
@@ -133,7 +123,7 @@ def relaxation_from_grid(V0_hat: float, params: StrongBondParams, t_hat: NDArray
             if at_fold == "stop":
                 t_b = grid.time(fold[0], fold[1])
                 if t_max >= t_b:
-                    raise RelaxationEnded("impasse", t_b, V0_hat)
+                    raise RelaxationEnded(IMPASSE, t_b, V0_hat)
                 return _invert_folded(grid, [(0, 0.0, fold, 0.0)], t_hat, params, F)
             return _invert_folded(grid, _branches(grid, bad, fold), t_hat, params, F)
     out = np.empty_like(t_hat)
@@ -158,21 +148,11 @@ class _Grid:
 
     def parts(self, i, s):
         """(g_h, dg_h/ds, ∫_0^s g_h du) on interval(s) i at s (arrays or scalars)."""
-        if isinstance(i, int) and np.ndim(s) == 0:  # root finding: the compiled scalar
-            return _parts_scalar(self.g[i], self.g[i + 1], self.h * self.dg[i],
-                                 self.h * self.dg[i + 1], float(s))
         y0, y1 = self.g[i], self.g[i + 1]
         m0, m1 = self.h * self.dg[i], self.h * self.dg[i + 1]
-        s2 = s * s
-        s3 = s2 * s
-        s4 = s3 * s
-        val = (2 * s3 - 3 * s2 + 1) * y0 + (s3 - 2 * s2 + s) * m0 \
-            + (-2 * s3 + 3 * s2) * y1 + (s3 - s2) * m1
-        der = (6 * s2 - 6 * s) * y0 + (3 * s2 - 4 * s + 1) * m0 \
-            + (-6 * s2 + 6 * s) * y1 + (3 * s2 - 2 * s) * m1
-        integ = (s4 / 2 - s3 + s) * y0 + (s4 / 4 - 2 * s3 / 3 + s2 / 2) * m0 \
-            + (-s4 / 2 + s3) * y1 + (s4 / 4 - s3 / 3) * m1
-        return val, der, integ
+        if isinstance(i, int) and np.ndim(s) == 0:  # root finding: the compiled scalar
+            return _parts_scalar(y0, y1, m0, m1, float(s))
+        return _hermite_parts(y0, y1, m0, m1, s)
 
     def coeffs(self, i: int):
         """(y0, y1, m0, m1, h) of interval i, for the compiled kernels."""
@@ -297,8 +277,10 @@ def _newton_stress(grid: _Grid, i, lo, hi, target):
                           np.ascontiguousarray(target, dtype=np.float64))
 
 
-@jit(nogil=True)
-def _parts_scalar(y0, y1, m0, m1, s):
+def _hermite_parts(y0, y1, m0, m1, s):
+    """(g_h, dg_h/ds, ∫_0^s g_h du) of the cubic Hermite interpolant with values
+    y0, y1 and slopes m0, m1 (per unit s) at s = 0, 1: plain arithmetic, so it
+    serves numpy arrays as written and scalars compiled (:func:`_parts_scalar`)."""
     s2 = s * s
     s3 = s2 * s
     s4 = s3 * s
@@ -309,6 +291,9 @@ def _parts_scalar(y0, y1, m0, m1, s):
     integ = (s4 / 2 - s3 + s) * y0 + (s4 / 4 - 2 * s3 / 3 + s2 / 2) * m0 \
         + (-s4 / 2 + s3) * y1 + (s4 / 4 - s3 / 3) * m1
     return val, der, integ
+
+
+_parts_scalar = jit(nogil=True)(_hermite_parts)
 
 
 @jit(nogil=True)

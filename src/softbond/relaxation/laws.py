@@ -1,0 +1,95 @@
+"""Steady friction laws σ̂0 = F(V̂) that a quasi-steady relaxation follows."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .._checks import as_real_array
+from ..errors import ParameterError, SoftbondError, SolverError
+from ..params import StrongBondParams
+from ..steady import closed_form_stress, steady_state, zero_velocity_slope
+
+
+class FrictionLaw:
+    """A steady friction law σ̂0 = F(V̂) that a relaxation can follow.
+
+    Parameters
+    ----------
+    stress : callable
+        F(V̂): vectorised over a 1-D array of V̂ > 0, dimensionless,
+        analytic in ln V̂, with F(V̂)/V̂ → c > 0 as V̂ → 0.
+    name : str
+        Label for reports.
+    """
+
+    def __init__(self, stress: Callable[[NDArray[np.float64]], NDArray[np.float64]],
+                 name: str = "custom friction law") -> None:
+        if not callable(stress):
+            raise ParameterError(f"a FrictionLaw needs a callable F(V_hat); got "
+                                 f"{type(stress).__name__}")
+        self._stress = stress
+        self.name = name
+
+    def stress(self, V_hat: ArrayLike) -> NDArray[np.float64]:
+        """F(V̂), dimensionless."""
+        v = as_real_array(V_hat, "V_hat", "dimensionless sliding velocity")
+        try:
+            out = np.asarray(self._stress(v), dtype=np.float64)
+        except (TypeError, ValueError) as exc:
+            if isinstance(exc, SoftbondError):
+                raise
+            raise SolverError(f"the friction law {self.name!r} did not return numbers: "
+                              f"{exc}") from exc
+        if out.shape != v.shape:
+            raise SolverError(f"the friction law {self.name!r} returned shape {out.shape} for "
+                              f"V_hat of shape {v.shape}; it must be vectorised (one stress "
+                              "per velocity)")
+        return out
+
+    def zero_velocity_slope(self) -> float:
+        """c = lim F(V̂)/V̂ as V̂ → 0 (here F(1e-12)/1e-12)."""
+        v = 1e-12
+        return float(self.stress(np.array([v]))[0] / v)
+
+    def state(self, V_hat: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """(N/N0, N_s/N0) along the path; zeros for a law without bonds."""
+        v = as_real_array(V_hat, "V_hat", "dimensionless sliding velocity")
+        return np.zeros_like(v), np.zeros_like(v)
+
+    def describe(self) -> dict[str, Any]:
+        return {"law": self.name}
+
+
+class BondFrictionLaw(FrictionLaw):
+    """The strong bond model's steady law σ̂0(V̂; params) (Eq 42)."""
+
+    def __init__(self, params: StrongBondParams) -> None:
+        self.params = params
+        super().__init__(closed_form_stress(params), name="strong bond model")
+
+    def zero_velocity_slope(self) -> float:
+        return zero_velocity_slope(self.params)
+
+    def state(self, V_hat: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        s = steady_state(V_hat, self.params)
+        return np.asarray(s.bonds), np.asarray(s.strong_bonds)
+
+    def describe(self) -> dict[str, Any]:
+        return {"law": self.name, "params": self.params.to_dict()}
+
+
+def as_law(params: StrongBondParams | FrictionLaw | None) -> FrictionLaw:
+    if params is None:
+        return BondFrictionLaw(StrongBondParams())
+    if isinstance(params, FrictionLaw):
+        return params
+    if isinstance(params, StrongBondParams):
+        return BondFrictionLaw(params)
+    raise ParameterError(
+        f"params must be a StrongBondParams or a FrictionLaw; got {type(params).__name__}"
+    )
+
