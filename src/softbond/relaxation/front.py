@@ -12,6 +12,7 @@ from numpy.typing import ArrayLike, NDArray
 from .._checks import as_int, as_real, as_real_array
 from ..errors import ParameterError, SolverError
 from ..params import StrongBondParams
+from ..steady import steady_stress
 from . import grid as _grid
 from .events import COMPLETED, IMPASSE, RUNAWAY, RelaxationEnded, check_at_fold
 from .exact import _build_path, _invert, _slope_of_x, _t_of_x
@@ -208,7 +209,7 @@ def relaxation_stress(V0_hat: float, params: StrongBondParams, t_hat: ArrayLike,
     t = np.asarray(t_hat, dtype=np.float64)
     if engine == "grid":
         if F is None:
-            return _grid.relaxation_stress(V0_hat, params, t, at_fold=at_fold)
+            F = np.asarray(steady_stress(_grid.velocity_grid(V0_hat), params), dtype=np.float64)
         return _grid.relaxation_from_grid(V0_hat, params, t, F, at_fold=at_fold)
     if engine != "exact":
         raise ParameterError(f"engine must be one of {', '.join(ENGINES)}; got {engine!r}")

@@ -47,44 +47,13 @@ from numpy.typing import NDArray
 from .._numba import jit
 from ..errors import SolverError
 from ..params import StrongBondParams
-from ..steady import steady_stress, zero_velocity_slope
+from ..steady import zero_velocity_slope
 from .events import IMPASSE, RUNAWAY, RelaxationEnded
 
-__all__ = ["relaxation_from_grid", "relaxation_stress", "velocity_grid"]
+__all__ = ["relaxation_from_grid", "velocity_grid"]
 
 _N = 768
 _W_FLOOR = math.log(1e-9)
-
-
-def relaxation_stress(V0_hat: float, params: StrongBondParams,
-                      t_hat: NDArray[np.float64], *, at_fold: str = "jump") -> NDArray[np.float64]:
-    """σ̂c at times *t_hat* (dimensionless, >= 0, increasing) after a stop from *V0_hat*.
-
-    Parameters
-    ----------
-    V0_hat : float
-        Pull velocity before the stop, V0/V*, dimensionless, > 0.
-    params : StrongBondParams
-        Model parameters.
-    t_hat : ndarray
-        Times since the stop, t/t*, dimensionless.
-    at_fold : {"jump", "stop"}
-        At a fold: jump to the slow branch (default) or end in an impasse.
-
-    Returns
-    -------
-    ndarray
-        σ̂c(t̂), dimensionless.
-
-    Raises
-    ------
-    RelaxationEnded
-        If a runaway (or, with at_fold="stop", an impasse) comes before the
-        last time.
-    """
-    ev = velocity_grid(V0_hat)
-    F = np.asarray(steady_stress(ev, params), dtype=np.float64)
-    return relaxation_from_grid(V0_hat, params, t_hat, F, at_fold=at_fold)
 
 
 def velocity_grid(V0_hat: float) -> NDArray[np.float64]:
@@ -99,7 +68,9 @@ def velocity_grid(V0_hat: float) -> NDArray[np.float64]:
 
 def relaxation_from_grid(V0_hat: float, params: StrongBondParams, t_hat: NDArray[np.float64],
                          F: NDArray[np.float64], *, at_fold: str = "jump") -> NDArray[np.float64]:
-    """As :func:`relaxation_stress`, given F = σ̂0 on :func:`velocity_grid` (V0_hat)."""
+    """σ̂c at *t_hat* after a stop from *V0_hat*, given F = σ̂0 on :func:`velocity_grid`
+    (V0_hat); the front :func:`softbond.relaxation.relaxation_stress` documents it
+    (``engine="grid"``) and raises :class:`RelaxationEnded` as it does."""
     w0 = math.log(V0_hat)
     w = np.linspace(w0, min(_W_FLOOR, w0 - 4.0), _N)
     h = w[1] - w[0]  # < 0
