@@ -124,6 +124,35 @@ CASES.append(Case("relax u_s=0.3 V0=5 (one jump), t_end=50",
                   reference_name="relax base set (no fold)", info=_fold_info))
 
 
+# -- relax() per output point, in scipy-exp1-call equivalents (issue 15: target <= 6) ----
+X_EXP1 = np.logspace(-10, 2.8, 1_000_000)  # as bench_special: exp1's cost per call
+
+
+def _per_point_case() -> Case:
+    from scipy import special as sc
+
+    times: dict[str, list[float]] = {"r": [], "e": []}
+
+    def timed(key, fn):
+        def run():
+            t0 = time.perf_counter()
+            fn()
+            times[key].append(time.perf_counter() - t0)
+        return run
+
+    def info():
+        tr, te = statistics.median(times["r"][1:]), statistics.median(times["e"][1:])
+        return f"[{tr / (1000 * te / X_EXP1.size):.2f} exp1-call equivalents per point]"
+
+    return Case("relax 1000 points, t_hat 0..50, per point", timed("r", lambda: sb.relax(
+        5.0, P, t_end=50.0, n=1000)), reference=timed("e", lambda: sc.exp1(X_EXP1)),
+        reference_name="scipy exp1 on 1e6 points", repeat=9, note="(target: <= 6 per point)",
+        info=info)
+
+
+CASES.append(_per_point_case())
+
+
 if __name__ == "__main__":
     for label, clock in (("CPU", time.process_time), ("wall", time.perf_counter)):
         for name, (a, b) in fold_pairs(clock=clock).items():
