@@ -313,6 +313,7 @@ def _invert_kernel(hi, lo, coef, dcoef, icoef, t_hi, t_lo, c, targets):
     v = np.empty(n)
     sig = np.empty(n)
     g_end = clenshaw(coef[m - 1], -1.0)
+    k_prev, t_prev, x_prev, x_lin_prev = -1, 0.0, 0.0, 0.0
     for i in range(n):
         t = targets[i]
         if t >= t_lo[m - 1]:  # F = c V below the last panel: V = V_end e^{-(t - t_end)/c}
@@ -338,6 +339,8 @@ def _invert_kernel(hi, lo, coef, dcoef, icoef, t_hi, t_lo, c, targets):
             s_ic += icoef[k, j]
         span = t_lo[k] - t_hi[k]
         x = 1.0 - 2.0 * (t - t_hi[k]) / span if span > 0 else 1.0
+        if k == k_prev and abs(t - t_prev) < 0.05 * span:  # a near neighbour: start there
+            x = min(max(x_prev + (x - x_lin_prev), -1.0), 1.0)
         xa, xb = -1.0, 1.0  # t(xb) <= t <= t(xa); t decreases in x
         for _ in range(100):
             gx = clenshaw(coef[k], x)
@@ -355,6 +358,8 @@ def _invert_kernel(hi, lo, coef, dcoef, icoef, t_hi, t_lo, c, targets):
                 x = x_new
                 break
             x = x_new
+        k_prev, t_prev, x_prev = k, t, x
+        x_lin_prev = 1.0 - 2.0 * (t - t_hi[k]) / span if span > 0 else 1.0
         w = 0.5 * (hi[k] + lo[k]) + half * x
         vi = math.exp(w)
         v[i] = vi
