@@ -83,3 +83,19 @@ def test_relaxation_module_and_function_sizes(path):
         if isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef):
             n = node.end_lineno - node.lineno + 1
             assert n <= 100, f"{path.name}: {node.name} has {n} lines"
+
+
+def test_a_subclass_overriding_stress_is_what_relax_follows():
+    """F = 2 V̂ (a subclass overriding stress): σ̂c = 2 V̂0 e^{-t̂/2} exactly (Eq 45)."""
+    from softbond.relaxation import FrictionLaw
+
+    class Linear(FrictionLaw):
+        def __init__(self):
+            super().__init__(lambda v: np.full_like(v, np.nan), name="overridden")
+
+        def stress(self, V_hat):
+            return 2.0 * np.asarray(V_hat, dtype=np.float64)
+
+    t = np.array([0.0, 0.5, 3.0, 20.0])
+    r = sb.relax(1.5, Linear(), times=t)
+    np.testing.assert_allclose(r.sigma_hat, 3.0 * np.exp(-t / 2.0), rtol=1e-12)

@@ -96,7 +96,7 @@ def _fit_panel(law: FrictionLaw, hi: float, h: float, lo_exact: float | None = N
         span = h if lo_exact is None else hi - lo
         w = 0.5 * (hi + lo) + 0.5 * span * _XN
         v = np.exp(w)
-        vals = law.stress(v) / v
+        vals = law._values(v) / v
         if not np.all(np.isfinite(vals)):
             raise SolverError(f"the friction law gave a non-finite stress near V_hat = "
                               f"{math.exp(hi):.6g} (a stress beyond the largest double, "
@@ -231,7 +231,7 @@ def _slow_branch(law: FrictionLaw, w_b: float, sigma_b: float) -> float:
         for _ in range(3):  # Newton on F itself: dF/dw = F'(V) V from the series
             xx = (w - mid) / half
             slope_w = (cheb.chebval(xx, dcoef) / half + cheb.chebval(xx, coef)) * math.exp(w)
-            step = (float(law.stress(np.array([math.exp(w)]))[0]) - sigma_b) / slope_w
+            step = (float(law._values(np.array([math.exp(w)]))[0]) - sigma_b) / slope_w
             if not (math.isfinite(step) and abs(step) < half):
                 break
             w -= step
@@ -273,7 +273,7 @@ def _build_path(law: FrictionLaw, w0: float, t_end: float, at_fold: str = "jump"
             b.pop()
             if hi - w_b > _W_CUT_MIN:
                 _fit_exact(law, hi, w_b, b, t_hi, branch)
-            sigma_b = float(law.stress(np.array([math.exp(w_b)]))[0])
+            sigma_b = float(law._values(np.array([math.exp(w_b)]))[0])
             w_c = _slow_branch(law, w_b, sigma_b)
             if not w_c < w_b - 1e-12 * max(1.0, abs(w_b)):
                 raise SolverError(f"the jump at the fold V_hat = {math.exp(w_b):.10g} found no "
@@ -392,7 +392,7 @@ def _tail_amplitude(law: FrictionLaw, w0: float, g0: float, c: float,
     # below V̂ = 1e-300, F = cV̂ to rounding (g - c = 0), and e^{-w} would overflow
     ok = w >= _U_FLOOR
     vals = np.zeros_like(w)
-    vals[ok] = law.stress(np.exp(w[ok])) * np.exp(-w[ok]) - c
+    vals[ok] = law._values(np.exp(w[ok])) * np.exp(-w[ok]) - c
     integral = float(np.sum(half * (vals @ _GL_W)))
     a = t0 + g0 - c + integral
     return math.exp(min(math.log(c) + w0 + a / c, 700.0))

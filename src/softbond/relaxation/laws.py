@@ -36,7 +36,15 @@ class FrictionLaw:
 
     def stress(self, V_hat: ArrayLike) -> NDArray[np.float64]:
         """F(V̂), dimensionless."""
-        v = as_real_array(V_hat, "V_hat", "dimensionless sliding velocity")
+        return self._values(as_real_array(V_hat, "V_hat", "dimensionless sliding velocity"))
+
+    def _values(self, v: NDArray[np.float64]) -> NDArray[np.float64]:
+        """F at velocities the engine made (a float64 array of finite V̂ > 0): the
+        output checks of :meth:`stress` without its input check, which costs as
+        much as the law on a 16-point panel. A subclass that overrides
+        :meth:`stress` is called through it."""
+        if type(self).stress is not FrictionLaw.stress:
+            return self.stress(v)
         try:
             out = np.asarray(self._stress(v), dtype=np.float64)
         except (TypeError, ValueError) as exc:
