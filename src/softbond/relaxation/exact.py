@@ -96,12 +96,11 @@ def _fit_panel(law: FrictionLaw, hi: float, h: float, lo_exact: float | None = N
         span = h if lo_exact is None else hi - lo
         w = 0.5 * (hi + lo) + 0.5 * span * _XN
         v = np.exp(w)
-        vals = law._values(v) / v
-        if not np.all(np.isfinite(vals)):
+        coef, finite, tail, scale = _panel_series(law._values(v) / v, _VINV)
+        if not finite:
             raise SolverError(f"the friction law gave a non-finite stress near V_hat = "
                               f"{math.exp(hi):.6g} (a stress beyond the largest double, "
                               "1.8e308, or a law that is not defined there)")
-        coef = _VINV @ vals
         if h <= _H_MIN:
             if lo_exact is not None:
                 return lo, coef, h
@@ -111,9 +110,35 @@ def _fit_panel(law: FrictionLaw, hi: float, h: float, lo_exact: float | None = N
         # on narrow panels the tail is rounding noise of F (up to ~1e-12 where the
         # closed form cancels), not missing resolution: accept it there
         tol = _TAIL_TOL if h > _H_NOISE else _TAIL_TOL_NOISE
-        if np.max(np.abs(coef[-3:])) <= tol * np.max(np.abs(coef)):
+        if tail <= tol * scale:
             return lo, coef, h
         h *= 0.5
+
+
+@jit(nogil=True)
+def _panel_series(vals, vinv):
+    """(coef, all values finite, max |last 3 coef|, max |coef|) of one panel:
+    the Chebyshev series vinv @ vals and its tail, compiled (a dozen numpy
+    calls' overhead per panel otherwise)."""
+    n = vals.shape[0]
+    finite = True
+    for j in range(n):
+        if not math.isfinite(vals[j]):
+            finite = False
+    coef = np.zeros(n)
+    if not finite:
+        return coef, finite, 0.0, 0.0
+    tail = 0.0
+    scale = 0.0
+    for i in range(n):
+        acc = 0.0
+        for j in range(n):
+            acc += vinv[i, j] * vals[j]
+        coef[i] = acc
+        scale = max(scale, abs(acc))
+        if i >= n - 3:
+            tail = max(tail, abs(acc))
+    return coef, finite, tail, scale
 
 
 @jit(nogil=True)
