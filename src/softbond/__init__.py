@@ -8,6 +8,7 @@ for a tour; every quantity is dimensionless unless its name says otherwise.
 # (no "from __future__ import annotations" here: it would put the name
 # "annotations" into dir(softbond))
 from .config import dumps_config, load_config, loads_config
+from .consistency import ConsistencyReport
 from .dynamics import (
     AgeSnapshot,
     HoldSlideSeries,
@@ -28,7 +29,10 @@ from .errors import (
     SoftbondWarning,
     SolverError,
 )
+from .experiments import Experiment, experiment, experiment_names, physical_preset_names
+from .molecular import MolecularParameters
 from .params import PRESETS, StrongBondParams, preset, preset_names
+from .physical import PhysicalSystem
 from .relaxation import BondFrictionLaw, FoldJump, FrictionLaw, RelaxationResult, relax
 from .special import e1, e1_g1, e1_scaled, g1, g1_scaled, k_scaled
 from .steady import (
@@ -40,15 +44,6 @@ from .steady import (
     steady_stress_slope,
     stress_maximum,
     zero_velocity_slope,
-)
-from .units import (
-    ConsistencyReport,
-    Experiment,
-    MolecularParameters,
-    PhysicalSystem,
-    experiment,
-    experiment_names,
-    physical_preset_names,
 )
 
 __version__ = "0.1.0"

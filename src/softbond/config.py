@@ -54,8 +54,10 @@ from typing import Any
 from . import _toml
 from ._pint import DIMENSIONS, to_si
 from .errors import ConfigError, ParameterError
+from .experiments import Experiment, experiment
+from .molecular import MolecularParameters
 from .params import StrongBondParams
-from .units import Experiment, MolecularParameters, PhysicalSystem, experiment
+from .physical import PhysicalSystem
 
 __all__ = [
     "SECTIONS",

@@ -506,7 +506,7 @@ def gelatin_figure(t_end_s: float | None = None, n: int = 400) -> GelatinFigure:
     n : int
         Output times (t = 0 and n - 1 geometric up to t_end_s).
     """
-    from .units import experiment
+    from .experiments import experiment
 
     e = experiment("gelatin-5pct")
     t_end_hat = T_END if t_end_s is None else float(e.system.time_to_hat(t_end_s))

@@ -13,6 +13,7 @@ import dataclasses
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
+from types import MappingProxyType
 from typing import Any
 
 from ._checks import as_real
@@ -20,7 +21,10 @@ from .errors import ParameterError
 
 __all__ = [
     "PRESETS",
+    "REGISTRY",
+    "NamedSet",
     "StrongBondParams",
+    "named_set",
     "preset",
     "preset_names",
 ]
@@ -198,31 +202,78 @@ class StrongBondParams:
         return _DESCRIPTIONS[name]
 
 
-#: Named parameter sets of the paper (docs/model.md §9, "The paper's parameter sets").
-PRESETS: dict[str, StrongBondParams] = {
-    "base": StrongBondParams(),
-    "gelatin-5pct": StrongBondParams(
-        u_w=1.0, u_ws=1.5, t_wsw=2.85, tau_ws=1.0, lambda_ws=2.5, gamma_hat=PAPER_GAMMA_HAT
-    ),
-    "weak": StrongBondParams.weak_bond(u_w=1.0, gamma_hat=PAPER_GAMMA_HAT),
-}
+@dataclass(frozen=True, slots=True)
+class NamedSet:
+    """One entry of the preset registry :data:`REGISTRY`: a named experiment.
 
-_PRESET_NOTES = {
-    "base": "paper's Figs 1-6 base set (V0_hat = 5), gamma_hat = 0.1895",
-    "gelatin-5pct": "paper's Fig 7, gelatin 5% on glass (Baumberger et al. 2003)",
-    "weak": "weak-bond limit, the paper's Fig 6 (u_ws = tau_ws = lambda_ws = 1, t_wsw = 0)",
-}
+    Parameters
+    ----------
+    params : StrongBondParams
+        Dimensionless model parameters.
+    note : str
+        One-line description.
+    V0_hat : float or None
+        Dimensionless pulling velocity V̂0 = V0/V* (give this or *V0*).
+    V0 : float or None
+        Pulling velocity [m/s] (needs *scales*).
+    scales : mapping or None
+        Physical scales in SI: ``sigma_star`` [Pa], ``V_star`` [m/s], ``K_b``
+        [Pa/m] (``None``: a dimensionless set).
+    molecular : mapping or None
+        Molecular values in SI (the fields of
+        :class:`~softbond.molecular.MolecularParameters`) kept beside the
+        scales; they give κ = K_b/(M N0).
+
+    Notes
+    -----
+    Plain data, so that this module needs nothing above it;
+    :func:`softbond.experiment` turns an entry into an
+    :class:`~softbond.experiments.Experiment` with a
+    :class:`~softbond.physical.PhysicalSystem`.
+    """
+
+    params: StrongBondParams
+    note: str = ""
+    V0_hat: float | None = None
+    V0: float | None = None
+    scales: Mapping[str, float] | None = None
+    molecular: Mapping[str, float] | None = None
+
+
+#: The one registry of named parameter sets (docs/model.md §9, "The paper's
+#: parameter sets"): bond parameters, the paper's V̂0 and, for Fig 7, the
+#: fitted scales with the paper's molecular estimates for gelatin (Sec. on
+#: Fig 7: τ_w ~ 1 µs, λ_w ~ 1 nm, τ_s = 1 µs, λ_s = 0.4 nm, t_ws = 2.85 µs,
+#: N0 ~ 1e16 m⁻², M ~ 0.1 mN/m, at room temperature taken as 298.15 K).
+#: :data:`PRESETS`, :func:`preset_names`, :func:`softbond.experiment_names`
+#: and :func:`softbond.physical_preset_names` all derive from it.
+REGISTRY: Mapping[str, NamedSet] = MappingProxyType({
+    "base": NamedSet(
+        StrongBondParams(), V0_hat=5.0,
+        note="paper's Figs 1-6 base set, dimensionless (V0_hat = 5)"),
+    "gelatin-5pct": NamedSet(
+        StrongBondParams(u_w=1.0, u_ws=1.5, t_wsw=2.85, tau_ws=1.0, lambda_ws=2.5,
+                         gamma_hat=PAPER_GAMMA_HAT),
+        V0=0.37e-3,  # m/s
+        scales={"sigma_star": 1.77e3, "V_star": 2.43e-4, "K_b": 230e3},  # Pa, m/s, Pa/m
+        molecular={"tau_w": 1e-6, "lambda_w": 1e-9, "M": 1e-4, "N0": 1e16,
+                   "temperature": 298.15,  # K, softbond.molecular.ROOM_TEMPERATURE
+                   "tau_s": 1e-6, "lambda_s": 0.4e-9, "t_ws": 2.85e-6},
+        note="paper's Fig 7: gelatin 5% on glass (Baumberger et al. 2003), fitted scales "
+             "with the paper's molecular estimates"),
+    "weak": NamedSet(
+        StrongBondParams.weak_bond(u_w=1.0, gamma_hat=PAPER_GAMMA_HAT), V0_hat=5.0,
+        note="weak-bond limit, the paper's Fig 6, dimensionless (V0_hat = 5)"),
+})
+
+#: Bond parameters of each named set (a read-only view of :data:`REGISTRY`).
+PRESETS: Mapping[str, StrongBondParams] = MappingProxyType(
+    {name: entry.params for name, entry in REGISTRY.items()})
 
 
 def preset_names() -> tuple[str, ...]:
-    """Names of the built-in dimensionless parameter sets."""
-    return tuple(PRESETS)
-
-
-def preset_note(name: str) -> str:
-    """One-line description of a preset."""
-    preset(name)
-    return _PRESET_NOTES[name]
+    """Names of the built-in parameter sets (all of :data:`REGISTRY`)."""
+    return tuple(REGISTRY)
 
 
 def preset(name: str) -> StrongBondParams:
@@ -233,9 +284,20 @@ def preset(name: str) -> StrongBondParams:
     ParameterError
         If there is no such preset (the message lists the names).
     """
+    return named_set(name).params
+
+
+def named_set(name: str) -> NamedSet:
+    """The registry entry called *name*.
+
+    Raises
+    ------
+    ParameterError
+        If there is no such preset (the message lists the names).
+    """
     try:
-        return PRESETS[name]
+        return REGISTRY[name]
     except (KeyError, TypeError):
         raise ParameterError(
-            f"unknown preset {name!r}; available: {', '.join(PRESETS)}"
+            f"unknown preset {name!r}; available: {', '.join(REGISTRY)}"
         ) from None

@@ -8,8 +8,9 @@ import sys
 from pathlib import Path
 
 from ..errors import ParameterError
+from ..experiments import Experiment, experiment_names
 from ..params import StrongBondParams
-from ..units import Experiment, PhysicalSystem, experiment_names
+from ..physical import PhysicalSystem
 
 #: flag name -> StrongBondParams field
 PARAM_FLAGS = {

@@ -7,7 +7,7 @@ import json
 
 from .._results import jsonable
 from ..errors import ParameterError
-from ..units import EXPERIMENTS, Experiment, experiment
+from ..experiments import EXPERIMENTS, Experiment, experiment
 from . import _common
 
 

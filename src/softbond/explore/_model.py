@@ -27,10 +27,11 @@ from numpy.typing import NDArray
 
 from ..config import dumps_config
 from ..errors import ParameterError, SoftbondError
+from ..experiments import Experiment
 from ..params import StrongBondParams
+from ..physical import PhysicalSystem
 from ..relaxation import RelaxationResult, relax
 from ..steady import StressExtremum, steady_extrema, steady_state, steady_stress, survival_log
-from ..units import Experiment, PhysicalSystem
 
 __all__ = [
     "FIELDS",

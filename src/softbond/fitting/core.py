@@ -62,7 +62,7 @@ def _check_data(datasets, n_free: int) -> bool:
 
 def _from_experiment(params: Any, values: Mapping[str, Any] | None, free):
     """(params, values, V0) with an Experiment's scales as defaults of *values*."""
-    from ..units import Experiment
+    from ..experiments import Experiment
 
     if not isinstance(params, Experiment):
         return params, values, None
