@@ -82,7 +82,7 @@ def relaxation_time(sigma_star: float, V_star: float, K_b: float) -> float:
     ParameterError
         If t* is not a positive finite double (the scales too far apart).
     """
-    return _derived_scale(sigma_star, K_b * V_star, "t_star")
+    return _derived_scale(sigma_star, K_b * V_star, "t_star = sigma*/(K_b V*)")
 
 
 def complete_scales(sigma_star: float, V_star: float | None = None,

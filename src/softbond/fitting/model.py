@@ -20,6 +20,7 @@ from numpy.typing import NDArray
 from .._fastrelax import RelaxationEnded, relaxation_stress
 from ..errors import ParameterError, SoftbondError
 from ..params import StrongBondParams
+from ..physical import complete_scales
 from ..steady import steady_stress
 
 DIMENSIONLESS = StrongBondParams.field_names()
@@ -46,38 +47,21 @@ class _Rejected(Exception):
 # -- the forward model ---------------------------------------------------------
 
 def _scales(v: Mapping[str, float], need_time: bool) -> tuple[float, float, float, float]:
-    """(σ*, V*, t*, K_b) from the given ones, using t* = σ*/(K_b V*)."""
+    """(σ*, V*, t*, K_b) from the given ones, using t* = σ*/(K_b V*)
+    (:func:`softbond.physical.complete_scales`, the one home of t*)."""
     s = v.get("sigma_star")
-    V = v.get("V_star")
-    t = v.get("t_star")
-    K = v.get("K_b")
     if s is None:
         raise ParameterError("sigma_star (stress scale, Pa) needs a value")
+    V, t, K = complete_scales(s, v.get("V_star"), v.get("t_star"), v.get("K_b"))
     if V is None:
-        if t is None or K is None:
-            raise ParameterError("V_star (velocity scale, m/s) needs a value, or t_star and K_b "
-                                 "to derive it from t* = sigma*/(K_b V*)")
-        V = _derived(s, K * t, "V_star = sigma*/(K_b t*)")
+        raise ParameterError("V_star (velocity scale, m/s) needs a value, or t_star and K_b "
+                             "to derive it from t* = sigma*/(K_b V*)")
     if t is None:
-        if K is None:
-            if need_time:
-                raise ParameterError("relaxation data need t_star or K_b (block stiffness, "
-                                     "Pa/m) to set the time scale t* = sigma*/(K_b V*)")
-            K = t = math.nan
-        else:
-            t = _derived(s, K * V, "t_star = sigma*/(K_b V*)")
-    elif K is None:
-        K = _derived(s, t * V, "K_b = sigma*/(t* V*)")
+        if need_time:
+            raise ParameterError("relaxation data need t_star or K_b (block stiffness, "
+                                 "Pa/m) to set the time scale t* = sigma*/(K_b V*)")
+        K = t = math.nan
     return s, V, t, K
-
-
-def _derived(num: float, den: float, what: str) -> float:
-    """num/den for a derived scale, or ParameterError if it is not a positive double."""
-    q = num / den if den > 0 and math.isfinite(den) else math.nan
-    if not (math.isfinite(q) and q > 0):
-        raise ParameterError(f"{what} = {num:g}/{den:g} is not a positive finite double: the "
-                             "scales are too far apart (check their units)")
-    return q
 
 
 ENGINES = ("fast", "exact")
