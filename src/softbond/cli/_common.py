@@ -97,19 +97,24 @@ def add_param_flags(parser: argparse.ArgumentParser) -> None:
     """--params FILE, --preset NAME, one flag per dimensionless parameter and
     the physical-scale flags (--sigma-star, --v-star, --k-b)."""
     g = parser.add_argument_group("model parameters (dimensionless)")
-    g.add_argument("--params", metavar="FILE", default=None,
-                   help="read parameters from a TOML file with units (see README); "
-                        "the flags below override it")
-    g.add_argument("--preset", metavar="NAME", default=None,
-                   help=f"start from a named parameter set ({', '.join(experiment_names())}; "
-                        "gelatin-5pct also sets physical scales); default: the file's "
-                        "preset, else base")
+    add_experiment_flags(g, params_help="read parameters from a TOML file with units (see "
+                                        "README); the flags below override it")
     for field, flag in PARAM_FLAGS.items():
         g.add_argument(flag, dest=field, type=real, default=None, metavar="X",
                        help=StrongBondParams.describe(field))
     ph = parser.add_argument_group("physical scales (a value with a unit; SI if none)")
     for key, (flag, _dim, desc) in SCALE_FLAGS.items():
         ph.add_argument(flag, dest=f"scale_{key}", default=None, metavar="Q", help=desc)
+
+
+def add_experiment_flags(group, *, params_help: str, preset_help: str = "") -> None:
+    """--params FILE and --preset NAME (the one preset registry's names)."""
+    group.add_argument("--params", metavar="FILE", default=None, help=params_help)
+    group.add_argument("--preset", metavar="NAME", default=None,
+                       help=f"start from a named parameter set "
+                            f"({', '.join(experiment_names())}; gelatin-5pct also sets "
+                            "physical scales); default: the file's preset, else base"
+                            + preset_help)
 
 
 def experiment_from_args(args: argparse.Namespace) -> Experiment:
@@ -165,11 +170,6 @@ def model_from_args(args: argparse.Namespace
     :func:`experiment_from_args`. V0_hat is the dimensionless pulling
     velocity V0/V* from the file's [experiment] table or the preset."""
     return experiment_from_args(args).as_tuple()
-
-
-def params_from_args(args: argparse.Namespace) -> StrongBondParams:
-    """The dimensionless parameter set the flags describe."""
-    return experiment_from_args(args).params
 
 
 def add_output_flags(parser: argparse.ArgumentParser, *, plot: bool = True) -> None:

@@ -51,8 +51,72 @@ def register(sub) -> None:
     p.add_argument("--max-hours", type=_common.positive_real, default=1.0, metavar="H",
                    help="refuse a protocol whose estimated run time is longer (default 1; "
                         "'inf' allows any)")
+    g = p.add_argument_group(
+        "model parameters from a parameter file or preset",
+        "With --params or --preset the bond parameters come from there instead of the "
+        "protocol's 'preset' key (a protocol that also names a preset is an error); the "
+        "protocol's [bonds] keys still override single values (the protocol file is the "
+        "more specific). kappa = K_b/(M N0) = tau_w/t* comes from the experiment's physical "
+        "system when it has K_b and molecular values (tau_w, or M and N0; gelatin-5pct "
+        "does): the protocol may then leave 'kappa' out; if it gives one too, the two "
+        "must agree (to 1e-9 relative), otherwise this is an error naming both values.")
+    _common.add_experiment_flags(
+        g, params_help="parameter file (TOML with units, as for relax and steady)")
     _common.add_output_flags(p)
     p.set_defaults(func=run)
+
+
+#: relative difference allowed between the protocol's kappa and the experiment's
+KAPPA_RTOL = 1e-9
+
+
+def _warn_kappa_mismatch(exp, origin: str) -> None:
+    """Warn when the system's kappa = tau_w/t* (what the run uses, the kappa that goes
+    with the scales sigma*, V*) and its molecular K_b/(M N0) disagree."""
+    from ..errors import warn
+
+    checks = exp.system.consistency(warn=False).checks
+    for c in checks:
+        if c.quantity == "kappa" and not c.ok:
+            warn(f"{origin}: the run uses kappa = tau_w/t* = {c.given:.6g} (with the scales "
+                 f"sigma*, V*); the molecular values give K_b/(M N0) = {c.implied:.6g}")
+
+
+def _load(args: argparse.Namespace):
+    """The protocol spec, with the bond parameters and kappa of --params/--preset."""
+    if args.params is None and args.preset is None:
+        return load_protocol(args.protocol)
+    from .. import _toml
+    from ..protocol import parse_protocol
+
+    exp = _common.experiment_from_args(args)
+    source = str(args.protocol)
+    data = _toml.loads(_toml.read_text(args.protocol, "protocol file"), source)
+    origin = f"--params {args.params}" if args.params else f"--preset {args.preset}"
+    if "preset" in data:
+        raise ParameterError(f"{source}: preset = {data['preset']!r} and {origin} both give "
+                             "the base parameter set; give one of them")
+    bonds = data.get("bonds", {})
+    if isinstance(bonds, dict):  # else parse_protocol says what is wrong with it
+        data["bonds"] = {**exp.params.to_dict(), **bonds}
+        if "u_s" in bonds:
+            data["bonds"].pop("u_ws")
+    kappa = exp.kappa  # PhysicalSystem.kappa: the one home of kappa
+    if kappa is not None:
+        _warn_kappa_mismatch(exp, origin)
+    if "kappa" not in data:
+        if kappa is None:
+            raise ParameterError(f"{source}: kappa missing, and {origin} has no physical "
+                                 "system with K_b and molecular values (tau_w, or M and N0) "
+                                 "to give kappa = K_b/(M N0); add kappa to the protocol")
+        data["kappa"] = kappa
+    elif kappa is not None:
+        given = data["kappa"]
+        if isinstance(given, (int, float)) and not isinstance(given, bool) \
+                and not math.isclose(given, kappa, rel_tol=KAPPA_RTOL):
+            raise ParameterError(f"{source}: kappa = {given!r}, but {origin} gives kappa = "
+                                 f"K_b/(M N0) = {kappa!r}; remove one, or make them agree")
+    return parse_protocol(data, source)
 
 
 def _estimate(spec, dt: float) -> float:
@@ -74,7 +138,7 @@ def run(args: argparse.Namespace) -> int:
     _common.check_files([("--out", args.out), ("--plot", args.plot),
                          ("--snapshots", args.snapshots),
                          ("--snapshot-plot", args.snapshot_plot)],
-                        [("PROTOCOL.toml", args.protocol)])
+                        [("PROTOCOL.toml", args.protocol), *_common.param_inputs(args)])
     _common.check_output_path(args.out)
     _common.check_plot_path(args.plot)
     _common.check_output_path(args.snapshots, "--snapshots")
@@ -82,7 +146,7 @@ def run(args: argparse.Namespace) -> int:
     wants = args.snapshots is not None or args.snapshot_plot is not None
     if wants and not args.snapshot_times:
         raise ParameterError("--snapshots and --snapshot-plot need --snapshot-times T [T ...]")
-    spec = load_protocol(args.protocol)
+    spec = _load(args)
     if args.snapshot_times and spec.slide_hold_slide is not None:
         raise ParameterError("--snapshot-times: a [slide_hold_slide] file runs many "
                              "simulations; snapshots are for a protocol of legs")
