@@ -91,10 +91,3 @@ def _main(argv: Sequence[str] | None) -> int:
               "points or a coarser resolution", file=sys.stderr)
         return 2
 
-
-def run() -> None:  # pragma: no cover - console entry point
-    """``python -m softbond``: the console script's entry point (which
-    installs the Ctrl-C handler before importing the package)."""
-    from _softbond_cli import run as _run
-
-    _run()

@@ -10,7 +10,6 @@ from pathlib import Path
 from ..errors import ParameterError
 from ..experiments import Experiment, experiment_names
 from ..params import StrongBondParams
-from ..physical import PhysicalSystem
 
 #: flag name -> StrongBondParams field
 PARAM_FLAGS = {
@@ -162,14 +161,6 @@ def experiment_from_args(args: argparse.Namespace) -> Experiment:
             and exp.system.origin == "scales":
         exp.consistency(warn=True)
     return exp
-
-
-def model_from_args(args: argparse.Namespace
-                    ) -> tuple[StrongBondParams, PhysicalSystem | None, float | None]:
-    """(params, system or None, V0_hat or None) from the shared flags; see
-    :func:`experiment_from_args`. V0_hat is the dimensionless pulling
-    velocity V0/V* from the file's [experiment] table or the preset."""
-    return experiment_from_args(args).as_tuple()
 
 
 def add_output_flags(parser: argparse.ArgumentParser, *, plot: bool = True) -> None:

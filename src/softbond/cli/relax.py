@@ -82,10 +82,11 @@ def _t_end_hat(text: str | None, system) -> float | None:
 
 def run(args: argparse.Namespace) -> int:
     _common.check_files([("--out", args.out), ("--plot", args.plot)], _common.param_inputs(args))
-    params, system, v0_default = _common.model_from_args(args)
+    exp = _common.experiment_from_args(args)
+    params, system = exp.params, exp.system
     _common.check_output_path(args.out)
     _common.check_plot_path(args.plot)
-    v0 = _v0_hat(args.v0, system, v0_default)
+    v0 = _v0_hat(args.v0, system, exp.V0_hat)
     result = relax(v0, params, t_end=_t_end_hat(args.t_end, system), n=max(args.n, 2),
                    at_fold=args.at_fold)
     if args.plot:

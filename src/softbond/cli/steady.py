@@ -57,7 +57,8 @@ def velocities(args: argparse.Namespace) -> np.ndarray:
 
 def run(args: argparse.Namespace) -> int:
     _common.check_files([("--out", args.out), ("--plot", args.plot)], _common.param_inputs(args))
-    params, system, _ = _common.model_from_args(args)
+    exp = _common.experiment_from_args(args)
+    params, system = exp.params, exp.system
     _common.check_output_path(args.out)
     _common.check_plot_path(args.plot)
     result = steady_state(velocities(args), params, method=args.method)
