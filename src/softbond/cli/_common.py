@@ -106,14 +106,14 @@ def add_param_flags(parser: argparse.ArgumentParser) -> None:
         ph.add_argument(flag, dest=f"scale_{key}", default=None, metavar="Q", help=desc)
 
 
-def add_experiment_flags(group, *, params_help: str, preset_help: str = "") -> None:
+def add_experiment_flags(group, *, params_help: str,
+                         default: str = "the file's preset, else base") -> None:
     """--params FILE and --preset NAME (the one preset registry's names)."""
     group.add_argument("--params", metavar="FILE", default=None, help=params_help)
     group.add_argument("--preset", metavar="NAME", default=None,
                        help=f"start from a named parameter set "
                             f"({', '.join(experiment_names())}; gelatin-5pct also sets "
-                            "physical scales); default: the file's preset, else base"
-                            + preset_help)
+                            f"physical scales); default: {default}")
 
 
 def experiment_from_args(args: argparse.Namespace) -> Experiment:

@@ -61,7 +61,8 @@ def register(sub) -> None:
         "does): the protocol may then leave 'kappa' out; if it gives one too, the two "
         "must agree (to 1e-9 relative), otherwise this is an error naming both values.")
     _common.add_experiment_flags(
-        g, params_help="parameter file (TOML with units, as for relax and steady)")
+        g, params_help="parameter file (TOML with units, as for relax and steady)",
+        default="the protocol's preset key, else base")
     _common.add_output_flags(p)
     p.set_defaults(func=run)
 
