@@ -183,7 +183,8 @@ class Key:
             return table(source, where, value)
         if self.kind == "string":
             if not isinstance(value, str):
-                raise fail(source, where, f"must be a string; got {_short(value)}")
+                what = f"{self.what} (a string)" if self.what else "a string"
+                raise fail(source, where, f"must be {what}; got {_short(value)}")
             if self.choices and value not in self.choices:
                 allowed = ", ".join(repr(c) for c in self.choices)
                 raise fail(source, where, f"must be one of {allowed}; got {value!r}"

@@ -18,8 +18,19 @@ from typing import Any
 import numpy as np
 
 from .. import _toml
+from .._tables import (
+    Key,
+    check_keys,
+    deprecated,
+    fail,
+    number,
+    numbers_list,
+    read_bonds,
+    read_table,
+    table,
+)
 from ..dynamics import DEFAULT_DT
-from ..errors import ConfigError, ParameterError, SoftbondError
+from ..errors import ParameterError, SoftbondError
 from ..params import StrongBondParams, preset, preset_names
 from ..steady import steady_state
 from .types import (
@@ -46,81 +57,59 @@ from .types import (
     SweepSpec,
 )
 
-
-def _cfg(source: str, key: str, message: str) -> ConfigError:
-    return ConfigError(f"{source}: {key}: {message}")
-
-
-def _number(source: str, key: str, value: Any, *, positive: bool = False) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise _cfg(source, key, f"must be a number; got {value!r}")
-    try:
-        v = float(value)
-    except OverflowError:
-        raise _cfg(source, key, "must be finite; got an integer too large for a float") \
-            from None
-    if not math.isfinite(v) and not (key.endswith("t_wsw") and v == math.inf):
-        raise _cfg(source, key, f"must be finite; got {value!r}")
-    if positive and not v > 0:
-        raise _cfg(source, key, f"must be > 0; got {value!r}")
-    return v
-
-
-def _number_list(source: str, key: str, value: Any, *, positive: bool = False,
-                 allow_empty: bool = False) -> tuple[float, ...]:
-    if not isinstance(value, list):
-        raise _cfg(source, key, f"must be a list of numbers; got {value!r}")
-    if not value and not allow_empty:
-        raise _cfg(source, key, "must not be empty")
-    return tuple(_number(source, f"{key}[{i}]", v, positive=positive)
-                 for i, v in enumerate(value))
-
-
-def _check_keys(source: str, section: str, table: Mapping[str, Any],
-                allowed: Sequence[str]) -> None:
-    unknown = [k for k in table if k not in allowed]
-    if unknown:
-        raise _cfg(source, f"{section}.{unknown[0]}" if section else unknown[0],
-                   f"unknown key; allowed: {', '.join(allowed)}")
-
-
-def _table(source: str, key: str, value: Any) -> dict[str, Any]:
-    if not isinstance(value, dict):
-        raise _cfg(source, key, f"must be a table; got {value!r}")
-    return value
+_POSITIVE = {"positive": True}
+_TOP = ("preset", "sweep", "bonds", "fixed", "grid", "quantities", "plot")
+SWEEP = (Key("title", "string", default=""), Key("chunk_size", "integer", ranges={"lo": 1}))
+FIXED = (Key("V0", what="pulling velocity V0/V*, dimensionless", ranges=_POSITIVE),
+         Key("kappa", what="stiffness ratio K_b/(M N0), dimensionless", ranges=_POSITIVE))
+STEADY = (Key("V_hat", "numbers", required=True,
+              what="the sliding velocities V/V* to evaluate at", ranges=_POSITIVE),
+          Key("outputs", "any"))
+RELAXATION = (Key("outputs", "any"), Key("times", "numbers", default=(),
+                                         ranges={"allow_empty": True, "distinct": True}),
+              Key("fractions", "numbers", default=(),
+                  ranges={"allow_empty": True, "distinct": True}),
+              Key("t_end", ranges=_POSITIVE))
+RESLIDE = (Key("V_hat", required=True, ranges=_POSITIVE,
+               what="the sliding velocity V/V* before and after each hold"),
+           *(Key(k, "any") for k in ("hold_times", "hold_times_relax", "reslide_duration",
+                                     "reslide_duration_relax")),
+           Key("dt", default=DEFAULT_DT, ranges=_POSITIVE), Key("outputs", "any"))
+PLOT = (*(Key(k, "string", what="a name") for k in ("variable", "x", "y")),
+        Key("select", "table", what="{ dim = value }"))
 
 
 def _parse_axis(source: str, name: str, value: Any) -> Axis:
     key = f"grid.{name}"
     if isinstance(value, list):
-        values, spacing = _number_list(source, key, value), "list"
+        values, spacing = numbers_list(source, key, value), "list"
     elif isinstance(value, dict):
         if len(value) != 1 or next(iter(value)) not in ("linear", "log"):
-            raise _cfg(source, key, "a range is { linear = [start, stop, num] } or "
+            raise fail(source, key, "a range is { linear = [start, stop, num] } or "
                                     "{ log = [start, stop, num] }")
         spacing, rng = next(iter(value.items()))
         key = f"{key}.{spacing}"
         if not (isinstance(rng, list) and len(rng) == 3):
-            raise _cfg(source, key, f"must be [start, stop, num]; got {rng!r}")
-        start = _number(source, f"{key}[0]", rng[0], positive=spacing == "log")
-        stop = _number(source, f"{key}[1]", rng[1], positive=spacing == "log")
+            raise fail(source, key, f"must be [start, stop, num]; got {rng!r}")
+        start = number(source, f"{key}[0]", rng[0], positive=spacing == "log")
+        stop = number(source, f"{key}[1]", rng[1], positive=spacing == "log")
         num = rng[2]
         if isinstance(num, bool) or not isinstance(num, int) or not 1 <= num <= MAX_AXIS_POINTS:
-            raise _cfg(source, f"{key}[2]", f"num must be an integer from 1 to "
+            raise fail(source, f"{key}[2]", f"num must be an integer from 1 to "
                                             f"{MAX_AXIS_POINTS}; got {num!r}")
         with np.errstate(over="ignore", invalid="ignore"):
             arr = np.linspace(start, stop, num) if spacing == "linear" \
                 else np.geomspace(start, stop, num)
         if not np.all(np.isfinite(arr)):  # stop - start beyond the float range
-            raise _cfg(source, key, f"the range from {start!r} to {stop!r} overflows the "
+            raise fail(source, key, f"the range from {start!r} to {stop!r} overflows the "
                                     "floating-point range")
         values = tuple(float(v) for v in arr)
     else:
-        raise _cfg(source, key, "must be a list of values or a range table "
+        raise fail(source, key, "must be a list of values or a range table "
                                 "({ linear = [start, stop, num] } or { log = [...] }); "
                                 "single values belong in [fixed]")
     if len(set(values)) != len(values):
-        raise _cfg(source, key, "values must be distinct")
+        raise fail(source, key, "values must be distinct")
     return Axis(name, values, spacing)
 
 
@@ -133,10 +122,14 @@ def parse_spec(text: str, source: str = "<spec>") -> SweepSpec:
         title = "c over u_s and t_wsw"
         chunk_size = 200             # grid points per task (default: automatic)
 
-        [fixed]                      # values shared by every point
         preset = "base"              # optional starting parameter set
-        gamma_hat = 0.1895           # any of u_w u_ws u_s t_wsw tau_ws lambda_ws gamma_hat
+
+        [bonds]                      # bond parameters shared by every point, as in
+        gamma_hat = 0.1895           # parameter files: u_w u_ws u_s t_wsw tau_ws lambda_ws
+                                     # gamma_hat
+        [fixed]                      # other values shared by every point
         V0 = 5.0                     # pulling velocity V0/V* (relaxation)
+        kappa = 0.1                  # stiffness ratio K_b/(M N0) (re-slide)
 
         [grid]                       # one dimension per key, in this order
         u_s = { log = [0.1, 1.0, 100] }       # geometric: start, stop, num
@@ -163,16 +156,19 @@ def parse_spec(text: str, source: str = "<spec>") -> SweepSpec:
                    "reslide_event"]  # default; also peak_delay_t_hat,
                                      # hold_end_sigma_hat, hold_end_strong_bonds
 
-    All values are dimensionless. A parameter is either fixed or a grid
-    axis, not both; ``u_ws`` and ``u_s`` are alternatives. Relaxation
-    outputs default to ``decay_constant``, ``sigma0_hat`` and ``event``,
-    plus ``sigma_c`` if ``times`` is given and ``time_to_fraction`` if
-    ``fractions`` is; ``event`` is always included when an output needs the
-    relaxation path. Re-slide outputs have a ``hold_time`` dimension (its
-    coordinates as given, in τ_w or, for ``hold_times_relax``, in κ t̂ =
-    t/t*, divided by each point's κ for the simulation); ``reslide_event``
-    is always included. An optional ``[plot]`` table (``variable``, ``x``,
-    ``y``, ``select = { dim = value }``) names the slice ``--plot`` draws.
+    All values are dimensionless. A parameter is either fixed (in ``[bonds]``
+    or ``[fixed]``) or a grid axis, not both; the old spelling of bond
+    parameters and the preset in ``[fixed]`` (``fixed.u_w``, ``fixed.preset``)
+    is still read, with a SoftbondWarning; ``u_ws`` and ``u_s`` are
+    alternatives. Relaxation outputs default to ``decay_constant``,
+    ``sigma0_hat`` and ``event``, plus ``sigma_c`` if ``times`` is given and
+    ``time_to_fraction`` if ``fractions`` is; ``event`` is always included when
+    an output needs the relaxation path. Re-slide outputs have a ``hold_time``
+    dimension (its coordinates as given, in τ_w or, for ``hold_times_relax``,
+    in κ t̂ = t/t*, divided by each point's κ for the simulation);
+    ``reslide_event`` is always included. An optional ``[plot]`` table
+    (``variable``, ``x``, ``y``, ``select = { dim = value }``) names the slice
+    ``--plot`` draws.
 
     Parameters
     ----------
@@ -191,73 +187,86 @@ def parse_spec(text: str, source: str = "<spec>") -> SweepSpec:
         Naming *source* and the offending key.
     """
     doc = _toml.loads(text, source)
-    _check_keys(source, "", doc, ("sweep", "fixed", "grid", "quantities", "plot"))
-    sweep = _table(source, "sweep", doc.get("sweep", {}))
-    _check_keys(source, "sweep", sweep, ("title", "chunk_size"))
-    title = sweep.get("title", "")
-    if not isinstance(title, str):
-        raise _cfg(source, "sweep.title", f"must be a string; got {title!r}")
-    fixed_in = _table(source, "fixed", doc.get("fixed", {}))
-    grid_in = _table(source, "grid", doc.get("grid", {}))
-    base, fixed = _parse_fixed(source, fixed_in, grid_in)
+    check_keys(source, "", doc, _TOP)
+    sweep = read_table(source, "sweep", doc.get("sweep", {}), SWEEP)
+    fixed_in, written = _fixed_values(source, doc)
+    grid_in = table(source, "grid", doc.get("grid", {}))
+    base, fixed = _parse_fixed(source, fixed_in, grid_in, written)
     axes = _parse_grid(source, grid_in, base)
     steady, relaxation, reslide = _parse_quantities(
-        source, _table(source, "quantities", doc.get("quantities", {})), fixed_in, grid_in)
+        source, table(source, "quantities", doc.get("quantities", {})), fixed_in, grid_in)
     n_points = math.prod(len(a) for a in axes)
     chunk = sweep.get("chunk_size")
     if chunk is None:
         chunk = _default_chunk_size(n_points, steady, relaxation,
                                     _reslide_cost(reslide, axes, base, fixed))
-    elif isinstance(chunk, bool) or not isinstance(chunk, int) or chunk < 1:
-        raise _cfg(source, "sweep.chunk_size", f"must be an integer >= 1; got {chunk!r}")
     spec = SweepSpec(axes=axes, base=base, fixed=fixed, steady=steady, relaxation=relaxation,
-                     chunk_size=int(chunk), title=title, source=source, text=text,
+                     chunk_size=int(chunk), title=sweep["title"], source=source, text=text,
                      reslide=reslide)
     if "plot" in doc:
         plot_options(spec, doc["plot"])  # validate now, not after the computation
     return spec
 
 
-def _parse_fixed(source: str, fixed_in: dict[str, Any], grid_in: dict[str, Any]
-                 ) -> tuple[StrongBondParams, dict[str, Any]]:
-    """The base parameters and the ``[fixed]`` values, checked against ``[grid]``."""
-    _check_keys(source, "fixed", fixed_in, ("preset", *AXIS_NAMES))
-    _check_keys(source, "grid", grid_in, AXIS_NAMES)
+def _fixed_values(source: str, doc: Mapping[str, Any]
+                  ) -> tuple[dict[str, Any], dict[str, str]]:
+    """The preset, ``[bonds]`` and ``[fixed]`` values in one dict (as before
+    ``[bonds]``), and key -> the dotted path it was written at; bond
+    parameters or the preset in ``[fixed]`` are the old spelling, read with
+    a deprecation warning."""
+    fixed_in = table(source, "fixed", doc.get("fixed", {}))
+    bonds_in = table(source, "bonds", doc.get("bonds", {}))
+    check_keys(source, "bonds", bonds_in, _PARAM_AXES)
+    check_keys(source, "fixed", fixed_in, ("preset", *AXIS_NAMES))
+    out: dict[str, Any] = {}
+    if "preset" in doc:
+        out["preset"] = doc["preset"]
+    for key, value in fixed_in.items():
+        new = "preset" if key == "preset" else f"bonds.{key}" if key in _PARAM_AXES else None
+        if new is None:
+            out[key] = value
+            continue
+        if key in out or key in bonds_in:
+            raise fail(source, f"fixed.{key}", f"is also given as {new}; give it in one place")
+        deprecated(source, f"fixed.{key}", new)
+        out[key] = value
+    out.update(bonds_in)
+    written = {k: _where(k) for k in out}
+    written.update({k: f"fixed.{k}" for k in fixed_in})
+    return out, written
+
+
+def _where(key: str) -> str:
+    """The dotted path of a fixed value: preset, bonds.u_w or fixed.V0."""
+    return key if key == "preset" else f"bonds.{key}" if key in _PARAM_AXES else f"fixed.{key}"
+
+
+def _parse_fixed(source: str, fixed_in: dict[str, Any], grid_in: dict[str, Any],
+                 written: Mapping[str, str]) -> tuple[StrongBondParams, dict[str, Any]]:
+    """The base parameters and the fixed values, checked against ``[grid]``."""
+    check_keys(source, "grid", grid_in, AXIS_NAMES)
     if not grid_in:
-        raise _cfg(source, "grid", f"give at least one axis ({', '.join(AXIS_NAMES)})")
+        raise fail(source, "grid", f"give at least one axis ({', '.join(AXIS_NAMES)})")
     for name in grid_in:
         if name in fixed_in:
-            raise _cfg(source, f"grid.{name}", "is also in [fixed]; give it in one place")
+            raise fail(source, f"grid.{name}", f"is also given as {written[name]}; give it "
+                                               "in one place")
     given = set(grid_in) | set(fixed_in)
     if {"u_ws", "u_s"} <= given:
-        key = "grid.u_s" if "u_s" in grid_in else "fixed.u_s"
-        raise _cfg(source, key, "give u_ws or u_s, not both")
+        key = "grid.u_s" if "u_s" in grid_in else written["u_s"]
+        raise fail(source, key, "give u_ws or u_s, not both")
 
-    fixed: dict[str, Any] = {}
     name = fixed_in.get("preset")
-    if name is not None:
-        if not isinstance(name, str) or name not in preset_names():
-            raise _cfg(source, "fixed.preset",
-                       f"unknown preset {name!r}; available: {', '.join(preset_names())}")
-        fixed["preset"] = name
-    base = preset(name) if name else StrongBondParams()
-    changes = {}
-    for key, value in fixed_in.items():
-        if key == "preset":
-            continue
-        v = _number(source, f"fixed.{key}", value, positive=key in ("V0", "kappa"))
-        fixed[key] = v
-        if key in _PARAM_AXES:
-            changes[key] = v
-    try:
-        # u_w first so that u_s = u_w/u_ws uses the fixed u_w
-        if "u_w" in changes:
-            base = base.replace(u_w=changes.pop("u_w"))
-        base = base.replace(**changes)
-    except ParameterError as exc:
-        raise ConfigError(f"{source}: fixed: {exc}") from None
-
-    return base, fixed
+    if name is not None and (not isinstance(name, str) or name not in preset_names()):
+        raise fail(source, written["preset"],
+                   f"unknown preset {name!r}; available: {', '.join(preset_names())}")
+    others = read_table(source, "fixed", {k: v for k, v in fixed_in.items()
+                                          if k in ("V0", "kappa")}, FIXED)
+    values, base = read_bonds(source, "bonds", {k: v for k, v in fixed_in.items()
+                                                if k in _PARAM_AXES},
+                              preset(name) if name else StrongBondParams())
+    fixed = {**({"preset": name} if name else {}), **values, **others}
+    return base, {k: fixed[k] for k in fixed_in if k in fixed}
 
 
 def _parse_grid(source: str, grid_in: dict[str, Any], base: StrongBondParams
@@ -268,7 +277,7 @@ def _parse_grid(source: str, grid_in: dict[str, Any], base: StrongBondParams
         for v in axis.values:
             if axis.name in ("V0", "kappa"):
                 if not v > 0:
-                    raise _cfg(source, f"grid.{axis.name}", f"values must be > 0; got {v!r}")
+                    raise fail(source, f"grid.{axis.name}", f"values must be > 0; got {v!r}")
                 continue
             try:
                 if axis.name == "u_s" and "u_w" in grid_in:
@@ -276,7 +285,7 @@ def _parse_grid(source: str, grid_in: dict[str, Any], base: StrongBondParams
                 else:
                     base.replace(**{axis.name: v})
             except ParameterError as exc:
-                raise ConfigError(f"{source}: grid.{axis.name}: {exc}") from None
+                raise fail(source, f"grid.{axis.name}", str(exc)) from None
 
     return axes
 
@@ -285,42 +294,35 @@ def _parse_quantities(source: str, quantities: dict[str, Any], fixed_in: dict[st
                       grid_in: dict[str, Any]):
     """The steady, relaxation and re-slide queries (None where not requested)."""
     given = set(grid_in) | set(fixed_in)
-    _check_keys(source, "quantities", quantities, ("steady", "relaxation", "reslide"))
+    check_keys(source, "quantities", quantities, ("steady", "relaxation", "reslide"))
     if not quantities:
-        raise _cfg(source, "quantities", "name at least one of [quantities.steady], "
+        raise fail(source, "quantities", "name at least one of [quantities.steady], "
                                           "[quantities.relaxation], [quantities.reslide]")
     steady = None
     if "steady" in quantities:
-        q = _table(source, "quantities.steady", quantities["steady"])
-        _check_keys(source, "quantities.steady", q, ("V_hat", "outputs"))
-        if "V_hat" not in q:
-            raise _cfg(source, "quantities.steady.V_hat",
-                       "missing: the sliding velocities V/V* to evaluate at")
-        vs = _number_list(source, "quantities.steady.V_hat", q["V_hat"], positive=True)
+        q = read_table(source, "quantities.steady", quantities["steady"], STEADY)
         outs = _outputs(source, "quantities.steady.outputs", q.get("outputs"),
                         tuple(_STEADY_OUTPUTS), tuple(_STEADY_OUTPUTS))
-        steady = SteadyQuery(vs, outs)
+        steady = SteadyQuery(q["V_hat"], outs)
     relaxation = None
     if "relaxation" in quantities:
-        relaxation = _parse_relaxation(source, _table(source, "quantities.relaxation",
-                                                      quantities["relaxation"]))
+        relaxation = _parse_relaxation(source, quantities["relaxation"])
         if "V0" not in given:
-            raise _cfg(source, "fixed.V0", "missing: the relaxation needs the pulling "
+            raise fail(source, "fixed.V0", "missing: the relaxation needs the pulling "
                                             "velocity V0/V* (in [fixed] or [grid])")
     reslide = None
     if "reslide" in quantities:
-        reslide = _parse_reslide(source, _table(source, "quantities.reslide",
-                                                quantities["reslide"]))
+        reslide = _parse_reslide(source, quantities["reslide"])
         if "kappa" not in given:
-            raise _cfg(source, "fixed.kappa", "missing: the re-slide needs the stiffness "
+            raise fail(source, "fixed.kappa", "missing: the re-slide needs the stiffness "
                                                "ratio kappa = K_b/(M N0) (in [fixed] or "
                                                "[grid])")
     elif "kappa" in given:
         key = "grid.kappa" if "kappa" in grid_in else "fixed.kappa"
-        raise _cfg(source, key, "no requested quantity depends on kappa (only "
+        raise fail(source, key, "no requested quantity depends on kappa (only "
                                 "[quantities.reslide] does)")
     if "V0" in grid_in and relaxation is None:
-        raise _cfg(source, "grid.V0", "no requested quantity depends on V0 "
+        raise fail(source, "grid.V0", "no requested quantity depends on V0 "
                                       "(only [quantities.relaxation] does)")
     return steady, relaxation, reslide
 
@@ -329,31 +331,23 @@ def _outputs(source, key, value, allowed, default) -> tuple[str, ...]:
     if value is None:
         return default
     if not isinstance(value, list) or not value:
-        raise _cfg(source, key, f"must be a non-empty list of names ({', '.join(allowed)})")
+        raise fail(source, key, f"must be a non-empty list of names ({', '.join(allowed)})")
     for v in value:
         if v not in allowed:
-            raise _cfg(source, key, f"unknown output {v!r}; allowed: {', '.join(allowed)}")
+            raise fail(source, key, f"unknown output {v!r}; allowed: {', '.join(allowed)}")
     if len(set(value)) != len(value):
-        raise _cfg(source, key, "names must be distinct")
+        raise fail(source, key, "names must be distinct")
     return tuple(value)
 
 
-def _parse_relaxation(source: str, q: dict[str, Any]) -> RelaxationQuery:
+def _parse_relaxation(source: str, value: Any) -> RelaxationQuery:
     sec = "quantities.relaxation"
-    _check_keys(source, sec, q, ("outputs", "times", "fractions", "t_end"))
-    times = _number_list(source, f"{sec}.times", q.get("times", []), allow_empty=True)
+    q = read_table(source, sec, value, RELAXATION)
+    times, fractions, t_end = q["times"], q["fractions"], q.get("t_end")
     if any(t < 0 for t in times):
-        raise _cfg(source, f"{sec}.times", "times t/t* must be >= 0")
-    fractions = _number_list(source, f"{sec}.fractions", q.get("fractions", []),
-                             allow_empty=True)
+        raise fail(source, f"{sec}.times", "times t/t* must be >= 0")
     if any(not 0 < f < 1 for f in fractions):
-        raise _cfg(source, f"{sec}.fractions", "fractions of sigma0 must be in (0, 1)")
-    for key, vals in (("times", times), ("fractions", fractions)):
-        if len(set(vals)) != len(vals):
-            raise _cfg(source, f"{sec}.{key}", "values must be distinct")
-    t_end = q.get("t_end")
-    if t_end is not None:
-        t_end = _number(source, f"{sec}.t_end", t_end, positive=True)
+        raise fail(source, f"{sec}.fractions", "fractions of sigma0 must be in (0, 1)")
     default = ["decay_constant", "sigma0_hat", "event"]
     if times:
         default.append("sigma_c")
@@ -362,39 +356,30 @@ def _parse_relaxation(source: str, q: dict[str, Any]) -> RelaxationQuery:
     outs = list(_outputs(source, f"{sec}.outputs", q.get("outputs"), tuple(_RELAX_OUTPUTS),
                          tuple(default)))
     if "sigma_c" in outs and not times:
-        raise _cfg(source, f"{sec}.times", "missing: output sigma_c needs times t/t*")
+        raise fail(source, f"{sec}.times", "missing: output sigma_c needs times t/t*")
     if "time_to_fraction" in outs and not fractions:
-        raise _cfg(source, f"{sec}.fractions",
+        raise fail(source, f"{sec}.fractions",
                    "missing: output time_to_fraction needs fractions of sigma0")
     if any(o in _NEEDS_PATH for o in outs) and "event" not in outs:
         outs.append("event")  # masked values need their explanation
     return RelaxationQuery(tuple(outs), times, fractions, t_end)
 
 
-_RESLIDE_KEYS = ("V_hat", "hold_times", "hold_times_relax", "reslide_duration",
-                 "reslide_duration_relax", "dt", "outputs")
-
-
-def _parse_reslide(source: str, q: dict[str, Any]) -> ReslideQuery:
+def _parse_reslide(source: str, value: Any) -> ReslideQuery:
     sec = "quantities.reslide"
-    _check_keys(source, sec, q, _RESLIDE_KEYS)
-    if "V_hat" not in q:
-        raise _cfg(source, f"{sec}.V_hat", "missing: the sliding velocity V/V* before and "
-                                            "after each hold")
-    v = _number(source, f"{sec}.V_hat", q["V_hat"], positive=True)
+    checked = read_table(source, sec, value, RESLIDE)
+    q = dict(value)
+    v, dt = checked["V_hat"], checked["dt"]
     hk = [k for k in ("hold_times", "hold_times_relax") if k in q]
     if len(hk) != 1:
-        raise _cfg(source, f"{sec}.hold_times", "give hold_times (tau_w) or hold_times_relax "
+        raise fail(source, f"{sec}.hold_times", "give hold_times (tau_w) or hold_times_relax "
                                                  "(kappa t_hat = t/t*), one of them")
-    holds = _number_list(source, f"{sec}.{hk[0]}", q[hk[0]], positive=True)
-    if len(set(holds)) != len(holds):
-        raise _cfg(source, f"{sec}.{hk[0]}", "values must be distinct")
+    holds = numbers_list(source, f"{sec}.{hk[0]}", q[hk[0]], positive=True, distinct=True)
     rk = [k for k in ("reslide_duration", "reslide_duration_relax") if k in q]
     if len(rk) > 1:
-        raise _cfg(source, f"{sec}.reslide_duration", "give reslide_duration (tau_w) or "
+        raise fail(source, f"{sec}.reslide_duration", "give reslide_duration (tau_w) or "
                                                        "reslide_duration_relax (t/t*), not both")
-    re = _number(source, f"{sec}.{rk[0]}", q[rk[0]], positive=True) if rk else None
-    dt = _number(source, f"{sec}.dt", q["dt"], positive=True) if "dt" in q else DEFAULT_DT
+    re = number(source, f"{sec}.{rk[0]}", q[rk[0]], positive=True) if rk else None
     outs = list(_outputs(source, f"{sec}.outputs", q.get("outputs"), tuple(_RESLIDE_OUTPUTS),
                          _RESLIDE_DEFAULT))
     if "reslide_event" not in outs:
@@ -524,20 +509,11 @@ def plot_options(spec: SweepSpec, table: Mapping[str, Any] | None = None, *,
         If a name is not an output variable or a dimension of it.
     """
     src = spec.source
-    if table is not None and not isinstance(table, Mapping):
-        raise _cfg(src, "plot", f"must be a table; got {table!r}")
-    table = dict(table or {})
-    _check_keys(src, "plot", table, ("variable", "x", "y", "select"))
-    for key in ("variable", "x", "y"):
-        if key in table and not isinstance(table[key], str):
-            raise _cfg(src, f"plot.{key}", f"must be a name (a string); got {table[key]!r}")
-    if not isinstance(table.get("select", {}), Mapping):
-        raise _cfg(src, "plot.select", f"must be a table {{ dim = value }}; got "
-                                       f"{table['select']!r}")
+    table = read_table(src, "plot", {} if table is None else table, PLOT)
     variables = spec.variables()
     var = variable or table.get("variable") or next(iter(variables))
     if var not in variables:
-        raise _cfg(src, "plot.variable",
+        raise fail(src, "plot.variable",
                    f"unknown variable {var!r}; outputs: {', '.join(variables)}")
     dims = [*spec.dims, *variables[var]]
     sizes = {**dict(zip(spec.dims, spec.shape, strict=True)),
@@ -551,21 +527,21 @@ def plot_options(spec: SweepSpec, table: Mapping[str, Any] | None = None, *,
         yy = next((d for d in free if d != xx), None)
     for key, d in (("x", xx), ("y", yy)):
         if d is None:
-            raise _cfg(src, f"plot.{key}", f"{var} has fewer than two dimensions with more "
+            raise fail(src, f"plot.{key}", f"{var} has fewer than two dimensions with more "
                                            "than one value; nothing to map")
         if d not in dims:
-            raise _cfg(src, f"plot.{key}", f"{d!r} is not a dimension of {var} "
+            raise fail(src, f"plot.{key}", f"{d!r} is not a dimension of {var} "
                                            f"({', '.join(dims)})")
     if xx == yy:
-        raise _cfg(src, "plot.y", "x and y must be different dimensions")
+        raise fail(src, "plot.y", "x and y must be different dimensions")
     sel_in = dict(table.get("select", {}))
     sel_in.update(select or {})
     sel: dict[str, float] = {}
     for d, v in sel_in.items():
         if d not in dims or d in (xx, yy):
             others = ", ".join(x for x in dims if x not in (xx, yy))
-            raise _cfg(src, f"plot.select.{d}", f"not a fixed dimension of this slice ({others})")
-        sel[d] = _number(src, f"plot.select.{d}", v)
+            raise fail(src, f"plot.select.{d}", f"not a fixed dimension of this slice ({others})")
+        sel[d] = number(src, f"plot.select.{d}", v)
     return PlotOptions(var, xx, yy, sel)
 
 
