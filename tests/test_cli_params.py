@@ -85,9 +85,9 @@ def test_molecular_file_scales_and_warning(tmp_path):
 
 
 @pytest.mark.parametrize("edit,needle", [
-    (("sigma_star", "sigma_str"), "[system] sigma_str"),
-    (('"2.43e-4 m/s"', "2.43e-4"), "[system] V_star"),
-    (('"0.37 mm/s"', '"0.37 kPa"'), "[experiment] V0"),
+    (("sigma_star", "sigma_str"), "system.sigma_str"),
+    (('"2.43e-4 m/s"', "2.43e-4"), "system.V_star"),
+    (('"0.37 mm/s"', '"0.37 kPa"'), "experiment.V0"),
     (('V_star = "2.43e-4 m/s"', "V_star = 2.43e-4 m/s"), "not valid TOML"),
 ])
 def test_bad_file_exit_2_no_output(edit, needle, tmp_path):

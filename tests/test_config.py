@@ -109,41 +109,41 @@ def test_molecular_file_read_back(tmp_path):
 
 
 BAD = {
-    "misspelled key": (GOOD.replace("sigma_star", "sigma_str"), "[system] sigma_str",
+    "misspelled key": (GOOD.replace("sigma_star", "sigma_str"), "system.sigma_str",
                        "unknown key"),
-    "misspelled bond": (GOOD.replace("lambda_ws", "lamda_ws"), "[bonds] lamda_ws",
+    "misspelled bond": (GOOD.replace("lambda_ws", "lamda_ws"), "bonds.lamda_ws",
                         "unknown key"),
-    "number missing unit": (GOOD.replace('"2.43e-4 m/s"', "2.43e-4"), "[system] V_star",
+    "number missing unit": (GOOD.replace('"2.43e-4 m/s"', "2.43e-4"), "system.V_star",
                             "no unit"),
-    "string missing unit": (GOOD.replace('"2.43e-4 m/s"', '"2.43e-4"'), "[system] V_star",
+    "string missing unit": (GOOD.replace('"2.43e-4 m/s"', '"2.43e-4"'), "system.V_star",
                             "no unit"),
-    "velocity in kPa": (GOOD.replace('"0.37 mm/s"', '"0.37 kPa"'), "[experiment] V0",
+    "velocity in kPa": (GOOD.replace('"0.37 mm/s"', '"0.37 kPa"'), "experiment.V0",
                         "not a velocity"),
-    "stiffness in Pa": (GOOD.replace('"230 kPa/m"', '"230 kPa"'), "[system] K_b",
+    "stiffness in Pa": (GOOD.replace('"230 kPa/m"', '"230 kPa"'), "system.K_b",
                         "not a stiffness"),
-    "unknown unit": (GOOD.replace('"1.77 kPa"', '"1.77 kilopascalz"'), "[system] sigma_star",
+    "unknown unit": (GOOD.replace('"1.77 kPa"', '"1.77 kilopascalz"'), "system.sigma_star",
                      "cannot read"),
-    "negative": (GOOD.replace('"1.77 kPa"', '"-1.77 kPa"'), "[system] sigma_star", "> 0"),
-    "unknown table": (GOOD + "\n[sytem]\nx = 1\n", "[sytem]", "unknown table"),
+    "negative": (GOOD.replace('"1.77 kPa"', '"-1.77 kPa"'), "system.sigma_star", "> 0"),
+    "unknown table": (GOOD + "\n[sytem]\nx = 1\n", "sytem", "unknown table"),
     "unknown top key": ('pressets = "base"\n' + GOOD, "pressets", "unknown key"),
     "malformed": (GOOD.replace('V_star = "2.43e-4 m/s"', "V_star = 2.43e-4 m/s"), "",
                   "not valid TOML"),
-    "bond as string": (GOOD.replace("u_w = 1.0", 'u_w = "1.0"'), "[bonds] u_w",
+    "bond as string": (GOOD.replace("u_w = 1.0", 'u_w = "1.0"'), "bonds.u_w",
                        "plain number"),
-    "bond out of range": (GOOD.replace("u_w = 1.0", "u_w = 0.0"), "[bonds]", "u_w"),
-    "missing bonds": (GOOD.replace("t_wsw = 2.85\n", ""), "[bonds]", "missing t_wsw"),
-    "missing V_star": (GOOD.replace('V_star = "2.43e-4 m/s"\n', ""), "[system] V_star",
+    "bond out of range": (GOOD.replace("u_w = 1.0", "u_w = 0.0"), "bonds.u_w", "> 0"),
+    "missing bonds": (GOOD.replace("t_wsw = 2.85\n", ""), "bonds", "missing t_wsw"),
+    "missing V_star": (GOOD.replace('V_star = "2.43e-4 m/s"\n', ""), "system.V_star",
                        "missing"),
-    "incomplete molecular": ('preset = "base"\n[molecular]\ntau_w = "1 us"\n', "[molecular]",
+    "incomplete molecular": ('preset = "base"\n[molecular]\ntau_w = "1 us"\n', "molecular",
                              "missing lambda_w, M, N0, temperature"),
     "temperature and kT": ('preset = "base"\n[molecular]\ntemperature = "300 K"\n'
-                           'kT = "4e-21 J"\n', "[molecular]", "not both"),
-    "V0 without scales": ('preset = "base"\n[experiment]\nV0 = "1 mm/s"\n', "[experiment] V0",
+                           'kT = "4e-21 J"\n', "molecular", "not both"),
+    "V0 without scales": ('preset = "base"\n[experiment]\nV0 = "1 mm/s"\n', "experiment.V0",
                           "needs physical scales"),
     "V0 and V0_hat": (GOOD.replace('V0 = "0.37 mm/s"', 'V0 = "0.37 mm/s"\nV0_hat = 2'),
-                      "[experiment]", "not both"),
+                      "experiment", "not both"),
     "unknown preset": ('preset = "gelatine"\n', "preset", "unknown preset"),
-    "K_b alone": ('preset = "base"\n[system]\nK_b = "1 kPa/m"\n', "[system] K_b",
+    "K_b alone": ('preset = "base"\n[system]\nK_b = "1 kPa/m"\n', "system.K_b",
                   "without scales"),
     "empty": ("", "", "nothing to read"),
     "table as value": ('system = 3\n', "system", "must be a table"),
@@ -184,10 +184,10 @@ def test_molecular_without_K_b_read_back():
 @pytest.mark.parametrize("text,reason", [
     ("preset = " + "9" * 4400 + "\n", "a number is too long"),  # tomllib's ValueError
     ("bonds = " + "[" * 3000 + "]" * 3000 + "\n", "nested too deeply"),  # RecursionError
-    (GOOD.replace("u_w = 1.0", "u_w = 1" + "0" * 400), "[bonds] u_w: must be a number in the "
-                                                       "floating-point range"),  # OverflowError
+    (GOOD.replace("u_w = 1.0", "u_w = 1" + "0" * 400),
+     "bonds.u_w: must be finite; got an integer too large for a float"),  # OverflowError
     ('preset = "base"\n[bonds]\nu_s = -1' + "0" * 400 + "\n", "integer too large"),
-    (GOOD.replace('"1.77 kPa"', '"s]"'), "[system] sigma_star: cannot read"),  # TokenError
+    (GOOD.replace('"1.77 kPa"', '"s]"'), "system.sigma_star: cannot read"),  # TokenError
     (GOOD.replace('"1.77 kPa"', '"2**99999999999 Pa"'), "out of the floating-point range"),
 ])
 def test_fuzzed_files_are_config_errors(tmp_path, text, reason):

@@ -42,9 +42,7 @@ file, the key and the reason.
 
 from __future__ import annotations
 
-import difflib
 import math
-import numbers
 import os
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -53,7 +51,8 @@ from typing import Any
 
 from . import _toml
 from ._pint import DIMENSIONS, to_si
-from .errors import ConfigError, ParameterError
+from ._tables import Key, check_keys, fail, number, read_bonds, read_table
+from .errors import ParameterError
 from .params import StrongBondParams
 from .units import Experiment, MolecularParameters, PhysicalSystem, experiment
 
@@ -83,15 +82,6 @@ _EXAMPLE = {"stress": "1.77 kPa", "velocity": "0.37 mm/s", "stiffness": "230 kPa
             "time": "1 us", "length": "1 nm", "force per length": "0.1 mN/m",
             "areal density": "1e16 m^-2", "energy": "4.1e-21 J", "temperature": "298.15 K",
             "friction coefficient": "1e-10 N*s/m"}
-
-
-def _did_you_mean(name: str, allowed) -> str:
-    close = difflib.get_close_matches(name, list(allowed), n=1)
-    return f" (did you mean {close[0]!r}?)" if close else ""
-
-
-def _fail(source: str, where: str, reason: str) -> ConfigError:
-    return ConfigError(f"{source}: {where}: {reason}" if where else f"{source}: {reason}")
 
 
 @dataclass(frozen=True)
@@ -136,41 +126,45 @@ class ParameterSpec:
         return _build(self)
 
 
-def _read_value(source: str, table: str, key: str, value: Any) -> float:
-    dim = SECTIONS[table][key]
-    where = f"[{table}] {key}"
+def _read_value(source: str, where: str, table_name: str, key: str, value: Any) -> float:
+    """The value of *key* in *table_name* in SI: a plain number if dimensionless,
+    else a string with a unit of the key's dimension, > 0 (or >= 0)."""
+    dim = SECTIONS[table_name][key]
     if dim == "dimensionless":
-        if isinstance(value, bool) or not isinstance(value, numbers.Real):
-            raise _fail(source, where, f"must be a plain number (dimensionless); got {value!r}")
-        try:
-            v = float(value)
-        except OverflowError:
-            raise _fail(source, where, "must be a number in the floating-point range; got an "
-                                       "integer too large for a float") from None
-        if math.isnan(v):
-            raise _fail(source, where, "must be a number, not nan")
-        return v
+        return number(source, where, value, finite=False)
     si = DIMENSIONS[dim][1]
     if isinstance(value, bool) or not isinstance(value, str):
-        if isinstance(value, numbers.Real):
-            raise _fail(source, where, f"the number {value!r} has no unit; write a {dim} as a "
-                                       f"string with a unit, e.g. {key} = \"{value!r} {si}\" "
-                                       f"if it is in SI")
-        raise _fail(source, where, f"must be a string with a unit (a {dim}, e.g. "
-                                   f"\"{_EXAMPLE[dim]}\"); got {value!r}")
+        if isinstance(value, (int, float)):
+            raise fail(source, where, f"the number {value!r} has no unit; write a {dim} as a "
+                                      f"string with a unit, e.g. {key} = \"{value!r} {si}\" "
+                                      f"if it is in SI")
+        raise fail(source, where, f"must be a string with a unit (a {dim}, e.g. "
+                                  f"\"{_EXAMPLE[dim]}\"); got {value!r}")
     try:
         v = to_si(value, dim, key)
     except ParameterError as exc:
         msg = str(exc)
         prefix = f"{key}: "
-        raise _fail(source, where, msg[len(prefix):] if msg.startswith(prefix) else msg) \
+        raise fail(source, where, msg[len(prefix):] if msg.startswith(prefix) else msg) \
             from None
-    if (table, key) in _NONNEGATIVE:
+    if (table_name, key) in _NONNEGATIVE:
         if v < 0:
-            raise _fail(source, where, f"must be >= 0; got {value!r}")
+            raise fail(source, where, f"must be >= 0; got {value!r}")
     elif not v > 0:
-        raise _fail(source, where, f"must be > 0 (in {si}); got {value!r}")
+        raise fail(source, where, f"must be > 0 (in {si}); got {value!r}")
     return v
+
+
+def _keys(table_name: str) -> tuple[Key, ...]:
+    """The declared keys of a table of a parameter file, each read with its unit."""
+    def reader(key: str):
+        return lambda source, where, value: _read_value(source, where, table_name, key, value)
+    return tuple(Key(k, "any", what=dim, read=reader(k))
+                 for k, dim in SECTIONS[table_name].items())
+
+
+#: top-level keys: the preset (any experiment name) and free text
+TOP = (Key("preset", "string", what="a preset name"), Key("description", "string"))
 
 
 def parse_config(data: Mapping[str, Any], source: str = "<parameters>") -> ParameterSpec:
@@ -181,45 +175,22 @@ def parse_config(data: Mapping[str, Any], source: str = "<parameters>") -> Param
     ConfigError
         Naming *source*, the table and key, and the reason.
     """
-    tables: dict[str, dict[str, float]] = {}
-    preset_name = None
-    description = ""
-    for key, value in data.items():
-        if key in SECTIONS:
-            if not isinstance(value, Mapping):
-                raise _fail(source, key, f"must be a table [{key}]; got {value!r}")
-            out = {}
-            for k, v in value.items():
-                if k not in SECTIONS[key]:
-                    raise _fail(source, f"[{key}] {k}",
-                                f"unknown key{_did_you_mean(k, SECTIONS[key])}; allowed in "
-                                f"[{key}]: {', '.join(SECTIONS[key])}")
-                out[k] = _read_value(source, key, k, v)
-            tables[key] = out
-        elif key == "preset":
-            if not isinstance(value, str):
-                raise _fail(source, "preset", f"must be a preset name (string); got {value!r}")
-            try:
-                experiment(value)
-            except ParameterError as exc:
-                raise _fail(source, "preset", str(exc)) from None
-            preset_name = value
-        elif key == "description":
-            if not isinstance(value, str):
-                raise _fail(source, "description", f"must be a string; got {value!r}")
-            description = value
-        else:
-            kind = "table" if isinstance(value, Mapping) else "key"
-            raise _fail(source, f"[{key}]" if kind == "table" else key,
-                        f"unknown {kind}{_did_you_mean(key, (*SECTIONS, *TOP_KEYS))}; "
-                        f"allowed tables: {', '.join(SECTIONS)}; "
-                        f"top-level keys: {', '.join(TOP_KEYS)}")
-    spec = ParameterSpec(source=source, preset=preset_name, description=description,
-                         tables=tables)
+    check_keys(source, "", data, (*SECTIONS, *TOP_KEYS))
+    tables = {name: read_table(source, name, data[name], _keys(name))
+              for name in SECTIONS if name in data}
+    top = read_table(source, "", {k: data[k] for k in TOP_KEYS if k in data}, TOP)
+    preset_name = top.get("preset")
+    if preset_name is not None:
+        try:
+            experiment(preset_name)
+        except ParameterError as exc:
+            raise fail(source, "preset", str(exc)) from None
+    spec = ParameterSpec(source=source, preset=preset_name,
+                         description=top.get("description", ""), tables=tables)
     if not (preset_name or tables.get("bonds") or tables.get("system")
             or tables.get("molecular")):
-        raise _fail(source, "", "nothing to read: give preset = \"NAME\" or a [bonds], "
-                                "[system] or [molecular] table")
+        raise fail(source, "", "nothing to read: give preset = \"NAME\" or a [bonds], "
+                               "[system] or [molecular] table")
     return spec
 
 
@@ -233,14 +204,11 @@ def _build(spec: ParameterSpec) -> Experiment:
         need = [k for k in StrongBondParams.field_names()
                 if k not in bonds and not (k == "u_ws" and "u_s" in bonds)]
         if need:
-            raise _fail(src, "[bonds]", f"missing {', '.join(need)} (without a preset, [bonds] "
+            raise fail(src, "bonds", f"missing {', '.join(need)} (without a preset, [bonds] "
                                         "must give all of "
                                         f"{', '.join(StrongBondParams.field_names())})")
     base_params = base.params if base is not None else StrongBondParams()
-    try:
-        params = base_params.replace(_source="[bonds]", **bonds) if bonds else base_params
-    except ParameterError as exc:
-        raise _fail(src, "[bonds]", str(exc)) from None
+    _, params = read_bonds(src, "bonds", bonds, base_params)
 
     # molecular values: the preset's, overridden key by key
     mol_values: dict[str, Any] = {}
@@ -251,7 +219,7 @@ def _build(spec: ParameterSpec) -> Experiment:
             mol_values.pop("kT")
     file_mol = spec.get("molecular")
     if "temperature" in file_mol and "kT" in file_mol:
-        raise _fail(src, "[molecular]", "give temperature or kT, not both")
+        raise fail(src, "molecular", "give temperature or kT, not both")
     if "temperature" in file_mol:
         mol_values.pop("kT", None)
     if "kT" in file_mol:
@@ -260,7 +228,7 @@ def _build(spec: ParameterSpec) -> Experiment:
     try:
         molecular = MolecularParameters.create(**mol_values) if mol_values else None
     except ParameterError as exc:
-        raise _fail(src, "[molecular]", str(exc)) from None
+        raise fail(src, "molecular", str(exc)) from None
 
     # scales: the file's [system], else the file's complete [molecular], else the preset's
     sysv = spec.get("system")
@@ -274,7 +242,7 @@ def _build(spec: ParameterSpec) -> Experiment:
         vstar = sysv.get("V_star", base_sys.V_star if base_sys else None)
         if sigma is None or vstar is None:
             missing = "V_star" if vstar is None else "sigma_star"
-            raise _fail(src, f"[system] {missing}",
+            raise fail(src, f"system.{missing}",
                         "missing (give both sigma_star and V_star, or neither and a complete "
                         "[molecular] table)")
         system = PhysicalSystem.from_scales(sigma, vstar, K_b, molecular=molecular)
@@ -289,11 +257,11 @@ def _build(spec: ParameterSpec) -> Experiment:
         need = [k for k in core if k not in file_mol]
         if "temperature" not in file_mol and "kT" not in file_mol:
             need.append("temperature (or kT)")
-        raise _fail(src, "[molecular]",
+        raise fail(src, "molecular",
                     f"missing {', '.join(need)} (needed for sigma_star and V_star when "
                     "[system] does not give them)")
     elif "K_b" in sysv:
-        raise _fail(src, "[system] K_b", "given without scales: add sigma_star and V_star "
+        raise fail(src, "system.K_b", "given without scales: add sigma_star and V_star "
                                          "or a complete [molecular] table")
 
     # pulling velocity: a physical V0 is kept as measured
@@ -301,10 +269,10 @@ def _build(spec: ParameterSpec) -> Experiment:
     V0 = expv.get("V0")
     V0_hat = expv.get("V0_hat")
     if V0 is not None and V0_hat is not None:
-        raise _fail(src, "[experiment]", "give V0 (a velocity) or V0_hat (dimensionless), "
+        raise fail(src, "experiment", "give V0 (a velocity) or V0_hat (dimensionless), "
                                          "not both")
     if V0 is not None and system is None:
-        raise _fail(src, "[experiment] V0", "a velocity with a unit needs physical scales "
+        raise fail(src, "experiment.V0", "a velocity with a unit needs physical scales "
                                             "([system] or [molecular]); give V0_hat instead")
     if V0 is None and V0_hat is None and base is not None:
         if base.V0 is not None and system is not None:
@@ -312,7 +280,7 @@ def _build(spec: ParameterSpec) -> Experiment:
         else:
             V0_hat = base.V0_hat
     if V0_hat is not None and not V0_hat > 0:
-        raise _fail(src, "[experiment] V0_hat", f"must be > 0; got {V0_hat!r}")
+        raise fail(src, "experiment.V0_hat", f"must be > 0; got {V0_hat!r}")
     name = Path(src).stem if src and not src.startswith("<") else (spec.preset or "")
     note = spec.description or (f"preset {spec.preset}, changed by {src}"
                                 if base is not None and spec.tables else
@@ -320,7 +288,7 @@ def _build(spec: ParameterSpec) -> Experiment:
     try:
         return Experiment.create(params, system, V0=V0, V0_hat=V0_hat, name=name, note=note)
     except ParameterError as exc:
-        raise _fail(src, "", str(exc)) from None
+        raise fail(src, "", str(exc)) from None
 
 
 def loads_config(text: str, source: str = "<string>") -> Experiment:
