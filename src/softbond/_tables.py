@@ -260,3 +260,17 @@ def read_bonds(source: str, where: str, data: Any, base):
         first = next((k for k in values if msg.startswith(f"{k} ") or msg.startswith(f"{k}:")),
                      None)
         raise fail(source, join(where, first) if first else where, msg) from None
+
+
+def time_key(source: str, where: str, data: Mapping[str, Any], key: str, *,
+             required: bool) -> str | None:
+    """Which of *key* (a time in tau_w) and *key*_relax (the same in kappa
+    t_hat = t/t*) the table at *where* gives: one of them (or none, unless
+    *required*), never both."""
+    given = [k for k in (key, f"{key}_relax") if k in data]
+    what = f"{key} (tau_w) or {key}_relax (kappa t_hat = t/t*)"
+    if len(given) > 1:
+        raise fail(source, join(where, key), f"give {what}, not both")
+    if required and not given:
+        raise fail(source, join(where, key), f"missing: give {what}")
+    return given[0] if given else None

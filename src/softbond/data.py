@@ -177,13 +177,8 @@ class RelaxationData(_Dataset):
     def __post_init__(self) -> None:
         super().__post_init__()
         t = self.x
-        if t[0] < 0:
-            raise DataFileError(f"{self.source}: point 1: time {t[0]!r} s is negative; "
-                                "time counts from the stop, t >= 0")
-        i = _first_not_increasing(t)
-        if i is not None:
-            raise DataFileError(f"{self.source}: point {i + 2}: time {t[i + 1]!r} s is not "
-                                f"greater than the previous {t[i]!r} s (time must increase)")
+        _check_time_order(t, lambda i: f"{self.source}: point {i + 1}",
+                          lambda i: f"{t[i]!r} s", "the previous {} s")
         if self.V0 is not None:
             # a string with a unit ("0.37 mm/s"), a pint Quantity or m/s
             v0 = to_si(self.V0, "velocity", f"{self.source}: V0")
@@ -469,14 +464,8 @@ def _read(path: str | os.PathLike[str], kind: str, x_unit: str | None,
                             f"{rows[i][2]!r} in column {header[2].name!r} must be > 0")
     x = a[:, 0]
     if kind == "relaxation":
-        if x[0] < 0:
-            raise DataFileError(f"{src}:{lines_arr[0]}: time {rows[0][0]!r} is negative; time "
-                                "counts from the stop, t >= 0")
-        i = _first_not_increasing(x)
-        if i is not None:
-            raise DataFileError(f"{src}:{lines_arr[i + 1]}: time {rows[i + 1][0]!r} is not "
-                                f"greater than {rows[i][0]!r} on line {lines_arr[i]} (time must "
-                                "increase)")
+        _check_time_order(x, lambda i: f"{src}:{lines_arr[i]}", lambda i: repr(rows[i][0]),
+                          "{} on line " + "{}", lines=lines_arr)
     else:
         if np.any(x <= 0):
             i = int(np.flatnonzero(x <= 0)[0])
@@ -561,6 +550,23 @@ def read_data(path: str | os.PathLike[str], kind: str, *, x_unit: str | None = N
         return read_steady(path, velocity_unit=x_unit, stress_unit=stress_unit,
                            delimiter=delimiter)
     raise ParameterError(f"kind must be one of {', '.join(KINDS)}; got {kind!r}")
+
+
+def _check_time_order(t: np.ndarray, where, shown, previous: str, lines=None) -> None:
+    """DataFileError unless the times *t* (s) start at >= 0 and increase.
+
+    *where(i)* names point i in the message (``file: point 3`` or
+    ``file:12``), *shown(i)* its time as written; *previous* words the point
+    before a decrease (``{}`` for its time and, with *lines*, its line).
+    """
+    if t[0] < 0:
+        raise DataFileError(f"{where(0)}: time {shown(0)} is negative; time counts from the "
+                            "stop, t >= 0")
+    i = _first_not_increasing(t)
+    if i is not None:
+        before = previous.format(shown(i), *(() if lines is None else (lines[i],)))
+        raise DataFileError(f"{where(i + 1)}: time {shown(i + 1)} is not greater than "
+                            f"{before} (time must increase)")
 
 
 def _first_not_increasing(t: np.ndarray) -> int | None:

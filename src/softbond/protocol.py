@@ -57,6 +57,7 @@ from ._tables import (
     read_bonds,
     read_table,
     table,
+    time_key,
 )
 from .dynamics import Segment
 from .errors import ParameterError
@@ -146,20 +147,12 @@ def _relax_to_tau_w(source: str, where: str, value: float, kappa: float) -> floa
 def _duration(source: str, where: str, data: Mapping[str, Any], key: str, kappa: float,
               *, required: bool) -> float | None:
     """*key* (tau_w) or *key*_relax (kappa t_hat, turned into tau_w) of the table at *where*."""
-    has_t, has_r = key in data, f"{key}_relax" in data
-    if has_t and has_r:
-        raise fail(source, join(where, key), f"give {key} (tau_w) or {key}_relax "
-                                             "(kappa t_hat), not both")
-    if has_t:
-        return number(source, join(where, key), data[key], positive=True)
-    if has_r:
-        w = join(where, f"{key}_relax")
-        return _relax_to_tau_w(source, w, number(source, w, data[f"{key}_relax"],
-                                                 positive=True), kappa)
-    if required:
-        raise fail(source, join(where, key), f"missing ({key} in tau_w or {key}_relax in "
-                                             "kappa t_hat)")
-    return None
+    given = time_key(source, where, data, key, required=required)
+    if given is None:
+        return None
+    w = join(where, given)
+    t = number(source, w, data[given], positive=True)
+    return _relax_to_tau_w(source, w, t, kappa) if given != key else t
 
 
 def parse_protocol(data: Mapping[str, Any], source: str = "<protocol>") -> ProtocolSpec:
@@ -213,13 +206,10 @@ def _slide_hold_slide(source: str, value: Any, kappa: float, params, opts) -> Pr
     w = "slide_hold_slide"
     shs = table(source, w, value)
     V = read_table(source, w, shs, SLIDE_HOLD_SLIDE)["V_hat"]
-    hk = [k for k in ("hold_times", "hold_times_relax") if k in shs]
-    if len(hk) != 1:
-        raise fail(source, w + ".hold_times", "give hold_times (tau_w) or hold_times_relax"
-                                              " (kappa t_hat), one of them")
-    where = join(w, hk[0])
-    holds = numbers_list(source, where, shs[hk[0]], positive=True)
-    if hk[0].endswith("_relax"):
+    hk = time_key(source, w, shs, "hold_times", required=True)
+    where = join(w, hk)
+    holds = numbers_list(source, where, shs[hk], positive=True)
+    if hk.endswith("_relax"):
         holds = tuple(_relax_to_tau_w(source, join(where, i), h, kappa)
                       for i, h in enumerate(holds))
     re = _duration(source, w, shs, "reslide_duration", kappa, required=False)

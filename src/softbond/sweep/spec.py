@@ -28,6 +28,7 @@ from .._tables import (
     read_bonds,
     read_table,
     table,
+    time_key,
 )
 from ..dynamics import DEFAULT_DT
 from ..errors import ParameterError, SoftbondError
@@ -370,23 +371,17 @@ def _parse_reslide(source: str, value: Any) -> ReslideQuery:
     checked = read_table(source, sec, value, RESLIDE)
     q = dict(value)
     v, dt = checked["V_hat"], checked["dt"]
-    hk = [k for k in ("hold_times", "hold_times_relax") if k in q]
-    if len(hk) != 1:
-        raise fail(source, f"{sec}.hold_times", "give hold_times (tau_w) or hold_times_relax "
-                                                 "(kappa t_hat = t/t*), one of them")
-    holds = numbers_list(source, f"{sec}.{hk[0]}", q[hk[0]], positive=True, distinct=True)
-    rk = [k for k in ("reslide_duration", "reslide_duration_relax") if k in q]
-    if len(rk) > 1:
-        raise fail(source, f"{sec}.reslide_duration", "give reslide_duration (tau_w) or "
-                                                       "reslide_duration_relax (t/t*), not both")
-    re = number(source, f"{sec}.{rk[0]}", q[rk[0]], positive=True) if rk else None
+    hk = time_key(source, sec, q, "hold_times", required=True)
+    holds = numbers_list(source, f"{sec}.{hk}", q[hk], positive=True, distinct=True)
+    rk = time_key(source, sec, q, "reslide_duration", required=False)
+    re = number(source, f"{sec}.{rk}", q[rk], positive=True) if rk else None
     outs = list(_outputs(source, f"{sec}.outputs", q.get("outputs"), tuple(_RESLIDE_OUTPUTS),
                          _RESLIDE_DEFAULT))
     if "reslide_event" not in outs:
         outs.append("reslide_event")  # masked values need their explanation
-    return ReslideQuery(v, holds, tuple(outs), relax_units=hk[0].endswith("_relax"),
+    return ReslideQuery(v, holds, tuple(outs), relax_units=hk.endswith("_relax"),
                         reslide_duration=re,
-                        reslide_relax_units=bool(rk) and rk[0].endswith("_relax"), dt=dt)
+                        reslide_relax_units=bool(rk) and rk.endswith("_relax"), dt=dt)
 
 
 def _reslide_cost(q: ReslideQuery | None, axes: Sequence[Axis], base: StrongBondParams,
