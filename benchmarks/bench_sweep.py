@@ -27,11 +27,9 @@ from softbond import sweep as sw
 from run import Case
 
 SPEC = sw.parse_spec("""
+preset = "base"
 [sweep]
 chunk_size = 8
-
-[fixed]
-preset = "base"
 
 [grid]
 V0 = { log = [0.5, 8.0, 32] }

@@ -70,7 +70,7 @@ from hypothesis import strategies as st
 
 from softbond.config import load_config
 from softbond.data import read_data, read_relaxation, read_steady
-from softbond.errors import SoftbondError
+from softbond.errors import SoftbondError, SoftbondWarning
 from softbond.protocol import load_protocol
 from softbond.sweep import load_spec
 
@@ -324,6 +324,9 @@ def _run_case(target: Target, case: Case, path: Path, hard_limit: float) -> str:
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("error", RuntimeWarning)
+            # the old spelling of sweep specs (fixed.u_w) is read with a warning: expected
+            warnings.filterwarnings("ignore", message=".* is deprecated; write ",
+                                    category=SoftbondWarning)
             with _time_limit(hard_limit):
                 result = target.call(path, case.options)
                 target.check(result, case.options)
@@ -824,7 +827,7 @@ _SWEEP_SEEDS = [
 [sweep]
 title = "events"
 chunk_size = 5
-[fixed]
+[bonds]
 gamma_hat = 0.0
 [grid]
 V0 = [0.5, 2.0, 4.0, 9.0, 14.0]
@@ -838,10 +841,9 @@ times = [0.0, 1.0, 5.0]
 fractions = [0.5, 0.1]
 """,
     """
+preset = "base"
 [sweep]
 title = "re-slide peaks"
-[fixed]
-preset = "base"
 [grid]
 kappa = [0.1, 1.0]
 u_s = [0.5, 0.66]
@@ -853,6 +855,7 @@ dt = 0.1
 outputs = ["peak_sigma_hat", "peak_minus_steady", "interior_peak", "peak_delay_t_hat",
            "hold_end_sigma_hat", "hold_end_strong_bonds"]
 """,
+    # the old spelling (fixed.u_s, deprecated but read), fuzzed too
     "[fixed]\nu_s = 0.5\n[grid]\nu_w = { linear = [1.0, 3.0, 5] }\n"
     "t_wsw = { log = [0.1, 10.0, 4] }\n[quantities.steady]\nV_hat = [1.0]\n"
     "outputs = ['sigma_hat']\n[plot]\nvariable = 'steady_sigma_hat'\nx = 't_wsw'\ny = 'u_w'\n"

@@ -43,12 +43,10 @@ from pathlib import Path
 import numpy as np
 
 SPEC = """
+preset = "base"
 [sweep]
 title = "kill and resume"
 chunk_size = 4
-
-[fixed]
-preset = "base"
 
 [grid]
 V0 = {{ log = [0.5, 8.0, {nv}] }}

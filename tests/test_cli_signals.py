@@ -87,10 +87,9 @@ def test_signal_during_import(tmp_path, sig, status, line):
 
 
 SWEEP = """
+preset = "base"
 [sweep]
 chunk_size = 4
-[fixed]
-preset = "base"
 [grid]
 V0 = { log = [0.5, 8.0, 40] }
 t_wsw = { linear = [1.5, 3.0, 10] }

@@ -27,12 +27,10 @@ from clitools import run_cli, script
 LOOPBACK = "127.0.0.1"
 
 SLOW_SPEC = """
+preset = "base"
 [sweep]
 title = "relaxations, small chunks"
 chunk_size = 4
-
-[fixed]
-preset = "base"
 
 [grid]
 V0 = {{ log = [0.5, 8.0, {nv} ] }}

@@ -22,7 +22,7 @@ RELAX_SPEC = """
 title = "events"
 chunk_size = 5
 
-[fixed]
+[bonds]
 gamma_hat = 0.0
 
 [grid]
@@ -71,9 +71,9 @@ outputs = ["decay_constant"]
 
 def test_fixed_u_s_or_u_ws_with_u_w_on_the_grid():
     grid = "[grid]\nu_w = [1.0, 2.0]\n[quantities.steady]\nV_hat = [1.0]\n"
-    s = _spec("[fixed]\nu_s = 0.5\n" + grid)
+    s = _spec("[bonds]\nu_s = 0.5\n" + grid)
     assert [s.point(i)[0].u_s for i in range(2)] == [0.5, 0.5]
-    s = _spec("[fixed]\nu_ws = 4.0\n" + grid)
+    s = _spec("[bonds]\nu_ws = 4.0\n" + grid)
     assert [s.point(i)[0].u_ws for i in range(2)] == [4.0, 4.0]
 
 
@@ -93,9 +93,9 @@ def test_hash_depends_on_content_only():
     ("[grid]\nu_w = { linear = [1.0, 2.0, 0] }\n[quantities.steady]\nV_hat = [1.0]\n",
      "grid.u_w.linear[2]"),
     ("[grid]\nu_w = [1.0, 2.0]\n[quantities.relaxation]\n", "fixed.V0"),
-    ("[fixed]\nu_s = 0.5\n[grid]\nu_ws = [1.0, 2.0]\n[quantities.steady]\nV_hat = [1.0]\n",
+    ("[bonds]\nu_s = 0.5\n[grid]\nu_ws = [1.0, 2.0]\n[quantities.steady]\nV_hat = [1.0]\n",
      "u_s"),
-    ("[fixed]\nu_w = 2.0\n[grid]\nu_w = [1.0, 2.0]\n[quantities.steady]\nV_hat = [1.0]\n",
+    ("[bonds]\nu_w = 2.0\n[grid]\nu_w = [1.0, 2.0]\n[quantities.steady]\nV_hat = [1.0]\n",
      "grid.u_w"),
     ("[grid]\nkappa = [1.0, 2.0]\n[quantities.steady]\nV_hat = [1.0]\n", "grid.kappa"),
     ("[fixed]\nkappa = 0.1\n[grid]\nu_w = [1.0, 2.0]\n[quantities.reslide]\n",
@@ -131,8 +131,8 @@ def test_hash_depends_on_content_only():
      "quantities.steady.outputs"),
     ("[fixed]\nV0 = 5.0\n[grid]\nu_w = [1.0, 2.0]\n[quantities.relaxation]\n"
      "outputs = ['sigma_c']\n", "quantities.relaxation.times"),
-    ("[fixed]\npreset = 'nope'\n[grid]\nu_w = [1.0]\n[quantities.steady]\nV_hat = [1.0]\n",
-     "fixed.preset"),
+    ("preset = 'nope'\n[grid]\nu_w = [1.0]\n[quantities.steady]\nV_hat = [1.0]\n",
+     "preset: unknown preset 'nope'"),
     ("[grid]\nu_w = [1.0, 2.0]\n[quantities.steady]\nV_hat = [1.0]\n[plot]\nvariable = 'c'\n",
      "plot.variable"),
     ("[grid\n", "not valid TOML"),
@@ -327,11 +327,9 @@ def test_heat_map_returns_figure(tmp_path):
 
 # -- re-slide (time-dependent model) ---------------------------------------------------
 RESLIDE_SPEC = """
+preset = "base"
 [sweep]
 title = "re-slide peaks"
-
-[fixed]
-preset = "base"
 
 [grid]
 kappa = [0.1, 1.0]
@@ -514,12 +512,13 @@ def test_fuzzed_specs_are_config_errors(text, key):
     assert msg.startswith("fuzzed.toml: ") and key in msg, msg
 
 
-@pytest.mark.parametrize("fixed", [
-    "kappa = 1e-200\n",  # ZeroDivisionError: kappa * V_hat rounds to 0 in the cost estimate
-    "kappa = 1e-200\nu_ws = 1e200\ntau_ws = 1e-200\n",  # ... and u_s tau_ws rounds to 0
+@pytest.mark.parametrize("bonds", [
+    "",  # ZeroDivisionError: kappa * V_hat rounds to 0 in the cost estimate
+    "u_ws = 1e200\ntau_ws = 1e-200\n",  # ... and u_s tau_ws rounds to 0
 ])
-def test_reslide_cost_estimate_survives_extreme_values(fixed):
-    text = f"[fixed]\n{fixed}[grid]\nu_w = [1.0, 2.0]\n{_RESLIDE_Q.replace('1.0', '1e-200', 1)}"
+def test_reslide_cost_estimate_survives_extreme_values(bonds):
+    text = (f"[bonds]\n{bonds}[fixed]\nkappa = 1e-200\n[grid]\nu_w = [1.0, 2.0]\n"
+            f"{_RESLIDE_Q.replace('1.0', '1e-200', 1)}")
     with warnings.catch_warnings():
         warnings.simplefilter("error", RuntimeWarning)
         spec = _spec(text)

@@ -136,6 +136,7 @@ def test_old_sweep_spelling_warns_and_gives_the_same_spec():
     ("[bonds]\nV0 = 2.0\n", "bonds.V0: unknown key"),
     ("[bonds]\nu_w = 0.0\n", "bonds.u_w: u_w"),
     ("preset = 'nope'\n", "preset: unknown preset 'nope'"),
+    ("[fixed]\npreset = 'nope'\n", "fixed.preset: unknown preset 'nope'"),  # as written
 ])
 def test_sweep_bonds_refusals(text, needle):
     if "[grid]" not in text:

@@ -19,8 +19,8 @@ from softbond.plotting import plot_sweep_map
 from softbond.sweep import open_client, parse_spec, run_sweep
 
 spec = parse_spec("""
-[fixed]
 preset = "base"
+[fixed]
 V0 = 5.0
 
 [grid]
