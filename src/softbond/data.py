@@ -362,14 +362,10 @@ def _unit_factor(unit: str, dimension: str, where: str, column: str) -> float:
     return factor
 
 
-def _read(path: str | os.PathLike[str], kind: str, x_unit: str | None,
-          stress_unit: str | None, delimiter: str | None) -> dict[str, Any]:
-    if kind not in KINDS:
-        raise ParameterError(f"kind must be one of {', '.join(KINDS)}; got {kind!r}")
-    role, x_dim, _ = KINDS[kind]
+def _read_text(path: str | os.PathLike[str]) -> str:
     src = str(path)
     try:
-        raw = Path(path).read_text(encoding="utf-8-sig")  # a byte-order mark is no text
+        return Path(path).read_text(encoding="utf-8-sig")  # a byte-order mark is no text
     except UnicodeDecodeError as exc:
         raise DataFileError(f"{src}: not a UTF-8 text file ({exc.reason} at byte "
                             f"{exc.start})") from None
@@ -377,15 +373,53 @@ def _read(path: str | os.PathLike[str], kind: str, x_unit: str | None,
         raise DataFileError(f"{src}: cannot read data file (no such file)") from None
     except OSError as exc:  # a directory, no permission
         raise DataFileError(f"{src}: cannot read data file: {exc.strerror or exc}") from None
-    lines = raw.splitlines()
+
+
+def _header(s: str, src: str, lineno: int, role: str, csv: bool) -> list[_Column]:
+    tokens = _split_header(s, csv)
+    if len(tokens) not in (2, 3) or any(not t for t in tokens):
+        raise DataFileError(
+            f"{src}:{lineno}: header must name 2 or 3 columns ({role}, stress, "
+            f"optional stress uncertainty); found {len(tokens)}: {s!r}")
+    try:
+        [float(t) for t in tokens]
+        numeric = True
+    except ValueError:
+        numeric = False
+    if numeric:
+        raise DataFileError(f"{src}:{lineno}: the first line is numbers, not a header; "
+                            f"name the columns, e.g. 't [s], sigma [Pa]'")
+    return [_parse_name(t) for t in tokens]
+
+
+def _row(s: str, src: str, lineno: int, header: list[_Column], csv: bool) -> list[float]:
+    fields = [f.strip() for f in (s.split(",") if csv else s.split())]
+    if len(fields) != len(header):
+        raise DataFileError(f"{src}:{lineno}: expected {len(header)} values "
+                            f"({', '.join(c.name for c in header)}), found {len(fields)}")
+    vals = []
+    for f, col in zip(fields, header, strict=True):
+        try:
+            v = float(f)
+        except ValueError:
+            raise DataFileError(f"{src}:{lineno}: {f!r} in column {col.name!r} is not a "
+                                "number") from None
+        if not math.isfinite(v):
+            raise DataFileError(f"{src}:{lineno}: {f!r} in column {col.name!r}: values "
+                                "must be finite numbers")
+        vals.append(v)
+    return vals
+
+
+def _scan(raw: str, src: str, role: str, delimiter: str | None) -> dict[str, Any]:
+    """The header, the rows (with their line numbers) and the ``# V0`` line of a file."""
     header: list[_Column] | None = None
-    header_line = 0
+    header_line = v0_line = 0
     csv = False
     v0: str | None = None
-    v0_line = 0
     rows: list[list[float]] = []
     row_lines: list[int] = []
-    for lineno, line in enumerate(lines, start=1):
+    for lineno, line in enumerate(raw.splitlines(), start=1):
         s = line.strip()
         if not s:
             continue
@@ -400,44 +434,27 @@ def _read(path: str | os.PathLike[str], kind: str, x_unit: str | None,
             continue
         if header is None:
             csv = ("," in s) if delimiter is None else delimiter == ","
-            tokens = _split_header(s, csv)
-            if len(tokens) not in (2, 3) or any(not t for t in tokens):
-                raise DataFileError(
-                    f"{src}:{lineno}: header must name 2 or 3 columns ({role}, stress, "
-                    f"optional stress uncertainty); found {len(tokens)}: {s!r}")
-            try:
-                [float(t) for t in tokens]
-                numeric = True
-            except ValueError:
-                numeric = False
-            if numeric:
-                raise DataFileError(f"{src}:{lineno}: the first line is numbers, not a header; "
-                                    f"name the columns, e.g. 't [s], sigma [Pa]'")
-            header = [_parse_name(t) for t in tokens]
-            header_line = lineno
+            header, header_line = _header(s, src, lineno, role, csv), lineno
             continue
-        fields = [f.strip() for f in (s.split(",") if csv else s.split())]
-        if len(fields) != len(header):
-            raise DataFileError(f"{src}:{lineno}: expected {len(header)} values "
-                                f"({', '.join(c.name for c in header)}), found {len(fields)}")
-        vals = []
-        for f, col in zip(fields, header, strict=True):
-            try:
-                v = float(f)
-            except ValueError:
-                raise DataFileError(f"{src}:{lineno}: {f!r} in column {col.name!r} is not a "
-                                    "number") from None
-            if not math.isfinite(v):
-                raise DataFileError(f"{src}:{lineno}: {f!r} in column {col.name!r}: values "
-                                    "must be finite numbers")
-            vals.append(v)
-        rows.append(vals)
+        rows.append(_row(s, src, lineno, header, csv))
         row_lines.append(lineno)
     if header is None:
         raise DataFileError(f"{src}: no header and no data (only comments or blank lines)")
     if not rows:
         raise DataFileError(f"{src}:{header_line}: header but no data rows")
-    where = f"{src}:{header_line}"
+    return {"header": header, "header_line": header_line, "rows": rows,
+            "row_lines": np.asarray(row_lines), "v0": v0, "v0_line": v0_line}
+
+
+def _read(path: str | os.PathLike[str], kind: str, x_unit: str | None,
+          stress_unit: str | None, delimiter: str | None) -> dict[str, Any]:
+    if kind not in KINDS:
+        raise ParameterError(f"kind must be one of {', '.join(KINDS)}; got {kind!r}")
+    role, x_dim, _ = KINDS[kind]
+    src = str(path)
+    f = _scan(_read_text(path), src, role, delimiter)
+    header, rows, lines_arr = f["header"], f["rows"], f["row_lines"]
+    where = f"{src}:{f['header_line']}"
     units = [x_unit, stress_unit, stress_unit]
     dims = [x_dim, "stress", "stress"]
     factors = []
@@ -451,7 +468,6 @@ def _read(path: str | os.PathLike[str], kind: str, x_unit: str | None,
         factors.append(_unit_factor(unit, dims[i], where, col.name))
     with np.errstate(over="ignore"):
         a = np.asarray(rows, dtype=np.float64) * np.asarray(factors)
-    lines_arr = np.asarray(row_lines)
     if not np.all(np.isfinite(a)):  # a finite number times a large unit
         i, j = (int(k) for k in np.argwhere(~np.isfinite(a))[0])
         raise DataFileError(f"{src}:{lines_arr[i]}: {rows[i][j]!r} in column "
@@ -466,19 +482,18 @@ def _read(path: str | os.PathLike[str], kind: str, x_unit: str | None,
     if kind == "relaxation":
         _check_time_order(x, lambda i: f"{src}:{lines_arr[i]}", lambda i: repr(rows[i][0]),
                           "{} on line " + "{}", lines=lines_arr)
-    else:
-        if np.any(x <= 0):
-            i = int(np.flatnonzero(x <= 0)[0])
-            raise DataFileError(f"{src}:{lines_arr[i]}: velocity {rows[i][0]!r} must be > 0")
+    elif np.any(x <= 0):
+        i = int(np.flatnonzero(x <= 0)[0])
+        raise DataFileError(f"{src}:{lines_arr[i]}: velocity {rows[i][0]!r} must be > 0")
     _check_stress_sign(a[:, 1], src, lines_arr, header[1].name)
     out: dict[str, Any] = {"x": x, "sigma": a[:, 1], "sigma_err": err, "source": src}
-    if kind == "relaxation" and v0 is not None:
+    if kind == "relaxation" and f["v0"] is not None:
         try:
-            out["V0"] = to_si(v0, "velocity", "V0")
+            out["V0"] = to_si(f["v0"], "velocity", "V0")
         except ParameterError as exc:
-            raise DataFileError(f"{src}:{v0_line}: {exc}") from None
+            raise DataFileError(f"{src}:{f['v0_line']}: {exc}") from None
         if not out["V0"] > 0:
-            raise DataFileError(f"{src}:{v0_line}: V0 must be > 0; got {v0!r}")
+            raise DataFileError(f"{src}:{f['v0_line']}: V0 must be > 0; got {f['v0']!r}")
     return out
 
 
