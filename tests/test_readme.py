@@ -133,5 +133,6 @@ def test_extraction_and_skip_convention():
 def test_readme_test_command_is_what_ci_runs():
     readme = (ROOT / "README.md").read_text(encoding="utf-8")
     ci = (ROOT / ".ci" / "run").read_text(encoding="utf-8").strip().splitlines()[-1]
-    m = re.search(r"^(python -m pip install \S+ && python -m pytest)\b", readme, re.M)
+    m = re.search(r"^(python -m pip install \S+ && python -m pytest( -n auto)?)(?=\s)", readme,
+                  re.M)
     assert m and m.group(1) == ci.strip()
