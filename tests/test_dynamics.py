@@ -344,3 +344,17 @@ def test_a_resolution_whose_initial_population_exceeds_the_cap_is_an_error():
     # dt = 1e-7 asked for 8e8 initial age cells: the OOM killer, before
     with pytest.raises(sb.ParameterError, match=r"age cells at dt = 1e-07, more than 2,000,000"):
         simulate([slide(1.0, 0.01)], BASE, kappa=0.03, initial="rest", dt=1e-7)
+
+
+def test_eq5_measure_of_a_saturated_population_is_zero_without_warnings():
+    # gamma_hat = 1e30: the force is hugely compressive, bonds never rupture, N = 1 to
+    # the last double and no density is left to change with V (the analytic limit is 0);
+    # found by the whole-command fuzzer as a 0/0 RuntimeWarning from simulate --validity
+    import warnings
+
+    p = sb.StrongBondParams(gamma_hat=1e30)
+    assert sb.steady_state(8.0, p).bonds == 1.0  # the premise: saturated in doubles
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        eps = sb.quasi_steady_validity([8.0, 1.0], [1.0, 0.5], p)
+    np.testing.assert_array_equal(eps, [0.0, 0.0])

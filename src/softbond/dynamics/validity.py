@@ -137,4 +137,8 @@ def _dn_dV_l1(v, p, n_age):
     deriv = (n_p - n_m) / (vp - vm)[:, None]
     l1 = np.trapezoid(np.abs(deriv), a, axis=1)
     n0 = 1.0 - steady_state(v, p).bonds
-    return l1 / n0
+    # a population saturated to the last double (1 - N = 0: no births, bonds that do
+    # not rupture, e.g. a huge gamma_hat) has no density left to change with V: the
+    # measure is 0 there, not 0/0
+    safe = np.where(n0 > 0, n0, 1.0)
+    return np.where(n0 > 0, l1 / safe, 0.0)
