@@ -272,8 +272,9 @@ def test_grid_engine_two_folds_and_runaway():
 def _max_deviation(kappa, p, t_max=5.0):
     """max over t̂ in [0, t_max] of |σ̂_sim - σ̂c|/σ̂0 for a stop from steady sliding at 5."""
     r = sb.relax(V0, p, t_end=t_max)
+    # the cohort solver itself (the hybrid would hand over to the quasi-steady law)
     sim = sb.simulate([sb.hold(t_max / kappa)], p, kappa=kappa, initial="steady",
-                      initial_V_hat=V0)
+                      initial_V_hat=V0, method="direct")
     t = np.clip(sim.t_relax, 0.0, t_max)
     assert sim.t_relax[-1] == pytest.approx(t_max, rel=1e-9)
     return float(np.max(np.abs(sim.sigma_hat - r.sigma_at(t))) / r.sigma0_hat), sim

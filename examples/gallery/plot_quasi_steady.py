@@ -6,7 +6,9 @@ The quasi-steady model against the full model
 of the current creep velocity (the paper's Eq 4). :func:`softbond.simulate`
 solves the full population balance instead; it depends on one more number,
 κ = K_b/(M N0), and approaches the quasi-steady relaxation as κ → 0, on the
-relaxation time t̂ = κ × (time in τ_w).
+relaxation time t̂ = κ × (time in τ_w). ``method="direct"`` asks for the
+cohort solver throughout (the default hybrid would hand over to the
+quasi-steady law where its error estimate allows).
 """
 
 import matplotlib.pyplot as plt
@@ -22,7 +24,7 @@ fig, (ax, axd) = plt.subplots(1, 2, figsize=(9, 3.6), layout="constrained")
 ax.plot(qs.t_hat, qs.sigma_hat, "k-", lw=2, label="quasi-steady (relax)")
 for kappa, style in [(1e-2, "C3--"), (1e-3, "C0-.")]:
     sim = sb.simulate([sb.hold(5.0 / kappa)], p, kappa=kappa, initial="steady",
-                      initial_V_hat=V0, dt=0.02)
+                      initial_V_hat=V0, dt=0.02, method="direct")  # the cohort solver
     t = sim.t_relax                                   # kappa t_hat = t/t*
     ax.plot(t, sim.sigma_hat, style, label=rf"full model, $\kappa$ = {kappa:g}")
     diff = np.abs(sim.sigma_hat - qs.sigma_at(t)) / qs.sigma0_hat
