@@ -37,7 +37,8 @@ def cheb_der(c):
         c[j - 2] += (j * c[j]) / (j - 2)
     if n > 1:
         der[1] = 4 * c[2]
-    der[0] = c[1]
+    if n > 0:  # a constant's derivative is 0 (and c[1] does not exist: numba does not check)
+        der[0] = c[1]
     return der
 
 
