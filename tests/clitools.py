@@ -6,6 +6,7 @@ import os
 import shutil
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 
@@ -23,3 +24,31 @@ def run_cli(*args: str, cwd=None, timeout: float = 300, input: str | None = None
     env = dict(os.environ, MPLBACKEND="Agg")
     return subprocess.run([script(), *map(str, args)], capture_output=True, text=True,
                           cwd=cwd, timeout=timeout, env=env, input=input)
+
+
+def start_cli(args, cwd: Path, **kw) -> subprocess.Popen:
+    """Start the console script (unbuffered, pipes for stdout and stderr)."""
+    env = dict(os.environ, MPLBACKEND="Agg", PYTHONUNBUFFERED="1")
+    return subprocess.Popen([script(), *map(str, args)], cwd=cwd, env=env, text=True,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, **kw)
+
+
+def cpu_seconds(pid: int) -> float:
+    """User + system CPU time of *pid* so far (Linux /proc)."""
+    fields = Path(f"/proc/{pid}/stat").read_text().rpartition(")")[2].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+def wait_for(proc: subprocess.Popen, ready, what: str, timeout: float = 120) -> None:
+    """Poll *ready()* until true; fail if *proc* ends first or *timeout* s pass."""
+    import pytest
+
+    deadline = time.monotonic() + timeout
+    while not ready():
+        if proc.poll() is not None:
+            _, err = proc.communicate()
+            pytest.fail(f"ended (status {proc.returncode}) before {what}:\n{err}")
+        if time.monotonic() > deadline:
+            proc.kill()
+            pytest.fail(f"no {what} after {timeout} s")
+        time.sleep(0.01)

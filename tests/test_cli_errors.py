@@ -19,12 +19,11 @@ import shutil
 import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pytest
 
-from clitools import run_cli, script
+from clitools import cpu_seconds, run_cli, start_cli, wait_for
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 PROTOCOL = "kappa = 1\n[[segment]]\nkind = 'hold'\nduration = 1\n"
@@ -254,28 +253,6 @@ def test_failing_run_leaves_existing_output_untouched(tmp_path, args, outputs):
 
 
 # -- Ctrl-C ------------------------------------------------------------------------
-def _start(args, cwd: Path) -> subprocess.Popen:
-    env = dict(os.environ, MPLBACKEND="Agg", PYTHONUNBUFFERED="1")
-    return subprocess.Popen([script(), *map(str, args)], cwd=cwd, env=env, text=True,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
-
-
-def _cpu_seconds(pid: int) -> float:
-    """User + system CPU time of *pid* so far (Linux /proc)."""
-    fields = Path(f"/proc/{pid}/stat").read_text().rpartition(")")[2].split()
-    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
-
-
-def _wait_for(proc: subprocess.Popen, ready, what: str, timeout: float = 120) -> None:
-    deadline = time.monotonic() + timeout
-    while not ready():
-        if proc.poll() is not None:
-            _, err = proc.communicate()
-            pytest.fail(f"ended (status {proc.returncode}) before {what}:\n{err}")
-        if time.monotonic() > deadline:
-            proc.kill()
-            pytest.fail(f"no {what} after {timeout} s")
-        time.sleep(0.01)
 
 
 def _interrupt(proc: subprocess.Popen) -> tuple[str, str]:
@@ -304,9 +281,9 @@ def test_ctrl_c_mid_computation_keeps_the_old_output(tmp_path):
     old = tmp_path / "o.csv"
     old.write_bytes(SENTINEL)
     before = _snapshot(tmp_path)
-    proc = _start(BIG_STEADY, tmp_path)
+    proc = start_cli(BIG_STEADY, tmp_path)
     # imports take ~0.5 s of CPU time: 2 s of it means the work is under way
-    _wait_for(proc, lambda: _cpu_seconds(proc.pid) >= 2.0, "2 s of CPU time")
+    wait_for(proc, lambda: cpu_seconds(proc.pid) >= 2.0, "2 s of CPU time")
     out, err = _interrupt(proc)
     _assert_interrupted(proc, out, err)
     assert err == "softbond: interrupted\n"
@@ -317,12 +294,12 @@ def test_ctrl_c_mid_computation_keeps_the_old_output(tmp_path):
 @LINUX_PROC
 def test_ctrl_c_during_import(tmp_path):
     """SIGINT while the package is still being imported (before main() runs)."""
-    proc = _start(BIG_STEADY, tmp_path)
+    proc = start_cli(BIG_STEADY, tmp_path)
 
     def importing() -> bool:  # numpy's extension is mapped: the handler is installed
         return "_multiarray_umath" in Path(f"/proc/{proc.pid}/maps").read_text()
 
-    _wait_for(proc, importing, "numpy imported")
+    wait_for(proc, importing, "numpy imported")
     out, err = _interrupt(proc)
     _assert_interrupted(proc, out, err)
     assert err == "softbond: interrupted\n" and out == ""
@@ -379,9 +356,9 @@ def test_ctrl_c_while_figures_are_written(tmp_path):
     names = [f"fig{k}.{ext}" for k in range(1, 8) for ext in ("png", "csv")] + ["report.md"]
     for name in names:
         (out / name).write_bytes(SENTINEL)
-    proc = _start(["figures", "--out", out, "--n", "100"], tmp_path)
+    proc = start_cli(["figures", "--out", out, "--n", "100"], tmp_path)
     # the figures are computed in well under a second; writing them takes a few
-    _wait_for(proc, lambda: (out / "fig1.png").read_bytes() != SENTINEL, "fig1.png written")
+    wait_for(proc, lambda: (out / "fig1.png").read_bytes() != SENTINEL, "fig1.png written")
     stdout, err = _interrupt(proc)
     _assert_interrupted(proc, stdout, err)
     assert sorted(p.name for p in out.iterdir()) == sorted(names)  # no temporary files
@@ -393,8 +370,8 @@ def test_ctrl_c_while_figures_are_written(tmp_path):
 @LINUX_PROC
 def test_ctrl_c_before_figures_are_written_leaves_no_directory(tmp_path):
     out = tmp_path / "figs"
-    proc = _start(["figures", "--out", out], tmp_path)
-    _wait_for(proc, out.exists, "the output directory made")
+    proc = start_cli(["figures", "--out", out], tmp_path)
+    wait_for(proc, out.exists, "the output directory made")
     stdout, err = _interrupt(proc)
     _assert_interrupted(proc, stdout, err)
     assert list(tmp_path.iterdir()) == []  # made at the start, removed while still empty

@@ -12,12 +12,11 @@ import json
 import os
 import signal
 import subprocess
-import time
 from pathlib import Path
 
 import pytest
 
-from clitools import script
+from clitools import cpu_seconds, start_cli, wait_for
 
 pytestmark = pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="needs /proc")
 
@@ -27,27 +26,6 @@ SIGNALS = [(signal.SIGTERM, 143, "softbond: terminated by SIGTERM"),
            (signal.SIGHUP, 129, "softbond: terminated by SIGHUP")]
 
 
-def _start(args, cwd: Path, **kw) -> subprocess.Popen:
-    env = dict(os.environ, MPLBACKEND="Agg", PYTHONUNBUFFERED="1")
-    return subprocess.Popen([script(), *map(str, args)], cwd=cwd, env=env, text=True,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, **kw)
-
-
-def _cpu_seconds(pid: int) -> float:
-    fields = Path(f"/proc/{pid}/stat").read_text().rpartition(")")[2].split()
-    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
-
-
-def _wait_for(proc: subprocess.Popen, ready, what: str, timeout: float = 120) -> None:
-    deadline = time.monotonic() + timeout
-    while not ready():
-        if proc.poll() is not None:
-            _, err = proc.communicate()
-            pytest.fail(f"ended (status {proc.returncode}) before {what}:\n{err}")
-        if time.monotonic() > deadline:
-            proc.kill()
-            pytest.fail(f"no {what} after {timeout} s")
-        time.sleep(0.01)
 
 
 def _signal(proc: subprocess.Popen, sig: int, group: bool = False) -> tuple[str, str]:
@@ -67,8 +45,8 @@ def _signal(proc: subprocess.Popen, sig: int, group: bool = False) -> tuple[str,
 def test_signal_mid_computation_keeps_the_old_output(tmp_path, sig, status, line):
     old = tmp_path / "o.csv"
     old.write_bytes(SENTINEL)
-    proc = _start(BIG_STEADY, tmp_path)
-    _wait_for(proc, lambda: _cpu_seconds(proc.pid) >= 2.0, "2 s of CPU time")
+    proc = start_cli(BIG_STEADY, tmp_path)
+    wait_for(proc, lambda: cpu_seconds(proc.pid) >= 2.0, "2 s of CPU time")
     out, err = _signal(proc, sig)
     assert proc.returncode == status, err
     assert err == line + "\n" and out == ""
@@ -78,8 +56,8 @@ def test_signal_mid_computation_keeps_the_old_output(tmp_path, sig, status, line
 
 @pytest.mark.parametrize("sig, status, line", SIGNALS[:1])
 def test_signal_during_import(tmp_path, sig, status, line):
-    proc = _start(BIG_STEADY, tmp_path)
-    _wait_for(proc, lambda: "_multiarray_umath" in Path(f"/proc/{proc.pid}/maps").read_text(),
+    proc = start_cli(BIG_STEADY, tmp_path)
+    wait_for(proc, lambda: "_multiarray_umath" in Path(f"/proc/{proc.pid}/maps").read_text(),
               "numpy imported")
     _, err = _signal(proc, sig)
     assert proc.returncode == status and err == line + "\n", err
@@ -103,9 +81,9 @@ def test_signal_to_a_sweeps_process_group(tmp_path, sig, status, line):
     """As a batch scheduler does: the signal to the command and its LocalCluster."""
     (tmp_path / "s.toml").write_text(SWEEP)
     parts = tmp_path / "o.nc.parts"
-    proc = _start(["sweep", "s.toml", "--out", "o.nc", "--workers", "2", "--no-progress"],
+    proc = start_cli(["sweep", "s.toml", "--out", "o.nc", "--workers", "2", "--no-progress"],
                   tmp_path, start_new_session=True)
-    _wait_for(proc, lambda: (parts / "log.jsonl").exists()
+    wait_for(proc, lambda: (parts / "log.jsonl").exists()
               and len((parts / "log.jsonl").read_text().splitlines()) >= 3, "3 chunks")
     _, err = _signal(proc, sig, group=True)
     assert proc.returncode == status, err
