@@ -19,7 +19,7 @@ from scipy.integrate import solve_ivp
 
 import softbond as sb
 
-from run import Case
+from run import Case, timed
 
 P = sb.preset("base")
 TIMES = np.linspace(0.0, 20.0, 500)
@@ -133,19 +133,12 @@ def _per_point_case() -> Case:
 
     times: dict[str, list[float]] = {"r": [], "e": []}
 
-    def timed(key, fn):
-        def run():
-            t0 = time.perf_counter()
-            fn()
-            times[key].append(time.perf_counter() - t0)
-        return run
-
     def info():
         tr, te = statistics.median(times["r"][1:]), statistics.median(times["e"][1:])
         return f"[{tr / (1000 * te / X_EXP1.size):.2f} exp1-call equivalents per point]"
 
-    return Case("relax 1000 points, t_hat 0..50, per point", timed("r", lambda: sb.relax(
-        5.0, P, t_end=50.0, n=1000)), reference=timed("e", lambda: sc.exp1(X_EXP1)),
+    return Case("relax 1000 points, t_hat 0..50, per point", timed(times["r"], lambda: sb.relax(
+        5.0, P, t_end=50.0, n=1000)), reference=timed(times["e"], lambda: sc.exp1(X_EXP1)),
         reference_name="scipy exp1 on 1e6 points", repeat=9, note="(target: <= 6 per point)",
         info=info)
 

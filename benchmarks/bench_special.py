@@ -3,14 +3,13 @@
 from __future__ import annotations
 
 import statistics
-import time
 
 import numpy as np
 import scipy.special as sc
 
 import softbond as sb
 
-from run import Case, _median_time
+from run import Case, _median_time, timed
 
 X = np.logspace(-10, 2.8, 1_000_000)  # scipy's exp(x)*exp1(x) is NaN beyond x ~ 715
 V = np.logspace(-8, 5, 10_000)
@@ -58,19 +57,13 @@ def _per_velocity_case(n: int) -> Case:
     Vn = np.logspace(-8, 5, n)
     times: dict[str, list[float]] = {"s": [], "e": []}
 
-    def timed(key, fn):
-        def run():
-            t0 = time.perf_counter()
-            fn()
-            times[key].append(time.perf_counter() - t0)
-        return run
-
     def info():
         ts, te = statistics.median(times["s"][1:]), statistics.median(times["e"][1:])
         return f"[{ts / (n * te / X.size):.2f} exp1-call equivalents per velocity]"
 
-    return Case(f"steady_stress, {n:.0e} velocities", timed("s", lambda: sb.steady_stress(Vn, P)),
-                reference=timed("e", lambda: sc.exp1(X)),
+    return Case(f"steady_stress, {n:.0e} velocities",
+                timed(times["s"], lambda: sb.steady_stress(Vn, P)),
+                reference=timed(times["e"], lambda: sc.exp1(X)),
                 reference_name="scipy exp1 on 1e6 points", repeat=3 if n >= 10**7 else 7,
                 note="(target: <= 4 per velocity)", info=info)
 

@@ -26,6 +26,15 @@ from dataclasses import dataclass
 from pathlib import Path
 
 
+def timed(store: list[float], fn: Callable[[], object]) -> Callable[[], None]:
+    """*fn*, wrapped to append its wall time to *store* (for a case's ``info``)."""
+    def run() -> None:
+        t0 = time.perf_counter()
+        fn()
+        store.append(time.perf_counter() - t0)
+    return run
+
+
 @dataclass
 class Case:
     name: str
