@@ -95,3 +95,31 @@ def test_method_and_tol_are_checked():
     # auto with snapshots is the direct method
     r = _stop_and_relax(1e-2, 0.1, "auto", snapshot_times=[1.0])
     assert r.method == "direct" and len(r.snapshots) == 1
+
+
+def test_law_tables_filled_on_demand_equal_the_whole_table():
+    # the law computes a table entry when an interpolation first reads it; the
+    # values must be those of the whole table computed at once (as the solver
+    # did before), in any order of use, scalar or array, inside and outside the grid
+    from softbond.dynamics.hybrid import lag_coefficient, quasi_steady_law
+    from softbond.dynamics.validity import quasi_steady_validity
+
+    p = sb.preset("gelatin-5pct")
+    law = QuasiSteadyLaw(p, 2.0)
+    V_nodes = np.exp(law.lnV)
+    with np.errstate(over="ignore", under="ignore"):
+        L_full = quasi_steady_validity(V_nodes, np.ones(V_nodes.size), p)
+    Phi_full = np.array([lag_coefficient(v, p) for v in V_nodes])
+    rng = np.random.default_rng(3)
+    V = np.concatenate([np.exp(rng.uniform(np.log(1e-10), np.log(20.0), 40)),
+                        V_nodes[[0, 7, 80, -1]], [0.0, 1e-12]])
+    for v in V[:10]:  # scalars first: only their neighbours are filled
+        assert law.Phi(v) == np.interp(np.log(max(v, 1e-9)), law.lnV, Phi_full)
+        assert law.L(float(v)) == np.interp(np.log(max(v, 1e-9)), law.lnV, L_full)
+    x = np.log(np.maximum(V, 1e-9))
+    assert np.array_equal(law.Phi(V), np.interp(x, law.lnV, Phi_full))
+    assert np.array_equal(law.L(V), np.interp(x, law.lnV, L_full))
+    assert np.isnan(law.Phi_tab).sum() > 0  # not every entry was needed
+    # kept for the next run at the same parameters, a new one for others
+    assert quasi_steady_law(p, 2.0) is quasi_steady_law(p, 2.0)
+    assert quasi_steady_law(p, 2.0) is not quasi_steady_law(BASE, 2.0)

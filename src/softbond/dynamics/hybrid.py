@@ -41,6 +41,8 @@ ahead). The estimate is compared with the direct method in
 
 from __future__ import annotations
 
+import bisect
+import functools
 import math
 from dataclasses import dataclass
 
@@ -106,7 +108,15 @@ def lag_coefficient(V: float, p: StrongBondParams, n: int = 2000) -> float:
 
 class QuasiSteadyLaw:
     """F = σ̂0, F', the bond fractions and Eq 5's velocity factor at one
-    parameter set (dimensionless)."""
+    parameter set (dimensionless).
+
+    Φ and Eq 5's factor L are tabulated on 161 velocities, ln V̂ evenly
+    spaced, and interpolated linearly in ln V̂. A table entry is computed when
+    an interpolation first needs it (Φ costs half a millisecond per velocity;
+    a run usually visits a few decades of V̂, so most entries are never
+    needed); the values are those of the whole table computed at once.
+    :func:`quasi_steady_law` keeps recent laws for the next run.
+    """
 
     def __init__(self, p: StrongBondParams, V_hi: float):
         if not (p.weak_rest_rate > 0 and (not math.isfinite(p.t_wsw) or p.strong_rest_rate > 0)):
@@ -115,13 +125,13 @@ class QuasiSteadyLaw:
         self.p = p
         lv = np.linspace(math.log(_V_FLOOR), math.log(max(V_hi, 1.0) * 3.0), 161)
         self.lnV = lv
-        # ε = |dV̂/dt̂| L(V̂): the velocity factor of quasi_steady_validity.
-        # (A hazard that overflows at old ages means survival 0 there: no warning.)
-        with np.errstate(over="ignore", under="ignore"):
-            self.L_tab = quasi_steady_validity(np.exp(lv), np.ones(lv.size), p)
-            self.Phi_tab = np.array([lag_coefficient(v, p) for v in np.exp(lv)])
-        st = steady_state(np.exp(lv), p)
-        self.life_tab = np.asarray(st.sigma_hat) / np.exp(lv) / np.asarray(st.bonds)
+        self._lnV_list = lv.tolist()
+        self.V_nodes = np.exp(lv)
+        # ε = |dV̂/dt̂| L(V̂): the velocity factor of quasi_steady_validity
+        self.L_tab = np.full(lv.size, np.nan)
+        self.Phi_tab = np.full(lv.size, np.nan)
+        st = steady_state(self.V_nodes, p)
+        self.life_tab = np.asarray(st.sigma_hat) / self.V_nodes / np.asarray(st.bonds)
 
     def F(self, V):
         return steady_stress(V, self.p)
@@ -130,11 +140,36 @@ class QuasiSteadyLaw:
         return steady_stress_slope(V, self.p)
 
     def L(self, V):
-        return np.interp(np.log(np.maximum(V, _V_FLOOR)), self.lnV, self.L_tab)
+        return self._interp(V, self.L_tab)
 
     def Phi(self, V):
         """The stress lag per unit acceleration, δ = Φ(V̂) dV̂/dt̂ (τ_w)."""
-        return np.interp(np.log(np.maximum(V, _V_FLOOR)), self.lnV, self.Phi_tab)
+        return self._interp(V, self.Phi_tab)
+
+    def _interp(self, V, tab):
+        """Linear interpolation of *tab* in ln V̂, its entries filled on demand."""
+        x = np.log(np.maximum(V, _V_FLOOR))
+        # the entries the interpolation reads: the two nodes around each x
+        if np.ndim(x) == 0:  # (the switch's tests, once per step: no array work)
+            j = min(max(bisect.bisect_right(self._lnV_list, x) - 1, 0), self.lnV.size - 2)
+            if math.isnan(tab[j]) or math.isnan(tab[j + 1]):
+                self._fill(tab, np.array([j, j + 1]))
+            return np.interp(x, self.lnV, tab)
+        j = np.clip(np.searchsorted(self.lnV, x, side="right") - 1, 0, self.lnV.size - 2)
+        need = np.unique(np.concatenate([np.ravel(j), np.ravel(j) + 1]))
+        missing = need[np.isnan(tab[need])]
+        if missing.size:
+            self._fill(tab, missing)
+        return np.interp(x, self.lnV, tab)
+
+    def _fill(self, tab, idx) -> None:
+        v = self.V_nodes[idx]
+        # (a hazard that overflows at old ages means survival 0 there: no warning)
+        with np.errstate(over="ignore", under="ignore"):
+            if tab is self.L_tab:
+                tab[idx] = quasi_steady_validity(v, np.ones(v.size), self.p)
+            else:
+                tab[idx] = [lag_coefficient(x, self.p) for x in v]
 
     def lifetime(self, V: float) -> float:
         """Mean bond age at steady sliding, τ_w: σ̂0/(V̂ N) (tabulated)."""
@@ -157,6 +192,13 @@ class QuasiSteadyLaw:
             if abs(du) < 1e-13:
                 return math.exp(u)
         return None
+
+
+@functools.lru_cache(maxsize=16)
+def quasi_steady_law(p: StrongBondParams, V_hi: float) -> QuasiSteadyLaw:
+    """The :class:`QuasiSteadyLaw` of *p* up to V_hi, kept for the next run at
+    the same parameters (a slide-hold-slide series runs one per hold)."""
+    return QuasiSteadyLaw(p, V_hi)
 
 
 @dataclass
@@ -284,16 +326,18 @@ class _Switch:
         e_d = abs(dVdt) * float(law.L(V_d))
         if e_d > EPS_MAX or not float(law.dF(V_d)) > 0:
             return False
+        # measured lag against the first-order prediction: the rest is the
+        # cohort solver's own discretisation error (and higher orders)
+        lag_d = abs(float(law.Phi(V_d)) * dVdt)
+        bias = abs(it.sigma - float(law.F(V_d)) - float(law.Phi(V_d)) * dVdt)
+        if SAFETY * lag_d + bias > self.tol_abs:  # (lag >= lag_d below: no inversion needed)
+            return False
         V_q = law.invert(it.sigma, V_d)
         if V_q is None or abs(V_q / V_d - 1.0) > 0.1:
             return False
         a_q = self.kappa * (self.Vp - V_q) / float(law.dF(V_q))
         e_q = abs(a_q) * float(law.L(V_q))
-        # measured lag against the first-order prediction: the rest is the
-        # cohort solver's own discretisation error (and higher orders)
-        delta = it.sigma - float(law.F(V_d))
-        bias = abs(delta - float(law.Phi(V_d)) * dVdt)
-        lag = max(abs(float(law.Phi(V_d)) * dVdt), abs(float(law.Phi(V_q)) * a_q))
+        lag = max(lag_d, abs(float(law.Phi(V_q)) * a_q))
         if SAFETY * lag + bias > self.tol_abs or e_q > EPS_MAX:
             return False
         self.bias, self.lag, self.V_q = bias, lag, V_q
@@ -321,7 +365,7 @@ def run_hybrid(it, rec, segs, p: StrongBondParams, V0: float, tol: float, callba
     V_top = max([s.V_hat for s in segs] + [V0])
     t_total = float(sum(s.duration for s in segs))
     try:
-        law = QuasiSteadyLaw(p, V_top)
+        law = quasi_steady_law(p, max(V_top, 1.0))
         tol_abs = tol * max(float(law.F(V_top)), 1e-300)
     except (ParameterError, ArithmeticError) as exc:  # no quasi-steady law: direct only
         t0 = 0.0
