@@ -287,23 +287,18 @@ def run_quasi_steady(law: QuasiSteadyLaw, kappa: float, t0: float, V0: float, Vp
 class _Switch:
     """Decides, after each cohort step, whether to hand over to the law."""
 
-    def __init__(self, law: QuasiSteadyLaw, kappa: float, tol_abs: float, rec):
+    def __init__(self, law: QuasiSteadyLaw, kappa: float, tol_abs: float, rec,
+                 t: float, V: float, Vp: float):
         self.law, self.kappa, self.tol_abs, self.rec = law, kappa, tol_abs, rec
-        self.Vp = 0.0
-        self.t_ready = 0.0
-        self.next_check = 0.0
-        self.bias = 0.0
-        self.lag = 0.0
-        self.V_q = 0.0
-        self.spell_row = 0
+        # the hand-over found by the last test that passed: velocity, lag, bias
+        self.V_q = self.lag = self.bias = 0.0
+        self.reset(t, V, Vp)
 
     def reset(self, t: float, V: float, Vp: float) -> None:
-        """A cohort spell starts at t: wait five bond lifetimes before the
-        lag is measured (it takes about one to form)."""
+        """A cohort spell starts at t (velocity V, puller at Vp): wait five
+        bond lifetimes before the lag is measured (it takes about one to form)."""
         self.Vp = Vp
-        life = self.law.lifetime(abs(V))
-        self.t_ready = t + 5.0 * life
-        self.next_check = self.t_ready
+        self.next_check = t + 5.0 * self.law.lifetime(abs(V))
         self.spell_row = self.rec.n
 
     def __call__(self, it) -> bool:
@@ -373,7 +368,7 @@ def run_hybrid(it, rec, segs, p: StrongBondParams, V0: float, tol: float, callba
             _run_leg(it, rec, seg, k, t0 + seg.duration, [], 0, [], t_total, callback)
             t0 += seg.duration
         return {"error": np.zeros(rec.n), "stats": {"hybrid_unavailable": str(exc)}}
-    sw = _Switch(law, kappa, tol_abs, rec)
+    sw = _Switch(law, kappa, tol_abs, rec, 0.0, V0, segs[0].V_hat)
     err_rows = [0.0]         # one per recorded row
     err_now = 0.0
     mode = "direct"
@@ -381,7 +376,6 @@ def run_hybrid(it, rec, segs, p: StrongBondParams, V0: float, tol: float, callba
     handovers = 0
     rebuilt = 0.0
     t_start = 0.0
-    sw.reset(0.0, V0, segs[0].V_hat)
     V_qs = 0.0
     for k, seg in enumerate(segs):
         t_end = t_start + seg.duration

@@ -42,7 +42,6 @@ class _Integrator:
         self.max_stretch_step = max_stretch_step
         self.max_steps = max_steps
         self.cohort_cap = max_cohorts
-        self.forced_merges = 0
         self.t_wsw = p.t_wsw
         self.ln_cw = math.log(p.weak_rest_rate)
         self.ln_cs = p.log_strong_rest_rate  # the rate itself may underflow
@@ -56,23 +55,16 @@ class _Integrator:
         self.kind = np.zeros(cap, dtype=np.int8)
         self.mnew = np.zeros(cap)
         self.nb = np.zeros((5, 64))  # newborn work rows: ALPHA, BETA, THETA, HNEW, DHNEW
-        self.nc = 0
-        self.t = 0.0
-        self.x = 0.0
-        self.Xp = 0.0
-        self.N = 0.0
-        self.Ns = 0.0
-        self.sigma = 0.0
-        self.births = _Kahan()
-        self.ruptures = _Kahan()
-        self.pruned = 0.0
+        self.nc = 0  # cohorts in use (columns of C)
+        # time (τ_w), base and puller positions, bond fractions N and N_s, stress
+        self.t = self.x = self.Xp = 0.0
+        self.N = self.Ns = self.sigma = 0.0
+        self.births, self.ruptures = _Kahan(), _Kahan()
         self.V_mid_prev = 0.0  # chord velocity of the last step
-        self.steps = 0
-        self.rejected = 0
-        self.newton = 0
-        self.max_cohorts = 0
-        self.merge_mark = 0
-        self.merge_every = 512
+        # counters (the Simulation's stats) and the merge schedule
+        self.steps = self.rejected = self.newton = self.max_cohorts = self.forced_merges = 0
+        self.pruned = 0.0
+        self.merge_mark, self.merge_every = 0, 512
 
     # -- initial populations ----------------------------------------------------
     def age_cell(self, V: float) -> float:
