@@ -293,3 +293,16 @@ def test_a_fixed_scale_whose_derived_scale_underflows_is_refused(capsys, tmp_pat
     line = _refused(capsys, "fit", f, "--free", "u_ws", "--fix", "K_b=5e-324", "--starts", "1",
                     "--preset", "gelatin-5pct")
     assert "t_star = sigma*/(K_b V*)" in line and "not a positive finite double" in line
+
+
+def test_a_subnormal_velocity_with_the_quadrature_method_is_refused(capsys):
+    # found by fuzz_cli (seed 14): ZeroDivisionError in the quadrature's breakpoints,
+    # V_hat/lambda_ws = 5e-324/3 rounds to 0
+    line = _refused(capsys, "steady", "--v", "5e-324", "--method", "quadrature")
+    assert "V_hat = 4.94066e-324 is too small for method='quadrature'" in line
+    with pytest.raises(ParameterError, match="method='closed' covers it"):
+        sb.steady_state(1e-308, method="quadrature")
+    # just inside the range the two routes agree (closed form: independent of quad)
+    v = 1e-307 * sb.StrongBondParams().lambda_ws
+    assert sb.steady_stress(v, method="quadrature") == pytest.approx(sb.steady_stress(v),
+                                                                      rel=1e-9)

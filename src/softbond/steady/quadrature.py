@@ -8,14 +8,26 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
+from ..errors import ParameterError
 from ..params import StrongBondParams
 from ._common import _Integrals, _ln_us_over_beta, _log1p_exp, log_expm1
+
+_NORMAL_MIN = np.finfo(float).tiny  # 2.2e-308, the smallest normal double
 
 
 def _quadrature_integrals(v: NDArray[np.float64], p: StrongBondParams) -> _Integrals:
     """Î and Ĵ by adaptive quadrature of g(â) itself (no E1, G1)."""
     from scipy.integrate import quad
 
+    # the strong bonds' age scale V̂/λ_ws must be a normal double: below it the
+    # hazard's rate underflows (to 0 at 5e-324) and the breakpoints divide by it
+    tiny = v / p.lambda_ws < _NORMAL_MIN
+    if np.any(tiny) or np.any(v < _NORMAL_MIN):
+        bad = float(v[tiny | (v < _NORMAL_MIN)][0])
+        raise ParameterError(
+            f"V_hat = {bad:.6g} is too small for method='quadrature': it needs V_hat >= "
+            f"{_NORMAL_MIN * max(p.lambda_ws, 1.0):.3g} (V_hat and V_hat/lambda_ws normal "
+            "doubles, >= 2.2e-308); method='closed' covers it")
     out = np.empty((4, v.size))
     for i, vi in enumerate(v):
         out[:, i] = _quadrature_one(float(vi), p, quad)
