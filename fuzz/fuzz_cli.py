@@ -26,7 +26,7 @@ strategies (``fuzz_readers.py``); outputs that are an input, another output,
 a symbolic or hard link to one, a directory or a missing directory.
 
 Long work is bounded by the program's own guards, not by the harness:
-``simulate`` runs with ``--max-hours 2e-4`` (an estimated 0.7 s), so the
+``simulate`` runs with ``--max-hours 2e-4`` (0.72 s, estimated and then enforced), so the
 cost estimate of issue 13 item 4 is what stops long protocols, and the
 deadline checks that it does; relaxation grids and fits are kept small by
 the strategies (``--n`` up to 300, ``--starts`` 1-2, MCMC rare and short).

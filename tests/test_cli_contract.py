@@ -98,7 +98,7 @@ def test_the_cost_limit_is_an_option(capsys, tmp_path):
                             'duration = 10.0\n')
     # 10 tau_w / (0.6 * 0.01) = 1667 cells: ~1.7 ms estimated
     assert "--max-hours 1" in _refused(capsys, "simulate", p, "--quiet", "--max-hours", "1e-9")
-    status, out, _ = _run(capsys, "simulate", p, "--quiet", "--max-hours", "1e-5")
+    status, out, _ = _run(capsys, "simulate", p, "--quiet", "--max-hours", "1e-2")
     assert status == 0 and out.startswith("t_hat,")
 
 
@@ -306,3 +306,17 @@ def test_a_subnormal_velocity_with_the_quadrature_method_is_refused(capsys):
     v = 1e-307 * sb.StrongBondParams().lambda_ws
     assert sb.steady_stress(v, method="quadrature") == pytest.approx(sb.steady_stress(v),
                                                                       rel=1e-9)
+
+
+def test_a_run_its_estimate_misjudges_is_held_to_the_limit(capsys, tmp_path):
+    # found by fuzz_cli (seed 13): gamma_hat = 0 from rest, estimated 0.1 s, ran 11 s of
+    # CPU past --max-hours 2e-4 (0.72 s); now stopped at the limit, nothing written
+    p = _protocol(tmp_path, 'kappa = 0.01\npreset = "base"\nbonds = {gamma_hat = 0.0}\n'
+                  'initial = {state = "rest"}\n'
+                  'segment = [{kind = "slide", V_hat = 8.0, duration = 40.0}]\n')
+    out = tmp_path / "out.csv"
+    line = _refused(capsys, "simulate", p, "--quiet", "--max-hours", "5e-5", "--dt", "0.005",
+                    "--out", out)
+    assert "past the limit of 0.18 s (its estimate was 0.11 s)" in line
+    assert "--max-hours 0.0005" in line
+    assert not out.exists()

@@ -15,14 +15,17 @@ Two guards used before long work (by :func:`softbond.simulate` and the
   time over δ) at about a microsecond each (0.3-10 µs measured on a shared
   2-core machine, ``examples/`` protocols and long holds). It is an order
   of magnitude, meant to stop 1e12 τ_w holds and κ = 1e-12 protocols
-  before they start, not to schedule work.
+  before they start, not to schedule work. :func:`limit_callback` then
+  holds the run itself to the limit: a run the estimate misjudged stops
+  there with a message.
 """
 
 from __future__ import annotations
 
 import math
+import time
 import warnings
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 
 from .errors import ParameterError, SoftbondWarning
 
@@ -31,6 +34,7 @@ __all__ = [
     "check_budget",
     "check_solver_accuracy",
     "format_seconds",
+    "limit_callback",
     "protocol_seconds",
     "series_seconds",
 ]
@@ -85,6 +89,30 @@ def check_budget(seconds: float, limit: float, what: str, option: str) -> None:
             f"{what} would take about {format_seconds(seconds)} (estimated from the number of "
             f"age cells the solver creates), more than the limit of {format_seconds(limit)}; "
             f"shorten it, or allow it with {option}")
+
+
+def limit_callback(limit: float, estimate: float, what: str, option: str,
+                   chain: Callable[[float, float], None] | None = None):
+    """A solver callback that stops a run whose wall time passes *limit* seconds.
+
+    The estimate above is an order of magnitude; this enforces the limit on
+    the run itself (a ParameterError naming the time taken, the estimate and
+    the option that allows more), so that no run goes on for long past it.
+    *chain* (a progress bar) is called first.
+    """
+    t0 = time.monotonic()
+
+    def callback(t_hat: float, t_end: float) -> None:
+        if chain is not None:
+            chain(t_hat, t_end)
+        elapsed = time.monotonic() - t0
+        if elapsed > limit:
+            raise ParameterError(
+                f"{what} has run for {format_seconds(elapsed)} (to t_hat = {t_hat:.6g} of "
+                f"{t_end:.6g}), past the limit of {format_seconds(limit)} (its estimate was "
+                f"{format_seconds(estimate)}); nothing was written; allow it with {option}")
+
+    return callback
 
 
 def check_solver_accuracy(dt: float, min_step: float, prune_tol: float) -> None:

@@ -6,7 +6,7 @@ import argparse
 import math
 import sys
 
-from .._budget import check_budget, format_seconds, protocol_seconds, series_seconds
+from .._budget import check_budget, format_seconds, limit_callback, protocol_seconds, series_seconds
 from ..dynamics import DEFAULT_DT, simulate, slide_hold_slide
 from ..errors import ParameterError
 from ..protocol import load_protocol
@@ -160,13 +160,16 @@ def run(args: argparse.Namespace) -> int:
     hours = estimate / 3600.0
     check_budget(estimate, 3600.0 * args.max_hours, f"{args.protocol}: this protocol",
                  f"--max-hours {math.ceil(hours) if hours < 1e6 else f'{hours * 1.01:.2g}'}")
+    longer = f"--max-hours {args.max_hours * 10:.2g}"
     if estimate > 60 and not args.quiet:
         print(f"softbond: estimated run time about {format_seconds(estimate)}", file=sys.stderr)
     if args.method is not None:
         opts["method"] = args.method
     from .._progress import progress_callback
 
-    with progress_callback(spec.total_time, unit="tau_w", enabled=not args.quiet) as progress:
+    with progress_callback(spec.total_time, unit="tau_w", enabled=not args.quiet) as bar:
+        progress = limit_callback(3600.0 * args.max_hours, estimate,
+                                  f"{args.protocol}: this protocol", longer, chain=bar)
         if spec.slide_hold_slide is not None:
             s = spec.slide_hold_slide
             result = slide_hold_slide(s.V_hat, s.hold_times, spec.params, kappa=spec.kappa,
