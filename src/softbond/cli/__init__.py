@@ -1,7 +1,11 @@
 """The ``softbond`` command line.
 
-Each subcommand lives in its own module of this package with a
-``register(subparsers)`` function; :func:`main` parses, runs, and turns the
+Each subcommand lives in its own module of this package, named as the
+subcommand, which declares it the one way :func:`build_parser` reads: the
+constants ``HELP`` (the line ``softbond --help`` shows) and ``DESCRIPTION``
+(optionally ``EPILOG`` and ``FORMATTER``, an argparse formatter class),
+``configure(parser)`` adding its arguments and ``run(args)`` returning the exit
+status. :func:`main` parses, runs, and turns the
 package's errors into a message on stderr and exit status 2 (Ctrl-C: 130;
 SIGTERM, SIGHUP: 143, 129),
 never a traceback. Only this package prints or exits.
@@ -47,7 +51,12 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"softbond {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     for name in SUBCOMMANDS:
-        importlib.import_module(f"{__name__}.{name}").register(sub)
+        command = importlib.import_module(f"{__name__}.{name}")
+        p = sub.add_parser(name, help=command.HELP, description=command.DESCRIPTION,
+                           epilog=getattr(command, "EPILOG", None),
+                           formatter_class=getattr(command, "FORMATTER", argparse.HelpFormatter))
+        command.configure(p)
+        p.set_defaults(func=command.run)
     return parser
 
 

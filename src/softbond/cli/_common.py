@@ -203,6 +203,29 @@ def check_plot_path(path: str | None, what: str = "--plot") -> None:
         raise ParameterError(f"{what}: {path!r} must end in .png, .pdf or .svg")
 
 
+def table_experiment(args: argparse.Namespace) -> Experiment:
+    """The experiment of a table command (``steady``, ``relax``: the parameter
+    flags, ``--out`` and ``--plot``), with the outputs checked before any work."""
+    check_files([("--out", args.out), ("--plot", args.plot)], param_inputs(args))
+    exp = experiment_from_args(args)
+    check_output_path(args.out)
+    check_plot_path(args.plot)
+    return exp
+
+
+def emit_table(result, args: argparse.Namespace, system, *, si: bool) -> None:
+    """A table command's ``--plot`` (the result's own plot) and its CSV to
+    ``--out`` or stdout, with the SI twins of the columns when *si*."""
+    if args.plot:
+        save_figure(result.plot(system=system), args.plot)
+    if si:
+        from .._results import format_csv
+
+        emit_csv(format_csv(system.with_si_columns(result.columns())), args.out)
+    else:
+        emit_csv(result, args.out)
+
+
 def emit_csv(result_or_text, out: str | None) -> None:
     """Write CSV text (or a result's CSV) to *out* atomically, or to stdout."""
     text = result_or_text if isinstance(result_or_text, str) else result_or_text.to_csv()

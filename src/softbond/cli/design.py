@@ -8,19 +8,18 @@ import sys
 from ..errors import ParameterError
 from . import _common
 
+HELP = "identifiability of planned or measured experiments; the next experiment to run"
+DESCRIPTION = """\
+For planned experiments (relaxations after stops from --relaxation V0, steady curves
+over --steady VMIN:VMAX) and/or measured data files (--data, with an uncertainty
+column), at the parameter guess of the preset or --params file (override with --set):
+the predicted standard errors of a joint fit (Fisher information), the combinations the
+data determine, the profiles of the noise-free data, and the candidate next experiment
+that shrinks the worst-determined combination most.
+"""
 
-def register(sub) -> None:
-    p = sub.add_parser(
-        "design",
-        help="identifiability of planned or measured experiments; the next experiment to run",
-        description="For planned experiments (relaxations after stops from --relaxation V0, "
-                    "steady curves over --steady VMIN:VMAX) and/or measured data files "
-                    "(--data, with an uncertainty column), at the parameter guess of the "
-                    "preset or --params file (override with --set): the predicted standard "
-                    "errors of a joint fit (Fisher information), the combinations the data "
-                    "determine, the profiles of the noise-free data, and the candidate next "
-                    "experiment that shrinks the worst-determined combination most.",
-    )
+
+def configure(p: argparse.ArgumentParser) -> None:
     p.add_argument("--free", required=True, metavar="NAMES",
                    help="comma-separated parameters a fit would adjust")
     p.add_argument("--relaxation", action="append", default=[], metavar="V0",
@@ -43,7 +42,6 @@ def register(sub) -> None:
     p.add_argument("--no-profile", action="store_true", help="skip the profiles (faster)")
     p.add_argument("--out", metavar="FILE.json", default=None, help="also write JSON")
     _common.add_param_flags(p)
-    p.set_defaults(func=run)
 
 
 def _plan(args: argparse.Namespace, V0_default: float | None):

@@ -5,16 +5,16 @@ from __future__ import annotations
 import argparse
 import sys
 
+HELP = "an interactive explorer of the model in the browser (needs the [explore] extra)"
+DESCRIPTION = """\
+Start a local web page (Panel) with sliders for the six bond parameters, V0_hat and
+kappa, and linked views of the steady friction law (extrema and folds), the relaxation
+after a stop, bond fractions and ages, and on request the time-dependent model. Binds
+127.0.0.1 unless told otherwise.
+"""
 
-def register(sub) -> None:
-    p = sub.add_parser(
-        "explore",
-        help="an interactive explorer of the model in the browser (needs the [explore] extra)",
-        description="Start a local web page (Panel) with sliders for the six bond parameters, "
-                    "V0_hat and kappa, and linked views of the steady friction law (extrema "
-                    "and folds), the relaxation after a stop, bond fractions and ages, and on "
-                    "request the time-dependent model. Binds 127.0.0.1 unless told otherwise.",
-    )
+
+def configure(p: argparse.ArgumentParser) -> None:
     p.add_argument("--host", default="127.0.0.1",
                    help="address to bind (default 127.0.0.1); a non-loopback address also "
                         "needs --allow-remote")
@@ -25,7 +25,6 @@ def register(sub) -> None:
     p.add_argument("--no-browser", action="store_true", help="do not open a browser tab")
     p.add_argument("--preset", default="base", metavar="NAME",
                    help="parameter set to start from (default base)")
-    p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:

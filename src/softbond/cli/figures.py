@@ -12,7 +12,7 @@ from ..errors import ParameterError
 from ..params import PAPER_GAMMA_HAT, StrongBondParams
 from . import _common
 
-_EPILOG = """\
+EPILOG = """\
 exit status: 0 when every curve relaxed; 1 when some curves run away (their
 V0_hat lies on a velocity-weakening branch of the steady law, as every
 V0_hat = 5 curve does with --gamma-hat 0): those curves are named on stderr
@@ -21,20 +21,18 @@ empty figures), and everything else is written as usual; 2 on bad arguments
 (nothing written).
 """
 
+HELP = "reproduce the paper's Figs 1-7 (and Fig 8, the full model): plots, data, report"
+DESCRIPTION = ("Writes DIR/fig1 ... fig6 (the parametric study) as plots and data "
+               "(figN.csv, long format curve,t_hat,sigma_hat,V_hat,branch), fig7 (the "
+               "gelatin relaxation in seconds and pascals), fig8 (full-model stops at "
+               "kappa = 1e-2, 1e-3, 1e-4 against the quasi-steady curve, with "
+               "fig8.csv holding max abs(delta sigma)/sigma0 against kappa) and "
+               "DIR/report.md stating, per figure, the paper's claim, the numbers "
+               "and the verdict.")  # one paragraph: FORMATTER prints it as it stands
+FORMATTER = argparse.RawDescriptionHelpFormatter
 
-def register(sub) -> None:
-    p = sub.add_parser(
-        "figures",
-        help="reproduce the paper's Figs 1-7 (and Fig 8, the full model): plots, data, report",
-        description="Writes DIR/fig1 ... fig6 (the parametric study) as plots and data "
-                    "(figN.csv, long format curve,t_hat,sigma_hat,V_hat,branch), fig7 (the "
-                    "gelatin relaxation in seconds and pascals), fig8 (full-model stops at "
-                    "kappa = 1e-2, 1e-3, 1e-4 against the quasi-steady curve, with "
-                    "fig8.csv holding max abs(delta sigma)/sigma0 against kappa) and "
-                    "DIR/report.md stating, per figure, the paper's claim, the numbers "
-                    "and the verdict.",
-        epilog=_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter,
-    )
+
+def configure(p: argparse.ArgumentParser) -> None:
     p.add_argument("--out", metavar="DIR", default="figures",
                    help="output directory (created if missing; default ./figures)")
     p.add_argument("--gamma-hat", type=_common.real, default=PAPER_GAMMA_HAT, metavar="X",
@@ -46,7 +44,6 @@ def register(sub) -> None:
                    help="figure file format (default png)")
     p.add_argument("--full-model", action=argparse.BooleanOptionalAction, default=True,
                    help="make Fig 8 (three full-model runs, about 10 s; default on)")
-    p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:

@@ -8,18 +8,17 @@ import sys
 from ..errors import ParameterError
 from . import _common
 
+HELP = "fit the model to measured relaxation / steady friction data"
+DESCRIPTION = """\
+Fit the strong bond model to data files (CSV or whitespace text with a header such as 't
+[s], sigma [kPa], sigma_err [kPa]'). Several files are fitted jointly with shared
+parameters; prefix a file with 'steady:' or 'relaxation:' to override --kind for it. The
+report goes to standard output. Scales in SI or with a unit: sigma_star (Pa), V_star
+(m/s) or t_star (s), K_b (Pa/m).
+"""
 
-def register(sub) -> None:
-    p = sub.add_parser(
-        "fit",
-        help="fit the model to measured relaxation / steady friction data",
-        description="Fit the strong bond model to data files (CSV or whitespace text with a "
-                    "header such as 't [s], sigma [kPa], sigma_err [kPa]'). Several files are "
-                    "fitted jointly with shared parameters; prefix a file with 'steady:' or "
-                    "'relaxation:' to override --kind for it. The report goes to standard "
-                    "output. Scales in SI or with a unit: sigma_star (Pa), V_star (m/s) or "
-                    "t_star (s), K_b (Pa/m).",
-    )
+
+def configure(p: argparse.ArgumentParser) -> None:
     p.add_argument("data", nargs="+", metavar="DATA", help="data file(s)")
     p.add_argument("--kind", choices=("relaxation", "steady"), default="relaxation",
                    help="what the files hold (default: relaxation)")
@@ -67,7 +66,6 @@ def register(sub) -> None:
     m.add_argument("--quiet", "--no-progress", dest="no_progress", action="store_true",
                    help="no progress bar on stderr")
     _common.add_param_flags(p)
-    p.set_defaults(func=run)
 
 
 def _pairs(items: list[str], flag: str) -> dict[str, str]:

@@ -10,25 +10,23 @@ from ..errors import ParameterError
 from ..experiments import EXPERIMENTS, Experiment, experiment
 from . import _common
 
+HELP = "list the built-in parameter sets (dimensionless and physical)"
+DESCRIPTION = """\
+List the built-in parameter sets: the dimensionless bond parameters with their pulling
+velocity V0_hat, and for physical presets the scales sigma*, V*, K_b, t*, the pulling
+velocity V0 in m/s, the molecular estimates and their consistency with the scales.
+--format toml prints a parameter file for one preset, to edit and read back with
+--params.
+"""
 
-def register(sub) -> None:
-    p = sub.add_parser(
-        "presets",
-        help="list the built-in parameter sets (dimensionless and physical)",
-        description="List the built-in parameter sets: the dimensionless bond parameters "
-                    "with their pulling velocity V0_hat, and for physical presets the "
-                    "scales sigma*, V*, K_b, t*, the pulling velocity V0 in m/s, the "
-                    "molecular estimates and their consistency with the scales. "
-                    "--format toml prints a parameter file for one preset, to edit and "
-                    "read back with --params.",
-    )
+
+def configure(p: argparse.ArgumentParser) -> None:
     p.add_argument("name", nargs="?", default=None, metavar="NAME",
                    help="show only this preset")
     p.add_argument("--format", choices=("text", "json", "toml"), default="text",
                    help="text (default), json, or toml (a parameter file; needs NAME)")
     p.add_argument("--out", metavar="FILE", default=None,
                    help="write here (default: standard output)")
-    p.set_defaults(func=run)
 
 
 def _text(exp: Experiment) -> list[str]:

@@ -12,18 +12,18 @@ from . import _common
 EXIT_EARLY_END = 3
 
 
-def register(sub) -> None:
-    p = sub.add_parser(
-        "relax",
-        help="stress relaxation after the puller stops (quasi-steady, Eqs 43-45)",
-        description="Quasi-steady relaxation: CSV with columns "
-                    "t_hat,sigma_hat,V_hat,bonds,strong_bonds,branch (dimensionless; branch "
-                    "counts the jumps of the creep velocity at folds of the steady law before "
-                    "each row). A curve that passes a fold jumps to the slow branch and goes "
-                    "on (exit 0, one line on stderr says where). A relaxation that ends early "
-                    "(runaway; impasse with --at-fold stop) writes what it has, says why on "
-                    "stderr and exits 3.",
-    )
+HELP = "stress relaxation after the puller stops (quasi-steady, Eqs 43-45)"
+DESCRIPTION = """\
+Quasi-steady relaxation: CSV with columns
+t_hat,sigma_hat,V_hat,bonds,strong_bonds,branch (dimensionless; branch counts the jumps
+of the creep velocity at folds of the steady law before each row). A curve that passes a
+fold jumps to the slow branch and goes on (exit 0, one line on stderr says where). A
+relaxation that ends early (runaway; impasse with --at-fold stop) writes what it has,
+says why on stderr and exits 3.
+"""
+
+
+def configure(p: argparse.ArgumentParser) -> None:
     p.add_argument("--v0", default=None, metavar="V0",
                    help="pulling velocity before the stop: V0/V* (dimensionless, > 0), or a "
                         "velocity with a unit ('0.37 mm/s') when physical scales are known; "
@@ -40,7 +40,6 @@ def register(sub) -> None:
                         "(default), or stop there (an impasse, exit 3)")
     _common.add_param_flags(p)
     _common.add_output_flags(p)
-    p.set_defaults(func=run)
 
 
 def _v0_hat(text: str | None, system, default: float | None) -> float:
@@ -81,24 +80,11 @@ def _t_end_hat(text: str | None, system) -> float | None:
 
 
 def run(args: argparse.Namespace) -> int:
-    _common.check_files([("--out", args.out), ("--plot", args.plot)], _common.param_inputs(args))
-    exp = _common.experiment_from_args(args)
-    params, system = exp.params, exp.system
-    _common.check_output_path(args.out)
-    _common.check_plot_path(args.plot)
-    v0 = _v0_hat(args.v0, system, exp.V0_hat)
-    result = relax(v0, params, t_end=_t_end_hat(args.t_end, system), n=max(args.n, 2),
-                   at_fold=args.at_fold)
-    if args.plot:
-        from ..plotting import plot_relaxation
-
-        _common.save_figure(plot_relaxation(result, system=system), args.plot)
-    if system is not None and system.K_b is not None:
-        from .._results import format_csv
-
-        _common.emit_csv(format_csv(system.with_si_columns(result.columns())), args.out)
-    else:
-        _common.emit_csv(result, args.out)
+    exp = _common.table_experiment(args)
+    system = exp.system
+    result = relax(_v0_hat(args.v0, system, exp.V0_hat), exp.params,
+                   t_end=_t_end_hat(args.t_end, system), n=max(args.n, 2), at_fold=args.at_fold)
+    _common.emit_table(result, args, system, si=system is not None and system.K_b is not None)
     if result.ended_early:
         print(f"softbond: {result.message}", file=sys.stderr)
         return EXIT_EARLY_END

@@ -12,21 +12,20 @@ from ..errors import ParameterError
 from ..protocol import load_protocol
 from . import _common
 
+HELP = ("time-dependent bond population (no quasi-steady approximation) through a "
+        "protocol of slides and holds")
+DESCRIPTION = """\
+Integrate the strong bond model's population balance (Eq 3) coupled to the block through
+the legs of PROTOCOL.toml (format: README, section 'Protocol files'). Writes a CSV with
+columns
+t_hat,t_relax,sigma_hat,V_hat,puller_V_hat,x_hat,bonds,weak_bonds,strong_bonds,births,ruptures,segment
+(t_hat in tau_w, t_relax = kappa t_hat), and with the default hybrid solver
+error_sigma_hat,quasi_steady; for a [slide_hold_slide] file one row per hold:
+hold_t_hat,hold_t_relax,peak_sigma_hat,peak_minus_steady,... All values dimensionless.
+"""
 
-def register(sub) -> None:
-    p = sub.add_parser(
-        "simulate",
-        help="time-dependent bond population (no quasi-steady approximation) through a "
-             "protocol of slides and holds",
-        description="Integrate the strong bond model's population balance (Eq 3) coupled to "
-                    "the block through the legs of PROTOCOL.toml (format: README, section "
-                    "'Protocol files'). Writes a CSV with columns t_hat,t_relax,sigma_hat,"
-                    "V_hat,puller_V_hat,x_hat,bonds,weak_bonds,strong_bonds,births,ruptures,"
-                    "segment (t_hat in tau_w, t_relax = kappa t_hat), and with the default hybrid "
-                    "solver error_sigma_hat,quasi_steady; for a [slide_hold_slide] "
-                    "file one row per hold: hold_t_hat,hold_t_relax,peak_sigma_hat,"
-                    "peak_minus_steady,... All values dimensionless.",
-    )
+
+def configure(p: argparse.ArgumentParser) -> None:
     p.add_argument("protocol", metavar="PROTOCOL.toml", help="the protocol file")
     p.add_argument("--dt", type=_common.real, default=None, metavar="DT",
                    help="resolution (overrides [solver] dt; error ~ dt^2)")
@@ -64,7 +63,6 @@ def register(sub) -> None:
         g, params_help="parameter file (TOML with units, as for relax and steady)",
         default="the protocol's preset key, else base")
     _common.add_output_flags(p)
-    p.set_defaults(func=run)
 
 
 #: relative difference allowed between the protocol's kappa and the experiment's

@@ -14,16 +14,16 @@ from . import _common
 MAX_VELOCITIES = 10_000_000
 
 
-def register(sub) -> None:
-    p = sub.add_parser(
-        "steady",
-        help="steady sliding: friction stress and bond fractions against velocity",
-        description="Steady sliding state of the strong bond model: CSV with columns "
-                    "V_hat,sigma_hat,bonds,weak_bonds,strong_bonds (all dimensionless), "
-                    "and V_m_per_s,sigma_Pa when physical scales are known (a physical "
-                    "preset such as gelatin-5pct, a --params file, or --sigma-star and "
-                    "--v-star).",
-    )
+HELP = "steady sliding: friction stress and bond fractions against velocity"
+DESCRIPTION = """\
+Steady sliding state of the strong bond model: CSV with columns
+V_hat,sigma_hat,bonds,weak_bonds,strong_bonds (all dimensionless), and
+V_m_per_s,sigma_Pa when physical scales are known (a physical preset such as
+gelatin-5pct, a --params file, or --sigma-star and --v-star).
+"""
+
+
+def configure(p: argparse.ArgumentParser) -> None:
     vg = p.add_mutually_exclusive_group(required=True)
     vg.add_argument("--v", nargs="+", type=_common.real, metavar="V",
                     help="dimensionless velocities V_hat (>= 0)")
@@ -33,7 +33,6 @@ def register(sub) -> None:
                    help="closed form (default) or direct quadrature of the survival function")
     _common.add_param_flags(p)
     _common.add_output_flags(p)
-    p.set_defaults(func=run)
 
 
 def velocities(args: argparse.Namespace) -> np.ndarray:
@@ -56,20 +55,7 @@ def velocities(args: argparse.Namespace) -> np.ndarray:
 
 
 def run(args: argparse.Namespace) -> int:
-    _common.check_files([("--out", args.out), ("--plot", args.plot)], _common.param_inputs(args))
-    exp = _common.experiment_from_args(args)
-    params, system = exp.params, exp.system
-    _common.check_output_path(args.out)
-    _common.check_plot_path(args.plot)
-    result = steady_state(velocities(args), params, method=args.method)
-    if args.plot:
-        from ..plotting import plot_steady
-
-        _common.save_figure(plot_steady(result, system=system), args.plot)
-    if system is None:
-        _common.emit_csv(result, args.out)
-    else:
-        from .._results import format_csv
-
-        _common.emit_csv(format_csv(system.with_si_columns(result.columns())), args.out)
+    exp = _common.table_experiment(args)
+    result = steady_state(velocities(args), exp.params, method=args.method)
+    _common.emit_table(result, args, exp.system, si=exp.system is not None)
     return 0

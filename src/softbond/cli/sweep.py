@@ -20,19 +20,18 @@ def _assignment(text: str) -> tuple[str, float]:
     return name.strip(), _common.real(value)
 
 
-def register(sub) -> None:
-    p = sub.add_parser(
-        "sweep",
-        help="parameter sweep from a TOML spec to netCDF, on dask (local or a cluster)",
-        description="Evaluate the quantities a TOML spec names (steady stress and bond "
-                    "fractions, relaxation summaries, slide-hold-slide re-slide peaks) over "
-                    "its grid and write an xarray "
-                    "Dataset to netCDF. By default a LocalCluster with one worker process "
-                    "per core runs the chunks; --scheduler uses a running cluster. Finished "
-                    "chunks are kept in OUT.parts/ so that an interrupted sweep, run again "
-                    "with the same command, continues where it stopped. Runaway "
-                    "points are data (the 'event' variable), not errors.",
-    )
+HELP = "parameter sweep from a TOML spec to netCDF, on dask (local or a cluster)"
+DESCRIPTION = """\
+Evaluate the quantities a TOML spec names (steady stress and bond fractions, relaxation
+summaries, slide-hold-slide re-slide peaks) over its grid and write an xarray Dataset to
+netCDF. By default a LocalCluster with one worker process per core runs the chunks;
+--scheduler uses a running cluster. Finished chunks are kept in OUT.parts/ so that an
+interrupted sweep, run again with the same command, continues where it stopped. Runaway
+points are data (the 'event' variable), not errors.
+"""
+
+
+def configure(p: argparse.ArgumentParser) -> None:
     p.add_argument("spec", metavar="SPEC.toml", help="sweep specification (TOML)")
     p.add_argument("--out", metavar="FILE.nc", required=True,
                    help="netCDF file to write (atomically, when every chunk is done)")
@@ -65,7 +64,6 @@ def register(sub) -> None:
     g.add_argument("--plot-y", metavar="DIM", default=None, help="vertical dimension")
     g.add_argument("--plot-at", metavar="DIM=VALUE", type=_assignment, action="append",
                    default=[], help="value of another dimension (nearest; repeatable)")
-    p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
