@@ -7,6 +7,7 @@ for a tour; every quantity is dimensionless unless its name says otherwise.
 
 # (no "from __future__ import annotations" here: it would put the name
 # "annotations" into dir(softbond))
+from . import steady
 from .config import dumps_config, load_config, loads_config
 from .consistency import ConsistencyReport
 from .dynamics import (
@@ -35,16 +36,16 @@ from .params import PRESETS, StrongBondParams, preset, preset_names
 from .physical import PhysicalSystem
 from .relaxation import BondFrictionLaw, FoldJump, FrictionLaw, RelaxationResult, relax
 from .special import e1, e1_g1, e1_scaled, g1, g1_scaled, k_scaled
-from .steady import (
-    SteadyState,
-    StressExtremum,
-    steady_extrema,
-    steady_state,
-    steady_stress,
-    steady_stress_slope,
-    stress_maximum,
-    zero_velocity_slope,
-)
+
+# re-exported (x as x) because __all__ takes steady.__all__ whole, at its end
+from .steady import SteadyState as SteadyState
+from .steady import StressExtremum as StressExtremum
+from .steady import steady_extrema as steady_extrema
+from .steady import steady_state as steady_state
+from .steady import steady_stress as steady_stress
+from .steady import steady_stress_slope as steady_stress_slope
+from .steady import stress_maximum as stress_maximum
+from .steady import zero_velocity_slope as zero_velocity_slope
 
 __version__ = "0.1.0"
 
@@ -90,8 +91,6 @@ __all__ = [  # noqa: RUF022 - the lazy names are listed after the eager ones
     "SoftbondError",
     "SoftbondWarning",
     "SolverError",
-    "SteadyState",
-    "StressExtremum",
     "StrongBondParams",
     "__version__",
     "dumps_config",
@@ -115,12 +114,6 @@ __all__ = [  # noqa: RUF022 - the lazy names are listed after the eager ones
     "simulate",
     "slide",
     "slide_hold_slide",
-    "steady_extrema",
-    "steady_state",
-    "steady_stress",
-    "steady_stress_slope",
-    "stress_maximum",
-    "zero_velocity_slope",
     "FitResult",
     "Posterior",
     "RelaxationData",
@@ -130,3 +123,4 @@ __all__ = [  # noqa: RUF022 - the lazy names are listed after the eager ones
     "read_relaxation",
     "read_steady",
 ]
+__all__ += steady.__all__  # the steady law's public names

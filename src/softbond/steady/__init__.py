@@ -33,11 +33,12 @@ Layout: :mod:`._common` (checks, rest integrals, the one ln(e^x - 1)),
 from __future__ import annotations
 
 # the package's names as before the split (softbond.steady.<name>); the private
-# helpers live in their modules (softbond.steady._closed._closed_scalar, ...)
+# helpers live in their modules (softbond.steady._closed._closed_scalar, ...).
+# __all__ is the steady law's public API, and softbond.__all__ takes it whole.
 from ._closed import closed_form_stress as closed_form_stress
 from ._common import log_expm1 as log_expm1
 from ._common import log_expm1_array as log_expm1_array
-from ._common import rest_integrals
+from ._common import rest_integrals as rest_integrals
 from .extrema import StressExtremum, steady_extrema, stress_maximum
 from .state import (
     SteadyState,
@@ -51,7 +52,6 @@ from .state import survival_log as survival_log
 __all__ = [
     "SteadyState",
     "StressExtremum",
-    "rest_integrals",
     "steady_extrema",
     "steady_state",
     "steady_stress",
