@@ -125,7 +125,100 @@ class ParameterSpec:
 
     def build(self) -> Experiment:
         """Combine with the preset into an :class:`~softbond.units.Experiment`."""
-        return _build(self)
+        src = self.source
+        base = experiment(self.preset) if self.preset else None
+
+        # bonds
+        bonds = self.get("bonds")
+        if base is None:
+            need = [k for k in StrongBondParams.field_names()
+                    if k not in bonds and not (k == "u_ws" and "u_s" in bonds)]
+            if need:
+                raise fail(src, "bonds", f"missing {', '.join(need)} (without a preset, [bonds] "
+                                            "must give all of "
+                                            f"{', '.join(StrongBondParams.field_names())})")
+        base_params = base.params if base is not None else StrongBondParams()
+        _, params = read_bonds(src, "bonds", bonds, base_params)
+
+        # molecular values: the preset's, overridden key by key
+        mol_values: dict[str, Any] = {}
+        base_sys = base.system if base is not None else None
+        if base_sys is not None and base_sys.molecular is not None:
+            mol_values.update(base_sys.molecular.to_dict())
+            if "temperature" in mol_values:  # kT follows from it
+                mol_values.pop("kT")
+        file_mol = self.get("molecular")
+        if "temperature" in file_mol and "kT" in file_mol:
+            raise fail(src, "molecular", "give temperature or kT, not both")
+        if "temperature" in file_mol:
+            mol_values.pop("kT", None)
+        if "kT" in file_mol:
+            mol_values.pop("temperature", None)
+        mol_values.update(file_mol)
+        try:
+            molecular = MolecularParameters.create(**mol_values) if mol_values else None
+        except ParameterError as exc:
+            raise fail(src, "molecular", str(exc)) from None
+
+        # scales: the file's [system], else the file's complete [molecular], else the preset's
+        sysv = self.get("system")
+        K_b = sysv.get("K_b", base_sys.K_b if base_sys else None)
+        core = ("tau_w", "lambda_w", "M", "N0")
+        file_mol_complete = all(k in file_mol for k in core) and (
+            "temperature" in file_mol or "kT" in file_mol)
+        system = None
+        if "sigma_star" in sysv or "V_star" in sysv:
+            sigma = sysv.get("sigma_star", base_sys.sigma_star if base_sys else None)
+            vstar = sysv.get("V_star", base_sys.V_star if base_sys else None)
+            if sigma is None or vstar is None:
+                missing = "V_star" if vstar is None else "sigma_star"
+                raise fail(src, f"system.{missing}",
+                            "missing (give both sigma_star and V_star, or neither and a complete "
+                            "[molecular] table)")
+            system = PhysicalSystem.from_scales(sigma, vstar, K_b, molecular=molecular)
+        elif file_mol_complete:
+            m = molecular
+            system = PhysicalSystem(sigma_star=m.sigma_star, V_star=m.V_star, K_b=K_b,
+                                    molecular=m, origin="molecular")
+        elif base_sys is not None:
+            system = PhysicalSystem.from_scales(base_sys.sigma_star, base_sys.V_star, K_b,
+                                                molecular=molecular)
+        elif file_mol:
+            need = [k for k in core if k not in file_mol]
+            if "temperature" not in file_mol and "kT" not in file_mol:
+                need.append("temperature (or kT)")
+            raise fail(src, "molecular",
+                        f"missing {', '.join(need)} (needed for sigma_star and V_star when "
+                        "[system] does not give them)")
+        elif "K_b" in sysv:
+            raise fail(src, "system.K_b", "given without scales: add sigma_star and V_star "
+                                             "or a complete [molecular] table")
+
+        # pulling velocity: a physical V0 is kept as measured
+        expv = self.get("experiment")
+        V0 = expv.get("V0")
+        V0_hat = expv.get("V0_hat")
+        if V0 is not None and V0_hat is not None:
+            raise fail(src, "experiment", "give V0 (a velocity) or V0_hat (dimensionless), "
+                                             "not both")
+        if V0 is not None and system is None:
+            raise fail(src, "experiment.V0", "a velocity with a unit needs physical scales "
+                                                "([system] or [molecular]); give V0_hat instead")
+        if V0 is None and V0_hat is None and base is not None:
+            if base.V0 is not None and system is not None:
+                V0 = base.V0
+            else:
+                V0_hat = base.V0_hat
+        if V0_hat is not None and not V0_hat > 0:
+            raise fail(src, "experiment.V0_hat", f"must be > 0; got {V0_hat!r}")
+        name = Path(src).stem if src and not src.startswith("<") else (self.preset or "")
+        note = self.description or (f"preset {self.preset}, changed by {src}"
+                                    if base is not None and self.tables else
+                                    (base.note if base is not None else ""))
+        try:
+            return Experiment.create(params, system, V0=V0, V0_hat=V0_hat, name=name, note=note)
+        except ParameterError as exc:
+            raise fail(src, "", str(exc)) from None
 
 
 def _read_value(source: str, where: str, table_name: str, key: str, value: Any) -> float:
@@ -195,102 +288,6 @@ def parse_config(data: Mapping[str, Any], source: str = "<parameters>") -> Param
                                "[system] or [molecular] table")
     return spec
 
-
-def _build(spec: ParameterSpec) -> Experiment:
-    src = spec.source
-    base = experiment(spec.preset) if spec.preset else None
-
-    # bonds
-    bonds = spec.get("bonds")
-    if base is None:
-        need = [k for k in StrongBondParams.field_names()
-                if k not in bonds and not (k == "u_ws" and "u_s" in bonds)]
-        if need:
-            raise fail(src, "bonds", f"missing {', '.join(need)} (without a preset, [bonds] "
-                                        "must give all of "
-                                        f"{', '.join(StrongBondParams.field_names())})")
-    base_params = base.params if base is not None else StrongBondParams()
-    _, params = read_bonds(src, "bonds", bonds, base_params)
-
-    # molecular values: the preset's, overridden key by key
-    mol_values: dict[str, Any] = {}
-    base_sys = base.system if base is not None else None
-    if base_sys is not None and base_sys.molecular is not None:
-        mol_values.update(base_sys.molecular.to_dict())
-        if "temperature" in mol_values:  # kT follows from it
-            mol_values.pop("kT")
-    file_mol = spec.get("molecular")
-    if "temperature" in file_mol and "kT" in file_mol:
-        raise fail(src, "molecular", "give temperature or kT, not both")
-    if "temperature" in file_mol:
-        mol_values.pop("kT", None)
-    if "kT" in file_mol:
-        mol_values.pop("temperature", None)
-    mol_values.update(file_mol)
-    try:
-        molecular = MolecularParameters.create(**mol_values) if mol_values else None
-    except ParameterError as exc:
-        raise fail(src, "molecular", str(exc)) from None
-
-    # scales: the file's [system], else the file's complete [molecular], else the preset's
-    sysv = spec.get("system")
-    K_b = sysv.get("K_b", base_sys.K_b if base_sys else None)
-    core = ("tau_w", "lambda_w", "M", "N0")
-    file_mol_complete = all(k in file_mol for k in core) and (
-        "temperature" in file_mol or "kT" in file_mol)
-    system = None
-    if "sigma_star" in sysv or "V_star" in sysv:
-        sigma = sysv.get("sigma_star", base_sys.sigma_star if base_sys else None)
-        vstar = sysv.get("V_star", base_sys.V_star if base_sys else None)
-        if sigma is None or vstar is None:
-            missing = "V_star" if vstar is None else "sigma_star"
-            raise fail(src, f"system.{missing}",
-                        "missing (give both sigma_star and V_star, or neither and a complete "
-                        "[molecular] table)")
-        system = PhysicalSystem.from_scales(sigma, vstar, K_b, molecular=molecular)
-    elif file_mol_complete:
-        m = molecular
-        system = PhysicalSystem(sigma_star=m.sigma_star, V_star=m.V_star, K_b=K_b,
-                                molecular=m, origin="molecular")
-    elif base_sys is not None:
-        system = PhysicalSystem.from_scales(base_sys.sigma_star, base_sys.V_star, K_b,
-                                            molecular=molecular)
-    elif file_mol:
-        need = [k for k in core if k not in file_mol]
-        if "temperature" not in file_mol and "kT" not in file_mol:
-            need.append("temperature (or kT)")
-        raise fail(src, "molecular",
-                    f"missing {', '.join(need)} (needed for sigma_star and V_star when "
-                    "[system] does not give them)")
-    elif "K_b" in sysv:
-        raise fail(src, "system.K_b", "given without scales: add sigma_star and V_star "
-                                         "or a complete [molecular] table")
-
-    # pulling velocity: a physical V0 is kept as measured
-    expv = spec.get("experiment")
-    V0 = expv.get("V0")
-    V0_hat = expv.get("V0_hat")
-    if V0 is not None and V0_hat is not None:
-        raise fail(src, "experiment", "give V0 (a velocity) or V0_hat (dimensionless), "
-                                         "not both")
-    if V0 is not None and system is None:
-        raise fail(src, "experiment.V0", "a velocity with a unit needs physical scales "
-                                            "([system] or [molecular]); give V0_hat instead")
-    if V0 is None and V0_hat is None and base is not None:
-        if base.V0 is not None and system is not None:
-            V0 = base.V0
-        else:
-            V0_hat = base.V0_hat
-    if V0_hat is not None and not V0_hat > 0:
-        raise fail(src, "experiment.V0_hat", f"must be > 0; got {V0_hat!r}")
-    name = Path(src).stem if src and not src.startswith("<") else (spec.preset or "")
-    note = spec.description or (f"preset {spec.preset}, changed by {src}"
-                                if base is not None and spec.tables else
-                                (base.note if base is not None else ""))
-    try:
-        return Experiment.create(params, system, V0=V0, V0_hat=V0_hat, name=name, note=note)
-    except ParameterError as exc:
-        raise fail(src, "", str(exc)) from None
 
 
 def loads_config(text: str, source: str = "<string>") -> Experiment:

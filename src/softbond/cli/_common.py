@@ -203,14 +203,13 @@ def check_plot_path(path: str | None, what: str = "--plot") -> None:
         raise ParameterError(f"{what}: {path!r} must end in .png, .pdf or .svg")
 
 
-def table_experiment(args: argparse.Namespace) -> Experiment:
-    """The experiment of a table command (``steady``, ``relax``: the parameter
-    flags, ``--out`` and ``--plot``), with the outputs checked before any work."""
+def check_table_outputs(args: argparse.Namespace) -> None:
+    """Refuse the ``--out`` and ``--plot`` of a table command (``steady``,
+    ``relax``) before any work: one that would replace an input or the other,
+    a missing directory, a plot that is not png, pdf or svg."""
     check_files([("--out", args.out), ("--plot", args.plot)], param_inputs(args))
-    exp = experiment_from_args(args)
     check_output_path(args.out)
     check_plot_path(args.plot)
-    return exp
 
 
 def emit_table(result, args: argparse.Namespace, system, *, si: bool) -> None:

@@ -80,7 +80,8 @@ def _t_end_hat(text: str | None, system) -> float | None:
 
 
 def run(args: argparse.Namespace) -> int:
-    exp = _common.table_experiment(args)
+    _common.check_table_outputs(args)
+    exp = _common.experiment_from_args(args)
     system = exp.system
     result = relax(_v0_hat(args.v0, system, exp.V0_hat), exp.params,
                    t_end=_t_end_hat(args.t_end, system), n=max(args.n, 2), at_fold=args.at_fold)

@@ -55,7 +55,8 @@ def velocities(args: argparse.Namespace) -> np.ndarray:
 
 
 def run(args: argparse.Namespace) -> int:
-    exp = _common.table_experiment(args)
+    _common.check_table_outputs(args)
+    exp = _common.experiment_from_args(args)
     result = steady_state(velocities(args), exp.params, method=args.method)
     _common.emit_table(result, args, exp.system, si=exp.system is not None)
     return 0
