@@ -224,6 +224,13 @@ def _curve(plain: str, tex: str, v0: float, p: StrongBondParams) -> tuple:
     return plain, tex, v0, p
 
 
+def _vary(name: str, tex: str, values: tuple[float, ...], base: StrongBondParams) -> list:
+    """The curves at V̂0 = 5 of a figure that varies one bond parameter (*tex*: its
+    LaTeX symbol) over *values*, the others as in *base*."""
+    return [_curve(f"{name}={x:g}", rf"${tex} = {x:g}$", 5.0, base.replace(**{name: x}))
+            for x in values]
+
+
 def _specs(gamma_hat: float) -> list[dict[str, Any]]:
     base = StrongBondParams(gamma_hat=gamma_hat)
     return [
@@ -240,31 +247,27 @@ def _specs(gamma_hat: float) -> list[dict[str, Any]]:
              tex_title=r"strong-bond rupture factor $u_s$",
              claim="the residual stress σ̂c increases as u_s decreases from 0.66 to 0.1, "
                    "because stronger bonds form",
-             curves=[_curve(f"u_s={u:g}", rf"$u_s = {u:g}$", 5.0, base.replace(u_s=u))
-                     for u in (0.66, 0.3, 0.1)],
+             curves=_vary("u_s", "u_s", (0.66, 0.3, 0.1), base),
              rule=f"σ̂(t̂ = {LATE_TIME:g}) and c increase as u_s decreases",
              judge=_judge_fig2),
         dict(number=3, title="transition age t_wsw = 1, 1.5, 2",
              tex_title=r"weak-to-strong transition age $t_{wsw}$",
              claim="σ̂c stabilises to a lower residual stress as t_wsw increases from 1 to 2",
-             curves=[_curve(f"t_wsw={t:g}", rf"$t_{{wsw}} = {t:g}$", 5.0,
-                            base.replace(t_wsw=t)) for t in (1.0, 1.5, 2.0)],
+             curves=_vary("t_wsw", "t_{wsw}", (1.0, 1.5, 2.0), base),
              rule=f"σ̂(t̂ = {LATE_TIME:g}) and c decrease as t_wsw increases",
              judge=_judge_fig3),
         dict(number=4, title="formation-time ratio τ_ws = 0.1, 0.3, 0.5",
              tex_title=r"formation-time ratio $\tau_{ws}$",
              claim="stabilisation of σ̂c takes longer as τ_ws increases (0.1, 0.3, 0.5), "
                    "owing to the smaller τ_ws giving stronger bonds",
-             curves=[_curve(f"tau_ws={t:g}", rf"$\tau_{{ws}} = {t:g}$", 5.0,
-                            base.replace(tau_ws=t)) for t in (0.1, 0.3, 0.5)],
+             curves=_vary("tau_ws", r"\tau_{ws}", (0.1, 0.3, 0.5), base),
              rule="c and the time to fall to 10% of σ̂0 increase with τ_ws",
              judge=_judge_fig4),
         dict(number=5, title="activation-length ratio λ_ws = 1, 2, 4",
              tex_title=r"activation-length ratio $\lambda_{ws}$",
              claim="a larger λ_ws (smaller λ_s, stronger bonds) takes longer to stabilise to "
                    "the residual stress",
-             curves=[_curve(f"lambda_ws={x:g}", rf"$\lambda_{{ws}} = {x:g}$", 5.0,
-                            base.replace(lambda_ws=x)) for x in (1.0, 2.0, 4.0)],
+             curves=_vary("lambda_ws", r"\lambda_{ws}", (1.0, 2.0, 4.0), base),
              rule="the time to fall to 10% of σ̂0 increases with λ_ws",
              judge=_judge_fig5),
         dict(number=6, title="weak-bond limit (u_ws = τ_ws = λ_ws = 1, t_wsw = 0), V̂0 = 5",
