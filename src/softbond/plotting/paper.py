@@ -137,13 +137,21 @@ def plot_paper_figure(results, labels: Sequence[str], *, title: str | None = Non
                       bbox={"fc": "white", "ec": "none", "alpha": 0.85, "pad": 0.6})
     for ax in (lin, logt):
         ax.set_ylim(0, s_max * 1.05)
-    for ax, name in ((lin, "(a) linear time"), (logt, "(b) log time"),
-                     (tail, r"(c) log stress: tail $C\,e^{-\hat t/c}$ dashed")):
-        ax.set_xlabel(time_label)
-        ax.set_ylabel(stress_label)
+    return _finish(fig, [(lin, time_label, stress_label, "(a) linear time"),
+                         (logt, time_label, stress_label, "(b) log time"),
+                         (tail, time_label, stress_label,
+                          r"(c) log stress: tail $C\,e^{-\hat t/c}$ dashed")], title)
+
+
+def _finish(fig, panels, title: str | None):
+    """Label each (ax, x label, y label, panel name), the legend on the first
+    panel, the figure's *title*; returns *fig*."""
+    for ax, xlabel, ylabel, name in panels:
+        ax.set_xlabel(xlabel)
+        ax.set_ylabel(ylabel)
         ax.set_title(name, fontsize=10, loc="left")
         ax.grid(True, which="major", alpha=0.25)
-    _legend(lin)
+    _legend(panels[0][0])
     if title:
         fig.suptitle(title, fontsize=11)
     return fig
@@ -205,15 +213,8 @@ def plot_full_model_comparison(comparison, *, title: str | None = None, ax=None)
     vel.set_xlim(1e-4, t_max)
     err.set_xlim(0, t_max)
     err.set_ylim(bottom=1e-5)
-    for ax, ylab, name in ((sig, r"$\hat\sigma$", "(a) stress"),
-                           (vel, r"creep velocity $\hat V_c$", "(b) velocity"),
-                           (err, r"$|\hat\sigma_{\rm sim}-\hat\sigma_c|/\hat\sigma_0$",
-                            "(c) distance to the quasi-steady curve")):
-        ax.set_xlabel(r"$\hat t = t/t^*$")
-        ax.set_ylabel(ylab)
-        ax.set_title(name, fontsize=10, loc="left")
-        ax.grid(True, which="major", alpha=0.25)
-    _legend(sig)
-    if title:
-        fig.suptitle(title, fontsize=11)
-    return fig
+    t_label = r"$\hat t = t/t^*$"
+    return _finish(fig, [(sig, t_label, r"$\hat\sigma$", "(a) stress"),
+                         (vel, t_label, r"creep velocity $\hat V_c$", "(b) velocity"),
+                         (err, t_label, r"$|\hat\sigma_{\rm sim}-\hat\sigma_c|/\hat\sigma_0$",
+                          "(c) distance to the quasi-steady curve")], title)
