@@ -101,8 +101,6 @@ def _dimensionless(value: Any, name: str) -> float | np.ndarray:
     return _to_si_array(value, "dimensionless", name)
 
 
-#: dimensionless column -> (SI column, PhysicalSystem method), used by
-
 # -- molecular parameters ---------------------------------------------------
 
 _MOLECULAR_FIELDS = {

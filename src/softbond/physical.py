@@ -116,6 +116,7 @@ def kappa_from_stiffness(K_b: float, M: float, N0: float) -> float:
     molecular values."""
     return K_b / (M * N0)
 
+#: dimensionless column -> (SI column, PhysicalSystem method), used by
 #: :meth:`PhysicalSystem.with_si_columns`; the names say the unit.
 SI_COLUMNS = {
     "t_hat": ("t_s", "time_from_hat"),
@@ -124,6 +125,18 @@ SI_COLUMNS = {
     "x_hat": ("x_m", "length_from_hat"),
     "a_hat": ("a_s", "age_from_hat"),
 }
+
+
+def _to_hat(value: Any, dimension: str, label: str, scale: float, name: str):
+    """*value* (a *dimension*: a string or Quantity with its unit, or SI) over
+    *scale*, dimensionless; *label* and *name* name it in messages."""
+    return _out(_scale(_to_si_array(value, dimension, label), 1 / scale, name), "dimensionless",
+                False)
+
+
+def _from_hat(value_hat: Any, name: str, scale: float, dimension: str, as_quantity: bool):
+    """*value_hat* (dimensionless) times *scale*: SI, or a pint Quantity if *as_quantity*."""
+    return _out(_scale(_dimensionless(value_hat, name), scale, name), dimension, as_quantity)
 
 
 # -- the physical system ----------------------------------------------------
@@ -312,46 +325,36 @@ class PhysicalSystem:
     # -- conversions ---------------------------------------------------------
     def velocity_to_hat(self, V: Any) -> float | np.ndarray:
         """V̂ = V/V*, dimensionless. *V*: velocity (str/Quantity, or SI m/s)."""
-        return _out(_scale(_to_si_array(V, "velocity", "V (velocity)"), 1 / self.V_star, "V"),
-                    "dimensionless", False)
+        return _to_hat(V, "velocity", "V (velocity)", self.V_star, "V")
 
     def velocity_from_hat(self, V_hat: Any, *, as_quantity: bool = False):
         """V = V̂ V* [m/s] (a pint Quantity in m/s if *as_quantity*)."""
-        return _out(_scale(_dimensionless(V_hat, "V_hat"), self.V_star, "V_hat"), "velocity",
-                    as_quantity)
+        return _from_hat(V_hat, "V_hat", self.V_star, "velocity", as_quantity)
 
     def stress_to_hat(self, sigma: Any) -> float | np.ndarray:
         """σ̂ = σ/σ*, dimensionless. *sigma*: stress (str/Quantity, or SI Pa)."""
-        return _out(_scale(_to_si_array(sigma, "stress", "sigma (stress)"), 1 / self.sigma_star,
-                           "sigma"),
-                    "dimensionless", False)
+        return _to_hat(sigma, "stress", "sigma (stress)", self.sigma_star, "sigma")
 
     def stress_from_hat(self, sigma_hat: Any, *, as_quantity: bool = False):
         """σ = σ̂ σ* [Pa] (a pint Quantity in Pa if *as_quantity*)."""
-        return _out(_scale(_dimensionless(sigma_hat, "sigma_hat"), self.sigma_star, "sigma_hat"),
-                    "stress",
-                    as_quantity)
+        return _from_hat(sigma_hat, "sigma_hat", self.sigma_star, "stress", as_quantity)
 
     def time_to_hat(self, t: Any) -> float | np.ndarray:
         """Relaxation time t̂ = t/t*, dimensionless. *t*: time (or SI s)."""
-        return _out(_scale(_to_si_array(t, "time", "t (time)"), 1 / self.t_star, "t"),
-                    "dimensionless", False)
+        return _to_hat(t, "time", "t (time)", self.t_star, "t")
 
     def time_from_hat(self, t_hat: Any, *, as_quantity: bool = False):
         """t = t̂ t* [s] (a pint Quantity in s if *as_quantity*)."""
-        return _out(_scale(_dimensionless(t_hat, "t_hat"), self.t_star, "t_hat"), "time",
-                    as_quantity)
+        return _from_hat(t_hat, "t_hat", self.t_star, "time", as_quantity)
 
     def length_to_hat(self, x: Any) -> float | np.ndarray:
         """Creep distance x̂ = x/ℓ* = x K_b/σ*, dimensionless (x̂ = ∫V̂ dt̂).
         *x*: length (or SI m)."""
-        return _out(_scale(_to_si_array(x, "length", "x (length)"), 1 / self.length_star, "x"),
-                    "dimensionless", False)
+        return _to_hat(x, "length", "x (length)", self.length_star, "x")
 
     def length_from_hat(self, x_hat: Any, *, as_quantity: bool = False):
         """x = x̂ ℓ* = x̂ σ*/K_b [m] (a pint Quantity in m if *as_quantity*)."""
-        return _out(_scale(_dimensionless(x_hat, "x_hat"), self.length_star, "x_hat"), "length",
-                    as_quantity)
+        return _from_hat(x_hat, "x_hat", self.length_star, "length", as_quantity)
 
     def _need_tau_w(self) -> float:
         if self.tau_w is None:
@@ -361,14 +364,11 @@ class PhysicalSystem:
 
     def age_to_hat(self, t_a: Any) -> float | np.ndarray:
         """Bond age (or kinetics time) â = t_a/τ_w, dimensionless. *t_a*: time (or SI s)."""
-        return _out(_scale(_to_si_array(t_a, "time", "t_a (bond age)"), 1 / self._need_tau_w(),
-                           "t_a"),
-                    "dimensionless", False)
+        return _to_hat(t_a, "time", "t_a (bond age)", self._need_tau_w(), "t_a")
 
     def age_from_hat(self, a_hat: Any, *, as_quantity: bool = False):
         """t_a = â τ_w [s] (a pint Quantity in s if *as_quantity*)."""
-        return _out(_scale(_dimensionless(a_hat, "a_hat"), self._need_tau_w(), "a_hat"), "time",
-                    as_quantity)
+        return _from_hat(a_hat, "a_hat", self._need_tau_w(), "time", as_quantity)
 
     def with_si_columns(self, columns: Mapping[str, Any]) -> dict[str, np.ndarray]:
         """*columns* followed by their SI versions, for tables and CSV files.
