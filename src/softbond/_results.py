@@ -22,11 +22,17 @@ from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 from ._io import atomic_write
 
-__all__ = ["MAX_REPR_LINES", "ResultRepr", "TableResult", "format_csv", "format_value",
-           "jsonable"]
+__all__ = ["MAX_REPR_LINES", "BoolArray", "FloatArray", "IntArray", "ResultRepr", "TableResult",
+           "format_csv", "format_value", "jsonable"]
+
+#: The array types of results' fields (columns, and matrices such as a covariance).
+FloatArray = NDArray[np.float64]
+IntArray = NDArray[np.int64]
+BoolArray = NDArray[np.bool_]
 
 #: The most lines a result's ``repr`` has.
 MAX_REPR_LINES = 15

@@ -10,7 +10,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .._checks import as_real_array
-from .._results import TableResult
+from .._results import BoolArray, FloatArray, TableResult
 from ..errors import ParameterError
 from ..params import StrongBondParams
 from ..steady import steady_state
@@ -52,13 +52,13 @@ class HoldSlideSeries(TableResult):
         The simulations, when kept.
     """
 
-    hold_t_hat: NDArray[np.float64]
-    peak_sigma_hat: NDArray[np.float64]
-    peak_minus_steady: NDArray[np.float64]
-    peak_delay_t_hat: NDArray[np.float64]
-    hold_end_sigma_hat: NDArray[np.float64]
-    hold_end_strong_bonds: NDArray[np.float64]
-    interior_peak: NDArray[np.bool_]
+    hold_t_hat: FloatArray
+    peak_sigma_hat: FloatArray
+    peak_minus_steady: FloatArray
+    peak_delay_t_hat: FloatArray
+    hold_end_sigma_hat: FloatArray
+    hold_end_strong_bonds: FloatArray
+    interior_peak: BoolArray
     V_hat: float
     steady_sigma_hat: float
     kappa: float

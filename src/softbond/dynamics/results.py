@@ -8,7 +8,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .._results import ResultRepr, TableResult
+from .._results import BoolArray, FloatArray, IntArray, ResultRepr, TableResult
 from ..errors import ParameterError
 from ..params import StrongBondParams
 from .segments import Segment
@@ -40,12 +40,12 @@ class AgeSnapshot(ResultRepr):
     """
 
     t_hat: float
-    a_hat: NDArray[np.float64]
-    stretch: NDArray[np.float64]
-    bonds: NDArray[np.float64]
-    width: NDArray[np.float64]
-    strong: NDArray[np.bool_]
-    strong_share: NDArray[np.float64]
+    a_hat: FloatArray
+    stretch: FloatArray
+    bonds: FloatArray
+    width: FloatArray
+    strong: BoolArray
+    strong_share: FloatArray
 
     @property
     def density(self) -> NDArray[np.float64]:
@@ -106,16 +106,16 @@ class Simulation(TableResult):
         Hybrid only: rows computed from the quasi-steady law.
     """
 
-    t_hat: NDArray[np.float64]
-    sigma_hat: NDArray[np.float64]
-    V_hat: NDArray[np.float64]
-    puller_V_hat: NDArray[np.float64]
-    x_hat: NDArray[np.float64]
-    bonds: NDArray[np.float64]
-    strong_bonds: NDArray[np.float64]
-    births: NDArray[np.float64]
-    ruptures: NDArray[np.float64]
-    segment: NDArray[np.int64]
+    t_hat: FloatArray
+    sigma_hat: FloatArray
+    V_hat: FloatArray
+    puller_V_hat: FloatArray
+    x_hat: FloatArray
+    bonds: FloatArray
+    strong_bonds: FloatArray
+    births: FloatArray
+    ruptures: FloatArray
+    segment: IntArray
     kappa: float
     params: StrongBondParams
     protocol: tuple[Segment, ...]
@@ -138,8 +138,8 @@ class Simulation(TableResult):
         items = [(n, getattr(self, n)) for n in names]
         return [*items, ("snapshots", f"{len(self.snapshots)} AgeSnapshot(s)")]
     method: str = "direct"
-    error_sigma_hat: NDArray[np.float64] | None = None
-    quasi_steady: NDArray[np.bool_] | None = None
+    error_sigma_hat: FloatArray | None = None
+    quasi_steady: BoolArray | None = None
 
     @property
     def t_relax(self) -> NDArray[np.float64]:

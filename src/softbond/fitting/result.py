@@ -9,7 +9,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .._results import ResultRepr, TableResult, jsonable
+from .._results import FloatArray, ResultRepr, TableResult, jsonable
 from ..params import StrongBondParams
 from .model import _UNITS, DIMENSIONLESS, model_stress
 
@@ -36,8 +36,8 @@ class Profile(ResultRepr):
     """
 
     name: str
-    values: NDArray[np.float64]
-    delta_chisqr: NDArray[np.float64]
+    values: FloatArray
+    delta_chisqr: FloatArray
     intervals: dict[int, tuple[float, float]]
     flat: bool
 
@@ -72,7 +72,7 @@ class Posterior(ResultRepr):
     """
 
     names: tuple[str, ...]
-    samples: NDArray[np.float64]
+    samples: FloatArray
     median: dict[str, float]
     lower: dict[str, float]
     upper: dict[str, float]
@@ -167,8 +167,8 @@ class FitResult(TableResult):
     fixed: tuple[str, ...]
     derived: tuple[str, ...]
     bounds: dict[str, tuple[float, float]]
-    covariance: NDArray[np.float64]
-    correlation: NDArray[np.float64]
+    covariance: FloatArray
+    correlation: FloatArray
     chisqr: float
     redchi: float
     aic: float

@@ -12,7 +12,7 @@ from numpy.polynomial import chebyshev as cheb
 from numpy.typing import ArrayLike, NDArray
 
 from .._checks import as_real, as_real_array
-from .._results import TableResult
+from .._results import FloatArray, IntArray, TableResult
 from ..errors import ParameterError
 from ..params import StrongBondParams
 from .events import COMPLETED, RUNAWAY, FoldJump
@@ -65,10 +65,10 @@ class RelaxationResult(TableResult):
         C of that tail, dimensionless.
     """
 
-    t_hat: NDArray[np.float64]
-    sigma_hat: NDArray[np.float64]
-    V_hat: NDArray[np.float64]
-    branch: NDArray[np.int64]
+    t_hat: FloatArray
+    sigma_hat: FloatArray
+    V_hat: FloatArray
+    branch: IntArray
     V0_hat: float
     sigma0_hat: float
     event: str

@@ -10,7 +10,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .._checks import as_real, as_real_array
-from .._results import TableResult
+from .._results import FloatArray, TableResult
 from ..errors import ParameterError
 from ..params import StrongBondParams, as_params
 from ._closed import _closed_integrals, _closed_stress
@@ -147,11 +147,11 @@ class SteadyState(TableResult):
         ``"closed"`` or ``"quadrature"``.
     """
 
-    V_hat: NDArray[np.float64]
-    sigma_hat: NDArray[np.float64]
-    bonds: NDArray[np.float64]
-    weak_bonds: NDArray[np.float64]
-    strong_bonds: NDArray[np.float64]
+    V_hat: FloatArray
+    sigma_hat: FloatArray
+    bonds: FloatArray
+    weak_bonds: FloatArray
+    strong_bonds: FloatArray
     params: StrongBondParams
     method: str = "closed"
 
