@@ -63,6 +63,16 @@ def _cannot_cache(exc: RuntimeError) -> bool:
     return "cannot cache" in str(exc)
 
 
+def _njit_cached(fn: Callable, options: dict[str, Any]) -> Callable | None:
+    """``numba.njit(cache=True, **options)(fn)``, or None where numba cannot cache it."""
+    try:
+        return numba.njit(cache=True, **options)(fn)
+    except RuntimeError as exc:
+        if not _cannot_cache(exc):
+            raise
+    return None
+
+
 def jit(**options: Any) -> Callable[[Callable], Callable]:
     """``numba.njit(**options)`` with an on-disk cache if one can be had.
 
@@ -75,11 +85,9 @@ def jit(**options: Any) -> Callable[[Callable], Callable]:
     def decorate(fn: Callable) -> Callable:
         global _mode
         if _mode == "numba":
-            try:
-                return numba.njit(cache=True, **options)(fn)
-            except RuntimeError as exc:
-                if not _cannot_cache(exc):
-                    raise
+            compiled = _njit_cached(fn, options)
+            if compiled is not None:
+                return compiled
             path = temporary_cache_dir()
             if path is not None:
                 _config.CACHE_DIR = path
@@ -90,12 +98,10 @@ def jit(**options: Any) -> Callable[[Callable], Callable]:
             else:
                 _mode = "none"
         if _mode == "temporary":
-            try:
-                return numba.njit(cache=True, **options)(fn)
-            except RuntimeError as exc:
-                if not _cannot_cache(exc):
-                    raise
-                _mode = "none"
+            compiled = _njit_cached(fn, options)
+            if compiled is not None:
+                return compiled
+            _mode = "none"
         _warn("numba has no writable cache directory (set NUMBA_CACHE_DIR to one); "
               "compiled code is not kept between runs")
         return numba.njit(**options)(fn)
