@@ -13,6 +13,7 @@
 from __future__ import annotations
 
 import ast
+import re
 from pathlib import Path
 
 import pytest
@@ -129,3 +130,24 @@ def test_only_plotting_imports_matplotlib_and_only_the_cli_prints(path):
                 and isinstance(node.func, ast.Attribute) and node.func.attr == "exit" \
                 and isinstance(node.func.value, ast.Name) and node.func.value.id == "sys":
             pytest.fail(f"{_rel(path)}:{node.lineno} calls sys.exit() (only the CLI may)")
+
+
+def _readme_map() -> str:
+    """The tree in the README's "Where things are" section."""
+    text = (SRC.parent / "README.md").read_text(encoding="utf-8")
+    section = text.split("\n## Where things are\n", 1)[1].split("\n## ", 1)[0]
+    return section.split("```text\n", 1)[1].split("```", 1)[0]
+
+
+def test_readme_map_matches_the_tree():
+    named = set(re.findall(r"(?<![\w/.])([A-Za-z_]\w*(?:\.py\b|/))", _readme_map()))
+    # every top-level module and subpackage has a line in the map ...
+    top = {p.name + "/" if p.is_dir() else p.name for p in PACKAGE.iterdir()
+           if p.suffix == ".py" or (p / "__init__.py").exists()}
+    unmapped = sorted(top - named - {"__init__.py", "__main__.py"})
+    assert not unmapped, f"README 'Where things are' does not say where these are: {unmapped}"
+    # ... and every file or folder the map names exists in the package
+    tree = {p.name + "/" if p.is_dir() else p.name for p in PACKAGE.rglob("*")
+            if "__pycache__" not in p.parts}
+    stale = sorted(named - tree - {"src/", "softbond/"})
+    assert not stale, f"README 'Where things are' names what is not in the tree: {stale}"
