@@ -203,6 +203,28 @@ def check_plot_path(path: str | None, what: str = "--plot") -> None:
         raise ParameterError(f"{what}: {path!r} must end in .png, .pdf or .svg")
 
 
+def check_table_outputs(args: argparse.Namespace) -> None:
+    """Refuse the ``--out`` and ``--plot`` of a table command (``steady``,
+    ``relax``) before any work: one that would replace an input or the other,
+    a missing directory, a plot that is not png, pdf or svg."""
+    check_files([("--out", args.out), ("--plot", args.plot)], param_inputs(args))
+    check_output_path(args.out)
+    check_plot_path(args.plot)
+
+
+def emit_table(result, args: argparse.Namespace, system, *, si: bool) -> None:
+    """A table command's ``--plot`` (the result's own plot) and its CSV to
+    ``--out`` or stdout, with the SI twins of the columns when *si*."""
+    if args.plot:
+        save_figure(result.plot(system=system), args.plot)
+    if si:
+        from .._results import format_csv
+
+        emit_csv(format_csv(system.with_si_columns(result.columns())), args.out)
+    else:
+        emit_csv(result, args.out)
+
+
 def emit_csv(result_or_text, out: str | None) -> None:
     """Write CSV text (or a result's CSV) to *out* atomically, or to stdout."""
     text = result_or_text if isinstance(result_or_text, str) else result_or_text.to_csv()
