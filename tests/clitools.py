@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 import shutil
+import signal
 import subprocess
 import sys
 import time
@@ -26,9 +27,20 @@ def run_cli(*args: str, cwd=None, timeout: float = 300, input: str | None = None
                           cwd=cwd, timeout=timeout, env=env, input=input)
 
 
-def start_cli(args, cwd: Path, **kw) -> subprocess.Popen:
-    """Start the console script (unbuffered, pipes for stdout and stderr)."""
+def _terminal_signals() -> None:
+    """In the child: SIGINT, SIGTERM and SIGHUP as a terminal session gives them
+    (the default action), whatever the test run inherited (under ``nohup``
+    SIGHUP is ignored, and the program rightly keeps it ignored)."""
+    for s in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
+        signal.signal(s, signal.SIG_DFL)
+
+
+def start_cli(args, cwd: Path, *, inherit_signals: bool = False, **kw) -> subprocess.Popen:
+    """Start the console script (unbuffered, pipes for stdout and stderr), with the
+    signal dispositions of a terminal unless *inherit_signals*."""
     env = dict(os.environ, MPLBACKEND="Agg", PYTHONUNBUFFERED="1")
+    if not inherit_signals:
+        kw.setdefault("preexec_fn", _terminal_signals)
     return subprocess.Popen([script(), *map(str, args)], cwd=cwd, env=env, text=True,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, **kw)
 

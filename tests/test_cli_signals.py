@@ -54,6 +54,22 @@ def test_signal_mid_computation_keeps_the_old_output(tmp_path, sig, status, line
     assert sorted(p.name for p in tmp_path.iterdir()) == ["o.csv"]  # no temporary file
 
 
+def test_an_ignored_sighup_stays_ignored(tmp_path):
+    # under nohup SIGHUP is ignored; the program must not turn it into an interrupt
+    # (found when the suite itself ran under nohup: the 129 tests above got 0)
+    def nohup():
+        signal.signal(signal.SIGHUP, signal.SIG_IGN)
+
+    small = ["steady", "--v-range", "1e-3", "1e3", "400000", "--out", "o.csv"]
+    proc = start_cli(small, tmp_path, preexec_fn=nohup)
+    # (0.5 s of CPU: past the handlers' installation, well before the end)
+    wait_for(proc, lambda: cpu_seconds(proc.pid) >= 0.5, "0.5 s of CPU time")
+    proc.send_signal(signal.SIGHUP)
+    _out, err = proc.communicate(timeout=300)
+    assert proc.returncode == 0, err
+    assert len((tmp_path / "o.csv").read_text().splitlines()) == 400_001
+
+
 @pytest.mark.parametrize("sig, status, line", SIGNALS[:1])
 def test_signal_during_import(tmp_path, sig, status, line):
     proc = start_cli(BIG_STEADY, tmp_path)
