@@ -141,29 +141,49 @@ _T_CENTRES, _T_TERMS, _T_C, _T_K = _taylor_tables()
 
 
 @jit(nogil=True)
-def _taylor_scalar(x: float):
-    """For 1 < x < 4: (C, K) = (e^x E1, K) from the Taylor tables (Horner)."""
-    j = min(int((x - _TAYLOR_BAND[0]) / _TAYLOR_STEP), _T_CENTRES.shape[0] - 1)
-    h = x - _T_CENTRES[j]
-    c = _T_C[j, 0]
-    k = _T_K[j, 0]
-    for n in range(1, _T_TERMS[j] + 1):
-        c = c * h + _T_C[j, n]
-        k = k * h + _T_K[j, n]
-    return c, k
+def _ek_scalar(x: float, lx: float):
+    """The one evaluation behind every function here, at one 0 < x < inf (lx = ln x).
 
+    * x > 1: ``(C, K, 0.0)`` with C = e^x E1: below 4 the Taylor tables
+      about the nearest centre (Horner), above it the backward continued
+      fraction, (C, dC/da) at a = 0, at the depth of x's band in
+      ``_CF_BANDS`` (even form of Legendre's fraction,
+      C = 1/(b0 - a1/(b1 - a2/(b2 - ...))), b_n = x + 2n + 1 - a,
+      a_n = n (n - a), derivative carried along: db_n/da = -1, da_n/da = -n).
+    * x <= 1: ``(E1, G1 - ln x E1, G1)`` from the ascending series; on
+      ``_ZERO_BAND`` G1 = -∫_{x0}^{x} e^{-s} ln s / s ds (16-point
+      Gauss-Legendre) and the middle entry is G1 - ln x·E1 from it.
 
-@jit(nogil=True)
-def _upper_scalar(x: float):
-    """(e^x E1, K) for x > 1: Taylor below 4, the continued fraction above."""
-    if x < _TAYLOR_BAND[1]:
-        return _taylor_scalar(x)
-    return _cf_scalar(x)
-
-
-@jit(nogil=True)
-def _series_scalar(x: float, lx: float):
-    """Ascending series for 0 <= x <= 1 (lx = ln x): (E1, G1 - ln x E1)."""
+    One kernel with no calls to others, on purpose: numba compiles every
+    kernel it calls as a module of its own and optimises it again inside
+    each caller, so the seven small functions this once was cost twice the
+    compile time of this one (benchmarks/README.md, "First use").
+    """
+    if x > 1.0:
+        if x < _TAYLOR_BAND[1]:
+            j = int((x - _TAYLOR_BAND[0]) / _TAYLOR_STEP)
+            if j > _T_CENTRES.shape[0] - 1:
+                j = _T_CENTRES.shape[0] - 1
+            h = x - _T_CENTRES[j]
+            c = _T_C[j, 0]
+            k = _T_K[j, 0]
+            for n in range(1, _T_TERMS[j] + 1):
+                c = c * h + _T_C[j, n]
+                k = k * h + _T_K[j, n]
+            return c, k, 0.0
+        depth = _CF_DEPTHS[_NB - 1]
+        for j in range(_NB):
+            if x <= _CF_EDGES[j]:
+                depth = _CF_DEPTHS[j]
+                break
+        t = x + (2 * depth + 1)
+        dt = -1.0
+        for m in range(depth - 1, -1, -1):
+            an1 = float((m + 1) * (m + 1))
+            inv = 1.0 / t
+            dt = -1.0 + (m + 1) * inv + an1 * dt * inv * inv
+            t = (x + (2 * m + 1)) - an1 * inv
+        return 1.0 / t, -(dt / t) / t, 0.0
     ein = 0.0
     s2 = 0.0
     term = 1.0  # (-x)^m / m!
@@ -173,65 +193,35 @@ def _series_scalar(x: float, lx: float):
         s2 += term / (m * m)
         if abs(term) < 1e-18 * m:  # the rest is below 1e-18 absolute
             break
-    return -EULER_GAMMA - lx + ein, _G1_CONST + 0.5 * lx * lx + EULER_GAMMA * lx + s2
-
-
-@jit(nogil=True)
-def _cf_scalar(x: float):
-    """For x > 1: (C, dC/da) at a = 0, i.e. (e^x E1, K).
-
-    Even form of Legendre's fraction, C = 1/(b0 - a1/(b1 - a2/(b2 - ...))),
-    b_n = x + 2n + 1 - a, a_n = n (n - a); evaluated from the tail up with
-    the derivative carried along (db_n/da = -1, da_n/da = -n), at the depth
-    of x's band in ``_CF_BANDS``.
-    """
-    depth = _CF_DEPTHS[_NB - 1]
-    for j in range(_NB):
-        if x <= _CF_EDGES[j]:
-            depth = _CF_DEPTHS[j]
-            break
-    t = x + (2 * depth + 1)
-    dt = -1.0
-    for m in range(depth - 1, -1, -1):
-        an1 = float((m + 1) * (m + 1))
-        inv = 1.0 / t
-        dt = -1.0 + (m + 1) * inv + an1 * dt * inv * inv
-        t = (x + (2 * m + 1)) - an1 * inv
-    return 1.0 / t, -(dt / t) / t
-
-
-@jit(nogil=True)
-def _g1_near_zero_scalar(x: float) -> float:
-    """G1(x) = -∫_{x0}^{x} e^{-s} ln s / s ds (16-point Gauss-Legendre)."""
+    e = -EULER_GAMMA - lx + ein
+    k = _G1_CONST + 0.5 * lx * lx + EULER_GAMMA * lx + s2
+    if x < _ZERO_BAND[0]:
+        return e, k, k + lx * e
     half = 0.5 * (x - G1_ZERO)
     mid = 0.5 * (x + G1_ZERO)
     acc = 0.0
     for i in range(_GL_NODES.shape[0]):
         si = mid + half * _GL_NODES[i]
-        acc += _GL_WEIGHTS[i] * np.exp(-si) * np.log(si) / si
-    return -half * acc
+        acc += _GL_WEIGHTS[i] * math.exp(-si) * math.log(si) / si
+    g = -half * acc
+    return e, g - lx * e, g
 
 
 @jit(nogil=True)
 def _core_scalar(x: float):
     """(e^x E1, K, E1, G1, e^x G1) at one x >= 0 (0 and inf included)."""
     if x == 0.0:
-        return np.inf, np.inf, np.inf, -np.inf, -np.inf
-    if np.isinf(x):
+        return math.inf, math.inf, math.inf, -math.inf, -math.inf
+    if math.isinf(x):
         return 0.0, 0.0, 0.0, 0.0, 0.0
-    lx = np.log(x)
+    lx = math.log(x)
+    a, b, g = _ek_scalar(x, lx)
     if x <= 1.0:
-        e, k = _series_scalar(x, lx)
-        ex = np.exp(x)
-        if _ZERO_BAND[0] <= x <= _ZERO_BAND[1]:
-            g = _g1_near_zero_scalar(x)
-            return ex * e, ex * (g - lx * e), e, g, ex * g
-        g = k + lx * e
-        return ex * e, ex * k, e, g, ex * g
-    c, dc = _upper_scalar(x)
-    emx = np.exp(-x)
-    gs = lx * c + dc
-    return c, dc, emx * c, emx * gs, gs
+        ex = math.exp(x)
+        return ex * a, ex * b, a, g, ex * g
+    emx = math.exp(-x)
+    gs = lx * a + b
+    return a, b, emx * a, emx * gs, gs
 
 
 #: the columns _core_kernel can fill, in _core_scalar's order
@@ -254,19 +244,20 @@ def scaled_log_scalar(x: float, lx: float):
     :func:`scaled_log_form`."""
     if lx > 300.0:  # x > 1e130: asymptotic series (K = (1 - 3/x + ...)/x²), error ~ 1/x²;
         # the continued fraction's dC/da ~ 1/x² would be subnormal beyond x ~ 1e154
-        inv = 1.0 / x if x < np.inf else 0.0
+        inv = 1.0 / x if x < math.inf else 0.0
         return 1.0 - inv, -lx, 1.0 - 3.0 * inv, -2.0 * lx
     if x > 1.0:  # the same switch as _core_scalar, so both give one value at x = 1
-        c, dc = _upper_scalar(x)
+        c, dc, _ = _ek_scalar(x, lx)
         return x * c, -lx, (x * dc) * x, -2.0 * lx
-    if x > 1e-300:
-        es, kk, _, _, _ = _core_scalar(x)
-        return es, 0.0, kk, 0.0
+    if x > 1e-300:  # as _core_scalar(x), from its own ln x
+        e, kk, _ = _ek_scalar(x, math.log(x))
+        ex = math.exp(x)
+        return ex * e, 0.0, ex * kk, 0.0
     # x <= 1e-300, perhaps subnormal (imprecise) or underflowed to 0: from L =
     # ln x alone, E1 = -γ - L and K = C + γL + L²/2 to rounding (the series'
     # remaining terms are below x); K is carried as (K/L²)·exp(2 ln(-L)) since
     # L² overflows once -L > 1.3e154 (a fast slide with γ̂ > 0: ln z ≈ -γ̂V̂).
-    return -EULER_GAMMA - lx, 0.0, (_G1_CONST / lx + EULER_GAMMA) / lx + 0.5, 2.0 * np.log(-lx)
+    return -EULER_GAMMA - lx, 0.0, (_G1_CONST / lx + EULER_GAMMA) / lx + 0.5, 2.0 * math.log(-lx)
 
 
 @jit(nogil=True)
