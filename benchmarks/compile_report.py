@@ -9,7 +9,10 @@ and the LLVM part of it, then the same command again in a fresh process on
 the cache the first run wrote (``--warm``): CPU of the imports, of numba's
 first dispatch (target initialisation and cache loading) and of the rest.
 CPU time (``time.process_time``), not wall time: the machines are shared.
-See benchmarks/README.md, "First use".
+``python benchmarks/compile_report.py --depth K`` instead compiles the
+closed-form steady law alone, then the law reached through K trivial
+wrapper kernels (what a deep call graph costs). See benchmarks/README.md,
+"First use".
 """
 
 from __future__ import annotations
@@ -123,9 +126,35 @@ def warm(args: list[str]) -> None:
           f"{spent[0]:.2f}, the rest of the run {t_run - spent[0]:.2f}")
 
 
+def depth(k: int) -> None:
+    """CPU to compile the steady law, and then the law under k wrapper levels."""
+    os.environ["NUMBA_CACHE_DIR"] = tempfile.mkdtemp(prefix="softbond-numba-report-")
+    import numba
+
+    numba.njit(lambda x: x + 1.0)(1.0)  # numba's target set-up, not counted below
+    from softbond.steady._closed import _closed_scalar
+
+    args = (2.0, -1.0, 3.0, 2.0, 0.69, 1.0, True, 0.5)
+    t0 = time.process_time()
+    _closed_scalar(*args)
+    t1 = time.process_time()
+    f = _closed_scalar
+    for _ in range(k):
+        def wrap(g):
+            def w(v, a, b, c, d, e, fin, gg):
+                return g(v, a, b, c, d, e, fin, gg)
+            return numba.njit(nogil=True)(w)
+        f = wrap(f)
+    f(*args)
+    print(f"steady law (_closed_scalar and what it calls): {t1 - t0:.3f} s CPU; "
+          f"{k} wrapper levels above it: {time.process_time() - t1:.3f} s more")
+
+
 if __name__ == "__main__":
     argv = sys.argv[1:]
-    if argv[:1] == ["--warm"]:
+    if argv[:1] == ["--depth"]:
+        depth(int(argv[1]))
+    elif argv[:1] == ["--warm"]:
         warm(argv[1:] or DEFAULT)
     else:
         cold(argv or DEFAULT)
