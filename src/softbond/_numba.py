@@ -71,6 +71,16 @@ def jit(**options: Any) -> Callable[[Callable], Callable]:
     **options
         numba's ``njit`` options (``nogil``, ``fastmath``, ...); ``cache``
         is decided here.
+
+    Notes
+    -----
+    Every kernel is compiled on its first call in a process with no cache
+    (lazily: never declare signatures, which would compile or load every
+    kernel at import). What a first call costs, and the rules that keep it
+    low (one option set, ``nogil=True``, for every kernel of a call graph;
+    shallow call graphs for large code such as the steady law; small
+    helpers merged into their callers; one float64/int64/bool signature
+    per kernel) are measured in benchmarks/README.md, "First use".
     """
     def decorate(fn: Callable) -> Callable:
         global _mode
