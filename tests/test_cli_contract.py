@@ -320,3 +320,29 @@ def test_a_run_its_estimate_misjudges_is_held_to_the_limit(capsys, tmp_path):
     assert "past the limit of 0.18 s (its estimate was 0.11 s)" in line
     assert "--max-hours 0.0005" in line
     assert not out.exists()
+
+
+def test_relax_to_the_largest_double_runs_without_overflow(capsys):
+    # found by fuzz_cli (seed 14): numpy's overflow warning in np.geomspace(1.8e303, 1.8e308)
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        status, out, _ = _run(capsys, "relax", "--t-end", "1.7976931348623157e308", "--n", "60")
+    assert status == 0
+    t = np.array([float(line.split(",")[0]) for line in out.splitlines()[1:]])
+    assert t.size == 60 and t[-1] == 1.7976931348623157e308 and np.all(np.diff(t) > 0)
+    assert t[1] == pytest.approx(1e-5 * 1.7976931348623157e308, rel=1e-12)
+
+
+def test_a_relaxation_plot_of_two_points_warns_nothing(capsys, tmp_path):
+    # found by fuzz_cli (seed 13): one positive time on the log panel, matplotlib's
+    # "identical low and high xlims" UserWarning
+    import warnings
+
+    plot = tmp_path / "plot.png"
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        status, _out, err = _run(capsys, "relax", "--t-end", "0.01", "--n", "2", "--plot", plot)
+    assert status == 0, err
+    assert plot.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

@@ -56,6 +56,7 @@ def plot_relaxation(results, labels: Sequence[str] | None = None, *, title: str 
             time_label, stress_label = "time since stop $t$ (s)", r"stress $\sigma_c$ (Pa)"
     fig, axes = figure_axes(ax, 2, what="plot_relaxation")
     lin, log = axes[0]
+    _widen_single_times(lin, log, results, time_scale)  # (before any data: no autoscale)
     jump_labelled = False
     for i, (r, lab) in enumerate(zip(results, labels, strict=True)):
         style = _STYLES[i % len(_STYLES)]
@@ -91,3 +92,17 @@ def plot_relaxation(results, labels: Sequence[str] | None = None, *, title: str 
     if title:
         fig.suptitle(title)
     return fig
+
+
+def _widen_single_times(lin, log, results, time_scale: float) -> None:
+    """Give an axis whose curves hold one distinct time a span around it (a
+    relaxation of two points has one positive time: matplotlib would warn of
+    identical limits and pick its own)."""
+    t = np.concatenate([np.asarray(r.t_hat, dtype=float) * time_scale for r in results])
+    t = t[np.isfinite(t)]
+    pos = t[t > 0]
+    if pos.size and pos.min() == pos.max():
+        log.set_xscale("log")
+        log.set_xlim(pos[0] / 10.0, pos[0] * 10.0)
+    if t.size and t.min() == t.max():
+        lin.set_xlim(t[0] - 1.0, t[0] + 1.0) if t[0] == 0 else lin.set_xlim(0.0, 2.0 * t[0])

@@ -27,8 +27,8 @@ MAX_POINTS = 10_000_000
 
 def _default_grid(t_end: float, n: int) -> NDArray[np.float64]:
     """t̂ = 0 and n - 1 times geometric from 1e-5·t_end (linear if that underflows)."""
-    if 1e-5 * t_end > 0:
-        return np.concatenate([[0.0], np.geomspace(1e-5 * t_end, t_end, n - 1)])
+    if 1e-5 * t_end > 0:  # (scaled after: geomspace up to t_end itself overflows near 1.8e308)
+        return np.concatenate([[0.0], np.geomspace(1e-5, 1.0, n - 1) * t_end])
     return np.linspace(0.0, t_end, n)
 
 
