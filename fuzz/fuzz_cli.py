@@ -99,13 +99,16 @@ class CliStats:
     slowest: float = 0.0
     slowest_argv: tuple[str, ...] = ()
     seconds: float = 0.0
+    #: (what broke, the input) of each failure, with --keep-going
+    failures: list[tuple[str, str]] = field(default_factory=list)
 
     def line(self) -> str:
         st_ = ", ".join(f"exit {k}: {v}" for k, v in sorted(self.statuses.items()))
         cm = ", ".join(f"{k} {v}" for k, v in sorted(self.commands.items()))
+        failed = f"; {len(self.failures)} FAILED" if self.failures else ""
         return (f"{self.total} inputs in {self.seconds:.0f} s ({st_}); by command: {cm}; "
                 f"{self.script_runs} also through the console script; slowest "
-                f"{self.slowest:.2f} s")
+                f"{self.slowest:.2f} s{failed}")
 
 
 class CliFailure(Exception):
@@ -464,27 +467,41 @@ def _warm_up() -> None:
 
 def run_cli(examples: int, *, seed: int | None = None, deadline: float | None = DEADLINE,
             hard_limit: float = HARD_LIMIT, script_every: int = 500,
-            stats: CliStats | None = None) -> CliStats:
+            stats: CliStats | None = None, keep_going: bool = False) -> CliStats:
     """Fuzz the command line with *examples* hypothesis examples.
 
     Raises
     ------
     CliFailure
-        On the first input that breaks the contract (after shrinking).
+        On the first input that breaks the contract (after shrinking), unless
+        *keep_going*: then every failure is recorded in ``stats.failures``
+        (not shrunk; the deadline checked by this harness, not hypothesis).
     """
     _warm_up()
     stats = stats or CliStats()
     counter = [0]
 
     @settings(max_examples=examples, database=None, report_multiple_bugs=False,
-              deadline=None if deadline is None else dt.timedelta(seconds=deadline),
+              deadline=None if deadline is None or keep_going
+              else dt.timedelta(seconds=deadline),
               suppress_health_check=list(HealthCheck), derandomize=False,
               phases=[Phase.explicit, Phase.generate, Phase.shrink], print_blob=True)
     @given(case=cli_cases())
     def fuzz(case: CliCase) -> None:
         counter[0] += 1
         script = script_every > 0 and counter[0] % script_every == 0
-        check_cli_case(case, stats, hard_limit=hard_limit, script=script)
+        if not keep_going:
+            check_cli_case(case, stats, hard_limit=hard_limit, script=script)
+            return
+        t0 = time.perf_counter()
+        try:
+            check_cli_case(case, stats, hard_limit=hard_limit, script=script)
+        except CliFailure as exc:  # recorded unshrunk; the run goes on
+            stats.total += 1
+            stats.failures.append((str(exc).split("\n", 1)[0][:300], repr(case)))
+            return
+        if deadline is not None and time.perf_counter() - t0 > deadline:
+            stats.failures.append((f"past the {deadline:g} s deadline", repr(case)))
 
     if seed is not None:
         fuzz = hypothesis_seed(seed)(fuzz)
@@ -506,6 +523,8 @@ def main(argv: list[str] | None = None) -> int:
                     help="run every K-th input through the console script too (0: never)")
     ap.add_argument("--batch", type=int, default=5000, metavar="B",
                     help="hypothesis examples per batch (a progress line after each)")
+    ap.add_argument("--keep-going", action="store_true",
+                    help="record every failure (unshrunk) and go on; list them at the end")
     args = ap.parse_args(argv)
     print(f"softbond command fuzzing: {args.examples} examples, seed {args.seed}", flush=True)
     stats = CliStats()
@@ -516,7 +535,7 @@ def main(argv: list[str] | None = None) -> int:
         seed = None if args.seed is None else args.seed * 100_003 + batch_no
         try:
             run_cli(n, seed=seed, deadline=args.deadline, script_every=args.script_every,
-                    stats=stats)
+                    stats=stats, keep_going=args.keep_going)
         except Exception as exc:  # CliFailure, or hypothesis' DeadlineExceeded / Flaky
             print(f"\nFAILED after {stats.total} inputs: {type(exc).__name__}: {exc}",
                   file=sys.stderr)
@@ -529,6 +548,12 @@ def main(argv: list[str] | None = None) -> int:
         batch_no += 1
         stats.seconds = time.perf_counter() - t0
         print(f"[{time.strftime('%H:%M:%S')}] {stats.line()}", flush=True)
+    if stats.failures:
+        print(f"\ntotal {stats.total} inputs in {time.perf_counter() - t0:.0f} s; "
+              f"{len(stats.failures)} FAILED:", file=sys.stderr)
+        for what, case in stats.failures:
+            print(f"- {what}\n  {case}", file=sys.stderr)
+        return 1
     print(f"total {stats.total} inputs in {time.perf_counter() - t0:.0f} s; no traceback, "
           "no foreign warning, no run past the deadline", flush=True)
     return 0
