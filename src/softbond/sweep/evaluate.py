@@ -184,3 +184,32 @@ def compute_chunk(spec: SweepSpec, chunk: int) -> dict[str, Any]:
             messages.append((start + j, vals["message"]))
     return {"chunk": chunk, "start": start, "stop": stop, "spec_hash": spec.hash,
             **arrays, "messages": messages, "seconds": time.perf_counter() - t0}
+
+
+def warm_up() -> float:
+    """Load the compiled kernels of a relaxation or steady point into this process.
+
+    Called on each new worker of a LocalCluster (:func:`~softbond.sweep.open_client`),
+    all at once, so that loading numba's cached machine code (about 0.5 s of
+    CPU a process, 0.4 s more for the imports) is done at cluster start and
+    not inside the first chunk each worker runs, where it would also set
+    the scheduler's first estimate of a chunk's duration. A failure here is
+    not an error: the first chunk then loads what it needs.
+
+    Returns
+    -------
+    float
+        CPU seconds it took in this process, s.
+    """
+    import time
+
+    t0 = time.process_time()
+    params = StrongBondParams()
+    r = relax(2.0, params, t_end=20.0, n=2)
+    float(r.sigma_at(5.0))
+    r.time_to_fraction(0.5)
+    _ = r.decay_constant, r.sigma0_hat, r.tail_amplitude
+    steady_state(np.array([0.5, 2.0]), params)
+    float(steady_stress(np.array([2.0]), params)[0])
+    zero_velocity_slope(params)
+    return time.process_time() - t0

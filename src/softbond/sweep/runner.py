@@ -10,7 +10,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from ..errors import ConfigError, ParameterError, SoftbondError, SolverError
-from .evaluate import compute_chunk
+from .evaluate import compute_chunk, warm_up
 from .spec import load_spec
 from .store import PartsStore, _now, open_result
 from .types import SweepSpec
@@ -152,8 +152,12 @@ class SweepRun(PartsStore):
 
         self._token = uuid.uuid4().hex[:8]
         self._in_flight: list[int] = []
-        futures = {client.submit(compute_chunk, self.spec, k, key=self._key(k), pure=False): k
-                   for k in todo}
+        # one map: the chunks reach the scheduler as one graph update (a submit per chunk
+        # costs the scheduler a message and a graph update each); in submission order,
+        # which is the order the workers take them in
+        futures = dict(zip(client.map(compute_chunk, [self.spec] * len(todo), todo,
+                                      key=[self._key(k) for k in todo], pure=False),
+                           todo, strict=True)) if todo else {}
         saved: set[int] = set()
         try:
             pending = set(futures)
@@ -249,6 +253,23 @@ _POLL = 1.0
 _GATHER_TIMEOUT = 2.0
 
 
+#: dask settings for the LocalCluster of :func:`open_client` (scheduler, nannies and
+#: workers): on 2 cores its scheduler and workers share the cores with the chunks, so
+#: what they do besides running chunks is taken from them. Off: the workers'
+#: statistical profiler (it samples the running chunk's stack every 10 ms) and the disk
+#: counters; less often: the event-loop health tick (20 ms) and the system and memory
+#: monitors (0.5 s, 0.1 s). Measured with benchmarks/bench_sweep.py: the worker and
+#: scheduler processes' CPU besides the chunks' own fell from about 20 ms to 3-6 ms per
+#: second of wall time each while idle, and by 1-3 ms per chunk while running.
+_LOCAL_CLUSTER_CONFIG = {
+    "distributed.worker.profile.enabled": False,
+    "distributed.admin.system-monitor.disk": False,
+    "distributed.admin.tick.interval": "500ms",
+    "distributed.admin.system-monitor.interval": "2s",
+    "distributed.worker.memory.monitor-interval": "500ms",
+}
+
+
 def _has_workers(client) -> bool:
     """True if the client is connected and its scheduler has at least one worker."""
     try:
@@ -322,6 +343,11 @@ def open_client(scheduler: str | None = None, n_workers: int | None = None,
         Address of a running scheduler, ``tcp://HOST:PORT``. None starts a
         :class:`distributed.LocalCluster` on 127.0.0.1 with *n_workers*
         worker processes of one thread each (no dashboard), closed on exit.
+        Processes, not threads: a relaxation point is mostly Python (panel
+        fits, root finding, checks) that holds the GIL, so threads of one
+        process would share one core. Its workers run :func:`warm_up`
+        together before the client is handed out, and its scheduler and
+        workers keep less bookkeeping (``_LOCAL_CLUSTER_CONFIG``).
     n_workers : int, optional
         Workers of the LocalCluster; default one per available core.
     timeout : float
@@ -334,6 +360,7 @@ def open_client(scheduler: str | None = None, n_workers: int | None = None,
     """
     import logging
 
+    import dask
     from distributed import Client, LocalCluster
 
     if scheduler is not None:
@@ -359,7 +386,9 @@ def open_client(scheduler: str | None = None, n_workers: int | None = None,
         raise ParameterError(f"n_workers must be between 1 and {4 * cores} (4 per core on this "
                              f"machine) for a local cluster; got {n_workers!r} (use "
                              "--scheduler for a larger cluster)")
-    with _sigint_ignored():  # the worker processes inherit it: Ctrl-C is for the client
+    # the worker processes inherit the ignored signals (Ctrl-C is for the client) and,
+    # through their nannies, the lighter bookkeeping of _LOCAL_CLUSTER_CONFIG
+    with _sigint_ignored(), dask.config.set(_LOCAL_CLUSTER_CONFIG):
         cluster = LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True,
                                host="127.0.0.1", dashboard_address=None,
                                silence_logs=logging.CRITICAL,
@@ -369,6 +398,8 @@ def open_client(scheduler: str | None = None, n_workers: int | None = None,
     try:
         client = Client(cluster)
         try:
+            with contextlib.suppress(Exception):  # an optimisation only
+                client.run(warm_up)  # every worker at once, before the first chunk
             yield client
         finally:
             client.close()
@@ -401,7 +432,7 @@ def run_sweep(spec: SweepSpec | str | os.PathLike[str], out: str | os.PathLike[s
     if not isinstance(spec, SweepSpec):
         spec = load_spec(spec)
     run = SweepRun(spec, out, fresh=fresh)
-    if run.is_up_to_date() and not fresh:
+    if not fresh and run.is_up_to_date():
         return open_result(out)
     for ev in run.iter_run(client):
         if progress is not None:

@@ -13,6 +13,7 @@ import io
 import json
 import os
 import shutil
+import time
 import warnings
 from pathlib import Path
 from typing import Any
@@ -35,6 +36,9 @@ from .types import (
     RESLIDE_EVENT_CODES,
     SweepSpec,
 )
+
+#: least seconds between two rewrites of the manifest while chunks come in, s
+_MANIFEST_SECONDS = 1.0
 
 
 def _now() -> str:
@@ -66,6 +70,9 @@ class PartsStore:
         self.reused = 0  # chunks found on disk
         self.run_id = ""
         self.messages: list[tuple[int, str]] = []
+        # arrays of the chunks this run computed, so that assembly need not read them back
+        self._results: dict[int, dict[str, np.ndarray]] = {}
+        self._man_written = -np.inf  # time.monotonic() of the last manifest write
 
     # -- parts directory --------------------------------------------------------
     def _part(self, chunk: int) -> Path:
@@ -241,8 +248,10 @@ class PartsStore:
             self._lock_fh = None
 
     def _write_manifest(self, man: dict[str, Any]) -> None:
+        text = json.dumps(man, indent=1)  # one write (json.dump writes piece by piece)
         with atomic_write(self.parts / "manifest.json") as fh:
-            json.dump(man, fh, indent=1)
+            fh.write(text)
+        self._man_written = time.monotonic()
 
     def _record_run(self, **entry: Any) -> None:
         runs = self._man.setdefault("runs", [])
@@ -255,7 +264,15 @@ class PartsStore:
         self._write_manifest(self._man)
 
     def _save(self, result: dict[str, Any]) -> None:
-        """Chunk file (atomic), then its checksum in the manifest, then the log line."""
+        """Chunk file (atomic), then its checksum in the manifest, then the log line.
+
+        The manifest (the whole spec and every checksum so far) is rewritten
+        at most every ``_MANIFEST_SECONDS`` while chunks come in, and always
+        when the run's status is recorded (at its end, also on an
+        interruption): a chunk whose checksum a hard kill kept out of the
+        manifest is verified by its contents on resume
+        (:meth:`done_chunks`), as after a kill between the two writes.
+        """
         k = int(result["chunk"])
         if result["spec_hash"] != self.spec.hash:  # pragma: no cover - defensive
             raise SolverError(f"chunk {k} came back for a different spec")
@@ -267,7 +284,8 @@ class PartsStore:
         with atomic_path(self._part(k)) as tmp:
             tmp.write_bytes(data)
         self._man.setdefault("chunks", {})[str(k)] = hashlib.sha256(data).hexdigest()
-        self._write_manifest(self._man)
+        if time.monotonic() - self._man_written >= _MANIFEST_SECONDS:
+            self._write_manifest(self._man)
         line = json.dumps({"run": self.run_id, "chunk": k, "start": int(result["start"]),
                            "stop": int(result["stop"]), "seconds": result["seconds"],
                            "messages": [list(m) for m in result["messages"]], "t": _now()})
@@ -275,6 +293,7 @@ class PartsStore:
             fh.write(line + "\n")
         self.computed.append(k)
         self.messages.extend(result["messages"])
+        self._results[k] = arrays
 
     # -- assembly ---------------------------------------------------------------
     def dataset(self):
@@ -316,9 +335,15 @@ class PartsStore:
         return xr.Dataset(data_vars, self._coords(), self._attrs(flat))
 
     def _load_chunks(self) -> dict[str, np.ndarray]:
-        """Every output variable over the flat grid, read from the chunk files."""
+        """Every output variable over the flat grid, from the chunk files.
+
+        The chunks this run computed come from memory (the arrays that were
+        saved), the others from their files.
+        """
         spec = self.spec
-        missing = sorted(set(range(spec.n_chunks)) - self.done_chunks())
+        held = set(self._results)
+        on_disk = self.done_chunks() if held != set(range(spec.n_chunks)) else set()
+        missing = sorted(set(range(spec.n_chunks)) - held - on_disk)
         if missing:
             raise SolverError(f"{len(missing)} chunk(s) not computed yet (first: {missing[0]})")
         extra = spec.extra_coords()
@@ -330,6 +355,12 @@ class PartsStore:
                 else np.empty(shape)
         covered = np.zeros(spec.n_points, dtype=np.int64)
         for k in range(spec.n_chunks):
+            if k in held:
+                a, b = spec.chunk_bounds(k)
+                for name in variables:
+                    flat[name][a:b] = self._results[k][name]
+                covered[a:b] += 1
+                continue
             path = self._part(k)
             try:
                 with np.load(path) as z:
@@ -422,6 +453,7 @@ class PartsStore:
                 encoding[name] = {"_FillValue": FILL_VALUE if name in ds.data_vars else None}
         with atomic_path(self.out) as tmp:
             ds.to_netcdf(tmp, engine="h5netcdf", encoding=encoding)
+        self._results.clear()  # the dataset holds them now
         if not keep_parts:
             shutil.rmtree(self.parts, ignore_errors=True)
         return ds
