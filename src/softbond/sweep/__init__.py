@@ -51,7 +51,7 @@ outputs).
 
 
 from ._paths import check_distinct_files as check_distinct_files
-from .evaluate import compute_chunk, evaluate_point
+from .evaluate import compute_chunk, evaluate_point, warm_up
 from .runner import MAX_CONNECT_TIMEOUT as MAX_CONNECT_TIMEOUT
 from .runner import ChunkDone, SweepRun, open_client, run_sweep
 from .runner import scheduler_address as scheduler_address
@@ -94,6 +94,7 @@ __all__ = [
     "parse_spec",
     "plot_options",
     "run_sweep",
+    "warm_up",
 ]
 
 #: Format of the parts directory and of the spec hash; bump on any change

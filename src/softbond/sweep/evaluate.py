@@ -161,12 +161,14 @@ def compute_chunk(spec: SweepSpec, chunk: int) -> dict[str, Any]:
         ``"chunk"``, ``"start"``, ``"stop"``, ``"spec_hash"``, one array per
         output variable of shape ``(stop - start, *extra dims)`` (NaN where
         masked; ``event`` int8), ``"messages"``: up to five
-        ``(flat index, message)`` pairs of solver errors, and
-        ``"seconds"``: the wall time taken.
+        ``(flat index, message)`` pairs of solver errors, ``"seconds"``: the
+        wall time taken, and ``"cpu_seconds"``: the CPU time of the thread
+        that ran it (what the chunk itself cost, whatever else the process
+        or the machine was doing), s.
     """
     import time
 
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.thread_time()
     start, stop = spec.chunk_bounds(chunk)
     n = stop - start
     extra = spec.extra_coords()
@@ -183,7 +185,8 @@ def compute_chunk(spec: SweepSpec, chunk: int) -> dict[str, Any]:
         if vals["message"] and len(messages) < 5:
             messages.append((start + j, vals["message"]))
     return {"chunk": chunk, "start": start, "stop": stop, "spec_hash": spec.hash,
-            **arrays, "messages": messages, "seconds": time.perf_counter() - t0}
+            **arrays, "messages": messages, "seconds": time.perf_counter() - t0,
+            "cpu_seconds": time.thread_time() - c0}
 
 
 def warm_up() -> float:

@@ -146,9 +146,8 @@ class SweepRun(PartsStore):
         return f"softbond-sweep-{self.spec.hash[:12]}-{self._token}-{k:06d}"
 
     def _run_dask(self, client, todo: list[int]) -> Iterator[int]:
+        import queue
         import uuid
-
-        from distributed import wait
 
         self._token = uuid.uuid4().hex[:8]
         self._in_flight: list[int] = []
@@ -158,21 +157,25 @@ class SweepRun(PartsStore):
         futures = dict(zip(client.map(compute_chunk, [self.spec] * len(todo), todo,
                                       key=[self._key(k) for k in todo], pure=False),
                            todo, strict=True)) if todo else {}
+        # each future reports itself when it is done (a callback, once), so that waiting
+        # costs nothing per pending chunk (a wait() on all pending ones after each chunk
+        # did: its bookkeeping cost the client's event loop a few ms a chunk)
+        arrived: queue.SimpleQueue = queue.SimpleQueue()
+        for fut in futures:
+            fut.add_done_callback(arrived.put)
         saved: set[int] = set()
         try:
             pending = set(futures)
             lost_since: float | None = None
             while pending:
-                try:
-                    done = wait(list(pending), timeout=_POLL, return_when="FIRST_COMPLETED").done
-                except TimeoutError:
-                    done = set()
+                done = _drain(arrived, _POLL)
                 progress = False
-                for fut in sorted(done, key=futures.__getitem__):
+                for fut in sorted(set(done) & pending, key=futures.__getitem__):
                     k = futures[fut]
                     try:
                         result = self._result(fut, k)
                     except TimeoutError:  # its worker died holding it: rescheduled
+                        fut.add_done_callback(arrived.put)  # reports again when done again
                         continue
                     self._save(result)
                     saved.add(k)
@@ -268,6 +271,21 @@ _LOCAL_CLUSTER_CONFIG = {
     "distributed.admin.system-monitor.interval": "2s",
     "distributed.worker.memory.monitor-interval": "500ms",
 }
+
+
+def _drain(arrived, timeout: float) -> list:
+    """What is in the queue *arrived*, waiting up to *timeout* s for the first item."""
+    import queue
+
+    try:
+        items = [arrived.get(timeout=timeout)]
+    except queue.Empty:
+        return []
+    while True:
+        try:
+            items.append(arrived.get_nowait())
+        except queue.Empty:
+            return items
 
 
 def _has_workers(client) -> bool:
