@@ -208,3 +208,25 @@ times = [1.0]
     assert np.isfinite(ds.steady_sigma_hat.values[1, 0, 0])
     assert ds.attrs["n_out_of_range"] == 2
     assert "outside the model's range" in ds.attrs["solver_errors"]
+
+
+@pytest.mark.parametrize("stop_after", [2, None])
+def test_manifest_holds_every_saved_chunks_checksum_when_the_run_ends(tmp_path, stop_after):
+    """The manifest is rewritten at most once a second while chunks come in, so the
+    checksums of the last ones are only in it if the end of the run (complete or
+    interrupted) writes it: each recorded checksum is the SHA-256 of the file's bytes."""
+    import hashlib
+
+    spec = _spec()
+    run = sw.SweepRun(spec, tmp_path / "m.nc")
+    it = run.iter_run()
+    for i, _ in enumerate(it, 1):
+        if i == stop_after:
+            it.close()
+            break
+    man = json.loads((run.parts / "manifest.json").read_text())
+    files = sorted(run.parts.glob("chunk-*.npz"))
+    assert len(files) == (stop_after or spec.n_chunks)
+    assert man["runs"][-1]["status"] == ("interrupted" if stop_after else "complete")
+    assert man["chunks"] == {str(int(p.stem[6:])): hashlib.sha256(p.read_bytes()).hexdigest()
+                             for p in files}
