@@ -163,19 +163,28 @@ class SweepRun(PartsStore):
         arrived: queue.SimpleQueue = queue.SimpleQueue()
         for fut in futures:
             fut.add_done_callback(arrived.put)
+        # futures that reported without being done (a callback also fires when a worker
+        # dies holding the result: status "lost") or whose result could not be fetched:
+        # looked at again at each poll until they are done (recomputed elsewhere)
+        watch: set = set()
         saved: set[int] = set()
         try:
             pending = set(futures)
             lost_since: float | None = None
             while pending:
-                done = _drain(arrived, _POLL)
+                done = set(_drain(arrived, _POLL))
+                done |= {f for f in watch if f.status in _DONE}
                 progress = False
-                for fut in sorted(set(done) & pending, key=futures.__getitem__):
+                for fut in sorted(done & pending, key=futures.__getitem__):
                     k = futures[fut]
+                    if fut.status not in _DONE:
+                        watch.add(fut)
+                        continue
+                    watch.discard(fut)
                     try:
                         result = self._result(fut, k)
                     except TimeoutError:  # its worker died holding it: rescheduled
-                        fut.add_done_callback(arrived.put)  # reports again when done again
+                        watch.add(fut)
                         continue
                     self._save(result)
                     saved.add(k)
@@ -254,6 +263,9 @@ _POLL = 1.0
 
 #: seconds to fetch a finished chunk before treating it as lost with its worker
 _GATHER_TIMEOUT = 2.0
+
+#: statuses of a dask future that has an outcome (a result or an exception)
+_DONE = ("finished", "error", "cancelled")
 
 
 #: dask settings for the LocalCluster of :func:`open_client` (scheduler, nannies and
