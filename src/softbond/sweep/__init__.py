@@ -28,9 +28,11 @@ spec computes only the chunks that are missing. :meth:`SweepRun.assemble`
 builds an :class:`xarray.Dataset` (one dimension per axis, units and
 long names in the attributes, the spec in the global attributes) and
 writes it to netCDF (h5netcdf engine) atomically. Resume state is verified,
-not trusted: each chunk's SHA-256 is kept in the manifest, a chunk that does
-not match is judged by its contents, damaged chunks are computed again and a
-damaged manifest or log is rebuilt (:mod:`softbond.sweep._verify`).
+not trusted: each chunk's SHA-256 is kept in the manifest (rewritten at most
+once a second while chunks come in, and at the end of every run), a chunk
+that does not match or has no record is judged by its contents, damaged
+chunks are computed again and a damaged manifest or log is rebuilt
+(:mod:`softbond.sweep._verify`).
 
 The package's modules: :mod:`~softbond.sweep.types` (axes, queries, the spec
 object, event codes), :mod:`~softbond.sweep.spec` (the TOML format, plot
