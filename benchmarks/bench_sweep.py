@@ -46,11 +46,13 @@ from softbond import sweep as sw
 from run import Case
 
 # 320 points; chunk_size 20 is what the spec's automatic size gives for this grid
-# (at least 16 chunks: 8 a worker of 2, each chunk about 25 ms of CPU)
+# (at least 16 chunks: 8 a worker of 2, each chunk about 25 ms of CPU); the
+# environment variable BENCH_SWEEP_CHUNK tries another (fewer chunks: less dask and
+# file work per point, a longer last chunk)
 SPEC = sw.parse_spec("""
 preset = "base"
 [sweep]
-chunk_size = 20
+chunk_size = CHUNK
 
 [grid]
 V0 = { log = [0.5, 8.0, 32] }
@@ -59,7 +61,8 @@ t_wsw = { linear = [1.5, 3.0, 10] }
 [quantities.relaxation]
 times = [1.0, 5.0, 20.0]
 fractions = [0.5, 0.1]
-""", "bench_sweep")
+""".replace("CHUNK", str(int(os.environ.get("BENCH_SWEEP_CHUNK", "20")))),
+    "bench_sweep")
 
 _stack = contextlib.ExitStack()
 atexit.register(_stack.close)
