@@ -158,8 +158,8 @@ class SweepRun(PartsStore):
                                       key=[self._key(k) for k in todo], pure=False),
                            todo, strict=True)) if todo else {}
         # each future reports itself when it is done (a callback, once), so that waiting
-        # costs nothing per pending chunk (a wait() on all pending ones after each chunk
-        # did: its bookkeeping cost the client's event loop a few ms a chunk)
+        # costs nothing per pending chunk: a wait() on all the pending ones after each
+        # chunk is quadratic in the chunks (little at 16 chunks, much at 10 000)
         arrived: queue.SimpleQueue = queue.SimpleQueue()
         for fut in futures:
             fut.add_done_callback(arrived.put)
@@ -273,9 +273,9 @@ _DONE = ("finished", "error", "cancelled")
 #: what they do besides running chunks is taken from them. Off: the workers'
 #: statistical profiler (it samples the running chunk's stack every 10 ms) and the disk
 #: counters; less often: the event-loop health tick (20 ms) and the system and memory
-#: monitors (0.5 s, 0.1 s). Measured with benchmarks/bench_sweep.py: the worker and
-#: scheduler processes' CPU besides the chunks' own fell from about 20 ms to 3-6 ms per
-#: second of wall time each while idle, and by 1-3 ms per chunk while running.
+#: monitors (0.5 s, 0.1 s). Measured on a LocalCluster of 2 left idle: the CPU of each
+#: worker fell from about 19 to 2-3 ms per second of wall time, that of the client's
+#: process (scheduler and client) from 21 to 6.
 _LOCAL_CLUSTER_CONFIG = {
     "distributed.worker.profile.enabled": False,
     "distributed.admin.system-monitor.disk": False,
