@@ -28,9 +28,11 @@ spec computes only the chunks that are missing. :meth:`SweepRun.assemble`
 builds an :class:`xarray.Dataset` (one dimension per axis, units and
 long names in the attributes, the spec in the global attributes) and
 writes it to netCDF (h5netcdf engine) atomically. Resume state is verified,
-not trusted: each chunk's SHA-256 is kept in the manifest, a chunk that does
-not match is judged by its contents, damaged chunks are computed again and a
-damaged manifest or log is rebuilt (:mod:`softbond.sweep._verify`).
+not trusted: each chunk's SHA-256 is kept in the manifest (rewritten at most
+once a second while chunks come in, and at the end of every run), a chunk
+that does not match or has no record is judged by its contents, damaged
+chunks are computed again and a damaged manifest or log is rebuilt
+(:mod:`softbond.sweep._verify`).
 
 The package's modules: :mod:`~softbond.sweep.types` (axes, queries, the spec
 object, event codes), :mod:`~softbond.sweep.spec` (the TOML format, plot
@@ -51,7 +53,7 @@ outputs).
 
 
 from ._paths import check_distinct_files as check_distinct_files
-from .evaluate import compute_chunk, evaluate_point
+from .evaluate import compute_chunk, evaluate_point, warm_up
 from .runner import MAX_CONNECT_TIMEOUT as MAX_CONNECT_TIMEOUT
 from .runner import ChunkDone, SweepRun, open_client, run_sweep
 from .runner import scheduler_address as scheduler_address
@@ -94,6 +96,7 @@ __all__ = [
     "parse_spec",
     "plot_options",
     "run_sweep",
+    "warm_up",
 ]
 
 #: Format of the parts directory and of the spec hash; bump on any change

@@ -10,7 +10,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from ..errors import ConfigError, ParameterError, SoftbondError, SolverError
-from .evaluate import compute_chunk
+from .evaluate import compute_chunk, warm_up
 from .spec import load_spec
 from .store import PartsStore, _now, open_result
 from .types import SweepSpec
@@ -146,29 +146,45 @@ class SweepRun(PartsStore):
         return f"softbond-sweep-{self.spec.hash[:12]}-{self._token}-{k:06d}"
 
     def _run_dask(self, client, todo: list[int]) -> Iterator[int]:
+        import queue
         import uuid
-
-        from distributed import wait
 
         self._token = uuid.uuid4().hex[:8]
         self._in_flight: list[int] = []
-        futures = {client.submit(compute_chunk, self.spec, k, key=self._key(k), pure=False): k
-                   for k in todo}
+        # one map: the chunks reach the scheduler as one graph update (a submit per chunk
+        # costs the scheduler a message and a graph update each); in submission order,
+        # which is the order the workers take them in
+        futures = dict(zip(client.map(compute_chunk, [self.spec] * len(todo), todo,
+                                      key=[self._key(k) for k in todo], pure=False),
+                           todo, strict=True)) if todo else {}
+        # each future reports itself when it is done (a callback, once), so that waiting
+        # costs nothing per pending chunk: a wait() on all the pending ones after each
+        # chunk is quadratic in the chunks (little at 16 chunks, much at 10 000)
+        arrived: queue.SimpleQueue = queue.SimpleQueue()
+        for fut in futures:
+            fut.add_done_callback(arrived.put)
+        # futures that reported without being done (a callback also fires when a worker
+        # dies holding the result: status "lost") or whose result could not be fetched:
+        # looked at again at each poll until they are done (recomputed elsewhere)
+        watch: set = set()
         saved: set[int] = set()
         try:
             pending = set(futures)
             lost_since: float | None = None
             while pending:
-                try:
-                    done = wait(list(pending), timeout=_POLL, return_when="FIRST_COMPLETED").done
-                except TimeoutError:
-                    done = set()
+                done = set(_drain(arrived, _POLL))
+                done |= {f for f in watch if f.status in _DONE}
                 progress = False
-                for fut in sorted(done, key=futures.__getitem__):
+                for fut in sorted(done & pending, key=futures.__getitem__):
                     k = futures[fut]
+                    if fut.status not in _DONE:
+                        watch.add(fut)
+                        continue
+                    watch.discard(fut)
                     try:
                         result = self._result(fut, k)
                     except TimeoutError:  # its worker died holding it: rescheduled
+                        watch.add(fut)
                         continue
                     self._save(result)
                     saved.add(k)
@@ -248,6 +264,41 @@ _POLL = 1.0
 #: seconds to fetch a finished chunk before treating it as lost with its worker
 _GATHER_TIMEOUT = 2.0
 
+#: statuses of a dask future that has an outcome (a result or an exception)
+_DONE = ("finished", "error", "cancelled")
+
+
+#: dask settings for the LocalCluster of :func:`open_client` (scheduler, nannies and
+#: workers): on 2 cores its scheduler and workers share the cores with the chunks, so
+#: what they do besides running chunks is taken from them. Off: the workers'
+#: statistical profiler (it samples the running chunk's stack every 10 ms) and the disk
+#: counters; less often: the event-loop health tick (20 ms) and the system and memory
+#: monitors (0.5 s, 0.1 s). Measured on a LocalCluster of 2 left idle: the CPU of each
+#: worker fell from about 19 to 2-3 ms per second of wall time, that of the client's
+#: process (scheduler and client) from 21 to 6.
+_LOCAL_CLUSTER_CONFIG = {
+    "distributed.worker.profile.enabled": False,
+    "distributed.admin.system-monitor.disk": False,
+    "distributed.admin.tick.interval": "500ms",
+    "distributed.admin.system-monitor.interval": "2s",
+    "distributed.worker.memory.monitor-interval": "500ms",
+}
+
+
+def _drain(arrived, timeout: float) -> list:
+    """What is in the queue *arrived*, waiting up to *timeout* s for the first item."""
+    import queue
+
+    try:
+        items = [arrived.get(timeout=timeout)]
+    except queue.Empty:
+        return []
+    while True:
+        try:
+            items.append(arrived.get_nowait())
+        except queue.Empty:
+            return items
+
 
 def _has_workers(client) -> bool:
     """True if the client is connected and its scheduler has at least one worker."""
@@ -322,6 +373,11 @@ def open_client(scheduler: str | None = None, n_workers: int | None = None,
         Address of a running scheduler, ``tcp://HOST:PORT``. None starts a
         :class:`distributed.LocalCluster` on 127.0.0.1 with *n_workers*
         worker processes of one thread each (no dashboard), closed on exit.
+        Processes, not threads: a relaxation point is mostly Python (panel
+        fits, root finding, checks) that holds the GIL, so threads of one
+        process would share one core. Its workers run :func:`warm_up`
+        together before the client is handed out, and its scheduler and
+        workers keep less bookkeeping (``_LOCAL_CLUSTER_CONFIG``).
     n_workers : int, optional
         Workers of the LocalCluster; default one per available core.
     timeout : float
@@ -334,6 +390,7 @@ def open_client(scheduler: str | None = None, n_workers: int | None = None,
     """
     import logging
 
+    import dask
     from distributed import Client, LocalCluster
 
     if scheduler is not None:
@@ -359,7 +416,9 @@ def open_client(scheduler: str | None = None, n_workers: int | None = None,
         raise ParameterError(f"n_workers must be between 1 and {4 * cores} (4 per core on this "
                              f"machine) for a local cluster; got {n_workers!r} (use "
                              "--scheduler for a larger cluster)")
-    with _sigint_ignored():  # the worker processes inherit it: Ctrl-C is for the client
+    # the worker processes inherit the ignored signals (Ctrl-C is for the client) and,
+    # through their nannies, the lighter bookkeeping of _LOCAL_CLUSTER_CONFIG
+    with _sigint_ignored(), dask.config.set(_LOCAL_CLUSTER_CONFIG):
         cluster = LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True,
                                host="127.0.0.1", dashboard_address=None,
                                silence_logs=logging.CRITICAL,
@@ -369,6 +428,8 @@ def open_client(scheduler: str | None = None, n_workers: int | None = None,
     try:
         client = Client(cluster)
         try:
+            with contextlib.suppress(Exception):  # an optimisation only
+                client.run(warm_up)  # every worker at once, before the first chunk
             yield client
         finally:
             client.close()
@@ -401,7 +462,7 @@ def run_sweep(spec: SweepSpec | str | os.PathLike[str], out: str | os.PathLike[s
     if not isinstance(spec, SweepSpec):
         spec = load_spec(spec)
     run = SweepRun(spec, out, fresh=fresh)
-    if run.is_up_to_date() and not fresh:
+    if not fresh and run.is_up_to_date():
         return open_result(out)
     for ev in run.iter_run(client):
         if progress is not None:
