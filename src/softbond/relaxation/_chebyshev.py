@@ -3,8 +3,8 @@
 numba cannot call :mod:`numpy.polynomial.chebyshev`, and the panel analysis
 and the Newton inversion (:mod:`softbond.relaxation.exact`) evaluate a
 series thousands of times per curve, where numpy's per-call overhead would
-dominate. So these three are the compiled equivalents of ``chebder``,
-``chebint(lbnd=-1)`` and ``chebval`` for 1-D coefficient arrays (tested
+dominate. So these are the compiled equivalents of ``chebder``,
+``chebint(lbnd=-1)``, ``chebval`` and ``chebvander`` (at one x) for 1-D arrays (tested
 against numpy's in tests/test_relaxation.py); outside compiled code the
 package calls numpy's own.
 """
@@ -55,3 +55,24 @@ def cheb_int(c):
         tmp[j - 1] -= c[j] / (2 * (j - 1))
     tmp[0] -= clenshaw(tmp, -1.0)
     return tmp
+
+
+@jit(nogil=True)
+def cheb_basis(x, out):
+    """T_0(x) ... T_{n-1}(x) into out (n = out.shape[0]; numpy's ``chebvander`` at one x).
+
+    By the doubling identities T_2k = 2T_k² - 1 and T_2k+1 = 2T_k T_k+1 - x, so
+    the chain of dependent operations is ~log2(n) deep rather than n (as in
+    Clenshaw's recurrence): several series evaluated at the same x then cost
+    one basis and a dot product each (the inversion's Newton steps).
+    """
+    n = out.shape[0]
+    out[0] = 1.0
+    if n > 1:
+        out[1] = x
+    for k in range(2, n):
+        h = k // 2
+        if k % 2 == 0:
+            out[k] = 2.0 * out[h] * out[h] - 1.0
+        else:
+            out[k] = 2.0 * out[h] * out[h + 1] - x

@@ -12,6 +12,7 @@ from .._checks import as_real_array
 from ..errors import ParameterError, SoftbondError, SolverError
 from ..params import StrongBondParams
 from ..steady import closed_form_stress, steady_state, zero_velocity_slope
+from ..steady._closed import _kernel_args as closed_form_args
 
 
 class FrictionLaw:
@@ -58,6 +59,11 @@ class FrictionLaw:
                               "per velocity)")
         return out
 
+    def _kernel_args(self) -> tuple | None:
+        """The law's parameters for the compiled relaxation path, or None: a law
+        given as a Python callable runs the same path uncompiled."""
+        return None
+
     def zero_velocity_slope(self) -> float:
         """c = lim F(V̂)/V̂ as V̂ → 0 (here F(1e-12)/1e-12)."""
         v = 1e-12
@@ -78,6 +84,13 @@ class BondFrictionLaw(FrictionLaw):
     def __init__(self, params: StrongBondParams) -> None:
         self.params = params
         super().__init__(closed_form_stress(params), name="strong bond model")
+
+    def _kernel_args(self) -> tuple | None:
+        # the closed form compiled into the path, unless a subclass changed the law
+        if type(self).stress is not FrictionLaw.stress or type(self)._values is not \
+                FrictionLaw._values:
+            return None
+        return closed_form_args(self.params)
 
     def zero_velocity_slope(self) -> float:
         return zero_velocity_slope(self.params)

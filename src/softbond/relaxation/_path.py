@@ -1,0 +1,392 @@
+"""The panel path of the exact engine in one compiled pass (docs/model.md §6).
+
+:func:`path_kernel` builds every panel of a relaxation, with its folds and
+jumps, in one call: from w0 = ln V̂0 downwards, the Chebyshev series of
+g(w) = F(e^w) e^{-w} on panels whose width is predicted from the previous
+panel's coefficient decay (so that few are rejected), its derivative and
+antiderivative, the check of F' = g' + g for a fold, the fold's root, the
+walk to the lower branch and the Newton polish of V̂_c on F itself.
+
+The friction law is evaluated through :func:`law_fill`. Compiled, the law is
+the strong bond model's closed form (its parameters as
+:func:`softbond.steady._closed._kernel_args` gives them), evaluated in the
+same machine code as the path (no Python call per panel). A custom
+:class:`~softbond.relaxation.FrictionLaw` (any Python callable) runs the
+*same* source uncompiled (``path_kernel.py_func``), the numerics it calls
+(series, analysis, roots) compiled: one algorithm, two evaluators. So the
+functions here that call the law are plain Python that numba compiles
+inline (``register_jitable``); they return status codes, which
+:func:`softbond.relaxation.exact._build_path` turns into messages.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import types
+from numba.extending import overload, register_jitable
+from numpy.polynomial import chebyshev as cheb
+
+from .._numba import jit
+from ..steady._closed import _closed_scalar
+from ._chebyshev import cheb_der, cheb_int, clenshaw
+
+M = 16  # Chebyshev points per panel (Lobatto, endpoints included)
+XN = np.cos(np.pi * np.arange(M) / (M - 1))  # from +1 down to -1
+VINV = np.linalg.inv(cheb.chebvander(XN, M - 1))
+TAIL_TOL = 1e-14  # accept a panel when its last coefficients are below this (relative)
+H_START, H_MAX, H_MIN = 0.25, 8.0, 1e-4
+H_NOISE, TAIL_TOL_NOISE = 1.0 / 128, 1e-10  # panels narrower than this: noise tolerance
+U_FLOOR = math.log(1e-300)
+#: a cut panel narrower than this (in ln V̂) is dropped: it adds < 1e-14 to t̂ at a fold
+W_CUT_MIN = 1e-7
+SIGN_X = np.linspace(1.0, -1.0, 65)  # where F' is checked on a panel it may vanish on
+SCAN_X = np.linspace(1.0, -1.0, 257)  # where F is sampled on the way to V̂_c
+#: the Bernstein-ellipse parameter aimed at: last coefficients ~ 0.05 TAIL_TOL
+_RHO_AIM = (0.05 * TAIL_TOL) ** (-1.0 / (M - 3))
+_A_AIM = 0.5 * (_RHO_AIM + 1.0 / _RHO_AIM)
+
+#: status codes of the kernels
+OK, FULL, NONFINITE, NOT_SMOOTH, T_DECREASED, NO_LOWER_BRANCH, DEGENERATE = range(7)
+#: events of the path (exact._build_path maps them to the names of .events)
+EV_NONE, EV_RUNAWAY, EV_IMPASSE = 0, 1, 2
+
+
+def law_fill(law, v, out):
+    """out[:] = F(v) for a custom law (Python); compiled, the closed form (below)."""
+    out[:] = law._values(v)
+
+
+@overload(law_fill, jit_options={"nogil": True})
+def _law_fill_closed(law, v, out):
+    if not isinstance(law, types.BaseTuple):
+        return None
+
+    def impl(law, v, out):
+        u_w, ln_us_over_beta, lam, t, finite_t, g = law
+        ln_u_w = math.log(u_w)
+        ln_lam = math.log(lam)
+        for i in range(v.shape[0]):
+            a, b, c, d = _closed_scalar(v[i], ln_u_w, ln_us_over_beta, lam, ln_lam, t,
+                                        finite_t, g)
+            out[i] = (c + d) / (1.0 + a + b)
+
+    return impl
+
+
+@jit(nogil=True)
+def _series_into(vals, vinv, coef):
+    """coef = vinv @ vals; returns (all finite, max |last 3|, max |coef|, ellipse
+    parameter ρ estimated from the decay of the coefficients above rounding)."""
+    n = vals.shape[0]
+    for j in range(n):
+        if not math.isfinite(vals[j]):
+            return False, 0.0, 0.0, 0.0
+    tail = 0.0
+    scale = 0.0
+    for i in range(n):
+        acc = 0.0
+        for j in range(n):
+            acc += vinv[i, j] * vals[j]
+        coef[i] = acc
+        scale = max(scale, abs(acc))
+        if i >= n - 3:
+            tail = max(tail, abs(acc))
+    # ρ from the last coefficient well above rounding: |c_k| ≈ scale ρ^{-k}
+    rho = 1e300
+    for k in range(n - 1, 0, -1):
+        if abs(coef[k]) > 1e-13 * scale:
+            rho = (scale / abs(coef[k])) ** (1.0 / k)
+            break
+    return True, tail, scale, rho
+
+
+@jit(nogil=True)
+def _width_factor(rho, lo, hi):
+    """Factor (in [lo, hi]) by which to scale a panel of ellipse parameter ρ so that
+    its last coefficients land near 0.05 TAIL_TOL (ρ ≈ a + √(a² - 1), a ∝ 1/width)."""
+    if rho > 1e6:
+        return hi
+    a = 0.5 * (rho + 1.0 / rho)
+    return min(max(a / _A_AIM, lo), hi)
+
+
+@register_jitable
+def _fit_panel(law, hi, h, lo_exact, xn, vinv, v, vals, coef):
+    """Chebyshev series of g on [hi - h, hi] into coef, narrowing h until it resolves g.
+
+    Returns (status, lo, h, ρ). With a finite *lo_exact* (a panel cut at a
+    fold) the first try is exactly [lo_exact, hi] (h = hi - lo_exact), and a
+    panel of width H_MIN or less is accepted, since a cut may be narrower.
+    """
+    exact = lo_exact == lo_exact
+    while True:
+        lo = lo_exact if exact and h == hi - lo_exact else hi - h
+        span = hi - lo if exact else h
+        mid = 0.5 * (hi + lo)
+        for j in range(xn.shape[0]):
+            v[j] = math.exp(mid + 0.5 * span * xn[j])
+        law_fill(law, v, vals)
+        for j in range(xn.shape[0]):
+            vals[j] = vals[j] / v[j]
+        finite, tail, scale, rho = _series_into(vals, vinv, coef)
+        if not finite:
+            return NONFINITE, lo, h, rho
+        if h <= H_MIN:
+            return (OK if exact else NOT_SMOOTH), lo, h, rho
+        # on narrow panels the tail is rounding noise of F (up to ~1e-12 where the
+        # closed form cancels), not missing resolution: accept it there
+        tol = TAIL_TOL if h > H_NOISE else TAIL_TOL_NOISE
+        if tail <= tol * scale:
+            return OK, lo, h, rho
+        h *= _width_factor(rho, 0.2, 0.7)
+        if h < H_MIN:
+            h = H_MIN
+
+
+@jit(nogil=True)
+def _analyse(coef, half, sign_x, dcoef, icoef):
+    """Derivative and antiderivative series into dcoef, icoef; returns (t(lo) - t(hi),
+    j): j the first sample of sign_x where F' <= 0, -1 if F' > 0 on the whole panel."""
+    d = cheb_der(coef)
+    ic = cheb_int(coef)
+    for i in range(d.shape[0]):
+        dcoef[i] = d[i]
+    for i in range(ic.shape[0]):
+        icoef[i] = ic[i]
+    s_c = 0.0
+    for i in range(coef.shape[0]):
+        s_c += coef[i]
+    s_ic = 0.0
+    for i in range(ic.shape[0]):
+        s_ic += ic[i]
+    dt = s_c - clenshaw(coef, -1.0) + half * (s_ic - clenshaw(ic, -1.0))
+    # F' = Σ f_k T_k with f = d/half + coef is > 0 if f_0 > Σ_k≥1 |f_k| (|T_k| <= 1)
+    f0 = d[0] / half + coef[0]
+    rest = 0.0
+    for i in range(1, coef.shape[0]):
+        rest += abs(d[i] / half + coef[i])
+    if f0 - rest > 1e-12 * (abs(f0) + rest):
+        return dt, -1
+    for j in range(sign_x.shape[0]):
+        if clenshaw(d, sign_x[j]) / half + clenshaw(coef, sign_x[j]) <= 0:
+            return dt, j
+    return dt, -1
+
+
+@jit(nogil=True)
+def _root_fn(c, mid, half, target, x):
+    """The series c at x, times e^{mid + half x} if target > 0, minus target."""
+    if target > 0:
+        return clenshaw(c, x) * math.exp(mid + half * x) - target
+    return clenshaw(c, x)
+
+
+@jit(nogil=True)
+def series_root(c, mid, half, target, a, b):
+    """Root in [a, b] of :func:`_root_fn` (a sign change): Illinois regula falsi to 1e-15."""
+    fa = _root_fn(c, mid, half, target, a)
+    fb = _root_fn(c, mid, half, target, b)
+    if fa == 0.0:
+        return a
+    if fb == 0.0 or (fa > 0) == (fb > 0):
+        return b
+    side = 0
+    x_prev = a
+    for _ in range(200):
+        x = (a * fb - b * fa) / (fb - fa)
+        if not (min(a, b) < x < max(a, b)):
+            x = 0.5 * (a + b)
+        fx = _root_fn(c, mid, half, target, x)
+        if fx == 0.0 or abs(b - a) <= 1e-15 or abs(x - x_prev) <= 1e-16:
+            return x
+        x_prev = x
+        if (fx > 0) == (fb > 0):
+            b, fb = x, fx
+            if side == -1:
+                fa *= 0.5
+            side = -1
+        else:
+            a, fa = x, fx
+            if side == 1:
+                fb *= 0.5
+            side = 1
+    return 0.5 * (a + b)
+
+
+@jit(nogil=True)
+def _fold_root(coef, dcoef, half, j, sign_x):
+    """x where F' (series) first reaches 0, between samples j - 1 and j of sign_x."""
+    if j == 0:
+        return 1.0
+    f = dcoef / half + coef
+    return series_root(f, 0.0, half, 0.0, sign_x[j], sign_x[j - 1])
+
+
+@jit(nogil=True)
+def t_at(coef, icoef, half, t_hi, x):
+    """t̂ at x on one panel: t_hi + g(1) - g(x) + half·(G(1) - G(x))."""
+    s_c = 0.0
+    for i in range(coef.shape[0]):
+        s_c += coef[i]
+    s_ic = 0.0
+    for i in range(icoef.shape[0]):
+        s_ic += icoef[i]
+    return t_hi + s_c - clenshaw(coef, x) + half * (s_ic - clenshaw(icoef, x))
+
+
+@jit(nogil=True)
+def _first_below(coef, mid, half, floor, xs):
+    """Index of the first x in xs (descending) where the series' F = g e^w < floor; -1 if none."""
+    for k in range(xs.shape[0]):
+        if clenshaw(coef, xs[k]) * math.exp(mid + half * xs[k]) < floor:
+            return k
+    return -1
+
+
+@register_jitable
+def _polish(law, w, w_b, mid, half, coef, sigma_b, v, vals):
+    """Newton steps on F itself (dF/dw = F'(V) V from the series) from w."""
+    dcoef = cheb_der(coef)
+    for _ in range(3):
+        xx = (w - mid) / half
+        slope_w = (clenshaw(dcoef, xx) / half + clenshaw(coef, xx)) * math.exp(w)
+        v[0] = math.exp(w)
+        law_fill(law, v[:1], vals[:1])
+        step = (vals[0] - sigma_b) / slope_w
+        if not (math.isfinite(step) and abs(step) < half):
+            break
+        w -= step
+        if abs(step) < 1e-15 * max(1.0, abs(w)):
+            break
+    return min(w, w_b)
+
+
+@register_jitable
+def _slow_branch(law, w_b, sigma_b, consts, v, vals, coef):
+    """(status, ln V̂_c): the largest w < w_b with F(e^w) = sigma_b (on a rising branch).
+
+    Walks panels (Chebyshev series of g, as on the path) down from w_b and
+    samples F = g e^w at 257 points per panel: the first sample below
+    sigma_b brackets the crossing (F first rises from its minimum at w_b,
+    passes a maximum and falls back through sigma_b, so F' > 0 there),
+    found on the series and polished by Newton steps on F itself. A dip
+    below sigma_b narrower than 1/128 of a panel is not seen.
+    """
+    xn, vinv, _, scan_x = consts
+    floor = sigma_b * (1.0 - 1e-13)  # a crossing must clear F's rounding at the fold
+    hi, h = w_b, H_START
+    while hi > U_FLOOR:
+        st, lo, h_used, rho = _fit_panel(law, hi, h, math.nan, xn, vinv, v, vals, coef)
+        if st != OK:
+            return st, hi
+        half, mid = 0.5 * h_used, 0.5 * (hi + lo)
+        k = _first_below(coef, mid, half, floor, scan_x)
+        if k < 0:
+            hi = lo
+            h = min(h_used * _width_factor(rho, 0.5, 2.0), H_MAX)
+            continue
+        xa, xb = (scan_x[k - 1], scan_x[k]) if k > 0 else (1.0, 1.0)
+        if _root_fn(coef, mid, half, sigma_b, xa) <= 0:
+            x = xa
+        else:
+            x = series_root(coef, mid, half, sigma_b, xb, xa)
+        return OK, _polish(law, mid + half * x, w_b, mid, half, coef, sigma_b, v, vals)
+    return NO_LOWER_BRANCH, w_b
+
+
+@register_jitable
+def _add_panel(law, hi, h, lo_exact, t_hi, branch, n, bufs, consts, v, vals):
+    """Fit and analyse panel n below hi and store it; returns (status, lo, h, ρ, t(lo), j)."""
+    hi_a, lo_a, coef_a, dcoef_a, icoef_a, thi_a, tlo_a, br_a = bufs
+    xn, vinv, sign_x, _ = consts
+    st, lo, h_used, rho = _fit_panel(law, hi, h, lo_exact, xn, vinv, v, vals, coef_a[n])
+    if st != OK:
+        return st, lo, h_used, rho, t_hi, -1
+    half = 0.5 * (hi - lo) if lo_exact == lo_exact else 0.5 * h_used
+    dt, j = _analyse(coef_a[n], half, sign_x, dcoef_a[n], icoef_a[n])
+    hi_a[n] = hi
+    lo_a[n] = lo
+    thi_a[n] = t_hi
+    tlo_a[n] = t_hi + dt
+    br_a[n] = branch
+    return OK, lo, h_used, rho, t_hi + dt, j
+
+
+@register_jitable
+def _cut_at_fold(law, hi, w_b, t_hi, branch, n, bufs, consts, v, vals):
+    """Panels covering exactly [w_b, hi] (the panel cut at a fold); returns (status, n)."""
+    while hi - w_b > 0:
+        if n >= bufs[0].shape[0]:
+            return FULL, n
+        st, lo, _, _, t_lo, _ = _add_panel(law, hi, hi - w_b, w_b, t_hi, branch, n, bufs,
+                                           consts, v, vals)
+        if st != OK:
+            return st, n
+        n += 1
+        hi, t_hi = lo, t_lo
+    return OK, n
+
+
+def path_kernel(law, w0, t_end, stop_at_fold, bufs, consts, jumps):
+    """Panels from w0 down until t̂ > t_end, jumping at every fold unless *stop_at_fold*.
+
+    Fills the panel arrays *bufs* (hi, lo, coef, dcoef, icoef, t_hi, t_lo,
+    branch) and *jumps* (rows t̂_b, σ̂_b, V̂_b, V̂_c). Returns (status, panels,
+    jumps, event, x of the event on the last panel, w where a failure
+    happened, σ̂ there); status FULL asks for larger buffers.
+    """
+    v = np.empty(M)
+    vals = np.empty(M)
+    scratch = np.empty(M)
+    n, nj, branch = 0, 0, 0
+    hi, t_hi, h = w0, 0.0, H_START
+    while True:
+        if n >= bufs[0].shape[0]:
+            return FULL, n, nj, EV_NONE, 0.0, hi, 0.0
+        st, lo, h_used, rho, t_lo, j = _add_panel(law, hi, h, math.nan, t_hi, branch, n, bufs,
+                                                  consts, v, vals)
+        if st != OK:
+            return st, n, nj, EV_NONE, 0.0, hi, 0.0
+        n += 1
+        if j >= 0:
+            half = 0.5 * h_used
+            x_ev = _fold_root(bufs[2][n - 1], bufs[3][n - 1], half, j, consts[2])
+            if n == 1 and x_ev == 1.0:
+                return OK, n, nj, EV_RUNAWAY, x_ev, hi, 0.0
+            if stop_at_fold:
+                return OK, n, nj, EV_IMPASSE, x_ev, hi, 0.0
+            # jump: cut this panel at the fold, then go on from V̂_c
+            w_b = 0.5 * (hi + lo) + half * x_ev
+            t_b = t_at(bufs[2][n - 1], bufs[4][n - 1], half, t_hi, x_ev)
+            n -= 1
+            if hi - w_b > W_CUT_MIN:
+                st, n = _cut_at_fold(law, hi, w_b, t_hi, branch, n, bufs, consts, v, vals)
+                if st != OK:
+                    return st, n, nj, EV_NONE, 0.0, hi, 0.0
+            v[0] = math.exp(w_b)
+            law_fill(law, v[:1], vals[:1])
+            sigma_b = vals[0]
+            st, w_c = _slow_branch(law, w_b, sigma_b, consts, v, vals, scratch)
+            if st != OK:
+                return st, n, nj, EV_NONE, 0.0, w_c, sigma_b
+            if not w_c < w_b - 1e-12 * max(1.0, abs(w_b)):
+                return DEGENERATE, n, nj, EV_NONE, 0.0, w_b, sigma_b
+            if nj >= jumps.shape[0]:
+                return FULL, n, nj, EV_NONE, 0.0, hi, 0.0
+            jumps[nj, 0], jumps[nj, 1] = t_b, sigma_b
+            jumps[nj, 2], jumps[nj, 3] = math.exp(w_b), math.exp(w_c)
+            nj += 1
+            branch += 1
+            hi, t_hi, h = w_c, t_b, H_START
+            continue  # at least one panel on the new branch, even past t_end
+        if not (t_lo >= t_hi and math.isfinite(t_lo)):
+            return T_DECREASED, n, nj, EV_NONE, 0.0, hi, 0.0
+        hi, t_hi = lo, t_lo
+        h = min(h_used * _width_factor(rho, 0.5, 2.0), H_MAX)
+        if t_hi > t_end or hi <= U_FLOOR:
+            return OK, n, nj, EV_NONE, 0.0, hi, 0.0
+
+
+path_kernel_compiled = jit(nogil=True)(path_kernel)
