@@ -36,16 +36,15 @@ M = 16  # Chebyshev points per panel (Lobatto, endpoints included)
 XN = np.cos(np.pi * np.arange(M) / (M - 1))  # from +1 down to -1
 VINV = np.linalg.inv(cheb.chebvander(XN, M - 1))
 TAIL_TOL = 1e-14  # accept a panel when its last coefficients are below this (relative)
-H_START, H_MAX, H_MIN = 0.25, 8.0, 1e-4
+H_START, H_MAX, H_MIN = 0.25, 16.0, 1e-4
 H_NOISE, TAIL_TOL_NOISE = 1.0 / 128, 1e-10  # panels narrower than this: noise tolerance
 U_FLOOR = math.log(1e-300)
 #: a cut panel narrower than this (in ln V̂) is dropped: it adds < 1e-14 to t̂ at a fold
 W_CUT_MIN = 1e-7
 SIGN_X = np.linspace(1.0, -1.0, 65)  # where F' is checked on a panel it may vanish on
 SCAN_X = np.linspace(1.0, -1.0, 257)  # where F is sampled on the way to V̂_c
-#: the Bernstein-ellipse parameter aimed at: last coefficients ~ 0.05 TAIL_TOL
-_RHO_AIM = (0.05 * TAIL_TOL) ** (-1.0 / (M - 3))
-_A_AIM = 0.5 * (_RHO_AIM + 1.0 / _RHO_AIM)
+#: the last coefficients a width is chosen for (relative): well inside TAIL_TOL
+_LN_AIM = math.log(0.3 * TAIL_TOL)
 
 #: status codes of the kernels
 OK, FULL, NONFINITE, NOT_SMOOTH, T_DECREASED, NO_LOWER_BRANCH, DEGENERATE = range(7)
@@ -93,32 +92,45 @@ def _series_into(vals, vinv, coef):
         scale = max(scale, abs(acc))
         if i >= n - 3:
             tail = max(tail, abs(acc))
-    # ρ from the last coefficient well above rounding: |c_k| ≈ scale ρ^{-k}
-    rho = 1e300
+    # decay |c_k| ≈ A ρ^{-k} from the last coefficient well above rounding, K, and
+    # the envelope four before it; returned as the ρ this width would need for the
+    # last coefficients to be at the aim, over the ρ it has (a width factor)
     for k in range(n - 1, 0, -1):
         if abs(coef[k]) > 1e-13 * scale:
-            rho = (scale / abs(coef[k])) ** (1.0 / k)
-            break
-    return True, tail, scale, rho
+            if k < 5:
+                rho = (scale / abs(coef[k])) ** (1.0 / k)
+                ln_a = 0.0
+            else:
+                env = max(abs(coef[k - 4]), abs(coef[k - 5]))
+                rho = max(env / abs(coef[k]), 1.0 + 1e-9) ** 0.25
+                ln_a = math.log(abs(coef[k]) / scale) + k * math.log(rho)
+            need = math.exp((ln_a - _LN_AIM) / (n - 3))
+            return True, tail, scale, _width_factor(rho, need)
+    return True, tail, scale, 1e300
 
 
 @jit(nogil=True)
-def _width_factor(rho, lo, hi):
-    """Factor (in [lo, hi]) by which to scale a panel of ellipse parameter ρ so that
-    its last coefficients land near 0.05 TAIL_TOL (ρ ≈ a + √(a² - 1), a ∝ 1/width)."""
+def _width_factor(rho, need):
+    """Factor by which to scale a panel whose series decays like ρ^{-k} so that it
+    decays like need^{-k} (Bernstein ellipse: ρ = a + √(a² - 1), a ∝ 1/width)."""
     if rho > 1e6:
-        return hi
-    a = 0.5 * (rho + 1.0 / rho)
-    return min(max(a / _A_AIM, lo), hi)
+        return 1e300
+    return (rho + 1.0 / rho) / (need + 1.0 / need)
+
+
+@jit(nogil=True)
+def _clamp(x, lo, hi):
+    return min(max(x, lo), hi)
 
 
 @register_jitable
 def _fit_panel(law, hi, h, lo_exact, xn, vinv, v, vals, coef):
     """Chebyshev series of g on [hi - h, hi] into coef, narrowing h until it resolves g.
 
-    Returns (status, lo, h, ρ). With a finite *lo_exact* (a panel cut at a
-    fold) the first try is exactly [lo_exact, hi] (h = hi - lo_exact), and a
-    panel of width H_MIN or less is accepted, since a cut may be narrower.
+    Returns (status, lo, h, the factor by which the next width may grow).
+    With a finite *lo_exact* (a panel cut at a fold) the first try is
+    exactly [lo_exact, hi] (h = hi - lo_exact), and a panel of width H_MIN or
+    less is accepted, since a cut may be narrower.
     """
     exact = lo_exact == lo_exact
     while True:
@@ -130,17 +142,17 @@ def _fit_panel(law, hi, h, lo_exact, xn, vinv, v, vals, coef):
         law_fill(law, v, vals)
         for j in range(xn.shape[0]):
             vals[j] = vals[j] / v[j]
-        finite, tail, scale, rho = _series_into(vals, vinv, coef)
+        finite, tail, scale, grow = _series_into(vals, vinv, coef)
         if not finite:
-            return NONFINITE, lo, h, rho
+            return NONFINITE, lo, h, grow
         if h <= H_MIN:
-            return (OK if exact else NOT_SMOOTH), lo, h, rho
+            return (OK if exact else NOT_SMOOTH), lo, h, grow
         # on narrow panels the tail is rounding noise of F (up to ~1e-12 where the
         # closed form cancels), not missing resolution: accept it there
         tol = TAIL_TOL if h > H_NOISE else TAIL_TOL_NOISE
         if tail <= tol * scale:
-            return OK, lo, h, rho
-        h *= _width_factor(rho, 0.2, 0.7)
+            return OK, lo, h, grow
+        h *= _clamp(grow, 0.2, 0.7)
         if h < H_MIN:
             h = H_MIN
 
@@ -278,14 +290,14 @@ def _slow_branch(law, w_b, sigma_b, consts, v, vals, coef):
     floor = sigma_b * (1.0 - 1e-13)  # a crossing must clear F's rounding at the fold
     hi, h = w_b, H_START
     while hi > U_FLOOR:
-        st, lo, h_used, rho = _fit_panel(law, hi, h, math.nan, xn, vinv, v, vals, coef)
+        st, lo, h_used, grow = _fit_panel(law, hi, h, math.nan, xn, vinv, v, vals, coef)
         if st != OK:
             return st, hi
         half, mid = 0.5 * h_used, 0.5 * (hi + lo)
         k = _first_below(coef, mid, half, floor, scan_x)
         if k < 0:
             hi = lo
-            h = min(h_used * _width_factor(rho, 0.5, 2.0), H_MAX)
+            h = min(h_used * _clamp(grow, 0.5, 2.0), H_MAX)
             continue
         xa, xb = (scan_x[k - 1], scan_x[k]) if k > 0 else (1.0, 1.0)
         if _root_fn(coef, mid, half, sigma_b, xa) <= 0:
@@ -301,9 +313,9 @@ def _add_panel(law, hi, h, lo_exact, t_hi, branch, n, bufs, consts, v, vals):
     """Fit and analyse panel n below hi and store it; returns (status, lo, h, ρ, t(lo), j)."""
     hi_a, lo_a, coef_a, dcoef_a, icoef_a, thi_a, tlo_a, br_a = bufs
     xn, vinv, sign_x, _ = consts
-    st, lo, h_used, rho = _fit_panel(law, hi, h, lo_exact, xn, vinv, v, vals, coef_a[n])
+    st, lo, h_used, grow = _fit_panel(law, hi, h, lo_exact, xn, vinv, v, vals, coef_a[n])
     if st != OK:
-        return st, lo, h_used, rho, t_hi, -1
+        return st, lo, h_used, grow, t_hi, -1
     half = 0.5 * (hi - lo) if lo_exact == lo_exact else 0.5 * h_used
     dt, j = _analyse(coef_a[n], half, sign_x, dcoef_a[n], icoef_a[n])
     hi_a[n] = hi
@@ -311,7 +323,7 @@ def _add_panel(law, hi, h, lo_exact, t_hi, branch, n, bufs, consts, v, vals):
     thi_a[n] = t_hi
     tlo_a[n] = t_hi + dt
     br_a[n] = branch
-    return OK, lo, h_used, rho, t_hi + dt, j
+    return OK, lo, h_used, grow, t_hi + dt, j
 
 
 @register_jitable
@@ -345,7 +357,7 @@ def path_kernel(law, w0, t_end, stop_at_fold, bufs, consts, jumps):
     while True:
         if n >= bufs[0].shape[0]:
             return FULL, n, nj, EV_NONE, 0.0, hi, 0.0
-        st, lo, h_used, rho, t_lo, j = _add_panel(law, hi, h, math.nan, t_hi, branch, n, bufs,
+        st, lo, h_used, grow, t_lo, j = _add_panel(law, hi, h, math.nan, t_hi, branch, n, bufs,
                                                   consts, v, vals)
         if st != OK:
             return st, n, nj, EV_NONE, 0.0, hi, 0.0
@@ -384,7 +396,7 @@ def path_kernel(law, w0, t_end, stop_at_fold, bufs, consts, jumps):
         if not (t_lo >= t_hi and math.isfinite(t_lo)):
             return T_DECREASED, n, nj, EV_NONE, 0.0, hi, 0.0
         hi, t_hi = lo, t_lo
-        h = min(h_used * _width_factor(rho, 0.5, 2.0), H_MAX)
+        h = min(h_used * _clamp(grow, 0.5, 2.0), H_MAX)
         if t_hi > t_end or hi <= U_FLOOR:
             return OK, n, nj, EV_NONE, 0.0, hi, 0.0
 
