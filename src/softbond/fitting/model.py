@@ -20,7 +20,7 @@ from numpy.typing import NDArray
 from ..errors import ParameterError, SoftbondError
 from ..params import StrongBondParams
 from ..physical import complete_scales
-from ..relaxation import RelaxationEnded, relaxation_stress
+from ..relaxation import RelaxationEnded, relaxation_stresses
 from ..steady import steady_stress
 
 DIMENSIONLESS = StrongBondParams.field_names()
@@ -64,19 +64,18 @@ def _scales(v: Mapping[str, float], need_time: bool) -> tuple[float, float, floa
     return s, V, t, K
 
 
+#: fit's engine names; since 0.2 both are the relaxation front's one engine (the
+#: exact Chebyshev panels of softbond.relax), "fast" once named the fixed-grid one
 ENGINES = ("fast", "exact")
-#: fit's engine names -> the relaxation front's (softbond.relaxation.ENGINES)
-_FRONT_ENGINE = {"fast": "grid", "exact": "exact"}
 
 
-def _relaxation_stress_hat(V0_hat: float, p: StrongBondParams, t_hat: NDArray[np.float64],
-                           engine: str = "fast", F: NDArray[np.float64] | None = None
-                           ) -> NDArray[np.float64]:
-    """σ̂c at *t_hat* through the relaxation front (*F*: σ̂0 on its velocity
-    grid, fast engine only); raises _Rejected if the relaxation ends before
-    the last time."""
+def _relaxation_stress_hat(V0_hats: list[float], p: StrongBondParams,
+                           t_hats: list[NDArray[np.float64]]) -> list[NDArray[np.float64]]:
+    """σ̂c at each *t_hats[i]* after a stop from *V0_hats[i]*, through the relaxation
+    front (one path shared where it can be); raises _Rejected if a relaxation
+    ends before its last time."""
     try:
-        return relaxation_stress(V0_hat, p, t_hat, engine=_FRONT_ENGINE[engine], F=F)
+        return relaxation_stresses(V0_hats, p, t_hats)
     except RelaxationEnded as exc:
         raise _Rejected(str(exc)) from None
 
@@ -100,9 +99,8 @@ def model_stress(kind: str, x: Any, values: Mapping[str, float], V0: float | Non
     V0 : float, optional
         Pull velocity, m/s (relaxation only).
     engine : {"fast", "exact"}
-        Relaxation solver: ``"fast"``, the fixed-grid quadrature of
-        :mod:`softbond.relaxation.grid` (about 0.5 ms a curve, within ~1e-7 of the
-        exact one), or ``"exact"``, :func:`softbond.relax` (about 3 ms).
+        Accepted for compatibility: both are the engine of :func:`softbond.relax`
+        (about 0.1 ms a curve; "fast" once named a fixed-grid approximation).
 
     Returns
     -------
@@ -118,7 +116,10 @@ def model_stress(kind: str, x: Any, values: Mapping[str, float], V0: float | Non
         if V0 is None:
             raise ParameterError("relaxation model needs V0 (pull velocity before the stop, m/s)")
         try:
-            return s * _relaxation_stress_hat(V0 / V, p, x / t, engine)
+            if engine not in ENGINES:
+                raise ParameterError(f"engine must be one of {', '.join(ENGINES)}; got "
+                                     f"{engine!r}")
+            return s * _relaxation_stress_hat([V0 / V], p, [x / t])[0]
         except _Rejected as exc:
             raise SoftbondError(str(exc)) from None
     raise ParameterError(f"kind must be 'relaxation' or 'steady'; got {kind!r}")

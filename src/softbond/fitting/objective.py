@@ -19,7 +19,6 @@ from numpy.typing import NDArray
 from ..data import RelaxationData, SteadyData
 from ..errors import DataFileError, ParameterError, SoftbondError, SoftbondWarning
 from ..params import StrongBondParams
-from ..relaxation import velocity_grid
 from ..steady import steady_stress
 from .model import DIMENSIONLESS, _Rejected, _relaxation_stress_hat, _scales
 from .parameters import Parameters, _Space
@@ -133,23 +132,23 @@ class _Objective:
     def model(self, v: Mapping[str, float]) -> NDArray[np.float64]:
         p = StrongBondParams(**{n: v[n] for n in DIMENSIONLESS})
         s, V, t, _ = _scales(v, self.need_time)
-        # one call of the friction law for every curve (its fixed cost dominates):
-        # the steady data's velocities and, for the fast engine, each relaxation's grid
-        grid = self.engine == "fast"
-        parts = [d.x / V if d.kind == "steady"
-                 else velocity_grid(d.V0 / V) if grid else np.empty(0)
-                 for d in self.datasets]
-        every = np.concatenate(parts)
-        F = np.asarray(steady_stress(every, p), dtype=np.float64) if every.size else every
+        # one call of the friction law for all steady data, one relaxation path
+        # shared by the stops where it can be
+        steady = [d for d in self.datasets if d.kind == "steady"]
+        relax = [d for d in self.datasets if d.kind != "steady"]
+        if steady:
+            F = np.asarray(steady_stress(np.concatenate([d.x / V for d in steady]), p),
+                           dtype=np.float64)
+        if relax:
+            curves = iter(_relaxation_stress_hat([d.V0 / V for d in relax], p,
+                                                 [d.x / t for d in relax]))
         out, off = [], 0
-        for d, part in zip(self.datasets, parts, strict=True):
-            f = F[off:off + part.size]
-            off += part.size
+        for d in self.datasets:
             if d.kind == "steady":
-                out.append(s * f)
+                out.append(s * F[off:off + d.n])
+                off += d.n
             else:
-                out.append(s * _relaxation_stress_hat(d.V0 / V, p, d.x / t, self.engine,
-                                                      f if grid else None))
+                out.append(s * next(curves))
         return np.concatenate(out)
 
     def __call__(self, th: NDArray[np.float64]) -> NDArray[np.float64]:

@@ -38,21 +38,27 @@ Late times: F ≈ c V̂, so σ̂c ≈ C e^{-t̂/c} with c = lim F/V̂
 continued by that exponential (exact once V̂ is below ~1e-250, where F is
 linear to rounding).
 
-Where things are: :mod:`.front` (:func:`relax`, :func:`relaxation_stress`:
-the one front, over two engines), :mod:`.events` (the event vocabulary
-:data:`EVENTS`, :class:`FoldJump`, :class:`RelaxationEnded`), :mod:`.result`
-(:class:`RelaxationResult`), :mod:`.laws` (:class:`FrictionLaw`,
-:class:`BondFrictionLaw`), :mod:`.exact` (the Chebyshev panels, folds and
-jumps), :mod:`.grid` (the fixed-grid engine fitting uses) and
-:mod:`._chebyshev` (the compiled Chebyshev routines the exact engine's
+Where things are: :mod:`.front` (:func:`relax`, :func:`relaxation_stress`,
+:func:`relaxation_stresses`: the one front), :mod:`.events` (the event
+vocabulary :data:`EVENTS`, :class:`FoldJump`, :class:`RelaxationEnded`),
+:mod:`.result` (:class:`RelaxationResult`), :mod:`.laws` (:class:`FrictionLaw`,
+:class:`BondFrictionLaw`), :mod:`._path` (the panels, folds and jumps, built
+in one compiled pass), :mod:`.exact` (the path as an object, its inversion
+and tail) and :mod:`._chebyshev` (the compiled Chebyshev routines the
 kernels need).
 """
 
 from __future__ import annotations
 
 from .events import AT_FOLD, EVENTS, FoldJump, RelaxationEnded
-from .front import ENGINES, MAX_POINTS, relax, relaxation_stress
-from .grid import velocity_grid
+from .front import (
+    ENGINES,
+    MAX_POINTS,
+    relax,
+    relaxation_stress,
+    relaxation_stresses,
+    velocity_grid,
+)
 from .laws import BondFrictionLaw, FrictionLaw
 from .result import RelaxationResult
 
@@ -68,5 +74,6 @@ __all__ = [
     "RelaxationResult",
     "relax",
     "relaxation_stress",
+    "relaxation_stresses",
     "velocity_grid",
 ]

@@ -89,14 +89,15 @@ _CONSTS = (_pk.XN, _pk.VINV, _pk.SIGN_X, _pk.SCAN_X)
 
 
 def _buffers(cap: int):
-    """Panel arrays for :func:`softbond.relaxation._path.path_kernel`: room for *cap* panels."""
+    """Panel arrays for :func:`softbond.relaxation._path.path_kernel`: room for *cap*
+    panels, as views of one block (every entry a panel uses is written)."""
     m = _pk.M
-    flat = np.zeros(cap * (3 * m + 5))
-    hi, lo, t_hi, t_lo = (flat[i * cap:(i + 1) * cap] for i in range(4))
-    coef = flat[4 * cap:(4 + m) * cap].reshape(cap, m)
-    dcoef = flat[(4 + m) * cap:(4 + 2 * m) * cap].reshape(cap, m)
-    icoef = flat[(4 + 2 * m) * cap:(5 + 3 * m) * cap].reshape(cap, m + 1)
-    return hi, lo, coef, dcoef, icoef, t_hi, t_lo, np.zeros(cap, dtype=np.int64)
+    flat = np.empty(cap * (3 * m + 5))
+    rows = flat[:4 * cap].reshape(4, cap)
+    coef = flat[4 * cap:(4 + 2 * m) * cap].reshape(2, cap, m)
+    icoef = flat[(4 + 2 * m) * cap:].reshape(cap, m + 1)
+    return (rows[0], rows[1], coef[0], coef[1], icoef, rows[2], rows[3],
+            np.empty(cap, dtype=np.int64))
 
 
 def _build_path(law: FrictionLaw, w0: float, t_end: float, at_fold: str = "jump"):
@@ -110,7 +111,7 @@ def _build_path(law: FrictionLaw, w0: float, t_end: float, at_fold: str = "jump"
     args = law._kernel_args()
     kernel = _pk.path_kernel_compiled if args is not None else _pk.path_kernel
     lawarg = args if args is not None else law
-    cap, jcap = 96, 8
+    cap, jcap = 64, 8
     while True:
         bufs = _buffers(cap)
         jumps = np.zeros((jcap, 4))
@@ -149,47 +150,59 @@ def _panel_series_t(coef, dcoef, icoef, half, t_hi, tser, d1, d2):
 
 
 @jit(nogil=True)
-def _solve_x(t, x, xa, xb, tser, d1, d2, coef, half, basis):
-    """x in [xa, xb] with t̂(x) = t from the start x: safeguarded Halley steps (one
-    Chebyshev basis per step for t̂, its two derivatives and g). Returns (x, g(x),
-    dt̂/dx, d²t̂/dx² there)."""
+def _series_at(tser, d1, d2, coef, basis):
+    """(t̂, dt̂/dx, d²t̂/dx², g) from the Chebyshev basis at one x: four dot
+    products, each in two partial sums (half the chain of dependent adds)."""
     m = coef.shape[0]
+    a0 = a1 = b0 = b1 = c0 = c1 = e0 = e1 = 0.0
+    for j in range(0, m - 1, 2):
+        a0 += tser[j] * basis[j]
+        a1 += tser[j + 1] * basis[j + 1]
+        b0 += d1[j] * basis[j]
+        b1 += d1[j + 1] * basis[j + 1]
+        c0 += d2[j] * basis[j]
+        c1 += d2[j + 1] * basis[j + 1]
+        e0 += coef[j] * basis[j]
+        e1 += coef[j + 1] * basis[j + 1]
+    for j in range(m - m % 2, m):
+        a0 += tser[j] * basis[j]
+        b0 += d1[j] * basis[j]
+        c0 += d2[j] * basis[j]
+        e0 += coef[j] * basis[j]
+    return a0 + a1 + tser[m] * basis[m], b0 + b1, c0 + c1, e0 + e1
+
+
+@jit(nogil=True)
+def _solve_x(t, x, xa, xb, tser, d1, d2, coef, half, basis):
+    """x in [xa, xb] with t̂(x) = t from the start x: safeguarded third-order
+    steps δx = s - (t̂''/2t̂') s², s = -(t̂ - t)/t̂' (the inverse function's
+    Taylor series; one Chebyshev basis per step for t̂, its two derivatives and
+    g). Returns (x, g(x), 1/t̂'(x), t̂''(x))."""
     for _ in range(100):
         cheb_basis(x, basis)
-        tv = 0.0
-        t1 = 0.0
-        t2 = 0.0
-        gx = 0.0
-        for j in range(m):
-            tv += tser[j] * basis[j]
-            t1 += d1[j] * basis[j]
-            t2 += d2[j] * basis[j]
-            gx += coef[j] * basis[j]
-        tv += tser[m] * basis[m]
+        tv, t1, t2, gx = _series_at(tser, d1, d2, coef, basis)
         r = tv - t
+        inv = 1.0 / t1 if t1 < 0 else 0.0
         if r == 0.0:
-            return x, gx, t1, t2
+            return x, gx, inv, t2
         if r > 0:  # t̂ decreases in x: the root is above x
             xa = x
         else:
             xb = x
-        step = 2.0  # outside any bracket: bisect
-        if t1 < 0:
-            step = -r / t1
-            den = 1.0 - 0.5 * step * t2 / t1
-            if den > 0.5:
-                step /= den
+        s = -r * inv
+        q = 0.5 * t2 * inv
+        step = s - q * s * s if t1 < 0 else 2.0  # 2.0: outside any bracket, bisect
         x_new = x + step
         if not (xa <= x_new <= xb):
             x_new = 0.5 * (xa + xb)
             if abs(x_new - x) <= 1e-15:
-                return x_new, gx - (x_new - x) * (t1 + half * gx), t1, t2
-        elif abs(step) <= 1e-7 and abs(step * t2) <= 1e-7 * abs(t1):
-            # Halley converges cubically: the error after this step is ~1e-21;
-            # g there to first order (dg/dx = -dt̂/dx - half·g)
-            return x_new, gx - step * (t1 + half * gx), t1, t2
+                return x_new, gx - (x_new - x) * (t1 + half * gx), inv, t2
+        elif abs(step) <= 1e-7 and abs(step * q) <= 1e-7:
+            # third order: the error after this step is ~1e-21; g there to
+            # first order (dg/dx = -dt̂/dx - half·g)
+            return x_new, gx - step * (t1 + half * gx), inv, t2
         x = x_new
-    return x, gx, t1, t2
+    return x, gx, inv, t2
 
 
 @jit(nogil=True)
@@ -202,7 +215,7 @@ def _invert_kernel(hi, lo, coef, dcoef, icoef, t_hi, t_lo, c, targets):
     g_end = clenshaw(coef[m - 1], -1.0)
     tser, d1, d2 = np.empty(w + 1), np.empty(w), np.empty(w)
     basis = np.empty(w + 1)
-    k_cur, t_prev, x_prev, t1p, t2p = -1, 0.0, 0.0, 0.0, 0.0
+    k_cur, t_prev, x_prev, inv1, t2p = -1, 0.0, 0.0, 0.0, 0.0
     for i in range(n):
         t = targets[i]
         if t >= t_lo[m - 1]:  # F = c V below the last panel: V = V_end e^{-(t - t_end)/c}
@@ -227,14 +240,14 @@ def _invert_kernel(hi, lo, coef, dcoef, icoef, t_hi, t_lo, c, targets):
             _panel_series_t(coef[k], dcoef[k], icoef[k], half, t_hi[k], tser, d1, d2)
             k_cur = k
             x = 1.0 - 2.0 * (t - t_hi[k]) / span if span > 0 else 1.0
-        elif t1p < 0:  # from the previous root: x(t) to second order in t - t_prev
-            dt = t - t_prev
-            x = x_prev + dt / t1p - 0.5 * dt * dt * t2p / (t1p * t1p * t1p)
+        elif inv1 < 0:  # from the previous root: x(t) to second order in t - t_prev
+            s = (t - t_prev) * inv1
+            x = x_prev + s - 0.5 * t2p * inv1 * s * s
         else:
             x = 1.0 - 2.0 * (t - t_hi[k]) / span if span > 0 else 1.0
         if not -1.0 <= x <= 1.0:
             x = 1.0 if x > 0 else -1.0
-        x, gx, t1p, t2p = _solve_x(t, x, -1.0, 1.0, tser, d1, d2, coef[k], half, basis)
+        x, gx, inv1, t2p = _solve_x(t, x, -1.0, 1.0, tser, d1, d2, coef[k], half, basis)
         t_prev, x_prev = t, x
         vi = math.exp(0.5 * (hi[k] + lo[k]) + half * x)
         v[i] = vi

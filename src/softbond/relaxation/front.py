@@ -1,10 +1,11 @@
 """The one relaxation front: :func:`relax` (a full result) and
-:func:`relaxation_stress` (the stress at given times, for fitting), over the
-exact engine (:mod:`.exact`) and the grid engine (:mod:`.grid`)."""
+:func:`relaxation_stress` / :func:`relaxation_stresses` (the stress at given
+times, for fitting), over the one engine (:mod:`.exact`, :mod:`._path`)."""
 
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -12,14 +13,14 @@ from numpy.typing import ArrayLike, NDArray
 from .._checks import as_int, as_real, as_real_array
 from ..errors import ParameterError, SolverError
 from ..params import StrongBondParams
-from ..steady import steady_stress
-from . import grid as _grid
+from ._path import t_at
 from .events import COMPLETED, IMPASSE, RUNAWAY, RelaxationEnded, check_at_fold
 from .exact import _build_path, _invert, _slope_of_x, _t_of_x
 from .laws import FrictionLaw, as_law
 from .result import RelaxationResult
 
-#: the engines of :func:`relaxation_stress`: adaptive Chebyshev panels, or one fixed grid
+#: the engine names :func:`relaxation_stress` accepts: the adaptive Chebyshev panels
+#: ("grid", the fixed-grid engine fitting used while relax was slow, is deprecated)
 ENGINES = ("exact", "grid")
 
 MAX_POINTS = 10_000_000
@@ -168,31 +169,30 @@ def _build(ctx, grid, event, ev_t, ev_v, msg) -> RelaxationResult:
     )
 
 
-
-def relaxation_stress(V0_hat: float, params: StrongBondParams, t_hat: ArrayLike, *,
-                      engine: str = "grid", at_fold: str = "jump",
+def relaxation_stress(V0_hat: float, params: StrongBondParams | FrictionLaw, t_hat: ArrayLike,
+                      *, engine: str | None = None, at_fold: str = "jump",
                       F: NDArray[np.float64] | None = None) -> NDArray[np.float64]:
-    """σ̂c at times *t_hat* after a stop from *V0_hat* (Eqs 43-45), by either engine.
+    """σ̂c at times *t_hat* after a stop from *V0_hat* (Eqs 43-45), as a fit needs it.
+
+    The same engine as :func:`relax` (its adaptive Chebyshev panels, built in
+    compiled code, and the inversion at *t_hat*), without the result object
+    and its output grid: about 0.1 ms a curve.
 
     Parameters
     ----------
     V0_hat : float
         Pull velocity before the stop, V0/V*, dimensionless, > 0.
-    params : StrongBondParams
-        Model parameters.
+    params : StrongBondParams or FrictionLaw
+        Model parameters (or a steady friction law).
     t_hat : array_like
         Times since the stop, t/t*, dimensionless, >= 0 and increasing.
-    engine : {"grid", "exact"}
-        ``"grid"`` (default): one fixed 768-point Hermite grid in ln V̂
-        (:mod:`softbond.relaxation.grid`; about 0.5 ms a curve, within ~1e-7
-        of the exact one, and smooth in the parameters, as a fit needs);
-        ``"exact"``: :func:`relax`'s adaptive Chebyshev panels.
+    engine : {"exact"}, optional
+        Deprecated: ``"exact"`` is the only engine; ``"grid"`` (the fixed-grid
+        engine fitting used while :func:`relax` was slow) warns and runs it.
     at_fold : {"jump", "stop"}
         At a fold: jump to the slow branch (default) or end in an impasse.
     F : ndarray, optional
-        Grid engine only: σ̂0 already evaluated on
-        :func:`velocity_grid` (V0_hat), so that several curves share one
-        call of the friction law.
+        Deprecated and ignored (σ̂0 on the grid engine's velocities).
 
     Returns
     -------
@@ -206,15 +206,119 @@ def relaxation_stress(V0_hat: float, params: StrongBondParams, t_hat: ArrayLike,
         last time.
     """
     check_at_fold(at_fold)
-    t = np.asarray(t_hat, dtype=np.float64)
-    if engine == "grid":
-        if F is None:
-            F = np.asarray(steady_stress(_grid.velocity_grid(V0_hat), params), dtype=np.float64)
-        return _grid.relaxation_from_grid(V0_hat, params, t, F, at_fold=at_fold)
-    if engine != "exact":
+    _check_engine(engine, F)
+    return _exact_stress(as_law(params), V0_hat, np.asarray(t_hat, dtype=np.float64), at_fold)
+
+
+def relaxation_stresses(V0_hats, params: StrongBondParams | FrictionLaw, t_hats, *,
+                        at_fold: str = "jump") -> list[NDArray[np.float64]]:
+    """:func:`relaxation_stress` for several stops with the same law, one path shared.
+
+    The relaxation from a lower V̂0' is the one from the highest V̂0 shifted
+    by the time t̂(V̂0') that one takes to reach V̂0' (Eq 45 is autonomous),
+    so where the highest one's path passes V̂0' with no fold or event on the
+    way and covers t̂(V̂0') + the last time asked, its panels serve all
+    (within rounding of relaxing each separately); otherwise each is solved
+    on its own.
+
+    Parameters
+    ----------
+    V0_hats : sequence of float
+        Pull velocities before the stops, V0/V*, dimensionless, > 0.
+    params : StrongBondParams or FrictionLaw
+        Model parameters (or a steady friction law).
+    t_hats : sequence of array_like
+        Times since each stop, t/t*, dimensionless, >= 0 and increasing.
+    at_fold : {"jump", "stop"}
+        At a fold: jump to the slow branch (default) or end in an impasse.
+
+    Returns
+    -------
+    list of ndarray
+        σ̂c(t̂) of each stop, dimensionless.
+    """
+    check_at_fold(at_fold)
+    law = as_law(params)
+    v0s = [as_real(v, "V0_hat", "pulling velocity / V*", positive=True, finite=True)
+           for v in V0_hats]
+    ts = [np.asarray(t, dtype=np.float64) for t in t_hats]
+    if len(v0s) != len(ts):
+        raise ParameterError(f"V0_hats and t_hats must have the same length; got {len(v0s)} "
+                             f"and {len(ts)}")
+    out: list[NDArray[np.float64] | None] = [None] * len(v0s)
+    if not v0s:
+        return []
+    c = _decay_constant(law)
+    top = int(np.argmax(v0s))
+    ends = [float(t[-1]) if t.size and t[-1] > 0 else max(50.0, 10.0 * c) for t in ts]
+    path, event, _, jumps = _build_path(law, math.log(v0s[top]), max(ends), at_fold)
+    for i in range(len(v0s)):
+        off = 0.0 if i == top else None
+        if event is None and not jumps and off is None:
+            off = _time_at(path, math.log(v0s[i]))
+            if off is not None and off + ends[i] > path.t_lo[-1]:
+                off = None
+        if off is None or event is not None:
+            out[i] = _exact_stress(law, v0s[i], ts[i], at_fold)
+            continue
+        _, s = _invert(path, c, np.ascontiguousarray(ts[i].ravel() + off))
+        if not np.all(np.isfinite(s)):
+            raise SolverError("non-finite stress on the relaxation path")
+        out[i] = s.reshape(ts[i].shape)
+    return out
+
+
+def _time_at(path, w: float) -> float | None:
+    """t̂ where a path without jumps passes w = ln V̂, or None if it does not."""
+    k = int(np.searchsorted(-path.lo, -w))  # the first panel with lo <= w
+    if k >= len(path.hi) or w > path.hi[k]:
+        return None
+    half = 0.5 * (path.hi[k] - path.lo[k])
+    x = min(max((w - 0.5 * (path.hi[k] + path.lo[k])) / half, -1.0), 1.0) if half else 1.0
+    return float(t_at(path.coef[k], path.icoef[k], half, path.t_hi[k], x))
+
+
+def _check_engine(engine: str | None, F) -> None:
+    if engine is not None and engine not in ENGINES:
         raise ParameterError(f"engine must be one of {', '.join(ENGINES)}; got {engine!r}")
-    t_end = float(t[-1]) if t.size else 0.0
-    r = relax(V0_hat, params, t_end=t_end if t_end > 0 else None, at_fold=at_fold)
-    if r.event != COMPLETED:
-        raise RelaxationEnded(r.event, r.event_t_hat, V0_hat)
-    return np.asarray(r.sigma_at(t), dtype=np.float64)
+    if engine == "grid" or F is not None:
+        warnings.warn("relaxation_stress(engine='grid', F=...) is deprecated: the grid engine "
+                      "is gone, relax's exact engine is as fast (drop engine= and F=)",
+                      DeprecationWarning, stacklevel=3)
+
+
+def _decay_constant(law: FrictionLaw) -> float:
+    c = float(law.zero_velocity_slope())
+    if not (c > 0 and math.isfinite(c)):
+        raise SolverError(f"the friction law's zero-velocity slope c = {c!r} is not finite "
+                          "and positive; the relaxation has no exponential tail")
+    return c
+
+
+def _exact_stress(law: FrictionLaw, V0_hat: float, t: NDArray[np.float64], at_fold: str
+                  ) -> NDArray[np.float64]:
+    """σ̂c at t by the exact engine, as :func:`relax` then ``sigma_at(t)`` would give
+    it, without the result and its output grid (a fit calls this per trial)."""
+    v0 = as_real(V0_hat, "V0_hat", "pulling velocity / V*", positive=True, finite=True)
+    c = _decay_constant(law)
+    t_end = float(t[-1]) if t.size and t[-1] > 0 else max(50.0, 10.0 * c)
+    path, event, x_ev, _ = _build_path(law, math.log(v0), t_end, at_fold)
+    if event == RUNAWAY:
+        raise RelaxationEnded(RUNAWAY, 0.0, V0_hat)
+    if event == IMPASSE:
+        ev_t = float(_t_of_x(path, np.array([len(path.hi) - 1]), np.array([x_ev]))[0])
+        if ev_t <= t_end:
+            raise RelaxationEnded(IMPASSE, ev_t, V0_hat)
+    _, s = _invert(path, c, np.ascontiguousarray(t.ravel(), dtype=np.float64))
+    if not np.all(np.isfinite(s)):
+        raise SolverError("non-finite stress on the relaxation path")
+    return s.reshape(t.shape)
+
+
+def velocity_grid(V0_hat: float) -> NDArray[np.float64]:
+    """Deprecated (the grid engine is gone): the 768 creep velocities, geometric
+    from V̂0 down to 1e-9 (or V̂0 e^-4 if lower), at which it needed σ̂0."""
+    warnings.warn("softbond.relaxation.velocity_grid is deprecated: the grid engine it served "
+                  "is gone", DeprecationWarning, stacklevel=2)
+    w0 = math.log(V0_hat)
+    return np.exp(np.linspace(w0, min(math.log(1e-9), w0 - 4.0), 768))
