@@ -341,8 +341,9 @@ def _cut_at_fold(law, hi, w_b, t_hi, branch, n, bufs, consts, v, vals):
     return OK, n
 
 
-def path_kernel(law, w0, t_end, stop_at_fold, bufs, consts, jumps):
-    """Panels from w0 down until t̂ > t_end, jumping at every fold unless *stop_at_fold*.
+def path_kernel(law, w0, t0, h0, t_end, stop_at_fold, bufs, consts, jumps):
+    """Panels from w0 (at t̂ = t0, first width h0) down until t̂ > t_end, jumping at
+    every fold unless *stop_at_fold*.
 
     Fills the panel arrays *bufs* (hi, lo, coef, dcoef, icoef, t_hi, t_lo,
     branch) and *jumps* (rows t̂_b, σ̂_b, V̂_b, V̂_c). Returns (status, panels,
@@ -353,7 +354,7 @@ def path_kernel(law, w0, t_end, stop_at_fold, bufs, consts, jumps):
     vals = np.empty(M)
     scratch = np.empty(M)
     n, nj, branch = 0, 0, 0
-    hi, t_hi, h = w0, 0.0, H_START
+    hi, t_hi, h = w0, t0, h0
     while True:
         if n >= bufs[0].shape[0]:
             return FULL, n, nj, EV_NONE, 0.0, hi, 0.0

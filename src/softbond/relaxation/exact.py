@@ -100,8 +100,10 @@ def _buffers(cap: int):
             np.empty(cap, dtype=np.int64))
 
 
-def _build_path(law: FrictionLaw, w0: float, t_end: float, at_fold: str = "jump"):
-    """Panels from w0 down until t̂ > t_end, jumping at every fold (at_fold="jump").
+def _build_path(law: FrictionLaw, w0: float, t_end: float, at_fold: str = "jump",
+                t0: float = 0.0, h0: float = _pk.H_START):
+    """Panels from w0 (at t̂ = t0; first width h0) down until t̂ > t_end, jumping at
+    every fold (at_fold="jump").
 
     Returns (path, event, x_event, jumps): event is None, "runaway" (F' <= 0
     at V̂0) or "impasse" (a fold with at_fold="stop"; x on the last panel
@@ -115,8 +117,9 @@ def _build_path(law: FrictionLaw, w0: float, t_end: float, at_fold: str = "jump"
     while True:
         bufs = _buffers(cap)
         jumps = np.zeros((jcap, 4))
-        st, n, nj, ev, x_ev, w_at, s_at = kernel(lawarg, float(w0), float(t_end),
-                                                at_fold == "stop", bufs, _CONSTS, jumps)
+        st, n, nj, ev, x_ev, w_at, s_at = kernel(lawarg, float(w0), float(t0), float(h0),
+                                                float(t_end), at_fold == "stop", bufs,
+                                                _CONSTS, jumps)
         if st != _pk.FULL:
             break
         cap, jcap = 4 * cap, 4 * jcap
@@ -127,6 +130,17 @@ def _build_path(law: FrictionLaw, w0: float, t_end: float, at_fold: str = "jump"
     event = {_pk.EV_NONE: None, _pk.EV_RUNAWAY: RUNAWAY, _pk.EV_IMPASSE: IMPASSE}[ev]
     return path, event, (x_ev if event else None), [FoldJump(*map(float, j))
                                                      for j in jumps[:nj]]
+
+
+def _extend(p: _Path, law: FrictionLaw, t_end: float) -> _Path | None:
+    """Path *p* (no jumps) continued from its last panel down until t̂ > t_end, or
+    None if the continuation meets a fold or an event (then relax from scratch)."""
+    h0 = min(2.0 * float(p.hi[-1] - p.lo[-1]), _pk.H_MAX)
+    q, event, _, jumps = _build_path(law, float(p.lo[-1]), t_end, "jump", float(p.t_lo[-1]), h0)
+    if event is not None or jumps:
+        return None
+    return _Path(*(np.concatenate([getattr(p, f), getattr(q, f)])
+                   for f in ("hi", "lo", "coef", "dcoef", "icoef", "t_hi", "t_lo", "branch")))
 
 
 @jit(nogil=True)

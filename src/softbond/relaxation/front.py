@@ -15,7 +15,7 @@ from ..errors import ParameterError, SolverError
 from ..params import StrongBondParams
 from ._path import t_at
 from .events import COMPLETED, IMPASSE, RUNAWAY, RelaxationEnded, check_at_fold
-from .exact import _build_path, _invert, _slope_of_x, _t_of_x
+from .exact import _build_path, _extend, _invert, _slope_of_x, _t_of_x
 from .laws import FrictionLaw, as_law
 from .result import RelaxationResult
 
@@ -239,8 +239,7 @@ def relaxation_stresses(V0_hats, params: StrongBondParams | FrictionLaw, t_hats,
     """
     check_at_fold(at_fold)
     law = as_law(params)
-    v0s = [as_real(v, "V0_hat", "pulling velocity / V*", positive=True, finite=True)
-           for v in V0_hats]
+    v0s = [_velocity(v) for v in V0_hats]
     ts = [np.asarray(t, dtype=np.float64) for t in t_hats]
     if len(v0s) != len(ts):
         raise ParameterError(f"V0_hats and t_hats must have the same length; got {len(v0s)} "
@@ -252,12 +251,17 @@ def relaxation_stresses(V0_hats, params: StrongBondParams | FrictionLaw, t_hats,
     top = int(np.argmax(v0s))
     ends = [float(t[-1]) if t.size and t[-1] > 0 else max(50.0, 10.0 * c) for t in ts]
     path, event, _, jumps = _build_path(law, math.log(v0s[top]), max(ends), at_fold)
-    for i in range(len(v0s)):
-        off = 0.0 if i == top else None
-        if event is None and not jumps and off is None:
-            off = _time_at(path, math.log(v0s[i]))
-            if off is not None and off + ends[i] > path.t_lo[-1]:
-                off = None
+    offs = [0.0 if i == top else None for i in range(len(v0s))]
+    if event is None and not jumps:
+        offs = [0.0 if i == top else _time_at(path, math.log(v)) for i, v in enumerate(v0s)]
+        need = max((o + e for o, e in zip(offs, ends, strict=True) if o is not None))
+        if need > path.t_lo[-1]:  # a lower stop relaxes beyond the top one's path
+            longer = _extend(path, law, need)
+            if longer is None:
+                offs = [0.0 if i == top else None for i in range(len(v0s))]
+            else:
+                path = longer
+    for i, off in enumerate(offs):
         if off is None or event is not None:
             out[i] = _exact_stress(law, v0s[i], ts[i], at_fold)
             continue
@@ -287,6 +291,14 @@ def _check_engine(engine: str | None, F) -> None:
                       DeprecationWarning, stacklevel=3)
 
 
+def _velocity(V0_hat) -> float:
+    """V0_hat as a float if it is a finite positive number (the fast way a fit's
+    trials take), else :func:`as_real`'s check and message."""
+    if type(V0_hat) is float and 0.0 < V0_hat < math.inf:
+        return V0_hat
+    return as_real(V0_hat, "V0_hat", "pulling velocity / V*", positive=True, finite=True)
+
+
 def _decay_constant(law: FrictionLaw) -> float:
     c = float(law.zero_velocity_slope())
     if not (c > 0 and math.isfinite(c)):
@@ -299,7 +311,7 @@ def _exact_stress(law: FrictionLaw, V0_hat: float, t: NDArray[np.float64], at_fo
                   ) -> NDArray[np.float64]:
     """σ̂c at t by the exact engine, as :func:`relax` then ``sigma_at(t)`` would give
     it, without the result and its output grid (a fit calls this per trial)."""
-    v0 = as_real(V0_hat, "V0_hat", "pulling velocity / V*", positive=True, finite=True)
+    v0 = _velocity(V0_hat)
     c = _decay_constant(law)
     t_end = float(t[-1]) if t.size and t[-1] > 0 else max(50.0, 10.0 * c)
     path, event, x_ev, _ = _build_path(law, math.log(v0), t_end, at_fold)

@@ -84,13 +84,13 @@ class BondFrictionLaw(FrictionLaw):
     def __init__(self, params: StrongBondParams) -> None:
         self.params = params
         super().__init__(closed_form_stress(params), name="strong bond model")
+        # the closed form compiled into the path, unless a subclass changed the law
+        plain = type(self).stress is FrictionLaw.stress and \
+            type(self)._values is FrictionLaw._values
+        self._args = closed_form_args(params) if plain else None
 
     def _kernel_args(self) -> tuple | None:
-        # the closed form compiled into the path, unless a subclass changed the law
-        if type(self).stress is not FrictionLaw.stress or type(self)._values is not \
-                FrictionLaw._values:
-            return None
-        return closed_form_args(self.params)
+        return self._args
 
     def zero_velocity_slope(self) -> float:
         return zero_velocity_slope(self.params)
