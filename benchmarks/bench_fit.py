@@ -4,9 +4,10 @@ Synthetic data (the paper's Fig 7 set for gelatin on glass, made with the
 exact solver ``softbond.relax``, 1% noise): relaxation curves after stops from
 0.37 and 0.08 mm/s (200 points each) and a steady friction curve (100 points).
 Free: sigma_star, V_star, t_wsw, gamma_hat, tau_ws, started 30% away.
-The like-for-like reference is the same single-start fit with
-``engine="exact"`` (softbond.relax at every model evaluation instead of the
-fixed-grid quadrature of softbond.relaxation.grid, through the front relaxation_stress).
+Every model evaluation relaxes with softbond.relax's engine through the front
+(relaxation_stresses: both stops on one shared path); ``engine="exact"`` and
+the default ``"fast"`` are the same engine since the grid engine went, so the
+single-start pair is a consistency check (its ratio should be ~1).
 """
 
 from __future__ import annotations

@@ -5,7 +5,7 @@ and the cost of a jump at a fold of the steady law.
 with one jump (u_s = 0.3, the paper's Fig 2) against one without (the base
 set), both from V0 = 5 to the same t_end = 50, timed in interleaved pairs
 A B A B in one process; medians and their ratio, for relax() and for the
-fitting's grid engine.
+fitting's front (relaxation_stress).
 """
 
 from __future__ import annotations
@@ -105,7 +105,7 @@ def fold_pairs(pairs: int = 41, clock=time.process_time) -> dict[str, tuple[floa
         "relax, default grid (1000 times, t_end = 50)": interleaved(
             lambda: sb.relax(5.0, P, t_end=50.0), lambda: sb.relax(5.0, FOLD, t_end=50.0),
             pairs, clock),
-        "grid engine (fitting), 300 times": interleaved(
+        "relaxation_stress (fitting), 300 times": interleaved(
             lambda: relaxation_stress(5.0, P, FIT_TIMES),
             lambda: relaxation_stress(5.0, FOLD, FIT_TIMES), pairs, clock),
     }

@@ -28,7 +28,8 @@ def test_cheb_basis_is_chebvander(n):
     out = np.empty(n)
     for x in (-1.0, -0.93, -0.2, 0.0, 0.41, 0.999, 1.0):
         cheb_basis(x, out)
-        np.testing.assert_allclose(out, cheb.chebvander(np.array([x]), n - 1)[0], rtol=0, atol=2e-14)
+        ref = cheb.chebvander(np.array([x]), n - 1)[0]
+        np.testing.assert_allclose(out, ref, rtol=0, atol=2e-14)
 
 
 def _python_law(p):

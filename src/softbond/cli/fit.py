@@ -43,7 +43,7 @@ def register(sub) -> None:
     p.add_argument("--seed", type=_common.nonnegative_int, default=0,
                    help="seed of the starting points / sampler (an integer >= 0)")
     p.add_argument("--engine", choices=("fast", "exact"), default="fast",
-                   help="relaxation solver: fast fixed-grid quadrature (default) or softbond.relax")
+                   help="accepted for compatibility: both are softbond.relax's engine")
     p.add_argument("--out", metavar="FILE.json", default=None,
                    help="write the fit (all parameters, errors, statistics, curves) as JSON")
     p.add_argument("--plot", metavar="FILE.png", default=None,

@@ -2,11 +2,13 @@
 
 With w = ln V̂ and g(w) = F(e^w) e^{-w} (F = σ̂0, the steady law), t̂(w) =
 g(w0) - g(w) + ∫_w^{w0} g ds. From w0 = ln V̂0 downwards, g is represented on
-adaptive panels by 16-point Chebyshev interpolants (panel width halved until
-the last coefficients fall below 1e-14 of the largest; F is analytic in w,
-so this is spectrally accurate). t̂(w), its antiderivative and F' then
-follow exactly from the series; σ̂c at any time is found by safeguarded
-Newton inversion of t̂(w) on the panel that holds it, and σ̂c = g(w) e^w.
+adaptive panels by 16-point Chebyshev interpolants (each accepted when its
+last coefficients fall below 1e-14 of the largest; F is analytic in w, so
+this is spectrally accurate), built in one compiled pass by
+:mod:`._path`. t̂(w), its antiderivative and F' then follow exactly from
+the series; σ̂c at any time is found by safeguarded third-order steps on
+t̂(w) on the panel that holds it (from the previous root when the times come
+in order), and σ̂c = g(w) e^w.
 F' <= 0 at V̂0 is a runaway; F' = 0 further down (a root of the series of
 F') is a fold, where V̂ jumps at constant stress to the lower rising branch
 (the first crossing of the series of F below the fold, polished by Newton
