@@ -57,7 +57,7 @@ def cheb_int(c):
     return tmp
 
 
-@jit(nogil=True)
+@jit(nogil=True, inline="always")  # inlined: no array reference counting per call
 def cheb_basis(x, out):
     """T_0(x) ... T_{n-1}(x) into out (n = out.shape[0]; numpy's ``chebvander`` at one x).
 

@@ -46,6 +46,13 @@ SCAN_X = np.linspace(1.0, -1.0, 257)  # where F is sampled on the way to V̂_c
 #: the last coefficients a width is chosen for (relative): well inside TAIL_TOL
 _LN_AIM = math.log(0.3 * TAIL_TOL)
 
+#: columns of the panel table path_kernel fills (one row a panel): edges in ln V̂,
+#: times at the edges, branch (jumps before it), then the series of g, of dg/dx and
+#: of ∫g dx (zero at x = -1)
+C_HI, C_LO, C_THI, C_TLO, C_BRANCH, C_COEF = range(6)
+C_DCOEF = C_COEF + M
+C_ICOEF = C_DCOEF + M
+N_COLUMNS = C_ICOEF + M + 1
 #: status codes of the kernels
 OK, FULL, NONFINITE, NOT_SMOOTH, T_DECREASED, NO_LOWER_BRANCH, DEGENERATE = range(7)
 #: events of the path (exact._build_path maps them to the names of .events)
@@ -124,7 +131,7 @@ def _clamp(x, lo, hi):
 
 
 @register_jitable
-def _fit_panel(law, hi, h, lo_exact, xn, vinv, v, vals, coef):
+def _fit_panel(law, hi, h, lo_exact, v, vals, coef):
     """Chebyshev series of g on [hi - h, hi] into coef, narrowing h until it resolves g.
 
     Returns (status, lo, h, the factor by which the next width may grow).
@@ -137,12 +144,12 @@ def _fit_panel(law, hi, h, lo_exact, xn, vinv, v, vals, coef):
         lo = lo_exact if exact and h == hi - lo_exact else hi - h
         span = hi - lo if exact else h
         mid = 0.5 * (hi + lo)
-        for j in range(xn.shape[0]):
-            v[j] = math.exp(mid + 0.5 * span * xn[j])
+        for j in range(M):
+            v[j] = math.exp(mid + 0.5 * span * XN[j])
         law_fill(law, v, vals)
-        for j in range(xn.shape[0]):
+        for j in range(M):
             vals[j] = vals[j] / v[j]
-        finite, tail, scale, grow = _series_into(vals, vinv, coef)
+        finite, tail, scale, grow = _series_into(vals, VINV, coef)
         if not finite:
             return NONFINITE, lo, h, grow
         if h <= H_MIN:
@@ -158,9 +165,9 @@ def _fit_panel(law, hi, h, lo_exact, xn, vinv, v, vals, coef):
 
 
 @jit(nogil=True)
-def _analyse(coef, half, sign_x, dcoef, icoef):
+def _analyse(coef, half, dcoef, icoef):
     """Derivative and antiderivative series into dcoef, icoef; returns (t(lo) - t(hi),
-    j): j the first sample of sign_x where F' <= 0, -1 if F' > 0 on the whole panel."""
+    j): j the first sample of SIGN_X where F' <= 0, -1 if F' > 0 on the whole panel."""
     d = cheb_der(coef)
     ic = cheb_int(coef)
     for i in range(d.shape[0]):
@@ -181,8 +188,8 @@ def _analyse(coef, half, sign_x, dcoef, icoef):
         rest += abs(d[i] / half + coef[i])
     if f0 - rest > 1e-12 * (abs(f0) + rest):
         return dt, -1
-    for j in range(sign_x.shape[0]):
-        if clenshaw(d, sign_x[j]) / half + clenshaw(coef, sign_x[j]) <= 0:
+    for j in range(SIGN_X.shape[0]):
+        if clenshaw(d, SIGN_X[j]) / half + clenshaw(coef, SIGN_X[j]) <= 0:
             return dt, j
     return dt, -1
 
@@ -228,12 +235,12 @@ def series_root(c, mid, half, target, a, b):
 
 
 @jit(nogil=True)
-def _fold_root(coef, dcoef, half, j, sign_x):
-    """x where F' (series) first reaches 0, between samples j - 1 and j of sign_x."""
+def _fold_root(coef, dcoef, half, j):
+    """x where F' (series) first reaches 0, between samples j - 1 and j of SIGN_X."""
     if j == 0:
         return 1.0
     f = dcoef / half + coef
-    return series_root(f, 0.0, half, 0.0, sign_x[j], sign_x[j - 1])
+    return series_root(f, 0.0, half, 0.0, SIGN_X[j], SIGN_X[j - 1])
 
 
 @jit(nogil=True)
@@ -276,7 +283,7 @@ def _polish(law, w, w_b, mid, half, coef, sigma_b, v, vals):
 
 
 @register_jitable
-def _slow_branch(law, w_b, sigma_b, consts, v, vals, coef):
+def _slow_branch(law, w_b, sigma_b, v, vals, coef):
     """(status, ln V̂_c): the largest w < w_b with F(e^w) = sigma_b (on a rising branch).
 
     Walks panels (Chebyshev series of g, as on the path) down from w_b and
@@ -286,20 +293,19 @@ def _slow_branch(law, w_b, sigma_b, consts, v, vals, coef):
     found on the series and polished by Newton steps on F itself. A dip
     below sigma_b narrower than 1/128 of a panel is not seen.
     """
-    xn, vinv, _, scan_x = consts
     floor = sigma_b * (1.0 - 1e-13)  # a crossing must clear F's rounding at the fold
     hi, h = w_b, H_START
     while hi > U_FLOOR:
-        st, lo, h_used, grow = _fit_panel(law, hi, h, math.nan, xn, vinv, v, vals, coef)
+        st, lo, h_used, grow = _fit_panel(law, hi, h, math.nan, v, vals, coef)
         if st != OK:
             return st, hi
         half, mid = 0.5 * h_used, 0.5 * (hi + lo)
-        k = _first_below(coef, mid, half, floor, scan_x)
+        k = _first_below(coef, mid, half, floor, SCAN_X)
         if k < 0:
             hi = lo
             h = min(h_used * _clamp(grow, 0.5, 2.0), H_MAX)
             continue
-        xa, xb = (scan_x[k - 1], scan_x[k]) if k > 0 else (1.0, 1.0)
+        xa, xb = (SCAN_X[k - 1], SCAN_X[k]) if k > 0 else (1.0, 1.0)
         if _root_fn(coef, mid, half, sigma_b, xa) <= 0:
             x = xa
         else:
@@ -309,31 +315,31 @@ def _slow_branch(law, w_b, sigma_b, consts, v, vals, coef):
 
 
 @register_jitable
-def _add_panel(law, hi, h, lo_exact, t_hi, branch, n, bufs, consts, v, vals):
-    """Fit and analyse panel n below hi and store it; returns (status, lo, h, ρ, t(lo), j)."""
-    hi_a, lo_a, coef_a, dcoef_a, icoef_a, thi_a, tlo_a, br_a = bufs
-    xn, vinv, sign_x, _ = consts
-    st, lo, h_used, grow = _fit_panel(law, hi, h, lo_exact, xn, vinv, v, vals, coef_a[n])
+def _add_panel(law, hi, h, lo_exact, t_hi, branch, row, v, vals):
+    """Fit and analyse the panel below hi into *row* (a row of the panel table);
+    returns (status, lo, h, growth factor, t̂(lo), first sample where F' <= 0 or -1)."""
+    coef = row[C_COEF:C_COEF + M]
+    st, lo, h_used, grow = _fit_panel(law, hi, h, lo_exact, v, vals, coef)
     if st != OK:
         return st, lo, h_used, grow, t_hi, -1
     half = 0.5 * (hi - lo) if lo_exact == lo_exact else 0.5 * h_used
-    dt, j = _analyse(coef_a[n], half, sign_x, dcoef_a[n], icoef_a[n])
-    hi_a[n] = hi
-    lo_a[n] = lo
-    thi_a[n] = t_hi
-    tlo_a[n] = t_hi + dt
-    br_a[n] = branch
+    dt, j = _analyse(coef, half, row[C_DCOEF:C_DCOEF + M], row[C_ICOEF:C_ICOEF + M + 1])
+    row[C_HI] = hi
+    row[C_LO] = lo
+    row[C_THI] = t_hi
+    row[C_TLO] = t_hi + dt
+    row[C_BRANCH] = branch
     return OK, lo, h_used, grow, t_hi + dt, j
 
 
 @register_jitable
-def _cut_at_fold(law, hi, w_b, t_hi, branch, n, bufs, consts, v, vals):
+def _cut_at_fold(law, hi, w_b, t_hi, branch, n, panels, v, vals):
     """Panels covering exactly [w_b, hi] (the panel cut at a fold); returns (status, n)."""
     while hi - w_b > 0:
-        if n >= bufs[0].shape[0]:
+        if n >= panels.shape[0]:
             return FULL, n
-        st, lo, _, _, t_lo, _ = _add_panel(law, hi, hi - w_b, w_b, t_hi, branch, n, bufs,
-                                           consts, v, vals)
+        st, lo, _, _, t_lo, _ = _add_panel(law, hi, hi - w_b, w_b, t_hi, branch, panels[n],
+                                           v, vals)
         if st != OK:
             return st, n
         n += 1
@@ -341,14 +347,14 @@ def _cut_at_fold(law, hi, w_b, t_hi, branch, n, bufs, consts, v, vals):
     return OK, n
 
 
-def path_kernel(law, w0, t0, h0, t_end, stop_at_fold, bufs, consts, jumps):
+def path_kernel(law, w0, t0, h0, t_end, stop_at_fold, panels, jumps):
     """Panels from w0 (at t̂ = t0, first width h0) down until t̂ > t_end, jumping at
     every fold unless *stop_at_fold*.
 
-    Fills the panel arrays *bufs* (hi, lo, coef, dcoef, icoef, t_hi, t_lo,
-    branch) and *jumps* (rows t̂_b, σ̂_b, V̂_b, V̂_c). Returns (status, panels,
-    jumps, event, x of the event on the last panel, w where a failure
-    happened, σ̂ there); status FULL asks for larger buffers.
+    Fills the rows of *panels* (columns C_HI ... C_ICOEF) and *jumps* (rows
+    t̂_b, σ̂_b, V̂_b, V̂_c). Returns (status, panels, jumps, event, x of the
+    event on the last panel, w where a failure happened, σ̂ there); status
+    FULL asks for larger tables.
     """
     v = np.empty(M)
     vals = np.empty(M)
@@ -356,32 +362,34 @@ def path_kernel(law, w0, t0, h0, t_end, stop_at_fold, bufs, consts, jumps):
     n, nj, branch = 0, 0, 0
     hi, t_hi, h = w0, t0, h0
     while True:
-        if n >= bufs[0].shape[0]:
+        if n >= panels.shape[0]:
             return FULL, n, nj, EV_NONE, 0.0, hi, 0.0
-        st, lo, h_used, grow, t_lo, j = _add_panel(law, hi, h, math.nan, t_hi, branch, n, bufs,
-                                                  consts, v, vals)
+        row = panels[n]
+        st, lo, h_used, grow, t_lo, j = _add_panel(law, hi, h, math.nan, t_hi, branch, row,
+                                                  v, vals)
         if st != OK:
             return st, n, nj, EV_NONE, 0.0, hi, 0.0
         n += 1
         if j >= 0:
             half = 0.5 * h_used
-            x_ev = _fold_root(bufs[2][n - 1], bufs[3][n - 1], half, j, consts[2])
+            coef = row[C_COEF:C_COEF + M]
+            x_ev = _fold_root(coef, row[C_DCOEF:C_DCOEF + M], half, j)
             if n == 1 and x_ev == 1.0:
                 return OK, n, nj, EV_RUNAWAY, x_ev, hi, 0.0
             if stop_at_fold:
                 return OK, n, nj, EV_IMPASSE, x_ev, hi, 0.0
             # jump: cut this panel at the fold, then go on from V̂_c
             w_b = 0.5 * (hi + lo) + half * x_ev
-            t_b = t_at(bufs[2][n - 1], bufs[4][n - 1], half, t_hi, x_ev)
+            t_b = t_at(coef, row[C_ICOEF:C_ICOEF + M + 1], half, t_hi, x_ev)
             n -= 1
             if hi - w_b > W_CUT_MIN:
-                st, n = _cut_at_fold(law, hi, w_b, t_hi, branch, n, bufs, consts, v, vals)
+                st, n = _cut_at_fold(law, hi, w_b, t_hi, branch, n, panels, v, vals)
                 if st != OK:
                     return st, n, nj, EV_NONE, 0.0, hi, 0.0
             v[0] = math.exp(w_b)
             law_fill(law, v[:1], vals[:1])
             sigma_b = vals[0]
-            st, w_c = _slow_branch(law, w_b, sigma_b, consts, v, vals, scratch)
+            st, w_c = _slow_branch(law, w_b, sigma_b, v, vals, scratch)
             if st != OK:
                 return st, n, nj, EV_NONE, 0.0, w_c, sigma_b
             if not w_c < w_b - 1e-12 * max(1.0, abs(w_b)):

@@ -87,19 +87,6 @@ _MESSAGES = {
     _pk.DEGENERATE: "the jump at the fold V_hat = {v:.10g} found no lower branch below it (a "
                     "degenerate fold of the friction law)",
 }
-_CONSTS = (_pk.XN, _pk.VINV, _pk.SIGN_X, _pk.SCAN_X)
-
-
-def _buffers(cap: int):
-    """Panel arrays for :func:`softbond.relaxation._path.path_kernel`: room for *cap*
-    panels, as views of one block (every entry a panel uses is written)."""
-    m = _pk.M
-    flat = np.empty(cap * (3 * m + 5))
-    rows = flat[:4 * cap].reshape(4, cap)
-    coef = flat[4 * cap:(4 + 2 * m) * cap].reshape(2, cap, m)
-    icoef = flat[(4 + 2 * m) * cap:].reshape(cap, m + 1)
-    return (rows[0], rows[1], coef[0], coef[1], icoef, rows[2], rows[3],
-            np.empty(cap, dtype=np.int64))
 
 
 def _build_path(law: FrictionLaw, w0: float, t_end: float, at_fold: str = "jump",
@@ -117,18 +104,21 @@ def _build_path(law: FrictionLaw, w0: float, t_end: float, at_fold: str = "jump"
     lawarg = args if args is not None else law
     cap, jcap = 64, 8
     while True:
-        bufs = _buffers(cap)
+        table = np.empty((cap, _pk.N_COLUMNS))
         jumps = np.zeros((jcap, 4))
         st, n, nj, ev, x_ev, w_at, s_at = kernel(lawarg, float(w0), float(t0), float(h0),
-                                                float(t_end), at_fold == "stop", bufs,
-                                                _CONSTS, jumps)
+                                                float(t_end), at_fold == "stop", table, jumps)
         if st != _pk.FULL:
             break
         cap, jcap = 4 * cap, 4 * jcap
     if st != _pk.OK:
         raise SolverError(_MESSAGES[st].format(v=math.exp(w_at), s=s_at))
-    hi, lo, coef, dcoef, icoef, t_hi, t_lo, branch = (b[:n] for b in bufs)
-    path = _Path(hi, lo, coef, dcoef, icoef, t_hi, t_lo, branch)
+    m, t = _pk.M, table[:n]
+    path = _Path(*(np.ascontiguousarray(t[:, c]) for c in (_pk.C_HI, _pk.C_LO)),
+                 *(np.ascontiguousarray(t[:, c:c + w]) for c, w in
+                   ((_pk.C_COEF, m), (_pk.C_DCOEF, m), (_pk.C_ICOEF, m + 1))),
+                 *(np.ascontiguousarray(t[:, c]) for c in (_pk.C_THI, _pk.C_TLO)),
+                 t[:, _pk.C_BRANCH].astype(np.int64))
     event = {_pk.EV_NONE: None, _pk.EV_RUNAWAY: RUNAWAY, _pk.EV_IMPASSE: IMPASSE}[ev]
     return path, event, (x_ev if event else None), [FoldJump(*map(float, j))
                                                      for j in jumps[:nj]]
@@ -165,7 +155,7 @@ def _panel_series_t(coef, dcoef, icoef, half, t_hi, tser, d1, d2):
         d2[j] = dd[j]
 
 
-@jit(nogil=True)
+@jit(nogil=True, inline="always")
 def _series_at(tser, d1, d2, coef, basis):
     """(t̂, dt̂/dx, d²t̂/dx², g) from the Chebyshev basis at one x: four dot
     products, each in two partial sums (half the chain of dependent adds)."""
@@ -188,7 +178,7 @@ def _series_at(tser, d1, d2, coef, basis):
     return a0 + a1 + tser[m] * basis[m], b0 + b1, c0 + c1, e0 + e1
 
 
-@jit(nogil=True)
+@jit(nogil=True, inline="always")
 def _solve_x(t, x, xa, xb, tser, d1, d2, coef, half, basis):
     """x in [xa, xb] with t̂(x) = t from the start x: safeguarded third-order
     steps δx = s - (t̂''/2t̂') s², s = -(t̂ - t)/t̂' (the inverse function's
