@@ -111,23 +111,13 @@ def _series_into(vals, vinv, coef):
                 env = max(abs(coef[k - 4]), abs(coef[k - 5]))
                 rho = max(env / abs(coef[k]), 1.0 + 1e-9) ** 0.25
                 ln_a = math.log(abs(coef[k]) / scale) + k * math.log(rho)
+            if rho > 1e6:
+                break
+            # Bernstein ellipse ρ = a + √(a² - 1), a ∝ 1/width: the factor that
+            # turns a decay like ρ^{-k} into one like need^{-k}
             need = math.exp((ln_a - _LN_AIM) / (n - 3))
-            return True, tail, scale, _width_factor(rho, need)
+            return True, tail, scale, (rho + 1.0 / rho) / (need + 1.0 / need)
     return True, tail, scale, 1e300
-
-
-@jit(nogil=True)
-def _width_factor(rho, need):
-    """Factor by which to scale a panel whose series decays like ρ^{-k} so that it
-    decays like need^{-k} (Bernstein ellipse: ρ = a + √(a² - 1), a ∝ 1/width)."""
-    if rho > 1e6:
-        return 1e300
-    return (rho + 1.0 / rho) / (need + 1.0 / need)
-
-
-@jit(nogil=True)
-def _clamp(x, lo, hi):
-    return min(max(x, lo), hi)
 
 
 @register_jitable
@@ -159,7 +149,7 @@ def _fit_panel(law, hi, h, lo_exact, v, vals, coef):
         tol = TAIL_TOL if h > H_NOISE else TAIL_TOL_NOISE
         if tail <= tol * scale:
             return OK, lo, h, grow
-        h *= _clamp(grow, 0.2, 0.7)
+        h *= min(max(grow, 0.2), 0.7)
         if h < H_MIN:
             h = H_MIN
 
@@ -235,15 +225,6 @@ def series_root(c, mid, half, target, a, b):
 
 
 @jit(nogil=True)
-def _fold_root(coef, dcoef, half, j):
-    """x where F' (series) first reaches 0, between samples j - 1 and j of SIGN_X."""
-    if j == 0:
-        return 1.0
-    f = dcoef / half + coef
-    return series_root(f, 0.0, half, 0.0, SIGN_X[j], SIGN_X[j - 1])
-
-
-@jit(nogil=True)
 def t_at(coef, icoef, half, t_hi, x):
     """t̂ at x on one panel: t_hi + g(1) - g(x) + half·(G(1) - G(x))."""
     s_c = 0.0
@@ -303,7 +284,7 @@ def _slow_branch(law, w_b, sigma_b, v, vals, coef):
         k = _first_below(coef, mid, half, floor, SCAN_X)
         if k < 0:
             hi = lo
-            h = min(h_used * _clamp(grow, 0.5, 2.0), H_MAX)
+            h = min(h_used * min(max(grow, 0.5), 2.0), H_MAX)
             continue
         xa, xb = (SCAN_X[k - 1], SCAN_X[k]) if k > 0 else (1.0, 1.0)
         if _root_fn(coef, mid, half, sigma_b, xa) <= 0:
@@ -373,7 +354,10 @@ def path_kernel(law, w0, t0, h0, t_end, stop_at_fold, panels, jumps):
         if j >= 0:
             half = 0.5 * h_used
             coef = row[C_COEF:C_COEF + M]
-            x_ev = _fold_root(coef, row[C_DCOEF:C_DCOEF + M], half, j)
+            x_ev = 1.0  # where F' (series) first reaches 0, between samples j - 1 and j
+            if j > 0:
+                x_ev = series_root(row[C_DCOEF:C_DCOEF + M] / half + coef, 0.0, half, 0.0,
+                                   SIGN_X[j], SIGN_X[j - 1])
             if n == 1 and x_ev == 1.0:
                 return OK, n, nj, EV_RUNAWAY, x_ev, hi, 0.0
             if stop_at_fold:
@@ -405,7 +389,7 @@ def path_kernel(law, w0, t0, h0, t_end, stop_at_fold, panels, jumps):
         if not (t_lo >= t_hi and math.isfinite(t_lo)):
             return T_DECREASED, n, nj, EV_NONE, 0.0, hi, 0.0
         hi, t_hi = lo, t_lo
-        h = min(h_used * _clamp(grow, 0.5, 2.0), H_MAX)
+        h = min(h_used * min(max(grow, 0.5), 2.0), H_MAX)
         if t_hi > t_end or hi <= U_FLOOR:
             return OK, n, nj, EV_NONE, 0.0, hi, 0.0
 
