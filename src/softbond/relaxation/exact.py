@@ -219,7 +219,7 @@ def _invert_kernel(hi, lo, coef, dcoef, icoef, t_hi, t_lo, c, targets):
     v = np.empty(n)
     sig = np.empty(n)
     g_end = clenshaw(coef[m - 1], -1.0)
-    tser, d1, d2 = np.empty(w + 1), np.empty(w), np.empty(w)
+    tser, d1, d2, gser = np.empty(w + 1), np.empty(w), np.empty(w), np.empty(w)
     basis = np.empty(w + 1)
     k_cur, t_prev, x_prev, inv1, t2p = -1, 0.0, 0.0, 0.0, 0.0
     for i in range(n):
@@ -244,6 +244,7 @@ def _invert_kernel(hi, lo, coef, dcoef, icoef, t_hi, t_lo, c, targets):
         span = t_lo[k] - t_hi[k]
         if k != k_cur:
             _panel_series_t(coef[k], dcoef[k], icoef[k], half, t_hi[k], tser, d1, d2)
+            gser[:] = coef[k]  # a copy: no view (and its reference count) per time
             k_cur = k
             x = 1.0 - 2.0 * (t - t_hi[k]) / span if span > 0 else 1.0
         elif inv1 < 0:  # from the previous root: x(t) to second order in t - t_prev
@@ -253,7 +254,7 @@ def _invert_kernel(hi, lo, coef, dcoef, icoef, t_hi, t_lo, c, targets):
             x = 1.0 - 2.0 * (t - t_hi[k]) / span if span > 0 else 1.0
         if not -1.0 <= x <= 1.0:
             x = 1.0 if x > 0 else -1.0
-        x, gx, inv1, t2p = _solve_x(t, x, -1.0, 1.0, tser, d1, d2, coef[k], half, basis)
+        x, gx, inv1, t2p = _solve_x(t, x, -1.0, 1.0, tser, d1, d2, gser, half, basis)
         t_prev, x_prev = t, x
         vi = math.exp(0.5 * (hi[k] + lo[k]) + half * x)
         v[i] = vi

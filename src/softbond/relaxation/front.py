@@ -29,7 +29,13 @@ MAX_POINTS = 10_000_000
 def _default_grid(t_end: float, n: int) -> NDArray[np.float64]:
     """t̂ = 0 and n - 1 times geometric from 1e-5·t_end (linear if that underflows)."""
     if 1e-5 * t_end > 0:
-        return np.concatenate([[0.0], np.geomspace(1e-5 * t_end, t_end, n - 1)])
+        # np.geomspace's values (to rounding), at a third of its cost
+        out = np.empty(n)
+        out[0] = 0.0
+        out[1:] = np.linspace(math.log(1e-5 * t_end), math.log(t_end), n - 1)
+        np.exp(out[1:], out=out[1:])
+        out[1], out[-1] = 1e-5 * t_end, t_end
+        return out
     return np.linspace(0.0, t_end, n)
 
 
@@ -71,11 +77,11 @@ def relax(V0_hat: float, params: StrongBondParams | FrictionLaw | None = None,
         the event (the grid stops there).
     """
     law = as_law(params)
-    v0 = as_real(V0_hat, "V0_hat", "pulling velocity / V*", positive=True, finite=True)
+    v0 = _velocity(V0_hat)
     check_at_fold(at_fold)
     grid, t_end, n, c = _check_grid(law, times, t_end, n)
 
-    sigma0 = float(law.stress(np.array([v0]))[0])
+    sigma0 = float(law._values(np.array([v0]))[0])
     w0 = math.log(v0)
     path, event, x_ev, all_jumps = _build_path(law, w0, t_end, at_fold)
     jumps = tuple(j for j in all_jumps if j.t_hat <= t_end)
@@ -109,14 +115,13 @@ def relax(V0_hat: float, params: StrongBondParams | FrictionLaw | None = None,
         if jumps:  # a row on either side of each jump
             tj = np.array([j.t_hat for j in jumps])
             grid = np.sort(np.concatenate([grid, tj, tj]))
-    v_end, _ = _invert(path, c, np.array([t_end]))
     msg = f"completed: relaxed to t_hat = {t_end:g}"
     if jumps:
         parts = "; ".join(f"V_hat {j.V_before:.6g} -> {j.V_after:.6g} at t_hat = {j.t_hat:.6g}"
                           for j in jumps)
         msg += (f" through {len(jumps)} fold{'s' if len(jumps) > 1 else ''} of the steady "
                 f"law, the creep velocity jumping at constant stress ({parts})")
-    return _build(ctx, grid, COMPLETED, t_end, float(v_end[0]), msg)
+    return _build(ctx, grid, COMPLETED, t_end, None, msg)
 
 
 
@@ -130,15 +135,13 @@ def _check_grid(law: FrictionLaw, times, t_end, n):
             raise ParameterError("times must be finite, >= 0 and non-decreasing")
         if t_end is None:
             t_end = max(float(grid[-1]), 1e-12)
-    else:
+    elif not (type(n) is int and 2 <= n <= MAX_POINTS):  # the common case without the checker
         n = as_int(n, "n", "number of output points", lo=2, hi=MAX_POINTS)
-    c = float(law.zero_velocity_slope())
-    if not (c > 0 and math.isfinite(c)):
-        raise SolverError(f"the friction law's zero-velocity slope c = {c!r} is not finite "
-                          "and positive; the relaxation has no exponential tail")
+    c = _decay_constant(law)
     if t_end is None:
         t_end = max(50.0, 10.0 * c)
-    t_end = as_real(t_end, "t_end", "last output time / t*", positive=True, finite=True)
+    if not (type(t_end) is float and 0.0 < t_end < math.inf):
+        t_end = as_real(t_end, "t_end", "last output time / t*", positive=True, finite=True)
     return grid, t_end, n, c
 
 
@@ -162,6 +165,8 @@ def _build(ctx, grid, event, ev_t, ev_v, msg) -> RelaxationResult:
                     v[rows[0]], branch[rows[0]] = j.V_before, k
     if not (np.all(np.isfinite(s)) and np.all(np.isfinite(v))):
         raise SolverError("non-finite stress or velocity on the relaxation path")
+    if ev_v is None:  # V̂ at the last time asked: the last row if it is there
+        ev_v = v[-1] if grid[-1] == ev_t else _invert(path, c, np.array([ev_t]))[0][0]
     return RelaxationResult(
         t_hat=grid, sigma_hat=s, V_hat=v, branch=branch, V0_hat=v0, sigma0_hat=sigma0,
         event=event, event_t_hat=float(ev_t), event_V_hat=float(ev_v), message=msg,
