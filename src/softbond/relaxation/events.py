@@ -1,11 +1,11 @@
-"""The one event vocabulary of a quasi-steady relaxation, shared by both engines.
+"""The one event vocabulary of a quasi-steady relaxation, shared by every front.
 
 A relaxation ends in one of :data:`EVENTS`: ``"completed"`` (reached the
 last time asked, through any folds), ``"runaway"`` (V̂0 on a
 velocity-weakening branch: F'(V̂0) <= 0, no quasi-steady solution) or, with
 ``at_fold="stop"`` only, ``"impasse"`` (F' reaches 0 on the way down).
-:class:`RelaxationResult` (exact engine) carries it in ``event``; the grid
-engine raises :class:`RelaxationEnded` with it; sweeps map it to their
+:class:`RelaxationResult` (:func:`relax`) carries it in ``event``;
+:func:`relaxation_stress` raises :class:`RelaxationEnded` with it; sweeps map it to their
 netCDF codes (:data:`softbond.sweep.EVENT_CODES`).
 """
 
