@@ -131,14 +131,26 @@ X_EXP1 = np.logspace(-10, 2.8, 1_000_000)  # as bench_special: exp1's cost per c
 def _per_point_case() -> Case:
     from scipy import special as sc
 
-    times: dict[str, list[float]] = {"r": [], "e": []}
+    times: dict[str, list[float]] = {"r": [], "e": [], "r_cpu": [], "e_cpu": []}
+
+    def both(name, fn):  # wall time (as every case) and CPU time (robust to load)
+        wall = timed(times[name], fn)
+
+        def run():
+            t0 = time.process_time()
+            wall()
+            times[name + "_cpu"].append(time.process_time() - t0)
+        return run
 
     def info():
-        tr, te = statistics.median(times["r"][1:]), statistics.median(times["e"][1:])
-        return f"[{tr / (1000 * te / X_EXP1.size):.2f} exp1-call equivalents per point]"
+        out = []
+        for label, r, e in (("wall", "r", "e"), ("CPU", "r_cpu", "e_cpu")):
+            tr, te = statistics.median(times[r][1:]), statistics.median(times[e][1:])
+            out.append(f"{tr / (1000 * te / X_EXP1.size):.2f} ({label})")
+        return f"[{' / '.join(out)} exp1-call equivalents per point]"
 
-    return Case("relax 1000 points, t_hat 0..50, per point", timed(times["r"], lambda: sb.relax(
-        5.0, P, t_end=50.0, n=1000)), reference=timed(times["e"], lambda: sc.exp1(X_EXP1)),
+    return Case("relax 1000 points, t_hat 0..50, per point", both("r", lambda: sb.relax(
+        5.0, P, t_end=50.0, n=1000)), reference=both("e", lambda: sc.exp1(X_EXP1)),
         reference_name="scipy exp1 on 1e6 points", repeat=9, note="(target: <= 6 per point)",
         info=info)
 
