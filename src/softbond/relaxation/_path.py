@@ -121,13 +121,14 @@ def _series_into(vals, vinv, coef):
 
 
 @register_jitable
-def _fit_panel(law, hi, h, lo_exact, v, vals, coef):
+def _fit_panel(law, hi, h, lo_exact, g_hi, v, vals, coef):
     """Chebyshev series of g on [hi - h, hi] into coef, narrowing h until it resolves g.
 
     Returns (status, lo, h, the factor by which the next width may grow).
     With a finite *lo_exact* (a panel cut at a fold) the first try is
     exactly [lo_exact, hi] (h = hi - lo_exact), and a panel of width H_MIN or
-    less is accepted, since a cut may be narrower.
+    less is accepted, since a cut may be narrower. A finite *g_hi* is g at hi
+    (the previous panel's last point: the law is not asked for it again).
     """
     exact = lo_exact == lo_exact
     while True:
@@ -136,9 +137,12 @@ def _fit_panel(law, hi, h, lo_exact, v, vals, coef):
         mid = 0.5 * (hi + lo)
         for j in range(M):
             v[j] = math.exp(mid + 0.5 * span * XN[j])
-        law_fill(law, v, vals)
-        for j in range(M):
+        first = 1 if g_hi == g_hi else 0
+        law_fill(law, v[first:], vals[first:])
+        for j in range(first, M):
             vals[j] = vals[j] / v[j]
+        if first:
+            vals[0] = g_hi
         finite, tail, scale, grow = _series_into(vals, VINV, coef)
         if not finite:
             return NONFINITE, lo, h, grow
@@ -277,7 +281,7 @@ def _slow_branch(law, w_b, sigma_b, v, vals, coef):
     floor = sigma_b * (1.0 - 1e-13)  # a crossing must clear F's rounding at the fold
     hi, h = w_b, H_START
     while hi > U_FLOOR:
-        st, lo, h_used, grow = _fit_panel(law, hi, h, math.nan, v, vals, coef)
+        st, lo, h_used, grow = _fit_panel(law, hi, h, math.nan, math.nan, v, vals, coef)
         if st != OK:
             return st, hi
         half, mid = 0.5 * h_used, 0.5 * (hi + lo)
@@ -296,11 +300,11 @@ def _slow_branch(law, w_b, sigma_b, v, vals, coef):
 
 
 @register_jitable
-def _add_panel(law, hi, h, lo_exact, t_hi, branch, row, v, vals):
+def _add_panel(law, hi, h, lo_exact, g_hi, t_hi, branch, row, v, vals):
     """Fit and analyse the panel below hi into *row* (a row of the panel table);
     returns (status, lo, h, growth factor, t̂(lo), first sample where F' <= 0 or -1)."""
     coef = row[C_COEF:C_COEF + M]
-    st, lo, h_used, grow = _fit_panel(law, hi, h, lo_exact, v, vals, coef)
+    st, lo, h_used, grow = _fit_panel(law, hi, h, lo_exact, g_hi, v, vals, coef)
     if st != OK:
         return st, lo, h_used, grow, t_hi, -1
     half = 0.5 * (hi - lo) if lo_exact == lo_exact else 0.5 * h_used
@@ -319,8 +323,8 @@ def _cut_at_fold(law, hi, w_b, t_hi, branch, n, panels, v, vals):
     while hi - w_b > 0:
         if n >= panels.shape[0]:
             return FULL, n
-        st, lo, _, _, t_lo, _ = _add_panel(law, hi, hi - w_b, w_b, t_hi, branch, panels[n],
-                                           v, vals)
+        st, lo, _, _, t_lo, _ = _add_panel(law, hi, hi - w_b, w_b, math.nan, t_hi, branch,
+                                           panels[n], v, vals)
         if st != OK:
             return st, n
         n += 1
@@ -342,11 +346,12 @@ def path_kernel(law, w0, t0, h0, t_end, stop_at_fold, panels, jumps):
     scratch = np.empty(M)
     n, nj, branch = 0, 0, 0
     hi, t_hi, h = w0, t0, h0
+    g_hi = math.nan  # g at hi when known (the last point of the panel above)
     while True:
         if n >= panels.shape[0]:
             return FULL, n, nj, EV_NONE, 0.0, hi, 0.0
         row = panels[n]
-        st, lo, h_used, grow, t_lo, j = _add_panel(law, hi, h, math.nan, t_hi, branch, row,
+        st, lo, h_used, grow, t_lo, j = _add_panel(law, hi, h, math.nan, g_hi, t_hi, branch, row,
                                                   v, vals)
         if st != OK:
             return st, n, nj, EV_NONE, 0.0, hi, 0.0
@@ -384,11 +389,11 @@ def path_kernel(law, w0, t0, h0, t_end, stop_at_fold, panels, jumps):
             jumps[nj, 2], jumps[nj, 3] = math.exp(w_b), math.exp(w_c)
             nj += 1
             branch += 1
-            hi, t_hi, h = w_c, t_b, H_START
+            hi, t_hi, h, g_hi = w_c, t_b, H_START, math.nan
             continue  # at least one panel on the new branch, even past t_end
         if not (t_lo >= t_hi and math.isfinite(t_lo)):
             return T_DECREASED, n, nj, EV_NONE, 0.0, hi, 0.0
-        hi, t_hi = lo, t_lo
+        hi, t_hi, g_hi = lo, t_lo, vals[M - 1]  # g at x = -1: the next panel's hi
         h = min(h_used * min(max(grow, 0.5), 2.0), H_MAX)
         if t_hi > t_end or hi <= U_FLOOR:
             return OK, n, nj, EV_NONE, 0.0, hi, 0.0
