@@ -5,7 +5,7 @@ and the cost of a jump at a fold of the steady law.
 with one jump (u_s = 0.3, the paper's Fig 2) against one without (the base
 set), both from V0 = 5 to the same t_end = 50, timed in interleaved pairs
 A B A B in one process; medians and their ratio, for relax() and for the
-fitting's grid engine.
+fitting's front (relaxation_stress).
 """
 
 from __future__ import annotations
@@ -105,7 +105,7 @@ def fold_pairs(pairs: int = 41, clock=time.process_time) -> dict[str, tuple[floa
         "relax, default grid (1000 times, t_end = 50)": interleaved(
             lambda: sb.relax(5.0, P, t_end=50.0), lambda: sb.relax(5.0, FOLD, t_end=50.0),
             pairs, clock),
-        "grid engine (fitting), 300 times": interleaved(
+        "relaxation_stress (fitting), 300 times": interleaved(
             lambda: relaxation_stress(5.0, P, FIT_TIMES),
             lambda: relaxation_stress(5.0, FOLD, FIT_TIMES), pairs, clock),
     }
@@ -131,14 +131,26 @@ X_EXP1 = np.logspace(-10, 2.8, 1_000_000)  # as bench_special: exp1's cost per c
 def _per_point_case() -> Case:
     from scipy import special as sc
 
-    times: dict[str, list[float]] = {"r": [], "e": []}
+    times: dict[str, list[float]] = {"r": [], "e": [], "r_cpu": [], "e_cpu": []}
+
+    def both(name, fn):  # wall time (as every case) and CPU time (robust to load)
+        wall = timed(times[name], fn)
+
+        def run():
+            t0 = time.process_time()
+            wall()
+            times[name + "_cpu"].append(time.process_time() - t0)
+        return run
 
     def info():
-        tr, te = statistics.median(times["r"][1:]), statistics.median(times["e"][1:])
-        return f"[{tr / (1000 * te / X_EXP1.size):.2f} exp1-call equivalents per point]"
+        out = []
+        for label, r, e in (("wall", "r", "e"), ("CPU", "r_cpu", "e_cpu")):
+            tr, te = statistics.median(times[r][1:]), statistics.median(times[e][1:])
+            out.append(f"{tr / (1000 * te / X_EXP1.size):.2f} ({label})")
+        return f"[{' / '.join(out)} exp1-call equivalents per point]"
 
-    return Case("relax 1000 points, t_hat 0..50, per point", timed(times["r"], lambda: sb.relax(
-        5.0, P, t_end=50.0, n=1000)), reference=timed(times["e"], lambda: sc.exp1(X_EXP1)),
+    return Case("relax 1000 points, t_hat 0..50, per point", both("r", lambda: sb.relax(
+        5.0, P, t_end=50.0, n=1000)), reference=both("e", lambda: sc.exp1(X_EXP1)),
         reference_name="scipy exp1 on 1e6 points", repeat=9, note="(target: <= 6 per point)",
         info=info)
 

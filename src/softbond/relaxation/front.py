@@ -1,10 +1,11 @@
 """The one relaxation front: :func:`relax` (a full result) and
-:func:`relaxation_stress` (the stress at given times, for fitting), over the
-exact engine (:mod:`.exact`) and the grid engine (:mod:`.grid`)."""
+:func:`relaxation_stress` / :func:`relaxation_stresses` (the stress at given
+times, for fitting), over the one engine (:mod:`.exact`, :mod:`._path`)."""
 
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -12,14 +13,14 @@ from numpy.typing import ArrayLike, NDArray
 from .._checks import as_int, as_real, as_real_array
 from ..errors import ParameterError, SolverError
 from ..params import StrongBondParams
-from ..steady import steady_stress
-from . import grid as _grid
+from ._path import t_at
 from .events import COMPLETED, IMPASSE, RUNAWAY, RelaxationEnded, check_at_fold
-from .exact import _build_path, _invert, _slope_of_x, _t_of_x
+from .exact import _build_path, _extend, _invert, _slope_of_x, _t_of_x
 from .laws import FrictionLaw, as_law
 from .result import RelaxationResult
 
-#: the engines of :func:`relaxation_stress`: adaptive Chebyshev panels, or one fixed grid
+#: the engine names :func:`relaxation_stress` accepts: the adaptive Chebyshev panels
+#: ("grid", the fixed-grid engine fitting used while relax was slow, is deprecated)
 ENGINES = ("exact", "grid")
 
 MAX_POINTS = 10_000_000
@@ -27,8 +28,16 @@ MAX_POINTS = 10_000_000
 
 def _default_grid(t_end: float, n: int) -> NDArray[np.float64]:
     """t̂ = 0 and n - 1 times geometric from 1e-5·t_end (linear if that underflows)."""
-    if 1e-5 * t_end > 0:  # (scaled after: geomspace up to t_end itself overflows near 1.8e308)
-        return np.concatenate([[0.0], np.geomspace(1e-5, 1.0, n - 1) * t_end])
+    if 1e-5 * t_end > 0:
+        # np.geomspace's values (to rounding), at a third of its cost; scaled by
+        # t_end last, so that nothing overflows for t_end up to 1.8e308
+        out = np.empty(n)
+        out[0] = 0.0
+        out[1:] = np.linspace(math.log(1e-5), 0.0, n - 1)
+        np.exp(out[1:], out=out[1:])
+        out[1:] *= t_end
+        out[1], out[-1] = 1e-5 * t_end, t_end
+        return out
     return np.linspace(0.0, t_end, n)
 
 
@@ -70,11 +79,11 @@ def relax(V0_hat: float, params: StrongBondParams | FrictionLaw | None = None,
         the event (the grid stops there).
     """
     law = as_law(params)
-    v0 = as_real(V0_hat, "V0_hat", "pulling velocity / V*", positive=True, finite=True)
+    v0 = _velocity(V0_hat)
     check_at_fold(at_fold)
     grid, t_end, n, c = _check_grid(law, times, t_end, n)
 
-    sigma0 = float(law.stress(np.array([v0]))[0])
+    sigma0 = float(law._values(np.array([v0]))[0])
     w0 = math.log(v0)
     path, event, x_ev, all_jumps = _build_path(law, w0, t_end, at_fold)
     jumps = tuple(j for j in all_jumps if j.t_hat <= t_end)
@@ -108,14 +117,13 @@ def relax(V0_hat: float, params: StrongBondParams | FrictionLaw | None = None,
         if jumps:  # a row on either side of each jump
             tj = np.array([j.t_hat for j in jumps])
             grid = np.sort(np.concatenate([grid, tj, tj]))
-    v_end, _ = _invert(path, c, np.array([t_end]))
     msg = f"completed: relaxed to t_hat = {t_end:g}"
     if jumps:
         parts = "; ".join(f"V_hat {j.V_before:.6g} -> {j.V_after:.6g} at t_hat = {j.t_hat:.6g}"
                           for j in jumps)
         msg += (f" through {len(jumps)} fold{'s' if len(jumps) > 1 else ''} of the steady "
                 f"law, the creep velocity jumping at constant stress ({parts})")
-    return _build(ctx, grid, COMPLETED, t_end, float(v_end[0]), msg)
+    return _build(ctx, grid, COMPLETED, t_end, None, msg)
 
 
 
@@ -129,15 +137,13 @@ def _check_grid(law: FrictionLaw, times, t_end, n):
             raise ParameterError("times must be finite, >= 0 and non-decreasing")
         if t_end is None:
             t_end = max(float(grid[-1]), 1e-12)
-    else:
+    elif not (type(n) is int and 2 <= n <= MAX_POINTS):  # the common case without the checker
         n = as_int(n, "n", "number of output points", lo=2, hi=MAX_POINTS)
-    c = float(law.zero_velocity_slope())
-    if not (c > 0 and math.isfinite(c)):
-        raise SolverError(f"the friction law's zero-velocity slope c = {c!r} is not finite "
-                          "and positive; the relaxation has no exponential tail")
+    c = _decay_constant(law)
     if t_end is None:
         t_end = max(50.0, 10.0 * c)
-    t_end = as_real(t_end, "t_end", "last output time / t*", positive=True, finite=True)
+    if not (type(t_end) is float and 0.0 < t_end < math.inf):
+        t_end = as_real(t_end, "t_end", "last output time / t*", positive=True, finite=True)
     return grid, t_end, n, c
 
 
@@ -161,6 +167,8 @@ def _build(ctx, grid, event, ev_t, ev_v, msg) -> RelaxationResult:
                     v[rows[0]], branch[rows[0]] = j.V_before, k
     if not (np.all(np.isfinite(s)) and np.all(np.isfinite(v))):
         raise SolverError("non-finite stress or velocity on the relaxation path")
+    if ev_v is None:  # V̂ at the last time asked: the last row if it is there
+        ev_v = v[-1] if grid[-1] == ev_t else _invert(path, c, np.array([ev_t]))[0][0]
     return RelaxationResult(
         t_hat=grid, sigma_hat=s, V_hat=v, branch=branch, V0_hat=v0, sigma0_hat=sigma0,
         event=event, event_t_hat=float(ev_t), event_V_hat=float(ev_v), message=msg,
@@ -168,31 +176,30 @@ def _build(ctx, grid, event, ev_t, ev_v, msg) -> RelaxationResult:
     )
 
 
-
-def relaxation_stress(V0_hat: float, params: StrongBondParams, t_hat: ArrayLike, *,
-                      engine: str = "grid", at_fold: str = "jump",
+def relaxation_stress(V0_hat: float, params: StrongBondParams | FrictionLaw, t_hat: ArrayLike,
+                      *, engine: str | None = None, at_fold: str = "jump",
                       F: NDArray[np.float64] | None = None) -> NDArray[np.float64]:
-    """σ̂c at times *t_hat* after a stop from *V0_hat* (Eqs 43-45), by either engine.
+    """σ̂c at times *t_hat* after a stop from *V0_hat* (Eqs 43-45), as a fit needs it.
+
+    The same engine as :func:`relax` (its adaptive Chebyshev panels, built in
+    compiled code, and the inversion at *t_hat*), without the result object
+    and its output grid: about 0.1 ms a curve.
 
     Parameters
     ----------
     V0_hat : float
         Pull velocity before the stop, V0/V*, dimensionless, > 0.
-    params : StrongBondParams
-        Model parameters.
+    params : StrongBondParams or FrictionLaw
+        Model parameters (or a steady friction law).
     t_hat : array_like
         Times since the stop, t/t*, dimensionless, >= 0 and increasing.
-    engine : {"grid", "exact"}
-        ``"grid"`` (default): one fixed 768-point Hermite grid in ln V̂
-        (:mod:`softbond.relaxation.grid`; about 0.5 ms a curve, within ~1e-7
-        of the exact one, and smooth in the parameters, as a fit needs);
-        ``"exact"``: :func:`relax`'s adaptive Chebyshev panels.
+    engine : {"exact"}, optional
+        Deprecated: ``"exact"`` is the only engine; ``"grid"`` (the fixed-grid
+        engine fitting used while :func:`relax` was slow) warns and runs it.
     at_fold : {"jump", "stop"}
         At a fold: jump to the slow branch (default) or end in an impasse.
     F : ndarray, optional
-        Grid engine only: σ̂0 already evaluated on
-        :func:`velocity_grid` (V0_hat), so that several curves share one
-        call of the friction law.
+        Deprecated and ignored (σ̂0 on the grid engine's velocities).
 
     Returns
     -------
@@ -206,15 +213,131 @@ def relaxation_stress(V0_hat: float, params: StrongBondParams, t_hat: ArrayLike,
         last time.
     """
     check_at_fold(at_fold)
-    t = np.asarray(t_hat, dtype=np.float64)
-    if engine == "grid":
-        if F is None:
-            F = np.asarray(steady_stress(_grid.velocity_grid(V0_hat), params), dtype=np.float64)
-        return _grid.relaxation_from_grid(V0_hat, params, t, F, at_fold=at_fold)
-    if engine != "exact":
+    _check_engine(engine, F)
+    return _exact_stress(as_law(params), V0_hat, np.asarray(t_hat, dtype=np.float64), at_fold)
+
+
+def relaxation_stresses(V0_hats, params: StrongBondParams | FrictionLaw, t_hats, *,
+                        at_fold: str = "jump") -> list[NDArray[np.float64]]:
+    """:func:`relaxation_stress` for several stops with the same law, one path shared.
+
+    The relaxation from a lower V̂0' is the one from the highest V̂0 shifted
+    by the time t̂(V̂0') that one takes to reach V̂0' (Eq 45 is autonomous),
+    so where the highest one's path passes V̂0' with no fold or event on the
+    way and covers t̂(V̂0') + the last time asked, its panels serve all
+    (within rounding of relaxing each separately); otherwise each is solved
+    on its own.
+
+    Parameters
+    ----------
+    V0_hats : sequence of float
+        Pull velocities before the stops, V0/V*, dimensionless, > 0.
+    params : StrongBondParams or FrictionLaw
+        Model parameters (or a steady friction law).
+    t_hats : sequence of array_like
+        Times since each stop, t/t*, dimensionless, >= 0 and increasing.
+    at_fold : {"jump", "stop"}
+        At a fold: jump to the slow branch (default) or end in an impasse.
+
+    Returns
+    -------
+    list of ndarray
+        σ̂c(t̂) of each stop, dimensionless.
+    """
+    check_at_fold(at_fold)
+    law = as_law(params)
+    v0s = [_velocity(v) for v in V0_hats]
+    ts = [np.asarray(t, dtype=np.float64) for t in t_hats]
+    if len(v0s) != len(ts):
+        raise ParameterError(f"V0_hats and t_hats must have the same length; got {len(v0s)} "
+                             f"and {len(ts)}")
+    out: list[NDArray[np.float64] | None] = [None] * len(v0s)
+    if not v0s:
+        return []
+    c = _decay_constant(law)
+    top = int(np.argmax(v0s))
+    ends = [float(t[-1]) if t.size and t[-1] > 0 else max(50.0, 10.0 * c) for t in ts]
+    path, event, _, jumps = _build_path(law, math.log(v0s[top]), max(ends), at_fold)
+    offs = [0.0 if i == top else None for i in range(len(v0s))]
+    if event is None and not jumps:
+        offs = [0.0 if i == top else _time_at(path, math.log(v)) for i, v in enumerate(v0s)]
+        need = max((o + e for o, e in zip(offs, ends, strict=True) if o is not None))
+        if need > path.t_lo[-1]:  # a lower stop relaxes beyond the top one's path
+            longer = _extend(path, law, need)
+            if longer is None:
+                offs = [0.0 if i == top else None for i in range(len(v0s))]
+            else:
+                path = longer
+    for i, off in enumerate(offs):
+        if off is None or event is not None:
+            out[i] = _exact_stress(law, v0s[i], ts[i], at_fold)
+            continue
+        _, s = _invert(path, c, np.ascontiguousarray(ts[i].ravel() + off))
+        if not np.all(np.isfinite(s)):
+            raise SolverError("non-finite stress on the relaxation path")
+        out[i] = s.reshape(ts[i].shape)
+    return out
+
+
+def _time_at(path, w: float) -> float | None:
+    """t̂ where a path without jumps passes w = ln V̂, or None if it does not."""
+    k = int(np.searchsorted(-path.lo, -w))  # the first panel with lo <= w
+    if k >= len(path.hi) or w > path.hi[k]:
+        return None
+    half = 0.5 * (path.hi[k] - path.lo[k])
+    x = min(max((w - 0.5 * (path.hi[k] + path.lo[k])) / half, -1.0), 1.0) if half else 1.0
+    return float(t_at(path.coef[k], path.icoef[k], half, path.t_hi[k], x))
+
+
+def _check_engine(engine: str | None, F) -> None:
+    if engine is not None and engine not in ENGINES:
         raise ParameterError(f"engine must be one of {', '.join(ENGINES)}; got {engine!r}")
-    t_end = float(t[-1]) if t.size else 0.0
-    r = relax(V0_hat, params, t_end=t_end if t_end > 0 else None, at_fold=at_fold)
-    if r.event != COMPLETED:
-        raise RelaxationEnded(r.event, r.event_t_hat, V0_hat)
-    return np.asarray(r.sigma_at(t), dtype=np.float64)
+    if engine == "grid" or F is not None:
+        warnings.warn("relaxation_stress(engine='grid', F=...) is deprecated: the grid engine "
+                      "is gone, relax's exact engine is as fast (drop engine= and F=)",
+                      DeprecationWarning, stacklevel=3)
+
+
+def _velocity(V0_hat) -> float:
+    """V0_hat as a float if it is a finite positive number (the fast way a fit's
+    trials take), else :func:`as_real`'s check and message."""
+    if type(V0_hat) is float and 0.0 < V0_hat < math.inf:
+        return V0_hat
+    return as_real(V0_hat, "V0_hat", "pulling velocity / V*", positive=True, finite=True)
+
+
+def _decay_constant(law: FrictionLaw) -> float:
+    c = float(law.zero_velocity_slope())
+    if not (c > 0 and math.isfinite(c)):
+        raise SolverError(f"the friction law's zero-velocity slope c = {c!r} is not finite "
+                          "and positive; the relaxation has no exponential tail")
+    return c
+
+
+def _exact_stress(law: FrictionLaw, V0_hat: float, t: NDArray[np.float64], at_fold: str
+                  ) -> NDArray[np.float64]:
+    """σ̂c at t by the exact engine, as :func:`relax` then ``sigma_at(t)`` would give
+    it, without the result and its output grid (a fit calls this per trial)."""
+    v0 = _velocity(V0_hat)
+    c = _decay_constant(law)
+    t_end = float(t[-1]) if t.size and t[-1] > 0 else max(50.0, 10.0 * c)
+    path, event, x_ev, _ = _build_path(law, math.log(v0), t_end, at_fold)
+    if event == RUNAWAY:
+        raise RelaxationEnded(RUNAWAY, 0.0, V0_hat)
+    if event == IMPASSE:
+        ev_t = float(_t_of_x(path, np.array([len(path.hi) - 1]), np.array([x_ev]))[0])
+        if ev_t <= t_end:
+            raise RelaxationEnded(IMPASSE, ev_t, V0_hat)
+    _, s = _invert(path, c, np.ascontiguousarray(t.ravel(), dtype=np.float64))
+    if not np.all(np.isfinite(s)):
+        raise SolverError("non-finite stress on the relaxation path")
+    return s.reshape(t.shape)
+
+
+def velocity_grid(V0_hat: float) -> NDArray[np.float64]:
+    """Deprecated (the grid engine is gone): the 768 creep velocities, geometric
+    from V̂0 down to 1e-9 (or V̂0 e^-4 if lower), at which it needed σ̂0."""
+    warnings.warn("softbond.relaxation.velocity_grid is deprecated: the grid engine it served "
+                  "is gone", DeprecationWarning, stacklevel=2)
+    w0 = math.log(V0_hat)
+    return np.exp(np.linspace(w0, min(math.log(1e-9), w0 - 4.0), 768))
