@@ -73,7 +73,11 @@ HARD_LIMIT = 60.0
 #: statuses of a command that ran (3: a relaxation that ended early, said why)
 RAN = (0, 3)
 _FOREIGN_WARNING = re.compile(r"^.*:\d+: \w*Warning: .*$", re.MULTILINE)
-_ERROR_LINE = re.compile(r"^softbond(?: [a-z]+)?: error: \S", re.MULTILINE)
+_ERROR_LINE = re.compile(r"^softbond(?: [a-z]+)?: error: \s*\S", re.MULTILINE)
+#: the words of a refusal by the run-time limit (simulate --max-hours), which
+#: depends on the machine's speed: the console script's run may stop where the
+#: in-process run finished, or at another time
+_TIMED = "past the limit of"
 
 
 @dataclass(frozen=True)
@@ -248,6 +252,9 @@ def _compare_with_script(case: CliCase, d: Path, status: int, line: str | None,
         shutil.rmtree(e, ignore_errors=True)
     if "Traceback (most recent call last)" in r.stderr:
         raise CliFailure(f"the console script printed a traceback:\n{r.stderr[-4000:]}")
+    script_line = _error_line(r.stderr)
+    if _TIMED in (script_line or "") or _TIMED in (line or ""):
+        return  # a run held to --max-hours: where it stops depends on the machine's speed
     if r.returncode != status:
         raise CliFailure(f"the console script exited {r.returncode}, in-process {status}\n"
                          f"stderr: {r.stderr[-2000:]}")

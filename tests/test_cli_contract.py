@@ -346,3 +346,33 @@ def test_a_relaxation_plot_of_two_points_warns_nothing(capsys, tmp_path):
         status, _out, err = _run(capsys, "relax", "--t-end", "0.01", "--n", "2", "--plot", plot)
     assert status == 0, err
     assert plot.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_a_velocity_range_to_the_largest_double_runs_without_overflow(capsys):
+    # found by fuzz_cli (seed 14): numpy's overflow warning in np.logspace
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        status, out, _ = _run(capsys, "steady", "--v-range", "1e-320", "1.7976931348623157e308",
+                              "80")
+    assert status == 0
+    v = np.array([float(line.split(",")[0]) for line in out.splitlines()[1:]])
+    assert v.size == 80 and v[0] == 1e-320 and v[-1] == 1.7976931348623157e308
+    assert np.all(np.diff(v) > 0)
+    # evenly spaced in ln V (the interior, away from the subnormal end)
+    assert np.allclose(np.diff(np.log(v[5:])), (np.log(v[-1]) - np.log(v[5])) / 74, rtol=1e-9)
+
+
+@pytest.mark.parametrize("argv", [
+    ["relax", "--t-end", "1e308", "--n", "60"],
+    ["steady", "--v", "1.7976931348623157e308"],
+    ["steady", "--v-range", "1e-250", "1e250", "50"],
+])
+def test_values_beyond_what_a_plot_can_hold_are_refused(capsys, tmp_path, argv):
+    # found by fuzz_cli (seed 14): matplotlib's overflow warnings, and an OverflowError
+    # traceback from its log locator, for axes near the largest double
+    out, plot = tmp_path / "out.csv", tmp_path / "plot.pdf"
+    line = _refused(capsys, *argv, "--plot", plot, "--out", out)
+    assert "cannot be drawn" in line and "--out" in line
+    assert not out.exists() and not plot.exists()

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import math
 
 import numpy as np
 
@@ -51,7 +52,12 @@ def velocities(args: argparse.Namespace) -> np.ndarray:
         shown = n if len(str(n)) <= 20 else f"an integer of {len(str(n))} digits"
         raise ParameterError(f"--v-range needs 0 < MIN < MAX and N >= 2 (at most "
                              f"{MAX_VELOCITIES}); got {lo} {hi} {shown}")
-    return np.logspace(np.log10(lo), np.log10(hi), n)
+    # (np.logspace overflows for MAX near 1.8e308: exponentials clamped, ends exact)
+    with np.errstate(over="ignore"):
+        v = np.exp(np.linspace(math.log(lo), math.log(hi), n))
+    v = np.clip(v, lo, hi)
+    v[0], v[-1] = lo, hi
+    return v
 
 
 def run(args: argparse.Namespace) -> int:

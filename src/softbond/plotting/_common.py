@@ -15,6 +15,41 @@ def new_figure(ncols: int = 1, nrows: int = 1, *, width: float = 5.2, height: fl
     return fig, axes
 
 
+#: the magnitudes a plot draws: matplotlib's axis limits, margins and log ticks
+#: overflow (and underflow) within a few decades of the doubles' range
+PLOT_MAX, PLOT_MIN = 1e300, 1e-300
+#: decades a log axis reaches beyond its data on each side, as a fraction of the
+#: data's span plus a constant: 5 % margins, and the log locator's ticks one
+#: stride (up to a fifth of the span) outside the limits, and a 10x headroom
+_LOG_MARGIN, _HEADROOM = 0.25, 1.0
+
+
+def check_plottable(what: str, **values) -> None:
+    """ParameterError if values to be drawn reach beyond what matplotlib's axes hold.
+
+    *values* maps a quantity's name (as the message gives it) to its array,
+    in the units it is drawn in. Allowed: finite magnitudes up to
+    :data:`PLOT_MAX`, and positive values (drawn on log axes) whose span,
+    with the axes' margins, stays within [:data:`PLOT_MIN`, PLOT_MAX].
+    """
+    import math
+
+    for name, x in values.items():
+        x = np.abs(np.asarray(x, dtype=float))
+        x = x[np.isfinite(x) & (x > 0)]
+        if not x.size:
+            continue
+        top, bottom = math.log10(x.max()), math.log10(x.min())
+        pad = _LOG_MARGIN * (top - bottom) + _HEADROOM
+        if top + pad > math.log10(PLOT_MAX) or bottom - pad < math.log10(PLOT_MIN):
+            from ..errors import ParameterError
+
+            raise ParameterError(
+                f"{what}: {name} from {x.min():.6g} to {x.max():.6g} cannot be drawn "
+                f"(matplotlib's log axes, with their margins, hold {PLOT_MIN:g} to "
+                f"{PLOT_MAX:g}); write the table instead (--out), or plot a smaller range")
+
+
 def figure_axes(ax, ncols: int = 1, nrows: int = 1, *, what: str = "this plot", **kwargs):
     """(fig, axes) as :func:`new_figure` does, or the caller's axes.
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._common import figure_axes
+from ._common import check_plottable, figure_axes
 
 
 def plot_steady(result, *, title: str | None = None, ax=None, system=None):
@@ -27,6 +27,8 @@ def plot_steady(result, *, title: str | None = None, ax=None, system=None):
     """
     v = np.atleast_1d(result.V_hat)
     vs, ss = (1.0, 1.0) if system is None else (system.V_star, system.sigma_star)
+    check_plottable("plot_steady", V_hat=v * vs,
+                    sigma_hat=np.atleast_1d(result.sigma_hat) * ss)
     own = ax is None
     fig, axes = figure_axes(ax, 2, what="plot_steady")
     ax0, ax1 = axes[0]
