@@ -127,6 +127,19 @@ def _interrupted(exc: BaseException) -> int:
     return exit_status(exc)
 
 
+def _interrupt_behind(exc: BaseException) -> KeyboardInterrupt | None:
+    """The interrupt an import error stands for: a signal during an extension
+    module's import (numpy's C code importing ``datetime``) comes back as
+    ImportError caused by our KeyboardInterrupt; None if there is none."""
+    seen = set()
+    while exc is not None and id(exc) not in seen:
+        if isinstance(exc, KeyboardInterrupt):
+            return exc
+        seen.add(id(exc))
+        exc = exc.__cause__ or exc.__context__
+    return None
+
+
 def _show_early_warning(message, category, filename, lineno, file=None, line=None) -> None:
     """softbond's warnings during the package's import (numba's cache) as one line."""
     if category.__name__ == "SoftbondWarning":
@@ -144,6 +157,11 @@ def run() -> None:
             from softbond.cli import main
         except KeyboardInterrupt as exc:
             status = _interrupted(exc)
+        except ImportError as exc:
+            cause = _interrupt_behind(exc)
+            if cause is None:
+                raise
+            status = _interrupted(cause)
         else:
             status = main()
     except KeyboardInterrupt as exc:  # between main's own handler and here

@@ -109,3 +109,40 @@ def test_signal_to_a_sweeps_process_group(tmp_path, sig, status, line):
     man = json.loads((parts / "manifest.json").read_text())
     assert man["runs"][-1]["status"] == "interrupted"
     assert not (tmp_path / "o.nc").exists()
+
+
+def test_a_signal_that_breaks_an_extension_import_is_that_signal(monkeypatch, capsys):
+    # seen in a `pytest -n 2` run under load: SIGTERM while numpy's C code imported
+    # datetime came back as "ImportError: PyCapsule_Import could not import module
+    # datetime" (caused by the handler's KeyboardInterrupt) and a traceback
+    import builtins
+
+    import _softbond_cli
+
+    real_import = builtins.__import__
+
+    def broken(name, *args, **kwargs):
+        if name == "softbond.cli":
+            try:
+                raise _softbond_cli.interrupt(signal.SIGTERM)
+            except KeyboardInterrupt as exc:
+                raise ImportError('PyCapsule_Import could not import module "datetime"') \
+                    from exc
+        return real_import(name, *args, **kwargs)
+
+    import warnings
+
+    monkeypatch.setattr(warnings, "showwarning", warnings.showwarning)  # run() sets it
+    saved = {s: signal.getsignal(s) for s in _softbond_cli.SIGNALS}  # run() ignores them at exit
+    monkeypatch.setattr(builtins, "__import__", broken)
+    try:
+        with pytest.raises(SystemExit) as info:
+            _softbond_cli.run()
+    finally:
+        for s, handler in saved.items():
+            signal.signal(s, handler)
+    assert info.value.code == 143
+    assert capsys.readouterr().err == "softbond: terminated by SIGTERM\n"
+    monkeypatch.setattr(builtins, "__import__", real_import)
+    # an import error of another cause is not an interrupt
+    assert _softbond_cli._interrupt_behind(ImportError("no module named x")) is None
