@@ -93,8 +93,13 @@ def _profile(frame, event, arg) -> None:
     raise interrupt(_pending)
 
 
+#: the last signal received (0: none); an import that fails after one is its doing
+_received = 0
+
+
 def _on_signal(signum, frame) -> None:
-    global _outer, _pending
+    global _outer, _pending, _received
+    _received = signum
     outer = _outermost_unsafe(frame)
     if outer is None:
         sys.setprofile(None)
@@ -129,8 +134,10 @@ def _interrupted(exc: BaseException) -> int:
 
 def _interrupt_behind(exc: BaseException) -> KeyboardInterrupt | None:
     """The interrupt an import error stands for: a signal during an extension
-    module's import (numpy's C code importing ``datetime``) comes back as
-    ImportError caused by our KeyboardInterrupt; None if there is none."""
+    module's import (numpy's C code importing ``datetime``) comes back as an
+    ImportError, caused by our KeyboardInterrupt or (when C code replaced it)
+    with no trace of it; then ``_received`` says which signal it was. None if
+    the chain holds no interrupt."""
     seen = set()
     while exc is not None and id(exc) not in seen:
         if isinstance(exc, KeyboardInterrupt):
@@ -159,9 +166,9 @@ def run() -> None:
             status = _interrupted(exc)
         except ImportError as exc:
             cause = _interrupt_behind(exc)
-            if cause is None:
+            if cause is None and not _received:
                 raise
-            status = _interrupted(cause)
+            status = _interrupted(cause or interrupt(_received))
         else:
             status = main()
     except KeyboardInterrupt as exc:  # between main's own handler and here

@@ -143,6 +143,24 @@ def test_a_signal_that_breaks_an_extension_import_is_that_signal(monkeypatch, ca
             signal.signal(s, handler)
     assert info.value.code == 143
     assert capsys.readouterr().err == "softbond: terminated by SIGTERM\n"
+    # numpy re-raises it as its own ImportError from one that C code made, with no
+    # trace of the interrupt: the handler's record of the signal says what it was
+    def replaced(name, *args, **kwargs):
+        if name == "softbond.cli":
+            _softbond_cli._received = signal.SIGHUP  # what _on_signal records
+            raise ImportError('Importing the numpy C-extensions failed. ... "datetime"')
+        return real_import(name, *args, **kwargs)
+
+    monkeypatch.setattr(_softbond_cli, "_received", 0)
+    monkeypatch.setattr(builtins, "__import__", replaced)
+    try:
+        with pytest.raises(SystemExit) as info:
+            _softbond_cli.run()
+    finally:
+        for s, handler in saved.items():
+            signal.signal(s, handler)
+    assert info.value.code == 129
+    assert capsys.readouterr().err == "softbond: terminated by SIGHUP\n"
     monkeypatch.setattr(builtins, "__import__", real_import)
-    # an import error of another cause is not an interrupt
+    # an import error of another cause, with no signal received, is not an interrupt
     assert _softbond_cli._interrupt_behind(ImportError("no module named x")) is None
