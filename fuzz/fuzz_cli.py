@@ -506,6 +506,7 @@ def run_cli(examples: int, *, seed: int | None = None, deadline: float | None = 
         except CliFailure as exc:  # recorded unshrunk; the run goes on
             stats.total += 1
             stats.failures.append((str(exc).split("\n", 1)[0][:300], repr(case)))
+            print(f"FAILED: {stats.failures[-1][0]}\n  {case!r}", file=sys.stderr, flush=True)
             return
         if deadline is not None and time.perf_counter() - t0 > deadline:
             stats.failures.append((f"past the {deadline:g} s deadline", repr(case)))
