@@ -168,13 +168,7 @@ def _analyse(coef, half, dcoef, icoef):
         dcoef[i] = d[i]
     for i in range(ic.shape[0]):
         icoef[i] = ic[i]
-    s_c = 0.0
-    for i in range(coef.shape[0]):
-        s_c += coef[i]
-    s_ic = 0.0
-    for i in range(ic.shape[0]):
-        s_ic += ic[i]
-    dt = s_c - clenshaw(coef, -1.0) + half * (s_ic - clenshaw(ic, -1.0))
+    dt = t_at(coef, ic, half, 0.0, -1.0)  # t̂(lo) - t̂(hi)
     # F' = Σ f_k T_k with f = d/half + coef is > 0 if f_0 > Σ_k≥1 |f_k| (|T_k| <= 1)
     f0 = d[0] / half + coef[0]
     rest = 0.0
