@@ -376,3 +376,76 @@ def test_values_beyond_what_a_plot_can_hold_are_refused(capsys, tmp_path, argv):
     line = _refused(capsys, *argv, "--plot", plot, "--out", out)
     assert "cannot be drawn" in line and "--out" in line
     assert not out.exists() and not plot.exists()
+
+
+#: found by fuzz_cli (seed 14): steady friction data the model cannot follow; u_ws's
+#: log-coordinate factor D = e^theta made the covariance D D^T overflow (numpy's warning)
+_UNFITTABLE_STEADY = """time [nm/s]  time [hPa]
+499.268  175119
+147.981  1.05
+927.762  398577
+798.263  203469
+0.577216  571687
+1.5  1e+06
+301.08  38306
+805.055  682378
+407.418  479513
+800  581876
+851.677  585210
+641.257  409837
+2.00001  574989
+337.388  785995
+896.859  325018
+161.599  469176
+432.2  0.99999
+347.751  315755
+436.307  205162
+624.194  417790
+485.996  10056.4
+0.42261  830721
+32.463  1e+06
+833.564  900713
+489.415  505119
+"""
+
+
+def test_an_error_beyond_the_largest_double_is_flagged_not_an_overflow(capsys, tmp_path):
+    import warnings
+
+    f = tmp_path / "data.csv"
+    f.write_text(_UNFITTABLE_STEADY)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", RuntimeWarning)
+        status, out, err = _run(capsys, "fit", f, "--kind", "steady", "--free", "u_ws",
+                                "--starts", "1", "--preset", "gelatin-5pct")
+    assert status == 0, err
+    assert "not identifiable: u_ws" in out
+
+
+@pytest.mark.parametrize("where, text", [
+    ("protocol", 'kappa = 1e+308\n[[segment]]\nkind = "slide"\nV_hat = 8.0\nduration = 40.0\n'),
+    ("protocol", 'kappa = 2e6\nslide_hold_slide = {V_hat = 1.0, hold_times = [1, 10]}\n'),
+])
+def test_a_kappa_beyond_a_rigid_block_is_refused(capsys, tmp_path, where, text):
+    # found by fuzz_cli (seed 14): kappa = 1e308 overflowed kappa * t_hat (numpy's warning)
+    line = _refused(capsys, "simulate", _protocol(tmp_path, text), "--quiet")
+    assert "kappa: must be > 0 and <= 1e+06" in line
+    with pytest.raises(ParameterError, match=r"kappa .* must be finite and <= 1e"):
+        sb.simulate([sb.hold(1.0)], kappa=1e308)
+    with pytest.raises(ParameterError, match="kappa"):
+        sb.slide_hold_slide(1.0, [1.0], kappa=1.5e6)
+    # the largest allowed is a rigid block: the stress follows the puller at once
+    sim = sb.simulate([sb.slide(1.0, 5.0)], kappa=1e6, initial="steady", initial_V_hat=1.0)
+    assert np.allclose(sim.sigma_hat, sb.steady_stress(1.0), rtol=1e-4)
+
+
+def test_quadrature_that_misses_its_tolerance_says_so_once(recwarn):
+    # found by fuzz_cli (seed 13): scipy's IntegrationWarning (a foreign warning) at
+    # u_w = 1.8e308; now one SoftbondWarning naming the velocities
+    p = sb.StrongBondParams(u_w=1.7976931348623157e308)
+    v = np.geomspace(1e-4, 1.0, 5)
+    s = sb.steady_stress(v, p, method="quadrature")
+    ours = [w for w in recwarn if issubclass(w.category, sb.SoftbondWarning)]
+    assert len(recwarn) == len(ours) == 1
+    assert "did not reach its tolerance at 5 velocities" in str(ours[0].message)
+    assert np.all(np.isfinite(s))

@@ -59,7 +59,7 @@ from ._tables import (
     table,
     time_key,
 )
-from .dynamics import Segment
+from .dynamics import KAPPA_MAX, Segment
 from .errors import ParameterError
 from .params import StrongBondParams, preset
 
@@ -68,8 +68,9 @@ __all__ = ["HoldSlideSpec", "ProtocolSpec", "load_protocol", "loads_protocol"]
 _TOP = ("kappa", "preset", "bonds", "initial", "solver", "segment", "slide_hold_slide")
 _POSITIVE = {"positive": True}
 #: the tables of a protocol file, key by key (the _relax twins are read by _duration)
-KAPPA = Key("kappa", required=True, what="the stiffness ratio K_b/(M N0), > 0",
-            ranges=_POSITIVE)
+KAPPA = Key("kappa", required=True,
+            what=f"the stiffness ratio K_b/(M N0), > 0 and <= {KAPPA_MAX:g}",
+            ranges={"positive": True, "hi": KAPPA_MAX})
 PRESET = Key("preset", "string", default="base")
 INITIAL = (Key("state", "string", default="rest", choices=("rest", "empty", "steady")),
            Key("V_hat", what="needed for state = 'steady'", ranges=_POSITIVE))

@@ -64,6 +64,7 @@ births minus the ruptures (pruned bonds included) to rounding.
 
 from __future__ import annotations
 
+from ._args import KAPPA_MAX
 from .holdslide import HoldSlideSeries, slide_hold_slide
 from .integrator import DEFAULT_DT
 from .results import AgeSnapshot, Simulation
@@ -73,6 +74,7 @@ from .validity import quasi_steady_validity, relaxation_validity
 
 __all__ = [
     "DEFAULT_DT",
+    "KAPPA_MAX",
     "AgeSnapshot",
     "HoldSlideSeries",
     "Segment",

@@ -9,7 +9,7 @@ import numpy as np
 from .. import _budget
 from ..errors import ParameterError
 from ..params import StrongBondParams
-from ._args import _check_params, _positive, _real
+from ._args import _check_params, _positive, _real, check_kappa
 from .hybrid import run_hybrid
 from .integrator import (
     _INITIAL_KINDS,
@@ -174,7 +174,7 @@ def _check_options(protocol, params, a) -> tuple[StrongBondParams, tuple[Segment
     if not segs or not all(isinstance(s, Segment) for s in segs):
         raise ParameterError("protocol must be a non-empty sequence of softbond Segment "
                              "(see softbond.slide, softbond.hold)")
-    o = {"kappa": _positive(a["kappa"], "kappa (block-to-bond stiffness ratio K_b/(M N0))"),
+    o = {"kappa": check_kappa(a["kappa"]),
          "dt": _positive(a["dt"], "dt (resolution, tau_w)"),
          "max_step": _positive(a["max_step"], "max_step (tau_w)"),
          "min_step": _positive(a["min_step"], "min_step (tau_w)"),

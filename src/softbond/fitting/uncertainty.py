@@ -107,9 +107,13 @@ def jacobian_errors(obj: _Objective, th, lo, hi, active, scale: float) -> Jacobi
     cov_int, singular = _covariance(_jacobian(obj, th, lo, hi))
     cov_int = cov_int * scale
     D = obj.space.jac_diag(th)
-    cov = cov_int * np.outer(D, D)
+    with np.errstate(over="ignore", invalid="ignore"):  # (inf: flagged below)
+        cov = cov_int * np.outer(D, D)
     sd, corr = _correlation(cov)
     flags = _flags(obj, th, lo, hi, active, singular, corr)
+    for i, n in enumerate(free):
+        if not math.isfinite(sd[i]):
+            flags.setdefault(n, "its standard error is beyond the largest double")
     ok = [n not in flags or flags[n].startswith("|corr") for n in free]
     stderr = {n: float(sd[i]) if ok[i] else math.nan for i, n in enumerate(free)}
     values = obj.values(th)
@@ -120,6 +124,7 @@ def jacobian_errors(obj: _Objective, th, lo, hi, active, scale: float) -> Jacobi
         values[n] = v
         derived.append(n)
         g = _gradient(lambda x, idx=idx: _scales(obj.values(x), obj.need_time)[idx], th, lo, hi)
-        var = float(g @ cov_int @ g)
-        stderr[n] = math.sqrt(var) if (var >= 0 and all(ok)) else math.nan
+        with np.errstate(over="ignore", invalid="ignore"):
+            var = float(g @ cov_int @ g)
+        stderr[n] = math.sqrt(var) if (0 <= var < math.inf and all(ok)) else math.nan
     return JacobianErrors(cov_int, cov, corr, stderr, flags, values, tuple(derived))

@@ -4,11 +4,12 @@ from __future__ import annotations
 
 import itertools
 import math
+import warnings
 
 import numpy as np
 from numpy.typing import NDArray
 
-from ..errors import ParameterError
+from ..errors import ParameterError, SoftbondWarning
 from ..params import StrongBondParams
 from ._common import _Integrals, _ln_us_over_beta, _log1p_exp, log_expm1
 
@@ -28,9 +29,21 @@ def _quadrature_integrals(v: NDArray[np.float64], p: StrongBondParams) -> _Integ
             f"V_hat = {bad:.6g} is too small for method='quadrature': it needs V_hat >= "
             f"{_NORMAL_MIN * max(p.lambda_ws, 1.0):.3g} (V_hat and V_hat/lambda_ws normal "
             "doubles, >= 2.2e-308); method='closed' covers it")
+    from scipy.integrate import IntegrationWarning
+
     out = np.empty((4, v.size))
+    rough: list[float] = []
     for i, vi in enumerate(v):
-        out[:, i] = _quadrature_one(float(vi), p, quad)
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always", IntegrationWarning)
+            out[:, i] = _quadrature_one(float(vi), p, quad)
+        if any(issubclass(w.category, IntegrationWarning) for w in caught):
+            rough.append(float(vi))
+    if rough:  # scipy's own warning (a foreign one) said once, as the package's
+        warnings.warn(f"method='quadrature' did not reach its tolerance at {len(rough)} "
+                      f"velocit{'y' if len(rough) == 1 else 'ies'} (first V_hat = "
+                      f"{rough[0]:.6g}; scipy's quad: the integrand is too steep there); "
+                      "method='closed' is the accurate route", SoftbondWarning, stacklevel=4)
     out[2:] *= v  # V̂·Ĵ
     return _Integrals(*out)
 

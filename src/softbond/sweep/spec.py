@@ -30,7 +30,7 @@ from .._tables import (
     table,
     time_key,
 )
-from ..dynamics import DEFAULT_DT
+from ..dynamics import DEFAULT_DT, KAPPA_MAX
 from ..errors import ParameterError, SoftbondError
 from ..params import StrongBondParams, preset, preset_names
 from ..steady import steady_state
@@ -62,7 +62,8 @@ _POSITIVE = {"positive": True}
 _TOP = ("preset", "sweep", "bonds", "fixed", "grid", "quantities", "plot")
 SWEEP = (Key("title", "string", default=""), Key("chunk_size", "integer", ranges={"lo": 1}))
 FIXED = (Key("V0", what="pulling velocity V0/V*, dimensionless", ranges=_POSITIVE),
-         Key("kappa", what="stiffness ratio K_b/(M N0), dimensionless", ranges=_POSITIVE))
+         Key("kappa", what="stiffness ratio K_b/(M N0), dimensionless",
+             ranges={"positive": True, "hi": KAPPA_MAX}))
 STEADY = (Key("V_hat", "numbers", required=True,
               what="the sliding velocities V/V* to evaluate at", ranges=_POSITIVE),
           Key("outputs", "any"))
@@ -279,6 +280,9 @@ def _parse_grid(source: str, grid_in: dict[str, Any], base: StrongBondParams
             if axis.name in ("V0", "kappa"):
                 if not v > 0:
                     raise fail(source, f"grid.{axis.name}", f"values must be > 0; got {v!r}")
+                if axis.name == "kappa" and v > KAPPA_MAX:
+                    raise fail(source, "grid.kappa", f"values must be <= {KAPPA_MAX:g} (a "
+                                                     f"stiffer block is rigid); got {v!r}")
                 continue
             try:
                 if axis.name == "u_s" and "u_w" in grid_in:
