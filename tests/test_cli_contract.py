@@ -449,3 +449,17 @@ def test_quadrature_that_misses_its_tolerance_says_so_once(recwarn):
     assert len(recwarn) == len(ours) == 1
     assert "did not reach its tolerance at 5 velocities" in str(ours[0].message)
     assert np.all(np.isfinite(s))
+
+
+def test_bonds_that_never_rupture_are_refused_without_a_nan(capsys):
+    # found by fuzz_cli (seed 15): u_w = V_hat = 5e-324 made 1 + I_w + I_s overflow, and
+    # the bond fractions inf/inf (numpy's invalid-value warning)
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        line = _refused(capsys, "steady", "--v", "5e-324", "--u-w", "5e-324")
+        assert "such bonds almost never rupture" in line
+        # just inside: bonds that rupture very rarely are all bound (N -> 1, the limit)
+        st = sb.steady_state(1e-300, sb.StrongBondParams(u_w=1e-300))
+    assert float(st.bonds) == pytest.approx(1.0, abs=1e-12)

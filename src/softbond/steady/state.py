@@ -69,9 +69,24 @@ def steady_stress(V_hat: ArrayLike, params: StrongBondParams | None = None, *,
         return _closed_stress(V_hat, p)
     v = _check_velocity(V_hat)
     r = _integrals(v, p, method)
-    sigma = (r.VJ_w + r.VJ_s) / (1.0 + r.I_w + r.I_s)
+    sigma = (r.VJ_w + r.VJ_s) / _denominator(r, v, p)
     _check_finite(sigma, v, p)
     return float(sigma) if np.ndim(sigma) == 0 else sigma
+
+
+def _denominator(r, v, p: StrongBondParams):
+    """1 + Î_w + Î_s, or ParameterError where it overflows: bonds that almost
+    never rupture (u_w near the smallest double at a tiny V̂), whose mean age
+    (Î, in τ_w) exceeds the largest double, so that no fraction can be formed."""
+    denom = 1.0 + r.I_w + r.I_s
+    bad = ~np.isfinite(denom)
+    if np.any(bad):
+        vb = float(np.asarray(v)[bad].flat[0])
+        raise ParameterError(
+            f"the bond population at V_hat = {vb:.6g} (u_w = {p.u_w:g}) is beyond the "
+            "largest double: such bonds almost never rupture (their mean age in tau_w "
+            "overflows); raise u_w or V_hat (see the README's table of tested ranges)")
+    return denom
 
 
 def zero_velocity_slope(params: StrongBondParams | None = None) -> float:
@@ -269,7 +284,7 @@ def steady_state(V_hat: ArrayLike, params: StrongBondParams | None = None, *,
     p = as_params(params)
     v = _check_velocity(V_hat)
     r = _integrals(v, p, method)
-    denom = 1.0 + r.I_w + r.I_s
+    denom = _denominator(r, v, p)
     return SteadyState(
         V_hat=v,
         sigma_hat=_check_finite((r.VJ_w + r.VJ_s) / denom, v, p),
