@@ -133,15 +133,21 @@ def test_a_signal_that_breaks_an_extension_import_is_that_signal(monkeypatch, ca
     import warnings
 
     monkeypatch.setattr(warnings, "showwarning", warnings.showwarning)  # run() sets it
-    saved = {s: signal.getsignal(s) for s in _softbond_cli.SIGNALS}  # run() ignores them at exit
-    monkeypatch.setattr(builtins, "__import__", broken)
-    try:
-        with pytest.raises(SystemExit) as info:
-            _softbond_cli.run()
-    finally:
-        for s, handler in saved.items():
-            signal.signal(s, handler)
-    assert info.value.code == 143
+
+    def run_with(importer) -> int:
+        """The console script with *importer* as __import__; its exit status."""
+        saved = {s: signal.getsignal(s) for s in _softbond_cli.SIGNALS}  # run() ignores them
+        monkeypatch.setattr(builtins, "__import__", importer)
+        try:
+            with pytest.raises(SystemExit) as info:
+                _softbond_cli.run()
+        finally:
+            monkeypatch.setattr(builtins, "__import__", real_import)
+            for s, handler in saved.items():
+                signal.signal(s, handler)
+        return info.value.code
+
+    assert run_with(broken) == 143
     assert capsys.readouterr().err == "softbond: terminated by SIGTERM\n"
     # numpy re-raises it as its own ImportError from one that C code made, with no
     # trace of the interrupt: the handler's record of the signal says what it was
@@ -152,15 +158,7 @@ def test_a_signal_that_breaks_an_extension_import_is_that_signal(monkeypatch, ca
         return real_import(name, *args, **kwargs)
 
     monkeypatch.setattr(_softbond_cli, "_received", 0)
-    monkeypatch.setattr(builtins, "__import__", replaced)
-    try:
-        with pytest.raises(SystemExit) as info:
-            _softbond_cli.run()
-    finally:
-        for s, handler in saved.items():
-            signal.signal(s, handler)
-    assert info.value.code == 129
+    assert run_with(replaced) == 129
     assert capsys.readouterr().err == "softbond: terminated by SIGHUP\n"
-    monkeypatch.setattr(builtins, "__import__", real_import)
     # an import error of another cause, with no signal received, is not an interrupt
     assert _softbond_cli._interrupt_behind(ImportError("no module named x")) is None

@@ -25,6 +25,12 @@ def _check_velocity(V_hat: ArrayLike, name: str = "V_hat") -> NDArray[np.float64
     return as_real_array(V_hat, name, "dimensionless sliding velocity", lo=0.0, finite=True)
 
 
+def first_nonfinite(x: NDArray[np.float64], v: NDArray[np.float64]) -> float | None:
+    """The first velocity V̂ (of *v*) where *x* is not a finite double, or None."""
+    bad = ~np.isfinite(x)
+    return float(np.asarray(v)[bad].flat[0]) if np.any(bad) else None
+
+
 def _check_finite(sigma: NDArray[np.float64], v: NDArray[np.float64],
                   p: StrongBondParams) -> NDArray[np.float64]:
     """σ̂0 as computed, or ParameterError where it is not a finite double.
@@ -33,9 +39,8 @@ def _check_finite(sigma: NDArray[np.float64], v: NDArray[np.float64],
     value itself exceeds the largest double before V̂ does; say so rather
     than return inf or NaN.
     """
-    bad = ~np.isfinite(sigma)
-    if np.any(bad):
-        vb = float(np.asarray(v)[bad].flat[0])
+    vb = first_nonfinite(sigma, v)
+    if vb is not None:
         raise ParameterError(
             f"the steady stress at V_hat = {vb:.6g} (gamma_hat = {p.gamma_hat:g}) exceeds the "
             "largest double (1.8e308); velocities up to 1e300 are supported with "

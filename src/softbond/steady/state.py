@@ -20,6 +20,7 @@ from ._common import (
     _check_velocity,
     _Integrals,
     _ln_us_over_beta,
+    first_nonfinite,
     log_expm1_array,
     rest_integrals,
 )
@@ -79,9 +80,8 @@ def _denominator(r, v, p: StrongBondParams):
     never rupture (u_w near the smallest double at a tiny V̂), whose mean age
     (Î, in τ_w) exceeds the largest double, so that no fraction can be formed."""
     denom = 1.0 + r.I_w + r.I_s
-    bad = ~np.isfinite(denom)
-    if np.any(bad):
-        vb = float(np.asarray(v)[bad].flat[0])
+    vb = first_nonfinite(denom, v)
+    if vb is not None:
         raise ParameterError(
             f"the bond population at V_hat = {vb:.6g} (u_w = {p.u_w:g}) is beyond the "
             "largest double: such bonds almost never rupture (their mean age in tau_w "
