@@ -500,16 +500,19 @@ def run_cli(examples: int, *, seed: int | None = None, deadline: float | None = 
         if not keep_going:
             check_cli_case(case, stats, hard_limit=hard_limit, script=script)
             return
+        def record(what: str) -> None:  # unshrunk, said at once; the run goes on
+            stats.failures.append((what, repr(case)))
+            print(f"FAILED: {what}\n  {case!r}", file=sys.stderr, flush=True)
+
         t0 = time.perf_counter()
         try:
             check_cli_case(case, stats, hard_limit=hard_limit, script=script)
-        except CliFailure as exc:  # recorded unshrunk; the run goes on
+        except CliFailure as exc:
             stats.total += 1
-            stats.failures.append((str(exc).split("\n", 1)[0][:300], repr(case)))
-            print(f"FAILED: {stats.failures[-1][0]}\n  {case!r}", file=sys.stderr, flush=True)
+            record(str(exc).split("\n", 1)[0][:300])
             return
         if deadline is not None and time.perf_counter() - t0 > deadline:
-            stats.failures.append((f"past the {deadline:g} s deadline", repr(case)))
+            record(f"past the {deadline:g} s deadline")
 
     if seed is not None:
         fuzz = hypothesis_seed(seed)(fuzz)
