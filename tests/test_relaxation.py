@@ -137,6 +137,37 @@ def test_summary_and_time_to_fraction():
     assert r.sigma_at(t_tiny) == pytest.approx(1e-30 * r.sigma0_hat, rel=1e-8, abs=0)
 
 
+def test_past_t_end_the_panels_are_continued():
+    """Regression: past t_end, sigma_at, time_to_fraction and the tail used
+    σ̂ ∝ e^{-t̂/c} from the last panel, 20% off for the stiff-strong set at
+    t̂ = 100 after t_end = 10 (σ̂0 is not yet cV̂ there); now the panels are continued."""
+    p = PARAM_SETS["stiff-strong"]
+    r = sb.relax(0.5, p, t_end=10.0)
+    v_end = float(r.V_at(10.0))
+    for V in (0.5 * v_end, 1e-3 * v_end):
+        t = _t_reference(V, 0.5, p)
+        assert t > 12.0
+        sigma_ref = float(sb.steady_stress(V, p))
+        assert r.sigma_at(t) == pytest.approx(sigma_ref, rel=1e-7, abs=0)
+        assert r.time_to_fraction(sigma_ref / r.sigma0_hat) == pytest.approx(t, rel=1e-7)
+
+
+def test_tail_after_a_fold_past_t_end():
+    """Regression: with the fold (u_s = 0.3, jump at t̂ = 0.079) past t_end, the
+    tail amplitude came from the branch before it; σ̂c e^{t̂/c} tends to it."""
+    p = sb.StrongBondParams().replace(u_s=0.3)
+    r = sb.relax(5.0, p, t_end=0.01)
+    assert not r.jumps
+    t = np.array([60.0, 200.0])
+    amp = r.sigma_at(t) * np.exp(t / r.decay_constant)
+    assert np.allclose(amp, r.tail_amplitude, rtol=1e-8, atol=0)
+    stop = sb.relax(5.0, p, t_end=0.01, at_fold="stop")
+    with pytest.raises(sb.ParameterError, match="past a fold"):
+        stop.sigma_at(1.0)
+    with pytest.raises(sb.ParameterError, match="never falls"):
+        stop.time_to_fraction(0.01)
+
+
 def test_strong_bonds_strengthen_tail():
     # c grows as u_s falls (stronger bonds), so the tail is slower
     cs = [sb.relax(5.0, sb.StrongBondParams().replace(u_s=u)).decay_constant

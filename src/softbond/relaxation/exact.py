@@ -18,6 +18,7 @@ steps on F itself) and the panels go on from there (docs/model.md §6
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -124,15 +125,27 @@ def _build_path(law: FrictionLaw, w0: float, t_end: float, at_fold: str = "jump"
                                                      for j in jumps[:nj]]
 
 
-def _extend(p: _Path, law: FrictionLaw, t_end: float) -> _Path | None:
-    """Path *p* (no jumps) continued from its last panel down until t̂ > t_end, or
-    None if the continuation meets a fold or an event (then relax from scratch)."""
+def _continue(p: _Path, law: FrictionLaw, t_end: float, at_fold: str = "jump"):
+    """Path *p* continued from its last panel down until t̂ > t_end (or V̂ <=
+    1e-300 for t_end = inf), through any folds on the way.
+
+    Returns (path, jumps, event, x_event) as :func:`_build_path` does for the
+    part added: the jumps there, and event "impasse" (at_fold="stop") if it
+    meets a fold, the path then ending on that fold's panel.
+    """
     h0 = min(2.0 * float(p.hi[-1] - p.lo[-1]), _pk.H_MAX)
-    q, event, _, jumps = _build_path(law, float(p.lo[-1]), t_end, "jump", float(p.t_lo[-1]), h0)
-    if event is not None or jumps:
-        return None
-    return _Path(*(np.concatenate([getattr(p, f), getattr(q, f)])
-                   for f in ("hi", "lo", "coef", "dcoef", "icoef", "t_hi", "t_lo", "branch")))
+    q, event, x_ev, jumps = _build_path(law, float(p.lo[-1]), t_end, at_fold,
+                                        float(p.t_lo[-1]), h0)
+    q = dataclasses.replace(q, branch=q.branch + p.branch[-1])
+    return (_Path(*(np.concatenate([getattr(p, f.name), getattr(q, f.name)])
+                    for f in dataclasses.fields(_Path))), jumps, event, x_ev)
+
+
+def _extend(p: _Path, law: FrictionLaw, t_end: float) -> _Path | None:
+    """Path *p* (no jumps) continued until t̂ > t_end, or None if the
+    continuation meets a fold or an event (then relax from scratch)."""
+    q, jumps, event, _ = _continue(p, law, t_end)
+    return None if event is not None or jumps else q
 
 
 @jit(nogil=True)

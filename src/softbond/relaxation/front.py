@@ -56,7 +56,7 @@ def relax(V0_hat: float, params: StrongBondParams | FrictionLaw | None = None,
     t_end : float, optional
         Last time of the output grid, t/t*, dimensionless; default
         ``max(50, 10 c)``. :meth:`RelaxationResult.sigma_at` also works
-        beyond it (exponential tail).
+        beyond it (the panels continued).
     n : int
         Points on the output grid: t̂ = 0 and n - 1 geometric from
         1e-5·t_end, which resolves the fast initial drop and the slow tail;

@@ -15,8 +15,9 @@ from .._checks import as_real, as_real_array
 from .._results import FloatArray, IntArray, TableResult
 from ..errors import ParameterError
 from ..params import StrongBondParams
+from . import _path as _pk
 from .events import COMPLETED, RUNAWAY, FoldJump
-from .exact import _invert, _Path, _t_of_x, _tail_amplitude
+from .exact import _continue, _invert, _Path, _t_of_x, _tail_amplitude
 from .laws import FrictionLaw
 
 
@@ -101,15 +102,46 @@ class RelaxationResult(TableResult):
         return self._state[1]
 
     @functools.cached_property
-    def tail_amplitude(self) -> float:
-        """C in the late-time tail σ̂c ≈ C e^{-t̂/c}, dimensionless."""
+    def _continuation(self) -> tuple[_Path, float]:
+        """(the path continued past t_end down to V̂ = 1e-300, where σ̂0 = cV̂ to
+        rounding, through any later folds; the time it is valid to): what
+        :meth:`sigma_at`, :meth:`time_to_fraction` and :attr:`tail_amplitude`
+        use past the last panel. The valid time is inf, or with at_fold="stop"
+        that of a fold met after t_end (an impasse there)."""
         p = self._path
+        if self.event != COMPLETED or p.lo[-1] <= _pk.U_FLOOR:
+            return p, math.inf
+        q, _, event, x_ev = _continue(p, self.law, math.inf, self.at_fold)
+        if event is None:
+            return q, math.inf
+        return q, float(_t_of_x(q, np.array([len(q.hi) - 1]), np.array([x_ev]))[0])
+
+    @functools.cached_property
+    def tail_amplitude(self) -> float:
+        """C in the late-time tail σ̂c ≈ C e^{-t̂/c}, dimensionless (on the last
+        branch, after any folds past t_end)."""
+        p, valid = self._continuation
+        if valid < math.inf:  # an impasse past t_end: the branch up to t_end
+            p = self._path
         last = int(np.flatnonzero(p.branch == p.branch[-1])[0])  # first panel, last branch
         if last == 0:
             w_s, g_s = math.log(self.V0_hat), self.sigma0_hat / self.V0_hat
         else:
             w_s, g_s = float(p.hi[last]), float(np.sum(p.coef[last]))  # g at x = 1
         return _tail_amplitude(self.law, w_s, g_s, self.decay_constant, float(p.t_hi[last]))
+
+    def _path_to(self, t_max: float) -> _Path:
+        """The path that covers t̂ up to *t_max* (the continuation past the last panel)."""
+        p = self._path
+        if t_max < p.t_lo[-1] or self.event != COMPLETED:
+            return p
+        q, valid = self._continuation
+        if t_max > valid:
+            raise ParameterError(
+                f"t_hat = {t_max:g} is past a fold of the steady law at t_hat = {valid:.10g}, "
+                f"after t_end = {self.event_t_hat:g}, where the relaxation stops "
+                "(at_fold='stop'; relax with at_fold='jump' to continue on the slow branch)")
+        return q
 
     @property
     def params(self) -> StrongBondParams | None:
@@ -132,7 +164,7 @@ class RelaxationResult(TableResult):
         if self.event == RUNAWAY:
             v, s = np.full_like(tt, self.V0_hat), np.full_like(tt, self.sigma0_hat)
         else:
-            v, s = _invert(self._path, self.decay_constant, tt)
+            v, s = _invert(self._path_to(float(tt.max(initial=0.0))), self.decay_constant, tt)
         if t.ndim == 0:
             return float(v[0]), float(s[0])
         return v.reshape(t.shape), s.reshape(t.shape)
@@ -145,8 +177,10 @@ class RelaxationResult(TableResult):
         """Stress σ̂c at times *t_hat* (dimensionless), to full accuracy.
 
         t̂(V̂) is inverted by Newton's method on the spectrally accurate
-        panel holding each time (no table interpolation). Times past a
-        runaway or impasse raise :class:`~softbond.errors.ParameterError`.
+        panel holding each time (no table interpolation); past t_end the
+        panels are continued (through any later folds) down to V̂ = 1e-300,
+        below which σ̂c = σ̂_end e^{-(t̂ - t̂_end)/c} to rounding. Times past
+        a runaway or impasse raise :class:`~softbond.errors.ParameterError`.
         """
         return self._eval(t_hat)[1]
 
@@ -163,15 +197,23 @@ class RelaxationResult(TableResult):
         if self.event == RUNAWAY:
             raise ParameterError("the relaxation ran away at t_hat = 0")
         p = self._path
-        n = len(p.hi)
-        sig_lo = np.array([cheb.chebval(-1.0, p.coef[k]) for k in range(n)]) * np.exp(p.lo)
+        end, what = self.event_t_hat, self.event  # where the solution stops (not completed)
+        if self.event == COMPLETED:
+            end = math.inf
+        sig_lo = cheb.chebval(-1.0, p.coef.T) * np.exp(p.lo)  # σ̂ at each panel's lower edge
         below = np.nonzero(sig_lo <= target)[0]
+        if below.size == 0 and self.event == COMPLETED:  # past t_end: the continuation
+            p, end = self._continuation
+            what = "fold (at_fold='stop')"
+            sig_lo = cheb.chebval(-1.0, p.coef.T) * np.exp(p.lo)
+            below = np.nonzero(sig_lo <= target)[0]
+        never = ParameterError(f"the stress never falls to {fraction:g} of sigma0 before the "
+                               f"{what} at t_hat = {end:.6g}")
         if below.size == 0:
-            if self.event != COMPLETED:
-                raise ParameterError(
-                    f"the stress never falls to {fraction:g} of sigma0 before the "
-                    f"{self.event} at t_hat = {self.event_t_hat:.6g}")
-            # exponential tail: σ = σ_end e^{-(t - t_end)/c}
+            if end < math.inf:
+                raise never
+            # below V̂ = 1e-300 (the continuation's end) σ̂0 = cV̂ to rounding:
+            # σ = σ_end e^{-(t - t_end)/c}
             return float(p.t_lo[-1] + self.decay_constant * math.log(sig_lo[-1] / target))
         k = int(below[0])
         half = 0.5 * (p.hi[k] - p.lo[k])
@@ -182,10 +224,8 @@ class RelaxationResult(TableResult):
 
         x = brentq(resid, -1.0, 1.0, xtol=1e-15, rtol=1e-15)
         t = float(_t_of_x(p, np.array([k]), np.array([x]))[0])
-        if self.event != COMPLETED and t > self.event_t_hat:
-            raise ParameterError(
-                f"the stress never falls to {fraction:g} of sigma0 before the "
-                f"{self.event} at t_hat = {self.event_t_hat:.6g}")
+        if t > end:
+            raise never
         return t
 
     # -- tables -----------------------------------------------------------------
