@@ -18,9 +18,7 @@ steps on F itself) and the panels go on from there (docs/model.md §6
 
 from __future__ import annotations
 
-import dataclasses
 import math
-from dataclasses import dataclass
 
 import numpy as np
 from numpy.polynomial import chebyshev as cheb
@@ -36,9 +34,9 @@ from .laws import FrictionLaw
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(10)
 
 
-@dataclass(frozen=True)
 class _Path:
-    """Panels k = 0, 1, ... from w0 = ln V̂0 downwards.
+    """Panels k = 0, 1, ... from w0 = ln V̂0 downwards: the rows of the table
+    :func:`._path.path_kernel` fills (its columns ``C_*``), read as views.
 
     Panel k spans w in [lo[k], hi[k]] (hi[0] = w0, hi[k+1] = lo[k]),
     w = mid + half·x with x in [-1, 1]; ``coef[k]`` is the Chebyshev series
@@ -48,14 +46,19 @@ class _Path:
     before panel k), so ``lo[k] != hi[k+1]`` there while ``t_lo[k] = t_hi[k+1]``.
     """
 
-    hi: NDArray[np.float64]
-    lo: NDArray[np.float64]
-    coef: NDArray[np.float64]
-    dcoef: NDArray[np.float64]
-    icoef: NDArray[np.float64]
-    t_hi: NDArray[np.float64]
-    t_lo: NDArray[np.float64]
-    branch: NDArray[np.int64]
+    __slots__ = ("table",)
+
+    def __init__(self, table: NDArray[np.float64]) -> None:
+        self.table = table  # C-contiguous, one row a panel (the compiled inversion reads it)
+
+    hi = property(lambda self: self.table[:, _pk.C_HI])
+    lo = property(lambda self: self.table[:, _pk.C_LO])
+    t_hi = property(lambda self: self.table[:, _pk.C_THI])
+    t_lo = property(lambda self: self.table[:, _pk.C_TLO])
+    coef = property(lambda self: self.table[:, _pk.C_COEF:_pk.C_COEF + _pk.M])
+    dcoef = property(lambda self: self.table[:, _pk.C_DCOEF:_pk.C_DCOEF + _pk.M])
+    icoef = property(lambda self: self.table[:, _pk.C_ICOEF:_pk.C_ICOEF + _pk.M + 1])
+    branch = property(lambda self: self.table[:, _pk.C_BRANCH].astype(np.int64))
 
 
 def _g(coef: NDArray[np.float64], x: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -114,12 +117,7 @@ def _build_path(law: FrictionLaw, w0: float, t_end: float, at_fold: str = "jump"
         cap, jcap = 4 * cap, 4 * jcap
     if st != _pk.OK:
         raise SolverError(_MESSAGES[st].format(v=math.exp(w_at), s=s_at))
-    m, t = _pk.M, table[:n]
-    path = _Path(*(np.ascontiguousarray(t[:, c]) for c in (_pk.C_HI, _pk.C_LO)),
-                 *(np.ascontiguousarray(t[:, c:c + w]) for c, w in
-                   ((_pk.C_COEF, m), (_pk.C_DCOEF, m), (_pk.C_ICOEF, m + 1))),
-                 *(np.ascontiguousarray(t[:, c]) for c in (_pk.C_THI, _pk.C_TLO)),
-                 t[:, _pk.C_BRANCH].astype(np.int64))
+    path = _Path(table[:n])  # its first n rows: C-contiguous still
     event = {_pk.EV_NONE: None, _pk.EV_RUNAWAY: RUNAWAY, _pk.EV_IMPASSE: IMPASSE}[ev]
     return path, event, (x_ev if event else None), [FoldJump(*map(float, j))
                                                      for j in jumps[:nj]]
@@ -136,9 +134,9 @@ def _continue(p: _Path, law: FrictionLaw, t_end: float, at_fold: str = "jump"):
     h0 = min(2.0 * float(p.hi[-1] - p.lo[-1]), _pk.H_MAX)
     q, event, x_ev, jumps = _build_path(law, float(p.lo[-1]), t_end, at_fold,
                                         float(p.t_lo[-1]), h0)
-    q = dataclasses.replace(q, branch=q.branch + p.branch[-1])
-    return (_Path(*(np.concatenate([getattr(p, f.name), getattr(q, f.name)])
-                    for f in dataclasses.fields(_Path))), jumps, event, x_ev)
+    added = q.table.copy()
+    added[:, _pk.C_BRANCH] += p.table[-1, _pk.C_BRANCH]  # jumps before the first added panel
+    return _Path(np.concatenate([p.table, added])), jumps, event, x_ev
 
 
 def _extend(p: _Path, law: FrictionLaw, t_end: float) -> _Path | None:
@@ -225,54 +223,65 @@ def _solve_x(t, x, xa, xb, tser, d1, d2, coef, half, basis):
 
 
 @jit(nogil=True)
-def _invert_kernel(hi, lo, coef, dcoef, icoef, t_hi, t_lo, c, targets):
+def _invert_kernel(table, c, targets):
+    """(V̂, σ̂) at each time of *targets*, on the panels of *table* (see :func:`_invert`)."""
     n = targets.shape[0]
-    m = hi.shape[0]
-    w = coef.shape[1]
+    m = table.shape[0]
+    w = _pk.M
     v = np.empty(n)
     sig = np.empty(n)
-    g_end = clenshaw(coef[m - 1], -1.0)
+    c_coef, c_dcoef, c_icoef = _pk.C_COEF, _pk.C_DCOEF, _pk.C_ICOEF
+    lo_end, t_end = table[m - 1, _pk.C_LO], table[m - 1, _pk.C_TLO]
+    g_end = clenshaw(table[m - 1, c_coef:c_coef + w], -1.0)
     tser, d1, d2, gser = np.empty(w + 1), np.empty(w), np.empty(w), np.empty(w)
     basis = np.empty(w + 1)
     k_cur, t_prev, x_prev, inv1, t2p = -1, 0.0, 0.0, 0.0, 0.0
+    hi_k = lo_k = half = 0.0
+    finite = True
     for i in range(n):
         t = targets[i]
-        if t >= t_lo[m - 1]:  # F = c V below the last panel: V = V_end e^{-(t - t_end)/c}
-            ve = math.exp(lo[m - 1] - (t - t_lo[m - 1]) / c)
+        if t >= t_end:  # F = c V below the last panel: V = V_end e^{-(t - t_end)/c}
+            ve = math.exp(lo_end - (t - t_end) / c)
             v[i] = ve
             sig[i] = g_end * ve
+            finite = finite and math.isfinite(sig[i]) and math.isfinite(ve)
             continue
         # panel k: the last with t_hi[k] <= t (t_hi increasing); the previous one first
         k = k_cur
-        if not (k >= 0 and t_hi[k] <= t and (k == m - 1 or t < t_hi[k + 1])):
+        if not (k >= 0 and table[k, _pk.C_THI] <= t
+                and (k == m - 1 or t < table[k + 1, _pk.C_THI])):
             k_lo, k_hi = 0, m - 1
             while k_lo < k_hi:
                 mid = (k_lo + k_hi + 1) // 2
-                if t_hi[mid] <= t:
+                if table[mid, _pk.C_THI] <= t:
                     k_lo = mid
                 else:
                     k_hi = mid - 1
             k = k_lo
-        half = 0.5 * (hi[k] - lo[k])
-        span = t_lo[k] - t_hi[k]
+        t_hi = table[k, _pk.C_THI]
+        span = table[k, _pk.C_TLO] - t_hi
         if k != k_cur:
-            _panel_series_t(coef[k], dcoef[k], icoef[k], half, t_hi[k], tser, d1, d2)
-            gser[:] = coef[k]  # a copy: no view (and its reference count) per time
+            hi_k, lo_k = table[k, _pk.C_HI], table[k, _pk.C_LO]
+            half = 0.5 * (hi_k - lo_k)
+            _panel_series_t(table[k, c_coef:c_coef + w], table[k, c_dcoef:c_dcoef + w],
+                            table[k, c_icoef:c_icoef + w + 1], half, t_hi, tser, d1, d2)
+            gser[:] = table[k, c_coef:c_coef + w]  # a copy: no view (and its refcount) per time
             k_cur = k
-            x = 1.0 - 2.0 * (t - t_hi[k]) / span if span > 0 else 1.0
+            x = 1.0 - 2.0 * (t - t_hi) / span if span > 0 else 1.0
         elif inv1 < 0:  # from the previous root: x(t) to second order in t - t_prev
             s = (t - t_prev) * inv1
             x = x_prev + s - 0.5 * t2p * inv1 * s * s
         else:
-            x = 1.0 - 2.0 * (t - t_hi[k]) / span if span > 0 else 1.0
+            x = 1.0 - 2.0 * (t - t_hi) / span if span > 0 else 1.0
         if not -1.0 <= x <= 1.0:
             x = 1.0 if x > 0 else -1.0
         x, gx, inv1, t2p = _solve_x(t, x, -1.0, 1.0, tser, d1, d2, gser, half, basis)
         t_prev, x_prev = t, x
-        vi = math.exp(0.5 * (hi[k] + lo[k]) + half * x)
+        vi = math.exp(0.5 * (hi_k + lo_k) + half * x)
         v[i] = vi
         sig[i] = gx * vi
-    return v, sig
+        finite = finite and math.isfinite(sig[i]) and math.isfinite(vi)
+    return v, sig, finite
 
 
 def _invert(p: _Path, c: float, t: NDArray[np.float64]):
@@ -280,11 +289,14 @@ def _invert(p: _Path, c: float, t: NDArray[np.float64]):
 
     Safeguarded Halley steps (bisection where they leave the bracket) on the
     Chebyshev series of the panel holding each time, from the previous root
-    when the times come in order.
+    when the times come in order. A non-finite V̂ or σ̂ raises SolverError.
     """
-    return _invert_kernel(p.hi, p.lo, np.ascontiguousarray(p.coef), p.dcoef,
-                          np.ascontiguousarray(p.icoef), p.t_hi, p.t_lo, float(c),
-                          np.ascontiguousarray(t, dtype=np.float64))
+    if type(t) is not np.ndarray or t.dtype != np.float64 or not t.flags.c_contiguous:
+        t = np.ascontiguousarray(t, dtype=np.float64)
+    v, s, finite = _invert_kernel(p.table, float(c), t)
+    if not finite:
+        raise SolverError("non-finite stress or velocity on the relaxation path")
+    return v, s
 
 
 def _tail_amplitude(law: FrictionLaw, w0: float, g0: float, c: float,

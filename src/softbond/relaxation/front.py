@@ -31,12 +31,14 @@ def _default_grid(t_end: float, n: int) -> NDArray[np.float64]:
     if 1e-5 * t_end > 0:
         # np.geomspace's values (to rounding), at a third of its cost; scaled by
         # t_end last, so that nothing overflows for t_end up to 1.8e308
-        out = np.empty(n)
-        out[0] = 0.0
-        out[1:] = np.linspace(math.log(1e-5), 0.0, n - 1)
-        np.exp(out[1:], out=out[1:])
-        out[1:] *= t_end
-        out[1], out[-1] = 1e-5 * t_end, t_end
+        # (np.linspace's arithmetic, start + i·step, without its Python overhead)
+        ln_lo = math.log(1e-5)
+        out = np.arange(-1.0, n - 1.0)
+        out *= -ln_lo / max(n - 2, 1)
+        out += ln_lo
+        np.exp(out, out=out)
+        out *= t_end
+        out[0], out[1], out[-1] = 0.0, 1e-5 * t_end, t_end
         return out
     return np.linspace(0.0, t_end, n)
 
@@ -84,6 +86,8 @@ def relax(V0_hat: float, params: StrongBondParams | FrictionLaw | None = None,
     grid, t_end, n, c = _check_grid(law, times, t_end, n)
 
     sigma0 = float(law._values(np.array([v0]))[0])
+    if not math.isfinite(sigma0):
+        raise SolverError(f"the friction law gives sigma_hat = {sigma0!r} at V0_hat = {v0:g}")
     w0 = math.log(v0)
     path, event, x_ev, all_jumps = _build_path(law, w0, t_end, at_fold)
     jumps = tuple(j for j in all_jumps if j.t_hat <= t_end)
@@ -154,8 +158,8 @@ def _build(ctx, grid, event, ev_t, ev_v, msg) -> RelaxationResult:
         v, s = np.array([v0]), np.array([sigma0])
     else:
         v, s = _invert(path, c, grid)
-        at0 = grid == 0
-        v[at0], s[at0] = v0, sigma0
+        k0 = int(np.searchsorted(grid, 0.0, side="right"))  # rows at t̂ = 0 (grid sorted)
+        v[:k0], s[:k0] = v0, sigma0
         if jumps:
             tj = np.array([j.t_hat for j in jumps])
             branch = np.searchsorted(tj, grid, side="right").astype(np.int64)
@@ -165,8 +169,6 @@ def _build(ctx, grid, event, ev_t, ev_v, msg) -> RelaxationResult:
                 v[rows] = j.V_after
                 if rows.size >= 2:  # the first row at the jump is on the old branch
                     v[rows[0]], branch[rows[0]] = j.V_before, k
-    if not (np.all(np.isfinite(s)) and np.all(np.isfinite(v))):
-        raise SolverError("non-finite stress or velocity on the relaxation path")
     if ev_v is None:  # V̂ at the last time asked: the last row if it is there
         ev_v = v[-1] if grid[-1] == ev_t else _invert(path, c, np.array([ev_t]))[0][0]
     return RelaxationResult(
@@ -273,8 +275,6 @@ def relaxation_stresses(V0_hats, params: StrongBondParams | FrictionLaw, t_hats,
             out[i] = _exact_stress(law, v0s[i], ts[i], at_fold)
             continue
         _, s = _invert(path, c, np.ascontiguousarray(ts[i].ravel() + off))
-        if not np.all(np.isfinite(s)):
-            raise SolverError("non-finite stress on the relaxation path")
         out[i] = s.reshape(ts[i].shape)
     return out
 
@@ -328,9 +328,7 @@ def _exact_stress(law: FrictionLaw, V0_hat: float, t: NDArray[np.float64], at_fo
         ev_t = float(_t_of_x(path, np.array([len(path.hi) - 1]), np.array([x_ev]))[0])
         if ev_t <= t_end:
             raise RelaxationEnded(IMPASSE, ev_t, V0_hat)
-    _, s = _invert(path, c, np.ascontiguousarray(t.ravel(), dtype=np.float64))
-    if not np.all(np.isfinite(s)):
-        raise SolverError("non-finite stress on the relaxation path")
+    _, s = _invert(path, c, t.ravel())
     return s.reshape(t.shape)
 
 
