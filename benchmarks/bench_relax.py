@@ -126,33 +126,49 @@ CASES.append(Case("relax u_s=0.3 V0=5 (one jump), t_end=50",
 
 # -- relax() per output point, in scipy-exp1-call equivalents (issue 15: target <= 6) ----
 X_EXP1 = np.logspace(-10, 2.8, 1_000_000)  # as bench_special: exp1's cost per call
+#: relax calls per pair: the first right after the exp1 reference, then the rest
+RELAX_CALLS = 6
 
 
 def _per_point_case() -> Case:
+    """Pairs A B A B ...: A = RELAX_CALLS relax() calls one after another, B = exp1
+    on 1e6 points. Two figures per clock: *in a row* (the median of the calls
+    after the first of each A: relax's cost when it is called repeatedly, as a
+    fit, a sweep or a figure calls it) and *after exp1* (the first call of each
+    A: exp1's 16 MB of arrays have just evicted the caches, and relax pays for
+    refilling them with its code and data)."""
     from scipy import special as sc
 
-    times: dict[str, list[float]] = {"r": [], "e": [], "r_cpu": [], "e_cpu": []}
+    t: dict[str, list[float]] = {k: [] for k in ("first", "row", "first_cpu", "row_cpu",
+                                                  "e", "e_cpu")}
 
-    def both(name, fn):  # wall time (as every case) and CPU time (robust to load)
-        wall = timed(times[name], fn)
+    def relax_calls():
+        for i in range(RELAX_CALLS):
+            w0, c0 = time.perf_counter(), time.process_time()
+            sb.relax(5.0, P, t_end=50.0, n=1000)
+            w1, c1 = time.perf_counter(), time.process_time()
+            key = "first" if i == 0 else "row"
+            t[key].append(w1 - w0)
+            t[key + "_cpu"].append(c1 - c0)
 
-        def run():
-            t0 = time.process_time()
-            wall()
-            times[name + "_cpu"].append(time.process_time() - t0)
-        return run
+    def exp1():
+        w0, c0 = time.perf_counter(), time.process_time()
+        sc.exp1(X_EXP1)
+        t["e"].append(time.perf_counter() - w0)
+        t["e_cpu"].append(time.process_time() - c0)
 
     def info():
         out = []
-        for label, r, e in (("wall", "r", "e"), ("CPU", "r_cpu", "e_cpu")):
-            tr, te = statistics.median(times[r][1:]), statistics.median(times[e][1:])
-            out.append(f"{tr / (1000 * te / X_EXP1.size):.2f} ({label})")
-        return f"[{' / '.join(out)} exp1-call equivalents per point]"
+        for clock, sfx in (("wall", ""), ("CPU", "_cpu")):
+            per_call = statistics.median(t["e" + sfx][1:]) / X_EXP1.size
+            row = statistics.median(t["row" + sfx][RELAX_CALLS - 1:]) / (1000 * per_call)
+            first = statistics.median(t["first" + sfx][1:]) / (1000 * per_call)
+            out.append(f"{clock}: {row:.2f} in a row, {first:.2f} after exp1")
+        return f"[exp1-call equivalents per point, {'; '.join(out)}]"
 
-    return Case("relax 1000 points, t_hat 0..50, per point", both("r", lambda: sb.relax(
-        5.0, P, t_end=50.0, n=1000)), reference=both("e", lambda: sc.exp1(X_EXP1)),
-        reference_name="scipy exp1 on 1e6 points", repeat=9, note="(target: <= 6 per point)",
-        info=info)
+    return Case(f"relax 1000 points, t_hat 0..50, per point ({RELAX_CALLS} calls a pair)",
+                relax_calls, reference=exp1, reference_name="scipy exp1 on 1e6 points",
+                repeat=9, note="(target: <= 6 per point)", info=info)
 
 
 CASES.append(_per_point_case())

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import functools
 import math
+import warnings
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -13,7 +14,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from .._checks import as_real, as_real_array
 from .._results import FloatArray, IntArray, TableResult
-from ..errors import ParameterError
+from ..errors import ParameterError, SoftbondWarning, SolverError
 from ..params import StrongBondParams
 from . import _path as _pk
 from .events import COMPLETED, RUNAWAY, FoldJump
@@ -111,7 +112,15 @@ class RelaxationResult(TableResult):
         p = self._path
         if self.event != COMPLETED or p.lo[-1] <= _pk.U_FLOOR:
             return p, math.inf
-        q, _, event, x_ev = _continue(p, self.law, math.inf, self.at_fold)
+        try:
+            q, _, event, x_ev = _continue(p, self.law, math.inf, self.at_fold)
+        except SolverError as exc:
+            warnings.warn(f"the relaxation's panels could not be continued past t_hat = "
+                          f"{float(p.t_lo[-1]):.6g} ({exc}); past there sigma_at, V_at, "
+                          "time_to_fraction and tail_amplitude use the exponential tail "
+                          "sigma_hat ~ e^(-t_hat/c) from the last panel", SoftbondWarning,
+                          stacklevel=3)
+            return p, math.inf
         if event is None:
             return q, math.inf
         return q, float(_t_of_x(q, np.array([len(q.hi) - 1]), np.array([x_ev]))[0])

@@ -88,8 +88,10 @@ def evaluate_point(spec: SweepSpec, index: int) -> dict[str, Any]:
                 out["message"] = _join(out["message"], f"relaxation: {_why(exc)}")
                 r = None
             if r is not None:
+                if "tail_amplitude" in q.outputs:  # the panels continued to V̂ = 1e-300
+                    res["tail_amplitude"] = r.tail_amplitude
                 res.update(decay_constant=r.decay_constant, sigma0_hat=r.sigma0_hat,
-                           tail_amplitude=r.tail_amplitude, event_t_hat=r.event_t_hat,
+                           event_t_hat=r.event_t_hat,
                            event=EVENT_CODES[r.event], n_jumps=float(len(r.jumps)),
                            first_jump_t_hat=r.jumps[0].t_hat if r.jumps else NO_JUMP_T_HAT)
                 for i, t in enumerate(q.times):
