@@ -262,8 +262,9 @@ def _polish(law, w, w_b, mid, half, coef, sigma_b, v, vals):
 
 
 @register_jitable
-def _slow_branch(law, w_b, sigma_b, v, vals, coef):
-    """(status, ln V̂_c): the largest w < w_b with F(e^w) = sigma_b (on a rising branch).
+def _slow_branch(law, w_b, v, vals, coef):
+    """(status, σ̂_b, ln V̂_c): σ̂_b = F(e^w_b) and the largest w < w_b with
+    F(e^w) = σ̂_b (on a rising branch).
 
     Walks panels (Chebyshev series of g, as on the path) down from w_b and
     samples F = g e^w at 257 points per panel: the first sample below
@@ -272,12 +273,15 @@ def _slow_branch(law, w_b, sigma_b, v, vals, coef):
     found on the series and polished by Newton steps on F itself. A dip
     below sigma_b narrower than 1/128 of a panel is not seen.
     """
+    v[0] = math.exp(w_b)
+    law_fill(law, v[:1], vals[:1])
+    sigma_b = vals[0]
     floor = sigma_b * (1.0 - 1e-13)  # a crossing must clear F's rounding at the fold
     hi, h = w_b, H_START
     while hi > U_FLOOR:
         st, lo, h_used, grow = _fit_panel(law, hi, h, math.nan, math.nan, v, vals, coef)
         if st != OK:
-            return st, hi
+            return st, sigma_b, hi
         half, mid = 0.5 * h_used, 0.5 * (hi + lo)
         k = _first_below(coef, mid, half, floor, SCAN_X)
         if k < 0:
@@ -289,8 +293,8 @@ def _slow_branch(law, w_b, sigma_b, v, vals, coef):
             x = xa
         else:
             x = series_root(coef, mid, half, sigma_b, xb, xa)
-        return OK, _polish(law, mid + half * x, w_b, mid, half, coef, sigma_b, v, vals)
-    return NO_LOWER_BRANCH, w_b
+        return OK, sigma_b, _polish(law, mid + half * x, w_b, mid, half, coef, sigma_b, v, vals)
+    return NO_LOWER_BRANCH, sigma_b, w_b
 
 
 @register_jitable
@@ -309,21 +313,6 @@ def _add_panel(law, hi, h, lo_exact, g_hi, t_hi, branch, row, v, vals):
     row[C_TLO] = t_hi + dt
     row[C_BRANCH] = branch
     return OK, lo, h_used, grow, t_hi + dt, j
-
-
-@register_jitable
-def _cut_at_fold(law, hi, w_b, t_hi, branch, n, panels, v, vals):
-    """Panels covering exactly [w_b, hi] (the panel cut at a fold); returns (status, n)."""
-    while hi - w_b > 0:
-        if n >= panels.shape[0]:
-            return FULL, n
-        st, lo, _, _, t_lo, _ = _add_panel(law, hi, hi - w_b, w_b, math.nan, t_hi, branch,
-                                           panels[n], v, vals)
-        if st != OK:
-            return st, n
-        n += 1
-        hi, t_hi = lo, t_lo
-    return OK, n
 
 
 def path_kernel(law, w0, t0, h0, t_end, stop_at_fold, panels, jumps):
@@ -365,14 +354,20 @@ def path_kernel(law, w0, t0, h0, t_end, stop_at_fold, panels, jumps):
             w_b = 0.5 * (hi + lo) + half * x_ev
             t_b = t_at(coef, row[C_ICOEF:C_ICOEF + M + 1], half, t_hi, x_ev)
             n -= 1
-            if hi - w_b > W_CUT_MIN:
-                st, n = _cut_at_fold(law, hi, w_b, t_hi, branch, n, panels, v, vals)
+            # panels covering exactly [w_b, hi] (here, not in a helper: _add_panel and
+            # the law are compiled once per kind of caller, benchmarks/README.md)
+            h_cut, t_cut = hi, t_hi
+            while hi - w_b > W_CUT_MIN and h_cut - w_b > 0:
+                if n >= panels.shape[0]:
+                    return FULL, n, nj, EV_NONE, 0.0, hi, 0.0
+                st, lo_cut, _, _, t_lo_cut, _ = _add_panel(law, h_cut, h_cut - w_b, w_b,
+                                                           math.nan, t_cut, branch,
+                                                           panels[n], v, vals)
                 if st != OK:
                     return st, n, nj, EV_NONE, 0.0, hi, 0.0
-            v[0] = math.exp(w_b)
-            law_fill(law, v[:1], vals[:1])
-            sigma_b = vals[0]
-            st, w_c = _slow_branch(law, w_b, sigma_b, v, vals, scratch)
+                n += 1
+                h_cut, t_cut = lo_cut, t_lo_cut
+            st, sigma_b, w_c = _slow_branch(law, w_b, v, vals, scratch)
             if st != OK:
                 return st, n, nj, EV_NONE, 0.0, w_c, sigma_b
             if not w_c < w_b - 1e-12 * max(1.0, abs(w_b)):

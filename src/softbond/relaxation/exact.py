@@ -265,7 +265,8 @@ def _invert_kernel(table, c, targets):
             half = 0.5 * (hi_k - lo_k)
             _panel_series_t(table[k, c_coef:c_coef + w], table[k, c_dcoef:c_dcoef + w],
                             table[k, c_icoef:c_icoef + w + 1], half, t_hi, tser, d1, d2)
-            gser[:] = table[k, c_coef:c_coef + w]  # a copy: no view (and its refcount) per time
+            for j in range(w):  # a copy: no view (and its refcount) per time; element by
+                gser[j] = table[k, c_coef + j]  # element: no shape check to compile
             k_cur = k
             x = 1.0 - 2.0 * (t - t_hi) / span if span > 0 else 1.0
         elif inv1 < 0:  # from the previous root: x(t) to second order in t - t_prev
