@@ -235,3 +235,15 @@ def test_a_friction_law_that_returns_the_wrong_thing_is_named(law, match):
 def test_a_friction_law_must_be_callable():
     with pytest.raises(sb.ParameterError, match="callable"):
         FrictionLaw(3.0)
+
+
+def test_results_pickle():
+    """Regression: a relaxation of the bond model did not pickle (its law held a
+    closure), so results could not go through multiprocessing, dask or joblib."""
+    import pickle
+
+    r = sb.relax(5.0, PARAM_SETS["base"].replace(u_s=0.3))
+    back = pickle.loads(pickle.dumps(r))
+    t = np.array([0.05, 1.0, 80.0])
+    assert np.array_equal(back.sigma_at(t), r.sigma_at(t))
+    assert back.jumps == r.jumps and back.params == r.params

@@ -92,6 +92,13 @@ class BondFrictionLaw(FrictionLaw):
     def _kernel_args(self) -> tuple | None:
         return self._args
 
+    def __reduce__(self):
+        # by its parameters (the closed form it holds is a closure, which pickle
+        # cannot take): results pickle, for multiprocessing, dask or joblib
+        if type(self) is BondFrictionLaw:
+            return BondFrictionLaw, (self.params,)
+        return super().__reduce__()
+
     def zero_velocity_slope(self) -> float:
         return zero_velocity_slope(self.params)
 
