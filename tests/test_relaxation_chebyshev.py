@@ -42,22 +42,13 @@ def test_cheb_int_is_chebint_from_minus_one(c):
     np.testing.assert_allclose(cheb_der(i)[:c.size], c, rtol=1e-13, atol=1e-15)
 
 
-def test_front_engines_agree():
-    """The grid engine within ~1e-7 of the exact one through the one front."""
-    t = np.concatenate([[0.0], np.geomspace(1e-3, 30.0, 60)])
-    for p in (sb.StrongBondParams(), sb.StrongBondParams().replace(u_s=0.3)):  # no fold, fold
-        a = relaxation_stress(5.0, p, t, engine="exact")
-        b = relaxation_stress(5.0, p, t, engine="grid")
-        np.testing.assert_allclose(b, a, rtol=1e-6)
-
-
 def test_front_runaway_is_one_vocabulary():
-    """A velocity-weakening start ends in "runaway" from both engines and in relax()."""
+    """A velocity-weakening start ends in "runaway" from the fitting front and relax()."""
     p = sb.StrongBondParams().replace(gamma_hat=0.0)  # F has a maximum below V0 = 9
     v0 = 9.0
     assert sb.steady_stress_slope(v0, p) < 0  # independent of the engines: the law itself
     assert sb.relax(v0, p).event == "runaway"
-    for engine in ("grid", "exact"):
+    for engine in (None, "exact"):
         with pytest.raises(RelaxationEnded) as err:
             relaxation_stress(v0, p, np.array([0.0, 1.0]), engine=engine)
         assert err.value.event == "runaway" and err.value.event in EVENTS
