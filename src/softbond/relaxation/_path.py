@@ -56,7 +56,7 @@ N_COLUMNS = C_ICOEF + M + 1
 #: status codes of the kernels
 OK, FULL, NONFINITE, NOT_SMOOTH, T_DECREASED, NO_LOWER_BRANCH, DEGENERATE = range(7)
 #: events of the path (exact._build_path maps them to the names of .events)
-EV_NONE, EV_RUNAWAY, EV_IMPASSE = 0, 1, 2
+EV_NONE, EV_RUNAWAY, EV_IMPASSE, EV_FOLD = 0, 1, 2, 3
 
 
 def law_fill(law, v, out):
@@ -315,29 +315,31 @@ def _add_panel(law, hi, h, lo_exact, g_hi, t_hi, branch, row, v, vals):
     return OK, lo, h_used, grow, t_hi + dt, j
 
 
-def path_kernel(law, w0, t0, h0, t_end, stop_at_fold, panels, jumps):
-    """Panels from w0 (at t̂ = t0, first width h0) down until t̂ > t_end, jumping at
-    every fold unless *stop_at_fold*.
+def path_kernel(law, w0, t0, h0, t_end, stop_at_fold, panels, n0, branch):
+    """Panels from w0 (at t̂ = t0, first width h0) down until t̂ > t_end or a fold.
 
-    Fills the rows of *panels* (columns C_HI ... C_ICOEF) and *jumps* (rows
-    t̂_b, σ̂_b, V̂_b, V̂_c). Returns (status, panels, jumps, event, x of the
-    event on the last panel, w where a failure happened, σ̂ there); status
-    FULL asks for larger tables.
+    Fills the rows of *panels* from row *n0* (columns C_HI ... C_ICOEF; *branch*
+    the jumps before them). Returns (status, rows filled, event, x of the event
+    on the last panel, w, s): on a failure w where it happened and σ̂ there;
+    with event EV_FOLD (a fold, unless *stop_at_fold*) the panel is cut at the
+    fold, w = ln V̂_b and s = t̂ there, and the caller finds V̂_c
+    (:func:`jump_kernel`) and calls again from there; status FULL asks for a
+    larger table. The jump is a kernel of its own so that a relaxation without
+    a fold does not compile it (benchmarks/README.md, "First use").
     """
     v = np.empty(M)
     vals = np.empty(M)
-    scratch = np.empty(M)
-    n, nj, branch = 0, 0, 0
+    n = n0
     hi, t_hi, h = w0, t0, h0
     g_hi = math.nan  # g at hi when known (the last point of the panel above)
     while True:
         if n >= panels.shape[0]:
-            return FULL, n, nj, EV_NONE, 0.0, hi, 0.0
+            return FULL, n, EV_NONE, 0.0, hi, 0.0
         row = panels[n]
         st, lo, h_used, grow, t_lo, j = _add_panel(law, hi, h, math.nan, g_hi, t_hi, branch, row,
                                                   v, vals)
         if st != OK:
-            return st, n, nj, EV_NONE, 0.0, hi, 0.0
+            return st, n, EV_NONE, 0.0, hi, 0.0
         n += 1
         if j >= 0:
             half = 0.5 * h_used
@@ -347,45 +349,40 @@ def path_kernel(law, w0, t0, h0, t_end, stop_at_fold, panels, jumps):
                 x_ev = series_root(row[C_DCOEF:C_DCOEF + M] / half + coef, 0.0, half, 0.0,
                                    SIGN_X[j], SIGN_X[j - 1])
             if n == 1 and x_ev == 1.0:
-                return OK, n, nj, EV_RUNAWAY, x_ev, hi, 0.0
+                return OK, n, EV_RUNAWAY, x_ev, hi, 0.0
             if stop_at_fold:
-                return OK, n, nj, EV_IMPASSE, x_ev, hi, 0.0
-            # jump: cut this panel at the fold, then go on from V̂_c
+                return OK, n, EV_IMPASSE, x_ev, hi, 0.0
+            # a jump: cut this panel at the fold (panels covering exactly [w_b, hi])
             w_b = 0.5 * (hi + lo) + half * x_ev
             t_b = t_at(coef, row[C_ICOEF:C_ICOEF + M + 1], half, t_hi, x_ev)
             n -= 1
-            # panels covering exactly [w_b, hi] (here, not in a helper: _add_panel and
-            # the law are compiled once per kind of caller, benchmarks/README.md)
             h_cut, t_cut = hi, t_hi
             while hi - w_b > W_CUT_MIN and h_cut - w_b > 0:
                 if n >= panels.shape[0]:
-                    return FULL, n, nj, EV_NONE, 0.0, hi, 0.0
+                    return FULL, n, EV_NONE, 0.0, hi, 0.0
                 st, lo_cut, _, _, t_lo_cut, _ = _add_panel(law, h_cut, h_cut - w_b, w_b,
                                                            math.nan, t_cut, branch,
                                                            panels[n], v, vals)
                 if st != OK:
-                    return st, n, nj, EV_NONE, 0.0, hi, 0.0
+                    return st, n, EV_NONE, 0.0, hi, 0.0
                 n += 1
                 h_cut, t_cut = lo_cut, t_lo_cut
-            st, sigma_b, w_c = _slow_branch(law, w_b, v, vals, scratch)
-            if st != OK:
-                return st, n, nj, EV_NONE, 0.0, w_c, sigma_b
-            if not w_c < w_b - 1e-12 * max(1.0, abs(w_b)):
-                return DEGENERATE, n, nj, EV_NONE, 0.0, w_b, sigma_b
-            if nj >= jumps.shape[0]:
-                return FULL, n, nj, EV_NONE, 0.0, hi, 0.0
-            jumps[nj, 0], jumps[nj, 1] = t_b, sigma_b
-            jumps[nj, 2], jumps[nj, 3] = math.exp(w_b), math.exp(w_c)
-            nj += 1
-            branch += 1
-            hi, t_hi, h, g_hi = w_c, t_b, H_START, math.nan
-            continue  # at least one panel on the new branch, even past t_end
+            return OK, n, EV_FOLD, 0.0, w_b, t_b
         if not (t_lo >= t_hi and math.isfinite(t_lo)):
-            return T_DECREASED, n, nj, EV_NONE, 0.0, hi, 0.0
+            return T_DECREASED, n, EV_NONE, 0.0, hi, 0.0
         hi, t_hi, g_hi = lo, t_lo, vals[M - 1]  # g at x = -1: the next panel's hi
         h = min(h_used * min(max(grow, 0.5), 2.0), H_MAX)
         if t_hi > t_end or hi <= U_FLOOR:
-            return OK, n, nj, EV_NONE, 0.0, hi, 0.0
+            return OK, n, EV_NONE, 0.0, hi, 0.0
+
+
+def jump_kernel(law, w_b):
+    """(status, σ̂_b, ln V̂_c) of the jump at the fold w_b = ln V̂_b (:func:`_slow_branch`)."""
+    v = np.empty(M)
+    vals = np.empty(M)
+    scratch = np.empty(M)
+    return _slow_branch(law, w_b, v, vals, scratch)
 
 
 path_kernel_compiled = jit(nogil=True)(path_kernel)
+jump_kernel_compiled = jit(nogil=True)(jump_kernel)

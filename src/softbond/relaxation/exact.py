@@ -104,23 +104,35 @@ def _build_path(law: FrictionLaw, w0: float, t_end: float, at_fold: str = "jump"
     runs the same algorithm with its Python callable (:mod:`._path`).
     """
     args = law._kernel_args()
-    kernel = _pk.path_kernel_compiled if args is not None else _pk.path_kernel
-    lawarg = args if args is not None else law
-    cap, jcap = 64, 8
-    while True:
-        table = np.empty((cap, _pk.N_COLUMNS))
-        jumps = np.zeros((jcap, 4))
-        st, n, nj, ev, x_ev, w_at, s_at = kernel(lawarg, float(w0), float(t0), float(h0),
-                                                float(t_end), at_fold == "stop", table, jumps)
-        if st != _pk.FULL:
+    compiled = args is not None
+    kernel = _pk.path_kernel_compiled if compiled else _pk.path_kernel
+    lawarg = args if compiled else law
+    table = np.empty((64, _pk.N_COLUMNS))
+    jumps: list[FoldJump] = []
+    n, w, t, h = 0, float(w0), float(t0), float(h0)
+    while True:  # a segment of panels: from V̂0, then from V̂_c after each jump
+        st, m, ev, x_ev, w_at, s_at = kernel(lawarg, w, t, h, float(t_end), at_fold == "stop",
+                                             table, n, len(jumps))
+        if st == _pk.FULL:  # a larger table, the segments so far kept
+            table = np.concatenate([table[:n], np.empty((3 * table.shape[0], _pk.N_COLUMNS))])
+            continue
+        if st != _pk.OK:
+            raise SolverError(_MESSAGES[st].format(v=math.exp(w_at), s=s_at))
+        n = m
+        if ev != _pk.EV_FOLD:
             break
-        cap, jcap = 4 * cap, 4 * jcap
-    if st != _pk.OK:
-        raise SolverError(_MESSAGES[st].format(v=math.exp(w_at), s=s_at))
+        w_b, t_b = w_at, s_at
+        jump = _pk.jump_kernel_compiled if compiled else _pk.jump_kernel
+        st, sigma_b, w_c = jump(lawarg, w_b)
+        if st == _pk.OK and not w_c < w_b - 1e-12 * max(1.0, abs(w_b)):
+            st, w_c = _pk.DEGENERATE, w_b
+        if st != _pk.OK:
+            raise SolverError(_MESSAGES[st].format(v=math.exp(w_c), s=sigma_b))
+        jumps.append(FoldJump(float(t_b), float(sigma_b), math.exp(w_b), math.exp(w_c)))
+        w, t, h = w_c, t_b, _pk.H_START  # at least one panel on the new branch, even past t_end
     path = _Path(table[:n])  # its first n rows: C-contiguous still
     event = {_pk.EV_NONE: None, _pk.EV_RUNAWAY: RUNAWAY, _pk.EV_IMPASSE: IMPASSE}[ev]
-    return path, event, (x_ev if event else None), [FoldJump(*map(float, j))
-                                                     for j in jumps[:nj]]
+    return path, event, (x_ev if event else None), jumps
 
 
 def _continue(p: _Path, law: FrictionLaw, t_end: float, at_fold: str = "jump"):
