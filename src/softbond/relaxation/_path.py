@@ -1,18 +1,22 @@
-"""The panel path of the exact engine in one compiled pass (docs/model.md §6).
+"""The panel path of the exact engine in compiled code (docs/model.md §6).
 
-:func:`path_kernel` builds every panel of a relaxation, with its folds and
-jumps, in one call: from w0 = ln V̂0 downwards, the Chebyshev series of
+:func:`path_kernel` builds the panels of a relaxation in one call per branch
+of the steady law: from w0 = ln V̂0 downwards, the Chebyshev series of
 g(w) = F(e^w) e^{-w} on panels whose width is predicted from the previous
 panel's coefficient decay (so that few are rejected), its derivative and
-antiderivative, the check of F' = g' + g for a fold, the fold's root, the
-walk to the lower branch and the Newton polish of V̂_c on F itself.
+antiderivative, the check of F' = g' + g for a fold and the fold's root,
+where it cuts the panel and returns. :func:`jump_kernel` then walks to the
+lower branch and polishes V̂_c by Newton steps on F itself, and
+:func:`softbond.relaxation.exact._build_path` calls :func:`path_kernel`
+again from there (a kernel of its own, so that a relaxation without a fold
+never compiles it).
 
 The friction law is evaluated through :func:`law_fill`. Compiled, the law is
 the strong bond model's closed form (its parameters as
 :func:`softbond.steady._closed._kernel_args` gives them), evaluated in the
 same machine code as the path (no Python call per panel). A custom
 :class:`~softbond.relaxation.FrictionLaw` (any Python callable) runs the
-*same* source uncompiled (``path_kernel.py_func``), the numerics it calls
+*same* source uncompiled (the plain functions), the numerics it calls
 (series, analysis, roots) compiled: one algorithm, two evaluators. So the
 functions here that call the law are plain Python that numba compiles
 inline (``register_jitable``); they return status codes, which
