@@ -247,3 +247,19 @@ def test_results_pickle():
     t = np.array([0.05, 1.0, 80.0])
     assert np.array_equal(back.sigma_at(t), r.sigma_at(t))
     assert back.jumps == r.jumps and back.params == r.params
+
+
+def test_stress_up_to_an_impasse():
+    """Regression: with at_fold="stop" the last panel ran past the fold, where t̂(V̂)
+    falls again, so times within ~7e-5 of the impasse got the exponential tail
+    (2e-4 to 3e-4 off); the panel is now cut at the fold, as for a jump."""
+    p = sb.StrongBondParams().replace(u_s=0.3)
+    r = sb.relax(5.0, p, at_fold="stop")
+    assert r.event == "impasse"
+    for f in (1e-2, 1e-3, 1e-4):
+        V = r.event_V_hat * (1 + f)
+        t = _t_reference(V, 5.0, p)
+        assert t < r.event_t_hat
+        assert r.sigma_at(t) == pytest.approx(float(sb.steady_stress(V, p)), rel=1e-9, abs=0)
+    assert r.sigma_hat[-1] == pytest.approx(float(sb.steady_stress(r.event_V_hat, p)),
+                                            rel=1e-12, abs=0)

@@ -354,14 +354,16 @@ def path_kernel(law, w0, t0, h0, t_end, stop_at_fold, panels, n0, branch):
                                    SIGN_X[j], SIGN_X[j - 1])
             if n == 1 and x_ev == 1.0:
                 return OK, n, EV_RUNAWAY, x_ev, hi, 0.0
-            if stop_at_fold:
-                return OK, n, EV_IMPASSE, x_ev, hi, 0.0
-            # a jump: cut this panel at the fold (panels covering exactly [w_b, hi])
+            # cut this panel at the fold (panels covering exactly [w_b, hi]), for the
+            # jump and for an impasse alike: past the fold t̂(w) falls again, and the
+            # inversion must not see that part of the panel
             w_b = 0.5 * (hi + lo) + half * x_ev
             t_b = t_at(coef, row[C_ICOEF:C_ICOEF + M + 1], half, t_hi, x_ev)
-            n -= 1
+            cut = hi - w_b > W_CUT_MIN
+            if cut or not stop_at_fold:  # a fold at the very top: the panel above ends there
+                n -= 1
             h_cut, t_cut = hi, t_hi
-            while hi - w_b > W_CUT_MIN and h_cut - w_b > 0:
+            while cut and h_cut - w_b > 0:
                 if n >= panels.shape[0]:
                     return FULL, n, EV_NONE, 0.0, hi, 0.0
                 st, lo_cut, _, _, t_lo_cut, _ = _add_panel(law, h_cut, h_cut - w_b, w_b,
@@ -371,6 +373,8 @@ def path_kernel(law, w0, t0, h0, t_end, stop_at_fold, panels, n0, branch):
                     return st, n, EV_NONE, 0.0, hi, 0.0
                 n += 1
                 h_cut, t_cut = lo_cut, t_lo_cut
+            if stop_at_fold:  # the fold: x = -1 on the last (cut) panel
+                return OK, n, EV_IMPASSE, -1.0 if cut else x_ev, hi, 0.0
             return OK, n, EV_FOLD, 0.0, w_b, t_b
         if not (t_lo >= t_hi and math.isfinite(t_lo)):
             return T_DECREASED, n, EV_NONE, 0.0, hi, 0.0
