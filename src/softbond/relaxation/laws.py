@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 from collections.abc import Callable
 from typing import Any
 
@@ -100,7 +101,10 @@ class BondFrictionLaw(FrictionLaw):
         return super().__reduce__()
 
     def zero_velocity_slope(self) -> float:
-        return zero_velocity_slope(self.params)
+        c = self.__dict__.get("_c")
+        if c is None:  # once per law (relax asks for it each call)
+            c = self._c = zero_velocity_slope(self.params)
+        return c
 
     def state(self, V_hat: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         s = steady_state(V_hat, self.params)
@@ -110,9 +114,23 @@ class BondFrictionLaw(FrictionLaw):
         return {"law": self.name, "params": self.params.to_dict()}
 
 
+#: the laws of the last parameter sets asked for (a law is immutable, and relaxations
+#: from many V̂0 with one set are the common case): at most _N_LAWS, oldest out first
+_LAWS: dict[StrongBondParams, BondFrictionLaw] = {}
+_N_LAWS = 64
+
+
 def as_law(params: StrongBondParams | FrictionLaw | None) -> FrictionLaw:
     if params is None:
-        return BondFrictionLaw(StrongBondParams())
+        params = StrongBondParams()
+    if type(params) is StrongBondParams:
+        law = _LAWS.get(params)
+        if law is None:
+            if len(_LAWS) >= _N_LAWS:  # (another thread may change it meanwhile)
+                with contextlib.suppress(RuntimeError, StopIteration):
+                    _LAWS.pop(next(iter(_LAWS)), None)
+            law = _LAWS[params] = BondFrictionLaw(params)
+        return law
     if isinstance(params, FrictionLaw):
         return params
     if isinstance(params, StrongBondParams):
