@@ -73,13 +73,14 @@ def test_huge_sweeps_are_refused_naming_the_estimate_and_the_option(tmp_path, gr
 
 
 def test_an_hour_of_relaxations_is_refused(tmp_path):
-    """2e5 relaxation paths: few points, but about 1.4 CPU hours at 25 ms each."""
+    """4e6 relaxation paths: under the 1e7 points allowed, but about 1.2 CPU hours
+    at the estimate's 1.1 ms each (0.5-1 ms measured)."""
     (tmp_path / "s.toml").write_text(
-        "[fixed]\nV0 = 2.0\n[grid]\nu_w = { log = [0.5, 2.0, 500] }\n"
-        "t_wsw = { linear = [1.5, 3.0, 400] }\n[quantities.relaxation]\ntimes = [1.0]\n")
+        "[fixed]\nV0 = 2.0\n[grid]\nu_w = { log = [0.5, 2.0, 2000] }\n"
+        "t_wsw = { linear = [1.5, 3.0, 2000] }\n[quantities.relaxation]\ntimes = [1.0]\n")
     r = run_cli("sweep", "s.toml", "--out", "o.nc", cwd=tmp_path, timeout=120)
     assert r.returncode == 2 and "--allow-long" in r.stderr, r.stderr
-    assert "2e+05 points" in r.stderr
+    assert "4e+06 points" in r.stderr
 
 
 @pytest.mark.parametrize("extra, words", [

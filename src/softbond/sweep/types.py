@@ -101,8 +101,13 @@ _RESLIDE_DEFAULT = ("peak_sigma_hat", "peak_minus_steady", "interior_peak", "res
 _FLAG_VARIABLES = {"event": EVENT_CODES, "reslide_event": RESLIDE_EVENT_CODES,
                    "interior_peak": INTERIOR_PEAK_CODES}
 
-#: rough cost per grid point, in seconds, for the default chunk size
-_COST_RELAX, _COST_STEADY_PER_V, _COST_CHEAP = 0.025, 3e-4, 2e-5
+#: rough cost per grid point, in seconds of one core, for the default chunk size and the
+#: cost limit: a relaxation path with its summaries, a steady velocity, and the rest of a
+#: point; measured 0.5-1.0 ms a relaxation point (base and gelatin sets, folds, 3-4 times
+#: and 2-3 fractions), 1.5 us a steady velocity and 0.07 ms a point (with the bond
+#: fractions), so the estimate is 1.1-2.2x the cost (it was 25-160x before the relaxation
+#: and the steady law were compiled)
+_COST_RELAX, _COST_STEADY_PER_V, _COST_CHEAP = 1e-3, 2e-6, 1e-4
 #: slide_hold_slide, seconds per hold at dt = 0.01 (see _reslide_cost): a constant, a
 #: term in the re-slide duration times the strong-bond lifetime 1/(u_s tau_ws) (cohorts
 #: live that long), and one in the hold time; fitted to 0.02-2.5 s a hold measured over
