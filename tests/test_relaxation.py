@@ -263,3 +263,19 @@ def test_stress_up_to_an_impasse():
         assert r.sigma_at(t) == pytest.approx(float(sb.steady_stress(V, p)), rel=1e-9, abs=0)
     assert r.sigma_hat[-1] == pytest.approx(float(sb.steady_stress(r.event_V_hat, p)),
                                             rel=1e-12, abs=0)
+
+
+def test_default_grid_to_the_largest_double_for_every_n():
+    """Regression (fuzz_cli seed 19): the grid's last point rounded to
+    (1 + 2e-16)·t_end before its end was set, an overflow warning for t_end =
+    1.8e308 at some n (12 among them); the old test used n = 60 only."""
+    import warnings
+
+    big = np.finfo(float).max
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        for n in range(2, 200):
+            r = sb.relax(5.0, PARAM_SETS["base"], t_end=big, n=n)
+            assert r.t_hat[-1] == big and r.t_hat.size == n
+            assert n == 2 or r.t_hat[1] == 1e-5 * big
+            assert np.all(np.diff(r.t_hat) > 0)

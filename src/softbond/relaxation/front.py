@@ -37,8 +37,8 @@ def _default_grid(t_end: float, n: int) -> NDArray[np.float64]:
         out *= -ln_lo / max(n - 2, 1)
         out += ln_lo
         np.exp(out, out=out)
-        out *= t_end
-        out[0], out[1], out[-1] = 0.0, 1e-5 * t_end, t_end
+        out[0], out[1], out[-1] = 0.0, 1e-5, 1.0  # the ends exact before scaling (the
+        out *= t_end  # last may round to 1 + 2e-16, which overflows for t_end = 1.8e308)
         return out
     return np.linspace(0.0, t_end, n)
 
