@@ -463,3 +463,46 @@ def test_bonds_that_never_rupture_are_refused_without_a_nan(capsys):
         # just inside: bonds that rupture very rarely are all bound (N -> 1, the limit)
         st = sb.steady_state(1e-300, sb.StrongBondParams(u_w=1e-300))
     assert float(st.bonds) == pytest.approx(1.0, abs=1e-12)
+
+
+def test_an_infinite_initial_value_of_a_free_parameter_is_refused(capsys, tmp_path,
+                                                                   monkeypatch):
+    # found by fuzz_cli (seed 19): --init u_ws=inf reached scipy's least_squares, whose
+    # SVD of the non-finite Jacobian raised ValueError (a traceback)
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "d.csv").write_text("# V0 = 0.37 mm/s\nt [ms], sigma [kPa], sigma_err [kPa]\n"
+                                    "0, 1.5, 0.01\n250, 1.25, 0.02\n")
+    line = _refused(capsys, "fit", "d.csv", "--free", "u_ws", "--fix", "t_wsw=inf", "--init",
+                    "u_ws=inf", "--starts", "1", "--preset", "gelatin-5pct")
+    assert "initial u_ws" in line and "must be finite" in line
+
+
+@pytest.mark.parametrize("toml, words", [
+    # found by fuzz_cli (seed 20): numpy's overflow warning in the survival (γ̂V̂ = inf),
+    # now the refusal it leads to
+    ('kappa = 0.001\npreset = "gelatin-5pct"\nbonds = {gamma_hat = 1e+308}\n'
+     'initial = {state = "steady", V_hat = 5.0}\nsolver = {dt = 0.02, max_steps = 1000}\n'
+     'segment = [{kind = "slide", V_hat = 2.0, duration = 10.0}]\n', "never rupture"),
+    # found by fuzz_cli (seed 20): 0·inf in the hybrid's lag coefficient (numpy's
+    # invalid-value warning) where the cohorts no longer survive; now a run
+    ('kappa = 0.01\npreset = "base"\n[bonds]\ngamma_hat = 1226353124\n[initial]\n'
+     'state = "rest"\n[[segment]]\nkind = "slide"\nV_hat = 8.0\nduration = 40.0\n'
+     '[solver]\ndt = 0.02\n', None),
+])
+def test_huge_gamma_hat_simulates_or_is_refused_without_numpy_warnings(capsys, tmp_path,
+                                                                        monkeypatch, toml,
+                                                                        words):
+    import warnings
+
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "p.toml").write_text(toml)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        if words is None:
+            status, out, _ = _run(capsys, "simulate", "p.toml", "--quiet", "--max-hours", "2e-4")
+            assert status == 0
+            rows = [line.split(",") for line in out.splitlines()[1:]]
+            assert len(rows) > 10 and all(math.isfinite(float(r[2])) for r in rows)
+        else:
+            assert words in _refused(capsys, "simulate", "p.toml", "--quiet", "--max-hours",
+                                     "2e-4", "--validity")

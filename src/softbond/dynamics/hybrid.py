@@ -76,7 +76,9 @@ def lag_coefficient(V: float, p: StrongBondParams, n: int = 2000) -> float:
     k1, lam, g, t = p.weak_rest_rate, p.lambda_ws, p.gamma_hat, p.t_wsw
     cand = np.geomspace(1.0, 1e30, 171)
     below = np.flatnonzero(survival_log(V, cand, p) <= math.log(1e-18))
-    a_end = float(cand[below[0]]) if below.size else float(cand[-1])
+    if not below.size:  # bonds outlive 1e30 tau_w at V: no steady state to lag behind
+        return math.inf  # (the hand-over's tests then never pass)
+    a_end = float(cand[below[0]])
     if math.isfinite(t) and 0 < t < a_end:
         a = np.unique(np.concatenate([np.linspace(0, t, n // 2), np.linspace(t, a_end, n // 2)]))
         strong = a > t
@@ -97,7 +99,10 @@ def lag_coefficient(V: float, p: StrongBondParams, n: int = 2000) -> float:
     dlng = a * cum(k_lam * (a - g)) - cum(k_lam * (0.5 * a * a - g * a))
     g0 = np.exp(survival_log(V, a, p))
     I0, J0, S2 = total(g0), total(a * g0), total(a * a * g0)
-    P0, P1 = total(g0 * dlng), total(a * g0 * dlng)
+    # g0 dlng where the cohort survives (where it does not, e^700-sized rates can make
+    # dlng infinite, and 0·inf would be NaN)
+    g0_dlng = np.multiply(g0, dlng, out=np.zeros_like(g0), where=g0 > 0)
+    P0, P1 = total(g0_dlng), total(a * g0_dlng)
     B0 = 1.0 / (1.0 + I0)
     h = 1e-4 * max(V, 1e-6)
     Ns = steady_state(np.array([V + h, max(V - h, 0.0)]), p).bonds
@@ -316,7 +321,8 @@ class _Switch:
         V_d = rows[i2, 2] + dVdt * (it.t - tm2)
         law = self.law
         # cheap tests first (tables): the predicted lag and Eq 5's ratio
-        if not V_d > 0 or SAFETY * abs(float(law.Phi(V_d)) * dVdt) > self.tol_abs:
+        # (written so that a NaN fails: Φ = inf, no steady state, times dV/dt = 0)
+        if not (V_d > 0 and SAFETY * abs(float(law.Phi(V_d)) * dVdt) <= self.tol_abs):
             return False
         e_d = abs(dVdt) * float(law.L(V_d))
         if e_d > EPS_MAX or not float(law.dF(V_d)) > 0:
@@ -325,7 +331,7 @@ class _Switch:
         # cohort solver's own discretisation error (and higher orders)
         lag_d = abs(float(law.Phi(V_d)) * dVdt)
         bias = abs(it.sigma - float(law.F(V_d)) - float(law.Phi(V_d)) * dVdt)
-        if SAFETY * lag_d + bias > self.tol_abs:  # (lag >= lag_d below: no inversion needed)
+        if not SAFETY * lag_d + bias <= self.tol_abs:  # (lag >= lag_d below: no inversion)
             return False
         V_q = law.invert(it.sigma, V_d)
         if V_q is None or abs(V_q / V_d - 1.0) > 0.1:

@@ -242,3 +242,6 @@ def check_initial(pars: Parameters) -> None:
                                  f"[{p.min!r}, {p.max!r}]")
         if n in _POSITIVE and not p.value > 0:
             raise ParameterError(f"initial {n} ({_DESCRIPTIONS[n]}) must be > 0; got {p.value!r}")
+        if not math.isfinite(p.value):  # a fit steps from it (t_wsw = inf only fixed)
+            raise ParameterError(f"initial {n} ({_DESCRIPTIONS[n]}) must be finite for a free "
+                                 f"parameter; got {p.value!r}")

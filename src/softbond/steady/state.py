@@ -248,7 +248,7 @@ def survival_log(V_hat: ArrayLike, a_hat: ArrayLike,
     pos = ~zero
     if np.any(pos):
         vp, ap, awp = v[pos], a[pos], aw[pos]
-        with np.errstate(divide="ignore"):
+        with np.errstate(divide="ignore", over="ignore"):  # (γ̂V̂ = inf: hazard e^-inf = 0)
             # H_w(â) = z expm1(V â); above t_wsw add H_s = Y expm1(V (â - t)/λ)
             # each hazard capped at e^708 (the survival is 0 long before): no overflow,
             # also in their sum
