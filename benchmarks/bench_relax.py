@@ -19,7 +19,7 @@ from scipy.integrate import solve_ivp
 
 import softbond as sb
 
-from run import Case, timed
+from run import Case
 
 P = sb.preset("base")
 TIMES = np.linspace(0.0, 20.0, 500)

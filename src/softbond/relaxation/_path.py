@@ -324,12 +324,13 @@ def path_kernel(law, w0, t0, h0, t_end, stop_at_fold, panels, n0, branch):
 
     Fills the rows of *panels* from row *n0* (columns C_HI ... C_ICOEF; *branch*
     the jumps before them). Returns (status, rows filled, event, x of the event
-    on the last panel, w, s): on a failure w where it happened and σ̂ there;
-    with event EV_FOLD (a fold, unless *stop_at_fold*) the panel is cut at the
-    fold, w = ln V̂_b and s = t̂ there, and the caller finds V̂_c
-    (:func:`jump_kernel`) and calls again from there; status FULL asks for a
-    larger table. The jump is a kernel of its own so that a relaxation without
-    a fold does not compile it (benchmarks/README.md, "First use").
+    on the last panel, w, s): on a failure w where it happened and σ̂ there. At
+    a fold the panel is cut there: with *stop_at_fold* the event is EV_IMPASSE
+    (at x = -1 on the last panel), else EV_FOLD with w = ln V̂_b and s = t̂
+    there, and the caller finds V̂_c (:func:`jump_kernel`) and calls again
+    from there. Status FULL asks for a larger table. The jump is a kernel of
+    its own so that a relaxation without a fold does not compile it
+    (benchmarks/README.md, "First use").
     """
     v = np.empty(M)
     vals = np.empty(M)

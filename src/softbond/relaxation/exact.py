@@ -141,7 +141,7 @@ def _continue(p: _Path, law: FrictionLaw, t_end: float, at_fold: str = "jump"):
 
     Returns (path, jumps, event, x_event) as :func:`_build_path` does for the
     part added: the jumps there, and event "impasse" (at_fold="stop") if it
-    meets a fold, the path then ending on that fold's panel.
+    meets a fold, the path then ending at the fold (x_event on its last panel).
     """
     h0 = min(2.0 * float(p.hi[-1] - p.lo[-1]), _pk.H_MAX)
     q, event, x_ev, jumps = _build_path(law, float(p.lo[-1]), t_end, at_fold,
