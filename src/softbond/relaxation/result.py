@@ -209,13 +209,16 @@ class RelaxationResult(TableResult):
         end, what = self.event_t_hat, self.event  # where the solution stops (not completed)
         if self.event == COMPLETED:
             end = math.inf
-        sig_lo = cheb.chebval(-1.0, p.coef.T) * np.exp(p.lo)  # σ̂ at each panel's lower edge
-        below = np.nonzero(sig_lo <= target)[0]
+
+        def lower_edges(p):  # σ̂ at each panel's lower edge; the panels it is <= target on
+            s = cheb.chebval(-1.0, p.coef.T) * np.exp(p.lo)
+            return s, np.nonzero(s <= target)[0]
+
+        sig_lo, below = lower_edges(p)
         if below.size == 0 and self.event == COMPLETED:  # past t_end: the continuation
             p, end = self._continuation
             what = "fold (at_fold='stop')"
-            sig_lo = cheb.chebval(-1.0, p.coef.T) * np.exp(p.lo)
-            below = np.nonzero(sig_lo <= target)[0]
+            sig_lo, below = lower_edges(p)
         never = ParameterError(f"the stress never falls to {fraction:g} of sigma0 before the "
                                f"{what} at t_hat = {end:.6g}")
         if below.size == 0:
