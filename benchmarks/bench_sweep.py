@@ -45,14 +45,13 @@ from softbond import sweep as sw
 
 from run import Case
 
-# 320 points; chunk_size 20 is what the spec's automatic size gives for this grid
-# (at least 16 chunks: 8 a worker of 2, each chunk about 25 ms of CPU); the
-# environment variable BENCH_SWEEP_CHUNK tries another (fewer chunks: less dask and
-# file work per point, a longer last chunk)
-SPEC = sw.parse_spec("""
+# 320 points, chunked by the spec's automatic size (4 chunks of 80 for this grid: the
+# sweep holds about 0.3 s of work, and a chunk is at least 0.08 s so that dask's few ms
+# a task stay small); the environment variable BENCH_SWEEP_CHUNK tries another
+# chunk_size (more chunks: better balance, more dask and file work per point)
+_CHUNK = os.environ.get("BENCH_SWEEP_CHUNK")
+SPEC = sw.parse_spec(("" if _CHUNK is None else f"[sweep]\nchunk_size = {int(_CHUNK)}\n") + """
 preset = "base"
-[sweep]
-chunk_size = CHUNK
 
 [grid]
 V0 = { log = [0.5, 8.0, 32] }
@@ -61,7 +60,7 @@ t_wsw = { linear = [1.5, 3.0, 10] }
 [quantities.relaxation]
 times = [1.0, 5.0, 20.0]
 fractions = [0.5, 0.1]
-""".replace("CHUNK", str(int(os.environ.get("BENCH_SWEEP_CHUNK", "20")))),
+""",
     "bench_sweep")
 
 _stack = contextlib.ExitStack()

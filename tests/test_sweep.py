@@ -45,6 +45,34 @@ def _spec(text: str, source: str = "spec.toml") -> sw.SweepSpec:
 
 
 # -- spec ------------------------------------------------------------------------
+@pytest.mark.parametrize("n_v0, n_t", [(1, 1), (4, 5), (32, 10), (64, 10), (100, 100),
+                                        (1000, 1000)])
+def test_default_chunks_balance_dask_cost_and_parallelism(n_v0, n_t):
+    """The automatic chunk: at most ~2 s of estimated work, at least 16 chunks unless
+    that makes chunks cheaper than 0.08 s; then a power of two of chunks, each worth
+    at least 0.08 s (dask's 2.5-4 ms a task stays under 5%)."""
+    s = _spec(f"""
+preset = "base"
+[grid]
+V0 = {{ log = [0.5, 8.0, {n_v0}] }}
+t_wsw = {{ linear = [1.5, 3.0, {n_t}] }}
+[quantities.relaxation]
+times = [1.0, 5.0]
+""")
+    per_point = sw.estimate_seconds(s) / s.n_points
+    chunk_cost = s.chunk_size * per_point
+    assert chunk_cost <= 2.0 + per_point
+    if s.n_chunks < 16:
+        # as many chunks as the sweep holds chunks of 0.08 s, rounded down to 2**k
+        worth = s.n_points * per_point / 0.08
+        assert s.n_chunks == (1 if worth < 2 else 2 ** int(np.log2(worth))), worth
+        assert s.n_chunks == 1 or chunk_cost >= 0.08
+    if (n_v0, n_t) == (32, 10):  # the benchmark's 320 relaxation points: 4 chunks of 80
+        assert (s.n_chunks, s.chunk_size) == (4, 80)
+    if (n_v0, n_t) == (1000, 1000):  # a large sweep: chunks of 2 s, more than 16
+        assert s.n_chunks > 16 and abs(chunk_cost - 2.0) <= per_point
+
+
 def test_ranges_and_shape():
     s = _spec("""
 [fixed]
@@ -204,23 +232,49 @@ def test_grid_equals_point_by_point_calls(tmp_path):
         assert not np.any(masked.values & (ds.event.values == 0))
 
 
-def test_file_has_fill_values_not_nan_and_round_trips(tmp_path):
+def _raw_netcdf(path):
+    """The file's variables (data, attributes) and global attributes, read by a reader
+    other than xarray's: scipy's for netCDF-3, h5netcdf's for netCDF-4."""
+    with open(path, "rb") as fh:
+        magic = fh.read(4)
+    def text(v):
+        return v.decode() if isinstance(v, bytes) else v
+    if magic[:3] == b"CDF":
+        from scipy.io import netcdf_file
+
+        with netcdf_file(path, "r", mmap=False) as f:
+            return ({n: (v.data.copy(), {k: text(a) for k, a in v._attributes.items()})
+                     for n, v in f.variables.items()},
+                    {k: text(a) for k, a in f._attributes.items()})
     import h5netcdf
 
+    with h5netcdf.File(path, "r") as f:
+        return ({n: (f[n][...], {k: text(a) for k, a in f[n].attrs.items()})
+                 for n in f.variables}, {k: text(a) for k, a in f.attrs.items()})
+
+
+@pytest.mark.parametrize("fmt", ["netCDF-3", "netCDF-4"])
+def test_file_has_fill_values_not_nan_and_round_trips(tmp_path, monkeypatch, fmt):
+    if fmt == "netCDF-4":  # the format of datasets over NETCDF3_MAX_BYTES
+        monkeypatch.setattr(sw.store, "NETCDF3_MAX_BYTES", 0)
     spec = _spec(RELAX_SPEC)
     ds = sw.run_sweep(spec, tmp_path / "s.nc")
-    with h5netcdf.File(tmp_path / "s.nc", "r") as f:
-        raw = f["sigma_c"][...]
-        assert f["sigma_c"].attrs["_FillValue"] == sw.FILL_VALUE
-        assert f.attrs["spec_hash"] == spec.hash
-        assert "[quantities.relaxation]" in f.attrs["spec_toml"]
-        for name in f.variables:
-            if f[name].dtype.kind == "f":
-                assert not np.any(np.isnan(f[name][...])), name
-        ev = f["event"][...]
-        assert list(f["event"].attrs["flag_values"]) == [0, 1, 2, 3, 4]
+    with open(tmp_path / "s.nc", "rb") as fh:
+        assert fh.read(4) == (b"CDF\x02" if fmt == "netCDF-3" else b"\x89HDF")
+    variables, attrs = _raw_netcdf(tmp_path / "s.nc")
+    raw = variables["sigma_c"][0]
+    assert variables["sigma_c"][1]["_FillValue"] == sw.FILL_VALUE
+    assert attrs["spec_hash"] == spec.hash
+    assert "[quantities.relaxation]" in attrs["spec_toml"]
+    for name, (data, _) in variables.items():
+        if data.dtype.kind == "f":
+            assert not np.any(np.isnan(data)), name
+    ev = variables["event"][0]
+    assert list(variables["event"][1]["flag_values"]) == [0, 1, 2, 3, 4]
     assert np.any(raw == sw.FILL_VALUE)
     assert np.all((raw == sw.FILL_VALUE).any(axis=-1) <= (ev != 0))
+    # a finished file is recognised as this spec's (no recomputation), in both formats
+    assert sw.SweepRun(spec, tmp_path / "s.nc").is_up_to_date()
     back = sw.open_result(tmp_path / "s.nc")
     for name in ds.data_vars:
         assert np.array_equal(back[name].values, ds[name].values, equal_nan=True)
@@ -400,8 +454,6 @@ def test_reslide_hold_times_in_relaxation_units_follow_kappa(tmp_path):
 
 
 def test_reslide_solver_error_is_an_event_with_fill_values(tmp_path, monkeypatch):
-    import h5netcdf
-
     real = sw.evaluate.slide_hold_slide
 
     def flaky(V_hat, holds, params, **kw):
@@ -419,12 +471,12 @@ def test_reslide_solver_error_is_an_event_with_fill_values(tmp_path, monkeypatch
     assert np.all(np.isfinite(ds.peak_sigma_hat.values[ev == 0]))
     assert ds.attrs["n_reslide_solver_error"] == 1
     assert "step cannot be solved" in ds.attrs["solver_errors"]
-    with h5netcdf.File(tmp_path / "e.nc", "r") as f:
-        for name in f.variables:
-            if f[name].dtype.kind == "f":
-                assert not np.any(np.isnan(f[name][...])), name
-        assert np.all(f["peak_sigma_hat"][1, 0] == sw.FILL_VALUE)
-        assert f["peak_sigma_hat"].attrs["_FillValue"] == sw.FILL_VALUE
+    variables, _ = _raw_netcdf(tmp_path / "e.nc")
+    for name, (data, _) in variables.items():
+        if data.dtype.kind == "f":
+            assert not np.any(np.isnan(data)), name
+    assert np.all(variables["peak_sigma_hat"][0][1, 0] == sw.FILL_VALUE)
+    assert variables["peak_sigma_hat"][1]["_FillValue"] == sw.FILL_VALUE
     back = sw.open_result(tmp_path / "e.nc")
     assert np.array_equal(back.peak_minus_steady.values, ds.peak_minus_steady.values,
                           equal_nan=True)

@@ -27,8 +27,10 @@ hash of the spec and an append-only log, and on the next run with the same
 spec computes only the chunks that are missing. :meth:`SweepRun.assemble`
 builds an :class:`xarray.Dataset` (one dimension per axis, units and
 long names in the attributes, the spec in the global attributes) and
-writes it to netCDF (h5netcdf engine) atomically. Resume state is verified,
-not trusted: each chunk's SHA-256 is kept in the manifest (rewritten at most
+writes it to netCDF atomically (netCDF-3 with 64-bit offsets through
+scipy, netCDF-4 through h5netcdf for datasets over 2 GiB:
+:func:`~softbond.sweep.store.netcdf_engine`). Resume state is verified, not
+trusted: each chunk's SHA-256 is kept in the manifest (rewritten at most
 once a second while chunks come in, and at the end of every run), a chunk
 that does not match or has no record is judged by its contents, damaged
 chunks are computed again and a damaged manifest or log is rebuilt

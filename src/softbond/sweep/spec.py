@@ -42,6 +42,7 @@ from .types import (
     _COST_RELAX,
     _COST_RESLIDE_LIFETIME,
     _COST_STEADY_PER_V,
+    _MIN_CHUNK_SECONDS,
     _MIN_CHUNKS,
     _NEEDS_PATH,
     _PARAM_AXES,
@@ -452,8 +453,11 @@ def _point_cost(steady: SteadyQuery | None, relaxation: RelaxationQuery | None,
 
 def _default_chunk_size(n_points: int, steady: SteadyQuery | None,
                         relaxation: RelaxationQuery | None, reslide_cost: float = 0.0) -> int:
-    by_time = max(1, int(_CHUNK_SECONDS / _point_cost(steady, relaxation, reslide_cost)))
-    by_count = max(1, -(-n_points // _MIN_CHUNKS))
+    cost = _point_cost(steady, relaxation, reslide_cost)
+    by_time = max(1, int(_CHUNK_SECONDS / cost))
+    worth = n_points * cost / _MIN_CHUNK_SECONDS  # chunks of _MIN_CHUNK_SECONDS it holds
+    n_chunks = _MIN_CHUNKS if worth >= _MIN_CHUNKS else 2 ** int(math.log2(max(worth, 1.0)))
+    by_count = max(1, -(-n_points // n_chunks))
     return min(by_time, by_count)
 
 

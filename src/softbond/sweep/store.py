@@ -150,9 +150,9 @@ class PartsStore:
         if not self.out.is_file() or self.parts.exists():
             return False
         try:
-            import h5netcdf
+            import xarray as xr
 
-            with h5netcdf.File(self.out, "r") as f:
+            with xr.open_dataset(self.out, decode_cf=False) as f:  # the header only
                 h = f.attrs.get("spec_hash")
         except Exception:
             return False
@@ -451,12 +451,39 @@ class PartsStore:
         for name, var in {**ds.coords, **ds.data_vars}.items():
             if var.dtype.kind == "f":
                 encoding[name] = {"_FillValue": FILL_VALUE if name in ds.data_vars else None}
-        with atomic_path(self.out) as tmp:
-            ds.to_netcdf(tmp, engine="h5netcdf", encoding=encoding)
+        # xarray takes its write lock from the active dask scheduler: with a
+        # distributed client that is a distributed.Lock, a round trip to the
+        # scheduler per variable written (25 ms of a 320-point sweep's 250);
+        # this dataset is in memory, so this process's own lock is the one
+        with atomic_path(self.out) as tmp, _local_dask_scheduler():
+            ds.to_netcdf(tmp, engine=netcdf_engine(ds), encoding=encoding)
         self._results.clear()  # the dataset holds them now
         if not keep_parts:
             shutil.rmtree(self.parts, ignore_errors=True)
         return ds
+
+
+#: the largest dataset written as netCDF-3 (64-bit offset, CDF-2), bytes: that format
+#: holds variables up to 4 GiB, and scipy writes it in a few ms (2 ms for a 9-variable
+#: sweep, where h5netcdf's netCDF-4 takes 40 ms, 5 ms a variable, on HDF5 dimension
+#: scales); larger datasets are written as netCDF-4 (HDF5, h5netcdf). xarray, netCDF-C
+#: (ncdump), MATLAB and R read both.
+NETCDF3_MAX_BYTES = 2**31
+
+
+def netcdf_engine(ds) -> str:
+    """The xarray engine a sweep's dataset *ds* is written with: ``"scipy"`` (netCDF-3,
+    64-bit offset) up to ``NETCDF3_MAX_BYTES``, ``"h5netcdf"`` (netCDF-4) beyond."""
+    return "scipy" if ds.nbytes <= NETCDF3_MAX_BYTES else "h5netcdf"
+
+
+def _local_dask_scheduler():
+    """dask's synchronous scheduler for the block (a context manager; none without dask)."""
+    try:
+        import dask
+    except ImportError:  # pragma: no cover - the sweep extra installs dask
+        return contextlib.nullcontext()
+    return dask.config.set(scheduler="synchronous")
 
 
 def _version() -> str:
@@ -472,5 +499,5 @@ def open_result(path: str | os.PathLike[str]):
     """
     import xarray as xr
 
-    with xr.open_dataset(path, engine="h5netcdf") as ds:
+    with xr.open_dataset(path) as ds:  # netCDF-3 or -4 (see netcdf_engine)
         return ds.load()

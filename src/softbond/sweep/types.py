@@ -11,6 +11,7 @@ import json
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from functools import cached_property
 from typing import Any
 
 import numpy as np
@@ -113,7 +114,13 @@ _COST_RELAX, _COST_STEADY_PER_V, _COST_CHEAP = 1e-3, 2e-6, 1e-4
 #: live that long), and one in the hold time; fitted to 0.02-2.5 s a hold measured over
 #: u_s = 0.1...1, kappa = 1e-3...0.1, holds of 1-1e4 tau_w (within about 2x)
 _COST_HOLD, _COST_RESLIDE_LIFETIME, _COST_HOLD_PER_T = 0.05, 2e-4, 1.5e-4
-_CHUNK_SECONDS, _MIN_CHUNKS = 2.0, 16
+#: the default chunk (one dask task): at most _CHUNK_SECONDS of estimated work, and at
+#: least _MIN_CHUNKS chunks (balance over the workers, little lost to a kill) unless that
+#: would make chunks cheaper than _MIN_CHUNK_SECONDS: dask spends 2.5-4 ms of CPU on a
+#: task (scheduler, worker, nanny and client, measured on a LocalCluster of 2), a sixth
+#: of a 20-ms chunk; such a sweep gets a power of two of chunks of at least that cost
+#: (4 for 320 relaxation points), which 2, 4, 8 or 16 workers share evenly
+_CHUNK_SECONDS, _MIN_CHUNKS, _MIN_CHUNK_SECONDS = 2.0, 16, 0.08
 
 #: Most values a ``{ linear = [...] }`` or ``{ log = [...] }`` axis may have.
 MAX_AXIS_POINTS = 100_000
@@ -353,12 +360,13 @@ class SweepSpec(ResultRepr):
                 "reslide_relax_units": r.reslide_relax_units, "dt": repr(r.dt)}
         return out
 
-    @property
+    @cached_property
     def hash(self) -> str:
         """SHA-256 of the normalised spec and the softbond version (hex).
 
         Two specs with the same hash compute the same numbers, so finished
-        chunks of one can be reused by the other.
+        chunks of one can be reused by the other. Computed once (a sweep
+        asks for it about three times a chunk; the spec is frozen).
         """
         from .. import __version__
 
