@@ -7,6 +7,8 @@ lag measured on the cohort solution against the first-order κ-expansion.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
@@ -123,3 +125,25 @@ def test_law_tables_filled_on_demand_equal_the_whole_table():
     # kept for the next run at the same parameters, a new one for others
     assert quasi_steady_law(p, 2.0) is quasi_steady_law(p, 2.0)
     assert quasi_steady_law(p, 2.0) is not quasi_steady_law(BASE, 2.0)
+
+
+def test_quasi_steady_law_checks_what_its_fast_path_does_not():
+    """F and dF take the unchecked closed form at the solver's own velocities and
+    the public functions elsewhere: V̂ = 0 gives the exact limit c, bad input the
+    public functions' errors, and arrays the same values as scalars."""
+    p = sb.preset("base")
+    law = QuasiSteadyLaw(p, 10.0)
+    assert law.dF(0.0) == sb.zero_velocity_slope(p)
+    assert law.F(0.0) == 0.0
+    for bad in (-1.0, math.nan, math.inf):
+        with pytest.raises(sb.ParameterError, match="V_hat"):
+            law.dF(bad)
+        with pytest.raises(sb.ParameterError, match="V_hat"):
+            law.F(bad)
+    v = np.array([0.01, 0.5, 5.0])
+    assert np.array_equal(law.F(v), [law.F(x) for x in v])
+    assert np.array_equal(law.dF(v), [law.dF(x) for x in v])
+    # the exact limit as V̂ -> 0: F/V̂ -> c and F' -> c
+    c = sb.zero_velocity_slope(p)
+    assert law.F(1e-9) / 1e-9 == pytest.approx(c, rel=1e-6)
+    assert law.dF(1e-9) == pytest.approx(c, rel=1e-6)

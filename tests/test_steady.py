@@ -112,6 +112,20 @@ def test_slope_against_difference_of_mpmath():
     assert sb.steady_stress_slope(0.0, p) == sb.zero_velocity_slope(p)
 
 
+@pytest.mark.parametrize("name", ["base", "gelatin", "stiff-strong"])
+def test_closed_form_slope_against_difference_of_mpmath(name):
+    """The unchecked slope the hybrid solver calls every step (closed_form_slope)."""
+    from softbond.steady import closed_form_slope
+
+    p = PARAM_SETS[name]
+    v = np.array([1e-3, 0.1, 2.0, 9.0, 40.0])
+    got = closed_form_slope(p)(v)
+    for vi, g in zip(v, got, strict=True):
+        h = 1e-4 * vi
+        ref = float((mp_steady_stress(vi + h, p, 30) - mp_steady_stress(vi - h, p, 30)) / (2 * h))
+        assert g == pytest.approx(ref, rel=1e-7, abs=0)
+
+
 def test_age_density_integrates_to_fractions():
     from scipy.integrate import quad
 

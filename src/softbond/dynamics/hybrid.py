@@ -50,7 +50,14 @@ import numpy as np
 
 from ..errors import ParameterError, SolverError
 from ..params import StrongBondParams
-from ..steady import steady_state, steady_stress, steady_stress_slope, survival_log
+from ..steady import (
+    closed_form_slope,
+    closed_form_stress,
+    steady_state,
+    steady_stress,
+    steady_stress_slope,
+    survival_log,
+)
 from .validity import quasi_steady_validity
 
 #: safety factor on the predicted lag in the reported error estimate
@@ -128,6 +135,7 @@ class QuasiSteadyLaw:
             raise ParameterError("the bonds never rupture at rest (a rest rupture rate "
                                  "underflows to 0): no steady state to hand over to")
         self.p = p
+        self._stress, self._slope = closed_form_stress(p), closed_form_slope(p)
         lv = np.linspace(math.log(_V_FLOOR), math.log(max(V_hi, 1.0) * 3.0), 161)
         self.lnV = lv
         self._lnV_list = lv.tolist()
@@ -139,10 +147,24 @@ class QuasiSteadyLaw:
         self.life_tab = np.asarray(st.sigma_hat) / self.V_nodes / np.asarray(st.bonds)
 
     def F(self, V):
-        return steady_stress(V, self.p)
+        """σ̂0(V̂) (Eq 42), dimensionless: a float or a 1-D array."""
+        return self._trusted(V, self._stress, steady_stress)
 
     def dF(self, V):
-        return steady_stress_slope(V, self.p)
+        """dσ̂0/dV̂, dimensionless: a float or a 1-D array."""
+        return self._trusted(V, self._slope, steady_stress_slope)
+
+    def _trusted(self, V, fast, checked):
+        """*fast* (the unchecked closed form) at finite V̂ > 0 where its values are
+        finite (the solver's own velocities, once or twice a step: the checks of
+        *checked*, the public function, would cost five times the law); *checked*
+        otherwise, which says what is wrong."""
+        v = np.asarray(V, dtype=np.float64)
+        if v.ndim <= 1 and v.size and bool(np.all((v > 0) & (v < math.inf))):
+            out = fast(np.atleast_1d(v))
+            if bool(np.all(np.isfinite(out))):
+                return float(out[0]) if v.ndim == 0 else out
+        return checked(V, self.p)
 
     def L(self, V):
         return self._interp(V, self.L_tab)

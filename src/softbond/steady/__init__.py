@@ -47,6 +47,7 @@ from .state import (
     steady_stress_slope,
     zero_velocity_slope,
 )
+from .state import closed_form_slope as closed_form_slope
 from .state import survival_log as survival_log
 
 __all__ = [

@@ -13,7 +13,7 @@ from .._checks import as_real, as_real_array
 from .._results import FloatArray, TableResult
 from ..errors import ParameterError
 from ..params import StrongBondParams, as_params
-from ._closed import _closed_integrals, _closed_stress
+from ._closed import _closed_integrals, _closed_stress, closed_form_stress
 from ._common import (
     _METHODS,
     _check_finite,
@@ -105,8 +105,12 @@ def zero_velocity_slope(params: StrongBondParams | None = None) -> float:
     return (j_w + j_s) / (1.0 + i_w + i_s)
 
 
+#: steady_stress_slope's default step in ln V̂ (and closed_form_slope's)
+_SLOPE_STEP = 2e-3
+
+
 def steady_stress_slope(V_hat: ArrayLike, params: StrongBondParams | None = None, *,
-                        rel_step: float = 2e-3):
+                        rel_step: float = _SLOPE_STEP):
     """Slope :math:`d\\hat σ_0/d\\hat V`, dimensionless.
 
     By a Richardson-extrapolated central difference in ln V̂ (error
@@ -129,15 +133,36 @@ def steady_stress_slope(V_hat: ArrayLike, params: StrongBondParams | None = None
     zero = vv == 0
     out[zero] = zero_velocity_slope(p)
     if np.any(~zero):
-        u = np.log(vv[~zero])
         h = as_real(rel_step, "rel_step", "step in ln V_hat", positive=True, finite=True)
-        pts = np.concatenate([u + h, u - h, u + h / 2, u - h / 2])
-        f = steady_stress(np.exp(pts), p).reshape(4, -1)
-        d1 = (f[0] - f[1]) / (2 * h)
-        d2 = (f[2] - f[3]) / h
-        out[~zero] = (4 * d2 - d1) / 3 / vv[~zero]
+        out[~zero] = _log_slope(lambda x: steady_stress(x, p), vv[~zero], h)
     out = out.reshape(v.shape)
     return float(out) if out.ndim == 0 else out
+
+
+def _log_slope(stress, v: NDArray[np.float64], h: float) -> NDArray[np.float64]:
+    """dσ̂0/dV̂ at the velocities *v* > 0 (1-D) from σ̂0 = *stress*(V̂): central
+    differences in ln V̂ at steps h and h/2, Richardson-extrapolated (O(h⁴))."""
+    u = np.log(v)
+    f = stress(np.exp(np.concatenate([u + h, u - h, u + h / 2, u - h / 2]))).reshape(4, -1)
+    d1 = (f[0] - f[1]) / (2 * h)
+    d2 = (f[2] - f[3]) / h
+    return (4 * d2 - d1) / 3 / v
+
+
+def closed_form_slope(params: StrongBondParams):
+    """A fast dσ̂0/dV̂ for trusted input: 1-D float arrays of V̂ > 0, no checks.
+
+    :func:`steady_stress_slope`'s difference (default step) on
+    :func:`~softbond.steady.closed_form_stress`, for solvers that ask for
+    the slope at every step (the hybrid's switch); users call
+    :func:`steady_stress_slope`, whose checks cost five times the slope.
+    """
+    stress = closed_form_stress(params)
+
+    def slope(v: NDArray[np.float64]) -> NDArray[np.float64]:
+        return _log_slope(stress, v, _SLOPE_STEP)
+
+    return slope
 
 
 @dataclass(frozen=True)
