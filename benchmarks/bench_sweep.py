@@ -233,10 +233,10 @@ def _named(fn, before):
 CASES = [
     Case(f"sweep {SPEC.n_points} relaxations, 2 workers",
          _named(_sweep(2), _reset("dask1", "dask2")), reference=_sweep(1),
-         reference_name="1 worker (LocalCluster)", repeat=7, info=_first_info),
+         reference_name="1 worker (LocalCluster)", repeat=15, info=_first_info),
     Case("sweep chunks on dask (map, gather), 2 workers",
          _named(_dask_map(2), _reset("dask2", "pool2")), reference=_plain(2),
-         reference_name="process pool of 2 (no dask)", repeat=7, info=_overhead_info),
+         reference_name="process pool of 2 (no dask)", repeat=15, info=_overhead_info),
     Case("sweep chunks, plain process pool of 2",
          _named(_plain(2), _reset("pool1", "pool2")), reference=_plain(1),
          reference_name="pool of 1 (no dask)", repeat=5,
