@@ -202,7 +202,7 @@ def _one_sweep(args, work, parts, ref_chunks, kills, delay, rng, figures) -> boo
 
 
 def run_campaign(kills: int = 20, seed: int = 1, workdir: Path | None = None, nv: int = 24,
-                 delay: tuple[float, float] = (0.0, 1.5)) -> dict:
+                 delay: tuple[float, float] = (0.0, 0.15)) -> dict:
     """Kill, damage and resume a sweep *kills* times; returns the figures (see module doc).
 
     A kill comes *delay* (uniform, s) after a random number of further chunks is
