@@ -212,23 +212,6 @@ class TestPlots:
         fig = plot_fit(r)
         assert any("band" in t.get_text() for t in fig.axes[0].get_legend().get_texts())
 
-
-@pytest.mark.slow
-def test_default_mcmc_passes_its_autocorrelation_check(data):
-    pytest.importorskip("emcee")
-    r = fit(data, ("sigma_star", "t_wsw"), params=P, values=SC, sample=True)
-    po = r.posterior
-    tau = max(po.autocorr_time.values())
-    assert po.converged and po.n_steps >= 50 * tau
-    assert "chain too short" not in r.report()
-    # the posterior's 16-84% interval against the profile's 1-sigma one (two
-    # different routes to the same, nearly Gaussian, likelihood)
-    for p in r.profiles:
-        lo, hi = p.intervals[1]
-        width = hi - lo
-        assert po.lower[p.name] == pytest.approx(lo, abs=0.15 * width)
-        assert po.upper[p.name] == pytest.approx(hi, abs=0.15 * width)
-
     def test_corner_labels_are_scaled(self, data):
         pytest.importorskip("corner")
         import dataclasses
@@ -245,5 +228,39 @@ def test_default_mcmc_passes_its_autocorrelation_check(data):
                          0.5)
         fig = plot_corner(dataclasses.replace(r, posterior=post))
         labels = {a.get_xlabel() for a in fig.axes} | {a.get_ylabel() for a in fig.axes}
+        # engineering powers of ten outside [1e-2, 1e3): V* of order 243e-6 m/s, σ* 1.77e3 Pa
         assert "V_star ($10^{-6}$ m/s)" in labels  # numbers of order 243, not 0.000243
-        assert "sigma_star (Pa)" in labels
+        assert "sigma_star ($10^{3}$ Pa)" in labels  # 1.77, not 1770
+        # into a figure of the caller's: a SubFigure (its parent comes back) or a
+        # Figure with the 2 x 2 axes already; any other grid is refused by name
+        from matplotlib.figure import Figure
+
+        parent = Figure()
+        left, right = parent.subfigures(1, 2)
+        assert plot_corner(dataclasses.replace(r, posterior=post), fig=right) is parent
+        assert len(right.axes) == 4 and not left.axes
+        mine = Figure()
+        mine.subplots(2, 2)
+        assert plot_corner(dataclasses.replace(r, posterior=post), fig=mine) is mine
+        assert len(mine.axes) == 4
+        wrong = Figure()
+        wrong.subplots(1, 3)
+        with pytest.raises(sb.ParameterError, match="fig must be empty or hold 2 x 2 axes"):
+            plot_corner(dataclasses.replace(r, posterior=post), fig=wrong)
+
+
+@pytest.mark.slow
+def test_default_mcmc_passes_its_autocorrelation_check(data):
+    pytest.importorskip("emcee")
+    r = fit(data, ("sigma_star", "t_wsw"), params=P, values=SC, sample=True)
+    po = r.posterior
+    tau = max(po.autocorr_time.values())
+    assert po.converged and po.n_steps >= 50 * tau
+    assert "chain too short" not in r.report()
+    # the posterior's 16-84% interval against the profile's 1-sigma one (two
+    # different routes to the same, nearly Gaussian, likelihood)
+    for p in r.profiles:
+        lo, hi = p.intervals[1]
+        width = hi - lo
+        assert po.lower[p.name] == pytest.approx(lo, abs=0.15 * width)
+        assert po.upper[p.name] == pytest.approx(hi, abs=0.15 * width)

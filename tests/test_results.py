@@ -156,8 +156,10 @@ def test_plot_functions_take_ax():
     import softbond.plotting as plotting
 
     for name in plotting.__all__:
-        if name.startswith("plot_") and name != "plot_corner":
-            assert "ax" in inspect.signature(getattr(plotting, name)).parameters, name
+        if name.startswith("plot_"):
+            # a corner plot is a grid of axes: it takes the figure to draw into
+            where = "fig" if name == "plot_corner" else "ax"
+            assert where in inspect.signature(getattr(plotting, name)).parameters, name
 
 
 def test_to_dataframe_in_si_units(results):

@@ -159,14 +159,25 @@ def _unit(name: str) -> str:
     return {"sigma_star": "Pa", "V_star": "m/s", "t_star": "s", "K_b": "Pa/m"}.get(name, "")
 
 
-def plot_corner(result):
+def plot_corner(result, *, fig=None):
     """Corner plot of the posterior sample of a fit made with ``sample=True``.
 
     Needs the ``corner`` package (``pip install 'softbond[mcmc]'``).
 
+    Parameters
+    ----------
+    result : FitResult
+        A fit with a posterior sample.
+    fig : matplotlib.figure.Figure or SubFigure, optional
+        Where to draw (a grid of k × k axes for k sampled parameters, which it
+        must hold already or be empty for); default a new Figure. A corner
+        plot is a grid, so it takes a figure where the other plot functions
+        take ``ax=``.
+
     Returns
     -------
     matplotlib.figure.Figure
+        *fig* (its parent Figure for a SubFigure), or the new Figure.
     """
     from matplotlib.figure import Figure
 
@@ -189,15 +200,22 @@ def plot_corner(result):
     exps = [_exponent(np.median(np.abs(samples[:, i]))) for i in range(k)]
     scale = np.array([10.0 ** -e for e in exps])
     labels = [_scaled_label(n, e) for n, e in zip(post.names, exps, strict=True)]
-    fig = Figure(figsize=(2.3 * k + 1, 2.3 * k + 1))
-    fig.subplots(k, k)
+    if fig is None:
+        fig = Figure(figsize=(2.3 * k + 1, 2.3 * k + 1))
+    if not fig.axes:
+        fig.subplots(k, k)
+    elif len(fig.axes) != k * k:
+        from ..errors import ParameterError
+
+        raise ParameterError(f"fig must be empty or hold {k} x {k} axes (one per pair of the "
+                             f"{k} sampled parameters); it holds {len(fig.axes)}")
     corner.corner(samples * scale, labels=labels, fig=fig,
                   quantiles=[0.16, 0.5, 0.84], show_titles=True, title_fmt=".3g",
                   truths=[result.values[n] * s for n, s in zip(post.names, scale, strict=True)],
                   truth_color="C3", max_n_ticks=4, label_kwargs={"fontsize": 10})
     for a in fig.axes:
         a.tick_params(labelsize=8)
-    return fig
+    return fig.figure  # the Figure itself, or a SubFigure's
 
 
 def _exponent(v: float) -> int:
