@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import math
 import os
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -252,8 +253,6 @@ def test_library_api_examples_of_the_issue():
 def test_validity_of_a_stick_slip_run_has_no_overflow(capsys, tmp_path):
     # found by fuzz_cli: 'simulate load-from-rest.toml --validity' warned "overflow
     # encountered in exp" (the weak-bond hazard at large V_hat * age)
-    import warnings
-
     from softbond.steady import survival_log
 
     p = sb.StrongBondParams(gamma_hat=0.0)
@@ -271,8 +270,6 @@ def test_validity_of_a_stick_slip_run_has_no_overflow(capsys, tmp_path):
 def test_a_snapshot_just_after_the_start_is_taken_there():
     # found by fuzz_cli: --snapshot-times 4.3943e-55 made a step of 4e-55 whose velocity
     # estimate D/h was rounding: ValueError "Maximum allowed dimension exceeded"
-    import warnings
-
     p = sb.experiment("gelatin-5pct").params.replace(gamma_hat=0.0)
     legs = [sb.slide(2.0, 10.0), sb.hold(500.0)]
     kw = dict(kappa=0.001, initial="steady", initial_V_hat=5.0, dt=0.5, max_steps=1000)
@@ -324,8 +321,6 @@ def test_a_run_its_estimate_misjudges_is_held_to_the_limit(capsys, tmp_path):
 
 def test_relax_to_the_largest_double_runs_without_overflow(capsys):
     # found by fuzz_cli (seed 14): numpy's overflow warning in np.geomspace(1.8e303, 1.8e308)
-    import warnings
-
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         status, out, _ = _run(capsys, "relax", "--t-end", "1.7976931348623157e308", "--n", "60")
@@ -338,8 +333,6 @@ def test_relax_to_the_largest_double_runs_without_overflow(capsys):
 def test_a_relaxation_plot_of_two_points_warns_nothing(capsys, tmp_path):
     # found by fuzz_cli (seed 13): one positive time on the log panel, matplotlib's
     # "identical low and high xlims" UserWarning
-    import warnings
-
     plot = tmp_path / "plot.png"
     with warnings.catch_warnings():
         warnings.simplefilter("error")
@@ -350,8 +343,6 @@ def test_a_relaxation_plot_of_two_points_warns_nothing(capsys, tmp_path):
 
 def test_a_velocity_range_to_the_largest_double_runs_without_overflow(capsys):
     # found by fuzz_cli (seed 14): numpy's overflow warning in np.logspace
-    import warnings
-
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         status, out, _ = _run(capsys, "steady", "--v-range", "1e-320", "1.7976931348623157e308",
@@ -368,13 +359,19 @@ def test_a_velocity_range_to_the_largest_double_runs_without_overflow(capsys):
     ["relax", "--t-end", "1e308", "--n", "60"],
     ["steady", "--v", "1.7976931348623157e308"],
     ["steady", "--v-range", "1e-250", "1e250", "50"],
+    # in physical units the scaling itself overflowed (numpy's overflow warning in
+    # plot_steady; found by fuzz_cli seed 21), and so would relax's t·t*
+    ["steady", "--v", "1.7976931348623157e308", "162.639", "--preset", "gelatin-5pct"],
+    ["relax", "--t-end", "1e308", "--preset", "gelatin-5pct"],
 ])
 def test_values_beyond_what_a_plot_can_hold_are_refused(capsys, tmp_path, argv):
     # found by fuzz_cli (seed 14): matplotlib's overflow warnings, and an OverflowError
     # traceback from its log locator, for axes near the largest double
     out, plot = tmp_path / "out.csv", tmp_path / "plot.pdf"
-    line = _refused(capsys, *argv, "--plot", plot, "--out", out)
-    assert "cannot be drawn" in line and "--out" in line
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        line = _refused(capsys, *argv, "--plot", plot, "--out", out)
+    assert ("cannot be drawn" in line or "beyond the largest double" in line) and "--out" in line
     assert not out.exists() and not plot.exists()
 
 
@@ -410,8 +407,6 @@ _UNFITTABLE_STEADY = """time [nm/s]  time [hPa]
 
 
 def test_an_error_beyond_the_largest_double_is_flagged_not_an_overflow(capsys, tmp_path):
-    import warnings
-
     f = tmp_path / "data.csv"
     f.write_text(_UNFITTABLE_STEADY)
     with warnings.catch_warnings():
@@ -454,8 +449,6 @@ def test_quadrature_that_misses_its_tolerance_says_so_once(recwarn):
 def test_bonds_that_never_rupture_are_refused_without_a_nan(capsys):
     # found by fuzz_cli (seed 15): u_w = V_hat = 5e-324 made 1 + I_w + I_s overflow, and
     # the bond fractions inf/inf (numpy's invalid-value warning)
-    import warnings
-
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         line = _refused(capsys, "steady", "--v", "5e-324", "--u-w", "5e-324")
@@ -492,8 +485,6 @@ def test_an_infinite_initial_value_of_a_free_parameter_is_refused(capsys, tmp_pa
 def test_huge_gamma_hat_simulates_or_is_refused_without_numpy_warnings(capsys, tmp_path,
                                                                         monkeypatch, toml,
                                                                         words):
-    import warnings
-
     monkeypatch.chdir(tmp_path)
     (tmp_path / "p.toml").write_text(toml)
     with warnings.catch_warnings():

@@ -34,20 +34,31 @@ def check_plottable(what: str, **values) -> None:
     """
     import math
 
+    from ..errors import ParameterError
+
     for name, x in values.items():
         x = np.abs(np.asarray(x, dtype=float))
+        if np.any(np.isinf(x)):  # (NaN is a masked value, left out of the drawing)
+            raise ParameterError(
+                f"{what}: {name} reaches beyond the largest double (1.8e308) in the units it "
+                "is drawn in; write the table instead (--out), or plot a smaller range")
         x = x[np.isfinite(x) & (x > 0)]
         if not x.size:
             continue
         top, bottom = math.log10(x.max()), math.log10(x.min())
         pad = _LOG_MARGIN * (top - bottom) + _HEADROOM
         if top + pad > math.log10(PLOT_MAX) or bottom - pad < math.log10(PLOT_MIN):
-            from ..errors import ParameterError
-
             raise ParameterError(
                 f"{what}: {name} from {x.min():.6g} to {x.max():.6g} cannot be drawn "
                 f"(matplotlib's log axes, with their margins, hold {PLOT_MIN:g} to "
                 f"{PLOT_MAX:g}); write the table instead (--out), or plot a smaller range")
+
+
+def scaled(x, scale: float) -> np.ndarray:
+    """*x* times *scale* as floats, in the units a plot draws: inf where the product
+    leaves the doubles (no overflow warning; :func:`check_plottable` refuses it)."""
+    with np.errstate(over="ignore"):
+        return np.asarray(x, dtype=float) * scale
 
 
 def figure_axes(ax, ncols: int = 1, nrows: int = 1, *, what: str = "this plot", **kwargs):

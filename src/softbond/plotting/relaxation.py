@@ -6,7 +6,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from ._common import check_plottable, figure_axes
+from ._common import check_plottable, figure_axes, scaled
 
 _STYLES = ("k-", "C3-", "C2-", "C0-", "C1-", "C4-")
 
@@ -55,8 +55,8 @@ def plot_relaxation(results, labels: Sequence[str] | None = None, *, title: str 
             time_scale, stress_scale = system.t_star, system.sigma_star
             time_label, stress_label = "time since stop $t$ (s)", r"stress $\sigma_c$ (Pa)"
     for r in results:
-        check_plottable("plot_relaxation", t_hat=np.asarray(r.t_hat) * time_scale,
-                        sigma_hat=np.asarray(r.sigma_hat) * stress_scale)
+        check_plottable("plot_relaxation", t_hat=scaled(r.t_hat, time_scale),
+                        sigma_hat=scaled(r.sigma_hat, stress_scale))
     fig, axes = figure_axes(ax, 2, what="plot_relaxation")
     lin, log = axes[0]
     _widen_single_times(lin, log, results, time_scale)  # (before any data: no autoscale)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._common import check_plottable, figure_axes
+from ._common import check_plottable, figure_axes, scaled
 
 
 def plot_steady(result, *, title: str | None = None, ax=None, system=None):
@@ -27,8 +27,9 @@ def plot_steady(result, *, title: str | None = None, ax=None, system=None):
     """
     v = np.atleast_1d(result.V_hat)
     vs, ss = (1.0, 1.0) if system is None else (system.V_star, system.sigma_star)
-    check_plottable("plot_steady", V_hat=v * vs,
-                    sigma_hat=np.atleast_1d(result.sigma_hat) * ss)
+    check_plottable("plot_steady", V_hat=scaled(v, vs),
+                    sigma_hat=scaled(np.atleast_1d(result.sigma_hat), ss),
+                    c_V_hat=scaled(v, result.zero_velocity_slope * ss))
     own = ax is None
     fig, axes = figure_axes(ax, 2, what="plot_steady")
     ax0, ax1 = axes[0]
@@ -36,7 +37,7 @@ def plot_steady(result, *, title: str | None = None, ax=None, system=None):
     ax0.loglog(v[pos] * vs, np.atleast_1d(result.sigma_hat)[pos] * ss, "k-", lw=2,
                label=r"$\hat\sigma_0$")
     c = result.zero_velocity_slope
-    ax0.loglog(v[pos] * vs, c * v[pos] * ss, "k:", lw=1, label=rf"$c\,\hat V$, $c = {c:.4g}$")
+    ax0.loglog(v[pos] * vs, v[pos] * (c * ss), "k:", lw=1, label=rf"$c\,\hat V$, $c = {c:.4g}$")
     if system is None:
         ax0.set_xlabel(r"sliding velocity $\hat V = V/V^*$")
         ax0.set_ylabel(r"friction stress $\hat\sigma_0 = \sigma_0/\sigma^*$")
