@@ -54,17 +54,16 @@ def plot_relaxation(results, labels: Sequence[str] | None = None, *, title: str 
         if time_scale == 1.0 and stress_scale == 1.0:
             time_scale, stress_scale = system.t_star, system.sigma_star
             time_label, stress_label = "time since stop $t$ (s)", r"stress $\sigma_c$ (Pa)"
-    for r in results:
-        check_plottable("plot_relaxation", t_hat=scaled(r.t_hat, time_scale),
-                        sigma_hat=scaled(r.sigma_hat, stress_scale))
+    # the curves in the units drawn, each checked before any axes are made
+    drawn = [(scaled(r.t_hat, time_scale), scaled(r.sigma_hat, stress_scale)) for r in results]
+    for t, s in drawn:
+        check_plottable("plot_relaxation", t_hat=t, sigma_hat=s)
     fig, axes = figure_axes(ax, 2, what="plot_relaxation")
     lin, log = axes[0]
-    _widen_single_times(lin, log, results, time_scale)  # (before any data: no autoscale)
+    _widen_single_times(lin, log, [t for t, _ in drawn])  # (before any data: no autoscale)
     jump_labelled = False
-    for i, (r, lab) in enumerate(zip(results, labels, strict=True)):
+    for i, (r, lab, (t, s)) in enumerate(zip(results, labels, drawn, strict=True)):
         style = _STYLES[i % len(_STYLES)]
-        t = np.asarray(r.t_hat) * time_scale
-        s = np.asarray(r.sigma_hat) * stress_scale
         if r.ended_early:
             lab = f"{lab} ({r.event} at $\\hat t$={r.event_t_hat:.3g})"
         lin.plot(t, s, style, lw=1.8, label=lab)
@@ -97,11 +96,11 @@ def plot_relaxation(results, labels: Sequence[str] | None = None, *, title: str 
     return fig
 
 
-def _widen_single_times(lin, log, results, time_scale: float) -> None:
-    """Give an axis whose curves hold one distinct time a span around it (a
-    relaxation of two points has one positive time: matplotlib would warn of
-    identical limits and pick its own)."""
-    t = np.concatenate([np.asarray(r.t_hat, dtype=float) * time_scale for r in results])
+def _widen_single_times(lin, log, times) -> None:
+    """Give an axis whose curves (their *times*, as drawn) hold one distinct time a
+    span around it (a relaxation of two points has one positive time: matplotlib
+    would warn of identical limits and pick its own)."""
+    t = np.concatenate(times)
     t = t[np.isfinite(t)]
     pos = t[t > 0]
     if pos.size and pos.min() == pos.max():
