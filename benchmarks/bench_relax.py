@@ -126,30 +126,39 @@ CASES.append(Case("relax u_s=0.3 V0=5 (one jump), t_end=50",
 
 # -- relax() per output point, in scipy-exp1-call equivalents (issue 15: target <= 6) ----
 X_EXP1 = np.logspace(-10, 2.8, 1_000_000)  # as bench_special: exp1's cost per call
-#: relax calls per pair: the first right after the exp1 reference, then the rest
+#: relax calls per pair: the first right after the exp1 reference, then the rest in a
+#: row, then one more after a 50 ms sleep
 RELAX_CALLS = 6
+SLEEP = 0.05
 
 
 def _per_point_case() -> Case:
-    """Pairs A B A B ...: A = RELAX_CALLS relax() calls one after another, B = exp1
-    on 1e6 points. Two figures per clock: *in a row* (the median of the calls
-    after the first of each A: relax's cost when it is called repeatedly, as a
-    fit, a sweep or a figure calls it) and *after exp1* (the first call of each
-    A: exp1's 16 MB of arrays have just evicted the caches, and relax pays for
-    refilling them with its code and data)."""
+    """Pairs A B A B ...: A = RELAX_CALLS relax() calls one after another and one
+    more after a 50 ms sleep, B = exp1 on 1e6 points. Three figures per clock:
+    *in a row* (the median of the calls after the first of each A: relax's cost
+    when it is called repeatedly, as a fit, a sweep or a figure calls it), *after
+    exp1* (the first call of each A) and *after a sleep* (the last). The last two
+    are a call on a cold core: exp1's 16 MB of arrays have evicted the caches,
+    and a sleep leaves the core to other processes and its idle states; either
+    way the call pays for refilling caches, predictors and clocks, and a sleep
+    costs it as much as exp1 does or more."""
     from scipy import special as sc
 
-    t: dict[str, list[float]] = {k: [] for k in ("first", "row", "first_cpu", "row_cpu",
-                                                  "e", "e_cpu")}
+    t: dict[str, list[float]] = {k: [] for k in ("first", "row", "slept", "first_cpu",
+                                                  "row_cpu", "slept_cpu", "e", "e_cpu")}
+
+    def timed(key):
+        w0, c0 = time.perf_counter(), time.process_time()
+        sb.relax(5.0, P, t_end=50.0, n=1000)
+        w1, c1 = time.perf_counter(), time.process_time()
+        t[key].append(w1 - w0)
+        t[key + "_cpu"].append(c1 - c0)
 
     def relax_calls():
         for i in range(RELAX_CALLS):
-            w0, c0 = time.perf_counter(), time.process_time()
-            sb.relax(5.0, P, t_end=50.0, n=1000)
-            w1, c1 = time.perf_counter(), time.process_time()
-            key = "first" if i == 0 else "row"
-            t[key].append(w1 - w0)
-            t[key + "_cpu"].append(c1 - c0)
+            timed("first" if i == 0 else "row")
+        time.sleep(SLEEP)
+        timed("slept")
 
     def exp1():
         w0, c0 = time.perf_counter(), time.process_time()
@@ -160,15 +169,19 @@ def _per_point_case() -> Case:
     def info():
         out = []
         for clock, sfx in (("wall", ""), ("CPU", "_cpu")):
-            per_call = statistics.median(t["e" + sfx][1:]) / X_EXP1.size
-            row = statistics.median(t["row" + sfx][RELAX_CALLS - 1:]) / (1000 * per_call)
-            first = statistics.median(t["first" + sfx][1:]) / (1000 * per_call)
-            out.append(f"{clock}: {row:.2f} in a row, {first:.2f} after exp1")
+            per_call = 1000 * statistics.median(t["e" + sfx][1:]) / X_EXP1.size
+            row = statistics.median(t["row" + sfx][RELAX_CALLS - 1:]) / per_call
+            first = statistics.median(t["first" + sfx][1:]) / per_call
+            slept = statistics.median(t["slept" + sfx][1:]) / per_call
+            out.append(f"{clock}: {row:.2f} in a row, {first:.2f} after exp1, "
+                       f"{slept:.2f} after a {SLEEP * 1e3:g} ms sleep")
         return f"[exp1-call equivalents per point, {'; '.join(out)}]"
 
-    return Case(f"relax 1000 points, t_hat 0..50, per point ({RELAX_CALLS} calls a pair)",
+    return Case(f"relax 1000 points, t_hat 0..50, per point ({RELAX_CALLS} calls, a "
+                f"{SLEEP * 1e3:g} ms sleep and a call a pair)",
                 relax_calls, reference=exp1, reference_name="scipy exp1 on 1e6 points",
-                repeat=9, note="(target: <= 6 per point)", info=info)
+                repeat=9, note="(target: <= 6 per point: see the info column; the times "
+                "include the sleep)", info=info)
 
 
 CASES.append(_per_point_case())
