@@ -73,6 +73,36 @@ times = [1.0, 5.0]
         assert s.n_chunks > 16 and abs(chunk_cost - 2.0) <= per_point
 
 
+def test_a_missing_kappa_or_v0_is_suggested_from_the_preset_experiment():
+    """The gelatin preset's block gives kappa (about 3.2e-8, the paper's gelatin) and
+    its experiment V0: the message says so, and the spec with that value parses."""
+    import re
+
+    spec = """preset = "gelatin-5pct"
+[grid]
+u_s = [0.5, 1.0]
+[quantities.reslide]
+V_hat = 2.0
+hold_times = [1.0, 10.0]
+"""
+    with pytest.raises(sb.ConfigError, match="fixed.kappa: missing") as exc:
+        _spec(spec)
+    m = re.search(r"preset 'gelatin-5pct' has kappa = ([0-9.e+-]+)", str(exc.value))
+    assert m, str(exc.value)
+    system = sb.experiment("gelatin-5pct").system
+    kappa = float(m.group(1))
+    assert kappa == system.kappa and 2e-8 < kappa < 4e-8
+    fixed = _spec(spec.replace("[grid]", f"[fixed]\nkappa = {kappa!r}\n[grid]"))
+    assert fixed.fixed["kappa"] == kappa
+    with pytest.raises(sb.ConfigError, match=r"has V0 = 1\.52"):
+        _spec(spec.replace("[quantities.reslide]\nV_hat = 2.0\nhold_times = [1.0, 10.0]",
+                           "[quantities.relaxation]\ntimes = [1.0]"))
+    # a preset without a block suggests nothing it does not have
+    with pytest.raises(sb.ConfigError) as exc:
+        _spec(spec.replace("gelatin-5pct", "base"))
+    assert "has kappa" not in str(exc.value)
+
+
 def test_ranges_and_shape():
     s = _spec("""
 [fixed]

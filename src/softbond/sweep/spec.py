@@ -32,6 +32,7 @@ from .._tables import (
 )
 from ..dynamics import DEFAULT_DT, KAPPA_MAX
 from ..errors import ParameterError, SoftbondError
+from ..experiments import experiment
 from ..params import StrongBondParams, preset, preset_names
 from ..steady import steady_state
 from .types import (
@@ -296,6 +297,23 @@ def _parse_grid(source: str, grid_in: dict[str, Any], base: StrongBondParams
     return axes
 
 
+def _preset_hint(name: Any, key: str) -> str:
+    """How the preset *name*'s experiment gives the missing *key* (V0, or kappa from
+    its block), as the end of the message; "" if it does not."""
+    if not isinstance(name, str) or name not in preset_names():
+        return ""
+    exp = experiment(name)
+    if key == "kappa":
+        system = exp.system
+        value = system.kappa if system is not None and system.has_kappa else None
+        how = "from its block: tau_w/t*"
+    else:
+        value, how = exp.V0_hat, "its experiment's pulling velocity"
+    if value is None:
+        return ""
+    return f"; preset {name!r} has {key} = {value!r} ({how}): add it to [fixed]"
+
+
 def _parse_quantities(source: str, quantities: dict[str, Any], fixed_in: dict[str, Any],
                       grid_in: dict[str, Any]):
     """The steady, relaxation and re-slide queries (None where not requested)."""
@@ -315,14 +333,16 @@ def _parse_quantities(source: str, quantities: dict[str, Any], fixed_in: dict[st
         relaxation = _parse_relaxation(source, quantities["relaxation"])
         if "V0" not in given:
             raise fail(source, "fixed.V0", "missing: the relaxation needs the pulling "
-                                            "velocity V0/V* (in [fixed] or [grid])")
+                                            "velocity V0/V* (in [fixed] or [grid])"
+                                            + _preset_hint(fixed_in.get("preset"), "V0"))
     reslide = None
     if "reslide" in quantities:
         reslide = _parse_reslide(source, quantities["reslide"])
         if "kappa" not in given:
             raise fail(source, "fixed.kappa", "missing: the re-slide needs the stiffness "
                                                "ratio kappa = K_b/(M N0) (in [fixed] or "
-                                               "[grid])")
+                                               "[grid])"
+                                               + _preset_hint(fixed_in.get("preset"), "kappa"))
     elif "kappa" in given:
         key = "grid.kappa" if "kappa" in grid_in else "fixed.kappa"
         raise fail(source, key, "no requested quantity depends on kappa (only "
