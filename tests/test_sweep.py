@@ -85,7 +85,7 @@ u_s = [0.5, 1.0]
 V_hat = 2.0
 hold_times = [1.0, 10.0]
 """
-    with pytest.raises(sb.ConfigError, match="fixed.kappa: missing") as exc:
+    with pytest.raises(sb.ConfigError, match=r"fixed\.kappa: missing") as exc:
         _spec(spec)
     m = re.search(r"preset 'gelatin-5pct' has kappa = ([0-9.e+-]+)", str(exc.value))
     assert m, str(exc.value)
