@@ -33,6 +33,13 @@ __all__ = [
 PAPER_GAMMA_HAT = 0.1895
 
 _FIELDS = ("u_w", "u_ws", "t_wsw", "tau_ws", "lambda_ws", "gamma_hat")
+#: the model's choice of chain force law and transition (provisional: the catalog of
+#: model quantities will own them); their defaults are the paper's model
+_KINETICS = ("force_law", "x_max", "transition", "shape")
+_KINETICS_DEFAULTS = {"force_law": "hookean", "x_max": math.inf, "transition": "sharp",
+                      "shape": 1}
+FORCE_LAWS = ("hookean", "fene", "wlc")
+TRANSITIONS = ("sharp", "erlang")
 _POSITIVE = ("u_w", "u_ws", "tau_ws", "lambda_ws")
 _DESCRIPTIONS = {
     "u_w": "weak-bond rupture factor u_w = exp(-W_w/k_BT)",
@@ -42,6 +49,10 @@ _DESCRIPTIONS = {
     "lambda_ws": "ratio lambda_w/lambda_s of activation lengths",
     "gamma_hat": "chain friction gamma/(tau_w M)",
     "u_s": "strong-bond rupture factor u_s = u_w/u_ws",
+    "force_law": "chain force law: hookean, fene or wlc",
+    "x_max": "maximal chain stretch lambda_w M L_max/k_BT",
+    "transition": "weak-to-strong transition: sharp or erlang",
+    "shape": "shape m of the Erlang transition (number of weak stages)",
 }
 
 
@@ -72,6 +83,18 @@ class StrongBondParams:
     gamma_hat : float
         Chain friction :math:`\\hat γ = γ/(τ_w M)` (Eq 41), dimensionless,
         >= 0. A bond's force is :math:`\\hat f = \\hat V(\\hat a - \\hat γ)`.
+    force_law : {"hookean", "fene", "wlc"}
+        Elastic force of a chain at stretch x̂ (in k_BT/λ_w): ``"hookean"``
+        f̂_e = x̂ (the paper); ``"fene"`` x̂/(1 - (x̂/x̂_max)²); ``"wlc"`` the
+        Marko-Siggia interpolation with the same small-stretch stiffness.
+    x_max : float
+        Maximal stretch x̂_max = λ_w M L_max/k_BT, dimensionless, > 0; ``inf``
+        (the default) is the Hookean limit of every law.
+    transition : {"sharp", "erlang"}
+        Weak-to-strong transition: at age t_wsw (the paper), or gradual
+        through ``shape`` weak stages of mean total age t_wsw.
+    shape : int
+        Erlang shape m >= 1 (1: first order; m → ∞: sharp).
 
     Notes
     -----
@@ -86,8 +109,13 @@ class StrongBondParams:
     tau_ws: float = 0.5
     lambda_ws: float = 3.0
     gamma_hat: float = PAPER_GAMMA_HAT
+    force_law: str = "hookean"
+    x_max: float = math.inf
+    transition: str = "sharp"
+    shape: int = 1
 
     def __post_init__(self) -> None:
+        self._check_kinetics()
         for name in _FIELDS:
             v = _check_number(name, getattr(self, name))
             if name in _POSITIVE:
@@ -105,6 +133,34 @@ class StrongBondParams:
                     f"gamma_hat ({_DESCRIPTIONS['gamma_hat']}) must be finite and >= 0; got {v!r}"
                 )
             object.__setattr__(self, name, v)
+
+    def _check_kinetics(self) -> None:
+        law = self.force_law
+        if not isinstance(law, str) or law not in FORCE_LAWS:
+            raise ParameterError(f"force_law ({_DESCRIPTIONS['force_law']}) must be one of "
+                                 f"{', '.join(FORCE_LAWS)}; got {law!r}")
+        x_max = as_real(self.x_max, "x_max", _DESCRIPTIONS["x_max"])
+        if not x_max > 0:
+            raise ParameterError(f"x_max ({_DESCRIPTIONS['x_max']}) must be > 0 (inf allowed: "
+                                 f"the Hookean limit); got {x_max!r}")
+        object.__setattr__(self, "x_max", x_max)
+        tr = self.transition
+        if not isinstance(tr, str) or tr not in TRANSITIONS:
+            raise ParameterError(f"transition ({_DESCRIPTIONS['transition']}) must be one of "
+                                 f"{', '.join(TRANSITIONS)}; got {tr!r}")
+        m = self.shape
+        if isinstance(m, bool) or not isinstance(m, (int, float)) or m != int(m) \
+                or not 1 <= m <= 10**6:
+            raise ParameterError(f"shape ({_DESCRIPTIONS['shape']}) must be an integer from 1 "
+                                 f"to 1e6; got {m!r}")
+        object.__setattr__(self, "shape", int(m))
+
+    @property
+    def is_hookean_sharp(self) -> bool:
+        """True for the paper's model: Hookean chains (or x_max = inf) and a sharp
+        transition, which the closed form computes."""
+        return (self.force_law == "hookean" or math.isinf(self.x_max)) and \
+            self.transition == "sharp"
 
     # -- derived quantities -------------------------------------------------
     @property
@@ -168,11 +224,11 @@ class StrongBondParams:
 
     def replace(self, _source: str = "parameter", **changes: Any) -> StrongBondParams:
         """A copy with some fields changed (validated); ``u_s`` sets ``u_ws = u_w/u_s``."""
-        unknown = sorted(set(changes) - set(_FIELDS) - {"u_s"})
+        unknown = sorted(set(changes) - set(_FIELDS) - set(_KINETICS) - {"u_s"})
         if unknown:
             raise ParameterError(
                 f"unknown {_source} name(s) {', '.join(unknown)}; "
-                f"allowed: {', '.join(_FIELDS)}, u_s"
+                f"allowed: {', '.join(_FIELDS)}, u_s, {', '.join(_KINETICS)}"
             )
         u_s = changes.pop("u_s", None)
         new = dataclasses.replace(self, **changes)
@@ -187,9 +243,14 @@ class StrongBondParams:
             new = dataclasses.replace(new, u_ws=new.u_w / u_s)
         return new
 
-    def to_dict(self) -> dict[str, float]:
-        """The six fields as a plain dict."""
-        return {name: getattr(self, name) for name in _FIELDS}
+    def to_dict(self) -> dict[str, Any]:
+        """The six fields as a plain dict, and those of force_law, x_max,
+        transition, shape that differ from their defaults (the paper's model)."""
+        out: dict[str, Any] = {name: getattr(self, name) for name in _FIELDS}
+        for name in _KINETICS:
+            if getattr(self, name) != _KINETICS_DEFAULTS[name]:
+                out[name] = getattr(self, name)
+        return out
 
     @staticmethod
     def field_names() -> tuple[str, ...]:
