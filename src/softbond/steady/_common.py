@@ -18,7 +18,7 @@ from .._numba import jit
 from ..errors import ParameterError
 from ..params import StrongBondParams
 
-_METHODS = ("closed", "quadrature")
+_METHODS = ("closed", "general", "quadrature")
 
 
 def _check_velocity(V_hat: ArrayLike, name: str = "V_hat") -> NDArray[np.float64]:

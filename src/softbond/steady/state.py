@@ -22,22 +22,43 @@ from ._common import (
     _ln_us_over_beta,
     first_nonfinite,
     log_expm1_array,
-    rest_integrals,
+)
+from .general import (
+    general_integrals,
+    general_rest_integrals,
+    general_stress,
+    general_survivals,
+    needs_general,
 )
 from .quadrature import _quadrature_integrals
 
 
-def _integrals(v: NDArray[np.float64], p: StrongBondParams, method: str) -> _Integrals:
+def _route(p: StrongBondParams, method: str) -> str:
+    """The route that computes *method* for *p*: the closed form exists for the
+    paper's model only (Hookean chains, sharp transition); other models take the
+    general route, and direct quadrature covers the paper's model only."""
     if method not in _METHODS:
         raise ParameterError(f"method must be one of {', '.join(_METHODS)}; got {method!r}")
+    if needs_general(p):
+        if method == "quadrature":
+            raise ParameterError(
+                "method='quadrature' covers the paper's model (force_law='hookean', "
+                "transition='sharp') only; this model is computed by method='general'")
+        return "general"
+    return method
+
+
+def _integrals(v: NDArray[np.float64], p: StrongBondParams, method: str) -> _Integrals:
+    method = _route(p, method)
     flat = v.ravel()
     pos = flat > 0
     res = np.empty((4, flat.size))
     if np.any(~pos):  # at rest: Î from the elementary forms, V̂·Ĵ = 0
-        i_w, i_s, _, _ = rest_integrals(p)
+        i_w, i_s, _, _ = general_rest_integrals(p)
         res[:, ~pos] = np.array([i_w, i_s, 0.0, 0.0])[:, None]
     if np.any(pos):
-        fn = _closed_integrals if method == "closed" else _quadrature_integrals
+        fn = {"closed": _closed_integrals, "quadrature": _quadrature_integrals,
+              "general": general_integrals}[method]
         r = fn(flat[pos], p)
         res[:, pos] = np.vstack([r.I_w, r.I_s, r.VJ_w, r.VJ_s])
     res = res.reshape((4, *v.shape))
@@ -55,10 +76,14 @@ def steady_stress(V_hat: ArrayLike, params: StrongBondParams | None = None, *,
         >= 0 (0 gives 0).
     params : StrongBondParams, optional
         Model parameters; default the paper's base set.
-    method : {"closed", "quadrature"}
-        ``"closed"``: the closed form in E1 and G1 (fast, vectorised).
+    method : {"closed", "general", "quadrature"}
+        ``"closed"``: the closed form in E1 and G1 (fast, vectorised) for
+        the paper's model; any other model (``force_law``, ``x_max``,
+        ``transition`` of *params*) takes the general route.
+        ``"general"``: panels along the age axis (compiled, vectorised;
+        every force law and transition; docs/model.md, "The general model").
         ``"quadrature"``: adaptive quadrature of the survival function
-        (slow; an independent check).
+        (slow; an independent check of the paper's model).
 
     Returns
     -------
@@ -66,7 +91,7 @@ def steady_stress(V_hat: ArrayLike, params: StrongBondParams | None = None, *,
         :math:`\\hat σ_0 = σ_0/σ^*`, dimensionless, same shape as *V_hat*.
     """
     p = as_params(params)
-    if method == "closed":
+    if method == "closed" and not needs_general(p):
         return _closed_stress(V_hat, p)
     v = _check_velocity(V_hat)
     r = _integrals(v, p, method)
@@ -93,7 +118,9 @@ def zero_velocity_slope(params: StrongBondParams | None = None) -> float:
     """:math:`c = \\lim_{\\hat V\\to 0} \\hat σ_0/\\hat V` (docs/model.md).
 
     It is the late-time decay constant of the quasi-steady relaxation
-    (σ̂c ≈ C e^{-t̂/c}). Elementary: ``c = Ĵ(0)/(1 + Î(0))`` at rest.
+    (σ̂c ≈ C e^{-t̂/c}). Elementary: ``c = Ĵ(0)/(1 + Î(0))`` at rest. Every
+    force law is x̂ + O(x̂³/x̂_max²), so c does not depend on x̂_max; an Erlang
+    transition changes it (:func:`~softbond.steady.general.general_rest_integrals`).
 
     Returns
     -------
@@ -101,7 +128,7 @@ def zero_velocity_slope(params: StrongBondParams | None = None) -> float:
         c, dimensionless.
     """
     p = as_params(params)
-    i_w, i_s, j_w, j_s = rest_integrals(p)
+    i_w, i_s, j_w, j_s = general_rest_integrals(p)
     return (j_w + j_s) / (1.0 + i_w + i_s)
 
 
@@ -157,7 +184,7 @@ def closed_form_slope(params: StrongBondParams):
     the slope at every step (the hybrid's switch); users call
     :func:`steady_stress_slope`, whose checks cost five times the slope.
     """
-    stress = closed_form_stress(params)
+    stress = general_stress(params) if needs_general(params) else closed_form_stress(params)
 
     def slope(v: NDArray[np.float64]) -> NDArray[np.float64]:
         return _log_slope(stress, v, _SLOPE_STEP)
@@ -228,12 +255,27 @@ class SteadyState(TableResult):
         """
         a = as_real_array(a_hat, "a_hat", "bond age / tau_w", lo=0.0, finite=True)
         p = self.params
-        v = np.asarray(self.V_hat)[(...,) + (None,) * a.ndim]
         births = np.asarray(1.0 - self.bonds)[(...,) + (None,) * a.ndim]
+        if needs_general(p):
+            return self._general_density(a, births)
+        v = np.asarray(self.V_hat)[(...,) + (None,) * a.ndim]
         ln_g = survival_log(v, a, p)
         n = births * np.exp(ln_g)
         weak = a < p.t_wsw
         return np.where(weak, n, 0.0), np.where(weak, 0.0, n)
+
+    def _general_density(self, a, births):
+        """age_density by the general route: n̂ = (1 - N/N0)(P_w, P_s)."""
+        v = np.atleast_1d(np.asarray(self.V_hat, dtype=np.float64))
+        pw = np.empty(v.shape + a.shape)
+        ps = np.empty_like(pw)
+        for idx in np.ndindex(v.shape):
+            if v[idx] > 0:
+                pw[idx], ps[idx] = general_survivals(float(v[idx]), a, self.params)
+            else:
+                pw[idx], ps[idx] = _rest_survivals(a, self.params)
+        shape = np.shape(self.V_hat) + a.shape
+        return (births * pw.reshape(shape), births * ps.reshape(shape))
 
     def columns(self) -> dict[str, NDArray[np.float64]]:
         return {
@@ -289,6 +331,33 @@ def survival_log(V_hat: ArrayLike, a_hat: ArrayLike,
     return out
 
 
+def _rest_survivals(a: NDArray[np.float64], p: StrongBondParams):
+    """P_w, P_s at V̂ = 0 (no force) for either transition, dimensionless."""
+    k1, k2, t = p.weak_rest_rate, p.strong_rest_rate, p.t_wsw
+    if getattr(p, "transition", "sharp") != "erlang" or t == 0.0 or math.isinf(t):
+        g = np.exp(survival_log(0.0, a, p))
+        weak = a < t
+        return np.where(weak, g, 0.0), np.where(weak, 0.0, g)
+    from scipy.special import gammainc, gammaincc
+
+    m = int(p.shape)
+    r = m / t
+    pw = np.exp(-k1 * a) * gammaincc(m, r * a)
+    # P_s = ∫_0^a p_T(s) e^{-k1 s - k2 (a - s)} ds = e^{-k2 a} (r/b)^m P(m, b a), b = r + k1 - k2
+    b = r + k1 - k2
+    if b > 0:
+        ps = np.exp(-k2 * a + m * math.log(r / b)) * gammainc(m, b * a)
+    else:  # the strong rest rate exceeds r + k1: by quadrature of the same integrand
+        from scipy.integrate import quad
+
+        def one(x: float) -> float:
+            return quad(lambda s: math.exp(m * math.log(r) + (m - 1) * math.log(max(s, 1e-300))
+                                           - math.lgamma(m) - b * s - k2 * x),
+                        0.0, x, epsabs=0.0, epsrel=1e-12, limit=200)[0]
+        ps = np.array([one(float(x)) for x in a.ravel()]).reshape(a.shape)
+    return pw, ps
+
+
 def steady_state(V_hat: ArrayLike, params: StrongBondParams | None = None, *,
                  method: str = "closed") -> SteadyState:
     """Steady sliding state: stress, bond fractions and age distribution.
@@ -299,8 +368,8 @@ def steady_state(V_hat: ArrayLike, params: StrongBondParams | None = None, *,
         Sliding velocity V/V*_w, dimensionless, >= 0.
     params : StrongBondParams, optional
         Model parameters; default the paper's base set.
-    method : {"closed", "quadrature"}
-        See :func:`steady_stress`.
+    method : {"closed", "general", "quadrature"}
+        See :func:`steady_stress`; the result records the route taken.
 
     Returns
     -------
@@ -309,6 +378,7 @@ def steady_state(V_hat: ArrayLike, params: StrongBondParams | None = None, *,
     p = as_params(params)
     v = _check_velocity(V_hat)
     r = _integrals(v, p, method)
+    method = _route(p, method)
     denom = _denominator(r, v, p)
     return SteadyState(
         V_hat=v,

@@ -1,0 +1,131 @@
+"""The general steady route: FENE and worm-like chains, Erlang transition (issue 25).
+
+:func:`softbond.steady_stress`, :func:`softbond.steady_state` and
+:func:`softbond.zero_velocity_slope` come here for every parameter set that
+the closed form does not cover (a force law other than Hookean with finite
+x̂_max, or ``transition="erlang"``), or when asked with ``method="general"``.
+The compiled panels are in :mod:`._general`; the model is in its docstring
+and in docs/model.md ("The general model").
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from ..errors import ParameterError, SolverError
+from ..params import StrongBondParams
+from . import _general as _g
+from ._common import _Integrals
+
+_LAW_CODES = {"hookean": _g.HOOKEAN, "fene": _g.FENE, "wlc": _g.WLC}
+_NO_TABLE = np.zeros((5, 2))
+
+
+def needs_general(p: StrongBondParams) -> bool:
+    """True where the closed form does not apply (finite x̂_max with FENE or WLC,
+    an Erlang transition, or a tabulated force law)."""
+    return not getattr(p, "is_hookean_sharp", True) or getattr(p, "_table", None) is not None
+
+
+def general_args(p: StrongBondParams, table: NDArray[np.float64] | None = None) -> tuple:
+    """The parameters as the kernels of :mod:`._general` take them (after v, out, ...)."""
+    law = getattr(p, "force_law", "hookean")
+    xm = float(getattr(p, "x_max", math.inf))
+    if table is not None:
+        code = _g.TABLE
+    else:
+        code = _LAW_CODES[law] if math.isfinite(xm) else _g.HOOKEAN
+        table = _NO_TABLE
+    erl = getattr(p, "transition", "sharp") == "erlang"
+    m = int(getattr(p, "shape", 1)) if erl else 1
+    ln_k2 = p.log_strong_rest_rate
+    return (code, xm, table, math.log(p.u_w), ln_k2, p.lambda_ws, p.gamma_hat, p.t_wsw,
+            erl, m, math.lgamma(m))
+
+
+def _raise_status(code: int, v: float, p: StrongBondParams) -> None:
+    why = {1: f"more than {_g.MAX_PANELS} panels along the age axis",
+           2: "a panel of zero width (the hazard is not resolvable in doubles)"}
+    raise SolverError(
+        f"the general steady route failed at V_hat = {v:.6g} ({why.get(code, code)}) with "
+        f"force_law = {getattr(p, 'force_law', 'hookean')}, x_max = "
+        f"{getattr(p, 'x_max', math.inf):g}, transition = {getattr(p, 'transition', 'sharp')}"
+        f"; check that the rupture rates are representable (u_w, gamma_hat, V_hat)")
+
+
+def general_integrals(v: NDArray[np.float64], p: StrongBondParams, args: tuple | None = None
+                      ) -> _Integrals:
+    """Î_w, Î_s and Ŝ = ∫P f̂_e (in the ``VJ`` fields: σ̂0 = (Ŝ_w + Ŝ_s)/(1 + Î)) at
+    each v > 0 (1-D), dimensionless."""
+    v = np.ascontiguousarray(v, dtype=np.float64)
+    out = np.empty((4, v.shape[0]))
+    code, i = _g.general_kernel(v, out, True, *(args or general_args(p)))
+    if code:
+        _raise_status(code, float(v[i]), p)
+    return _Integrals(*out)
+
+
+def general_stress(params: StrongBondParams, table: NDArray[np.float64] | None = None):
+    """A fast σ̂0(V̂) for trusted input (1-D float arrays of V̂ > 0, no checks): the
+    general route's counterpart of :func:`~softbond.steady.closed_form_stress`."""
+    args = general_args(params, table)
+
+    def stress(v: NDArray[np.float64]) -> NDArray[np.float64]:
+        v = np.ascontiguousarray(v, dtype=np.float64)
+        out = np.empty((1, v.shape[0]))
+        code, i = _g.general_kernel(v, out, False, *args)
+        if code:
+            _raise_status(code, float(v[i]), params)
+        return out[0]
+
+    return stress
+
+
+def general_rest_integrals(p: StrongBondParams) -> tuple[float, float, float, float]:
+    """Î_w, Î_s, Ĵ_w, Ĵ_s at V̂ = 0 (Ĵ = ∫ â P dâ) for either transition.
+
+    At rest no chain carries force, so the force law drops out. For Erlang(m)
+    with rate r = m/t_wsw, ρ = r/(r + k1) and rest rates k1 = u_w, k2 = u_s τ_ws:
+    Î_w = Σ_{j<m} ρ^j/(r + k1), Ĵ_w = Σ_{j<m} (j + 1) ρ^j/(r + k1)², Î_s = ρ^m/k2,
+    Ĵ_s = ρ^m [m/(r + k1) + 1/k2]/k2 (positive terms, no cancellation).
+    """
+    from ._common import rest_integrals
+
+    t = p.t_wsw
+    if getattr(p, "transition", "sharp") != "erlang" or t == 0.0 or math.isinf(t):
+        return rest_integrals(p)
+    k1, k2 = p.weak_rest_rate, p.strong_rest_rate
+    m = int(p.shape)
+    r = m / t
+    rho = r / (r + k1)
+    with np.errstate(under="ignore"):
+        pw = rho ** np.arange(m, dtype=np.float64)
+    i_w = float(np.sum(pw)) / (r + k1)
+    j_w = float(np.sum((np.arange(m) + 1.0) * pw)) / (r + k1) ** 2
+    rm = rho ** m
+    out = (i_w, rm / k2, j_w, rm * (m / (r + k1) + 1.0 / k2) / k2)
+    if not all(math.isfinite(q) for q in out):
+        raise ParameterError(
+            f"bonds at rest practically never rupture with these parameters (rest rupture "
+            f"rates u_w = {k1:.3g} and u_s tau_ws = {k2:.3g} per tau_w): the bond numbers at "
+            "V_hat = 0 exceed the largest double")
+    return out
+
+
+def general_survivals(V_hat: float, a_hat: ArrayLike, p: StrongBondParams,
+                      args: tuple | None = None) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Survivals P_w(â), P_s(â) at one V̂ > 0 and ages â >= 0 (any shape), dimensionless."""
+    a = np.asarray(a_hat, dtype=np.float64)
+    flat = a.ravel()
+    order = np.argsort(flat, kind="stable")
+    out = np.empty((2, flat.size))
+    code = _g.survival_kernel(float(V_hat), np.ascontiguousarray(flat[order]), out,
+                              *(args or general_args(p)))
+    if code:
+        _raise_status(code, float(V_hat), p)
+    res = np.empty_like(out)
+    res[:, order] = out
+    return res[0].reshape(a.shape), res[1].reshape(a.shape)
