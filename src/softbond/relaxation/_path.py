@@ -33,6 +33,7 @@ from numba.extending import overload, register_jitable
 from numpy.polynomial import chebyshev as cheb
 
 from .._numba import jit
+from ..steady import _general
 from ..steady._closed import _closed_scalar
 from ._chebyshev import cheb_der, cheb_int, clenshaw
 
@@ -72,6 +73,15 @@ def law_fill(law, v, out):
 def _law_fill_closed(law, v, out):
     if not isinstance(law, types.BaseTuple):
         return None
+    if len(law.types) == 11:  # the general route's parameters (steady.general.general_args)
+        def impl_general(law, v, out):
+            acc = np.empty(4)
+            st = np.empty(2)
+            wk = np.empty((10, _general.N))
+            for i in range(v.shape[0]):
+                code = _general.general_scalar(v[i], acc, st, wk, *law)
+                out[i] = (acc[2] + acc[3]) / (1.0 + acc[0] + acc[1]) if code == 0 else np.nan
+        return impl_general
 
     def impl(law, v, out):
         u_w, ln_us_over_beta, lam, t, finite_t, g = law

@@ -14,6 +14,7 @@ from ..errors import ParameterError, SoftbondError, SolverError
 from ..params import StrongBondParams
 from ..steady import closed_form_stress, steady_state, zero_velocity_slope
 from ..steady._closed import _kernel_args as closed_form_args
+from ..steady.general import general_args, general_stress, needs_general
 
 
 class FrictionLaw:
@@ -80,15 +81,21 @@ class FrictionLaw:
 
 
 class BondFrictionLaw(FrictionLaw):
-    """The strong bond model's steady law σ̂0(V̂; params) (Eq 42)."""
+    """The strong bond model's steady law σ̂0(V̂; params) (Eq 42, and its general
+    form for FENE/WLC chains and an Erlang transition: docs/model.md, "The general
+    model"): the closed form for the paper's model, the general route otherwise,
+    both compiled into the relaxation's path (jumps at folds as for any law)."""
 
     def __init__(self, params: StrongBondParams) -> None:
         self.params = params
-        super().__init__(closed_form_stress(params), name="strong bond model")
-        # the closed form compiled into the path, unless a subclass changed the law
+        general = needs_general(params)
+        super().__init__(general_stress(params) if general else closed_form_stress(params),
+                         name="strong bond model")
+        # the law compiled into the path, unless a subclass changed the law
         plain = type(self).stress is FrictionLaw.stress and \
             type(self)._values is FrictionLaw._values
-        self._args = closed_form_args(params) if plain else None
+        args = general_args(params) if general else closed_form_args(params)
+        self._args = args if plain else None
 
     def _kernel_args(self) -> tuple | None:
         return self._args

@@ -93,7 +93,9 @@ def force(x, law, xm, table):
         e = 1.0 - x / xm
         if e <= 0.0:
             return math.inf, math.inf
-        return (2.0 * xm / 3.0) * (0.25 / (e * e) - 0.25 + x / xm), (1.0 / (e * e * e) + 2.0) / 3.0
+        # (2x̂_max/3)[1/(4e²) - 1/4 + ξ] with 1/e² - 1 = ξ(2 - ξ)/e², free of cancellation
+        q = x / xm
+        return (2.0 * x / 3.0) * (0.25 * (2.0 - q) / (e * e) + 1.0), (1.0 / (e * e * e) + 2.0) / 3.0
     return table_force(x, table)
 
 
