@@ -61,3 +61,12 @@ def test_relax_decay_constant_is_the_general_slope():
     r = sb.relax(5.0, p)
     assert r.decay_constant == pytest.approx(sb.zero_velocity_slope(p), rel=1e-12)
     assert sb.zero_velocity_slope(p) != sb.zero_velocity_slope(FOLD)
+
+
+@pytest.mark.parametrize("kw", [{"force_law": "fene", "x_max": 10.0},
+                                {"transition": "erlang", "shape": 3}])
+def test_time_dependent_model_refuses_general_models(kw):
+    from softbond.errors import ParameterError
+
+    with pytest.raises(ParameterError, match="time-dependent model"):
+        sb.simulate(sb.slide(1.0, 1.0), FOLD.replace(**kw), kappa=1e-2)

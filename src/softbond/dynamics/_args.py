@@ -5,6 +5,7 @@ from __future__ import annotations
 from typing import Any
 
 from .._checks import as_real, check_range
+from ..errors import ParameterError
 from ..params import StrongBondParams, as_params
 
 #: the stiffest block the model is run with, κ = K_b/(M N0) (dimensionless): a
@@ -18,7 +19,17 @@ def _real(value: Any, name: str) -> float:
 
 
 def _check_params(params: Any) -> StrongBondParams:
-    return as_params(params)
+    p = as_params(params)
+    if not getattr(p, "is_hookean_sharp", True):
+        # the cohorts integrate the Hookean hazard exactly over a step; the general
+        # force and the Erlang stages are not in them yet (issue 25): refuse rather
+        # than compute the paper's model under another model's name
+        raise ParameterError(
+            f"the time-dependent model (simulate, slide-hold-slide, the hybrid) covers "
+            f"force_law='hookean' (or x_max=inf) with transition='sharp' only; got "
+            f"force_law={p.force_law!r}, x_max={p.x_max:g}, transition={p.transition!r}. "
+            "Steady sliding and the quasi-steady relaxation (relax) take every model")
+    return p
 
 
 def _positive(value: Any, name: str, *, allow_inf: bool = False) -> float:
