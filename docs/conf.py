@@ -6,7 +6,9 @@ Build (warnings are errors, as in CI's tests/test_docs.py)::
 
 The API reference is generated from ``softbond.__all__`` (autosummary),
 the command-line reference from the argparse parser (sphinx-argparse), and
-the gallery by running ``examples/gallery/*.py`` (sphinx-gallery).
+the gallery by running ``examples/gallery/*.py`` (sphinx-gallery). The
+site needs no network: its math is typeset by a MathJax shipped in it
+(``docs/_ext/offline_math.py``).
 """
 
 from __future__ import annotations
@@ -32,7 +34,7 @@ extensions = [
     "sphinx.ext.autodoc",
     "sphinx.ext.autosummary",
     "sphinx.ext.intersphinx",
-    "sphinx.ext.mathjax",
+    "offline_math",  # docs/_ext: MathJax from the site itself, no network
     "numpydoc",
     "sphinxarg.ext",
     "myst_parser",
@@ -91,8 +93,8 @@ def _write_optional_pages() -> None:
     the explorer's screenshot, written only when their files exist
     (docs/model.md, docs/_static/explore.png), so the site has no
     placeholder and picks them up as soon as they are there."""
-    model = [".. toctree::", "   :maxdepth: 2", "   :caption: The model", "",
-             "   model", ""] if (HERE / "model.md").exists() else [""]
+    model = [".. toctree::", "   :maxdepth: 2", "", "   model", ""] \
+        if (HERE / "model.md").exists() else [""]
     shot = [".. figure:: _static/explore.png", "   :width: 90%", "",
             "   The interactive explorer (``softbond explore``).", ""] \
         if (HERE / "_static" / "explore.png").exists() else [""]
@@ -104,16 +106,27 @@ def _write_optional_pages() -> None:
             out.write_text(text)
 
 
+def _guide_link(m) -> str:
+    """One Markdown link or image of the README, for the copy in the user guide."""
+    bang, text, target = m.group(1), m.group(2), m.group(3)
+    path, _, anchor = target.partition("#")
+    if path.startswith("docs/") and (ROOT / path).exists():
+        # a page or a picture of this site: a link (or image) to it, from docs/
+        return f"{bang}[{text}]({path.removeprefix('docs/')}{'#' + anchor if anchor else ''})"
+    if bang:
+        return f"*{text}* (``{target}``)"
+    return text if text.startswith("`") else f"``{target}``"
+
+
 def _write_guide() -> None:
-    """docs/generated/README.md: the README for the user guide, its links to
-    repository files that are not pages of the site (``examples/...``,
-    ``fuzz/README.md``) turned into file names in code."""
+    """docs/generated/README.md: the README for the user guide. Its links to
+    pages and pictures of the site (``docs/model.md``) stay links; links to
+    other repository files (``examples/...``, ``fuzz/README.md``), which are
+    not part of the site, become file names in code."""
     import re
 
     text = (ROOT / "README.md").read_text(encoding="utf-8")
-    text = re.sub(r"\[([^\]]+)\]\((?!https?://|#)([^)]+)\)",
-                  lambda m: m.group(1) if m.group(1).startswith("`") else f"``{m.group(2)}``",
-                  text)
+    text = re.sub(r"(!?)\[([^\]]+)\]\((?!https?://|#)([^)]+)\)", _guide_link, text)
     out = HERE / "generated" / "README.md"
     out.parent.mkdir(exist_ok=True)
     if not out.exists() or out.read_text(encoding="utf-8") != text:
