@@ -97,3 +97,15 @@ def test_gamma_zero_names_the_runaways_and_draws_no_empty_figure(tmp_path):
     report = (out / "report.md").read_text()
     assert report.count("**not shown**") == 12  # six table rows, six sections
     assert "4.503" in report  # the maximum of the base law, which V0_hat = 5 lies past
+
+
+def test_n_has_a_cost_guard(tmp_path):
+    # issue 27 item 13: --n 10000000 ran for minutes (after 200 s only fig1.png existed);
+    # it is refused before any work, naming --n and the allowed size, nothing written
+    from softbond.cli.figures import MAX_N
+
+    out = tmp_path / "figs"
+    r = run_cli("figures", "--out", out, "--n", "10000000", "--no-full-model", timeout=60)
+    assert r.returncode == 2, r.stderr
+    assert r.stderr.startswith("softbond: error: --n: 10000000") and f"at most {MAX_N}" in r.stderr
+    assert "Traceback" not in r.stderr and not out.exists()

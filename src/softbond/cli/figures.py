@@ -31,6 +31,13 @@ DESCRIPTION = ("Writes DIR/fig1 ... fig6 (the parametric study) as plots and dat
                "and the verdict.")  # one paragraph: FORMATTER prints it as it stands
 FORMATTER = argparse.RawDescriptionHelpFormatter
 
+#: largest --n: the CSV files hold every curve at --n times (17 curves), and
+#: writing them is the cost that grows with it (about 1 s per 10,000 on a 2-core
+#: machine; 20,000 gives about 25 MB of CSV)
+MAX_N = 20_000
+#: curves written at --n times (Figs 1-6 and Fig 7), and bytes per CSV row
+_CURVES, _ROW_BYTES = 17, 68
+
 
 def configure(p: argparse.ArgumentParser) -> None:
     p.add_argument("--out", metavar="DIR", default="figures",
@@ -39,7 +46,8 @@ def configure(p: argparse.ArgumentParser) -> None:
                    help="chain friction gamma_hat for Figs 1-6 (default 0.1895, the "
                         "paper's only printed value)")
     p.add_argument("--n", type=_common.positive_int, default=400, metavar="N",
-                   help="output times per curve in the CSV files (default 400)")
+                   help=f"output times per curve in the CSV files (default 400, at most "
+                        f"{MAX_N})")
     p.add_argument("--format", choices=("png", "pdf", "svg"), default="png",
                    help="figure file format (default png)")
     p.add_argument("--full-model", action=argparse.BooleanOptionalAction, default=True,
@@ -48,6 +56,12 @@ def configure(p: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     StrongBondParams(gamma_hat=args.gamma_hat)  # validate before any work
+    if args.n > MAX_N:
+        rows = _CURVES * args.n
+        raise ParameterError(
+            f"--n: {args.n} output times per curve would write {rows:.3g} CSV rows (about "
+            f"{rows * _ROW_BYTES / 1e6:.3g} MB); allowed: at most {MAX_N} (the figures "
+            "themselves do not depend on --n)")
     if not args.out.strip():
         raise ParameterError("--out: empty directory name")
     out = Path(args.out)
