@@ -50,10 +50,11 @@ def test_report_has_a_verdict_for_every_figure_and_the_console_says_the_same(def
     report = (out / "report.md").read_text()
     assert report.startswith("# The paper's Figs 1-7")
     assert "cannot be judged" not in report and "ended" not in report
-    verdicts = dict(re.findall(r"^\| (\d) \| [^|]+ \| \*\*([a-z ]+)\*\* \|", report, re.M))
+    verdicts = dict(re.findall(r"^\| (\d) \| [^|]+ \| \*\*([a-z ()]+)\*\* \|", report, re.M))
     assert sorted(verdicts) == [str(k) for k in range(1, 9)]
     console = re.findall(r"^softbond figures: Fig (\d) \([^)]*(?:\([^)]*\)[^)]*)*\): "
-                         r"(holds in part|holds|does not hold): (.*)$", r.stderr, re.M)
+                         r"(holds in part|holds|does not hold|fit not checkable \(data not "
+                         r"tabulated\)): (.*)$", r.stderr, re.M)
     assert [n for n, _, _ in console] == [str(k) for k in range(1, 9)]
     for n, verdict, headline in console:
         assert verdicts[n] == verdict

@@ -19,7 +19,19 @@ from scipy.interpolate import CubicSpline
 from scipy.optimize import brentq, minimize_scalar
 
 import softbond as sb
-from softbond.paper import FAILS, HOLDS, LATE_TIME, PARTLY, T_END, paper_figures, report_markdown
+from softbond.paper import (
+    FAILS,
+    FIG1_C_TOLERANCE,
+    HOLDS,
+    LATE_TIME,
+    NOT_CHECKABLE,
+    PARTLY,
+    T_END,
+    gelatin_figure,
+    gelatin_report_markdown,
+    paper_figures,
+    report_markdown,
+)
 
 # -- independent reference -----------------------------------------------------------
 
@@ -241,3 +253,38 @@ def test_gamma_zero_runs_away_and_says_why():
     v_max = minimize_scalar(lambda w: -steady_ref(math.exp(w), p), bounds=(1.0, 1.7),
                             method="bounded", options={"xatol": 1e-10}).x
     assert f"{math.exp(v_max):.4g}" in figs[0].finding
+
+
+def test_fig1_headline_gives_the_measured_spread_and_the_rule_the_checked_tolerance(figs):
+    # the amplitudes C = σ e^{t/c} deep in the tail, by the reference route
+    amps = []
+    for r in figs[0].results:
+        ref = Reference(r.V0_hat, r.params)
+        amps.append(ref.sigma(30.0) * math.exp(30.0 / ref.c))
+    spread = max(amps) / min(amps) - 1
+    assert 0.01 < spread < FIG1_C_TOLERANCE  # the verdict ("holds in part") rests on this
+    f = figs[0]
+    assert f"the amplitudes C differ by {spread:.1%}, within the rule's 10%" in f.headline
+    assert "amplitudes C within 10% of one another" in f.rule
+    assert FIG1_C_TOLERANCE == 0.1
+
+
+def test_fig7_is_not_checkable_and_the_text_estimates_are_inconsistent():
+    # the paper's molecular estimates (its text): tau_w ~ 1 µs, lambda_w ~ 1 nm,
+    # N0 ~ 1e16 m^-2, M ~ 0.1 mN/m at room temperature, against its fitted
+    # sigma* = 1.77 kPa and V* = 2.43e-4 m/s (Eqs 35, 41)
+    from scipy.constants import k as k_B
+
+    kT = k_B * 298.15
+    sigma_mol = kT * 1e16 / 1e-9
+    v_mol = kT / (1e-6 * 1e-9 * 1e-4)
+    f_sigma, f_v = sigma_mol / 1770.0, v_mol / 2.43e-4
+    assert 20 < f_sigma < 30 and 150 < f_v < 200
+    g = gelatin_figure(n=20)
+    assert g.verdict == NOT_CHECKABLE == "fit not checkable (data not tabulated)"
+    assert g.headline == ("the molecular estimates in the text are inconsistent "
+                          f"({f_sigma:.0f}× and {f_v:.0f}×, for σ* and V*)")
+    assert g.verdict_row()[2:] == (g.verdict, g.headline)
+    text = gelatin_report_markdown(g)
+    assert f"**{NOT_CHECKABLE}**" in text and g.headline in text
+    assert "does not hold" not in text

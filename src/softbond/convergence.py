@@ -21,10 +21,11 @@ import numpy as np
 
 from ._results import ResultRepr
 from .dynamics import Simulation, hold, simulate
+from .errors import ParameterError
 from .params import StrongBondParams
 from .relaxation import RelaxationResult, relax
 
-__all__ = ["FIG8_KAPPAS", "FullModelComparison", "full_model_comparison"]
+__all__ = ["FIG8_KAPPAS", "FullModelComparison", "full_model_comparison", "full_model_stop"]
 
 #: κ values of Fig 8.
 FIG8_KAPPAS = (1e-2, 1e-3, 1e-4)
@@ -152,9 +153,29 @@ class FullModelComparison(ResultRepr):
         return cols
 
 
+def _fig8_params(params: StrongBondParams | None) -> StrongBondParams:
+    return StrongBondParams().replace(u_s=0.3) if params is None else params
+
+
+def full_model_stop(kappa: float, *, V0_hat: float = 5.0,
+                    params: StrongBondParams | None = None,
+                    t_max: float = 5.0) -> Simulation:
+    """One stop of :func:`full_model_comparison`: steady sliding at V̂0 in the
+    full model (the direct cohort method), then a hold for t_max/κ τ_w.
+
+    Parameters are those of :func:`full_model_comparison` (κ dimensionless,
+    > 0; the cost grows like 1/κ). Run separately (in another process, say)
+    and passed back as ``simulations=``, it is the same computation.
+    """
+    # the full model itself (the hybrid would hand over to the quasi-steady law)
+    return simulate([hold(t_max / kappa)], _fig8_params(params), kappa=kappa,
+                    initial="steady", initial_V_hat=V0_hat, method="direct")
+
+
 def full_model_comparison(kappas: Sequence[float] = FIG8_KAPPAS, *, V0_hat: float = 5.0,
                           params: StrongBondParams | None = None, t_max: float = 5.0,
-                          progress: Callable[[int, int], None] | None = None
+                          progress: Callable[[int, int], None] | None = None,
+                          simulations: dict[float, Simulation] | None = None
                           ) -> FullModelComparison:
     """Stop steady sliding in the full model at each κ; compare with relax().
 
@@ -171,14 +192,22 @@ def full_model_comparison(kappas: Sequence[float] = FIG8_KAPPAS, *, V0_hat: floa
         Comparison window [0, t_max] in t̂ (dimensionless).
     progress : callable, optional
         ``progress(done, total)`` after each simulation.
+    simulations : dict, optional
+        κ -> :func:`full_model_stop` result with the same V̂0, params and
+        t_max, computed elsewhere (another process); the other κ are run here.
     """
-    p = StrongBondParams().replace(u_s=0.3) if params is None else params
+    p = _fig8_params(params)
     q = relax(V0_hat, p, t_end=t_max, n=600, at_fold="jump")
+    given = dict(simulations or {})
     sims = []
     for i, k in enumerate(kappas, 1):
-        # the full model itself (the hybrid would hand over to the quasi-steady law)
-        sims.append(simulate([hold(t_max / k)], p, kappa=k, initial="steady",
-                             initial_V_hat=V0_hat, method="direct"))
+        s = given.get(k)
+        if s is None:
+            s = full_model_stop(k, V0_hat=V0_hat, params=p, t_max=t_max)
+        elif s.kappa != k or s.params != p:
+            raise ParameterError(f"simulations: the run given for kappa = {k:g} is of kappa = "
+                             f"{s.kappa:g} or of other parameters")
+        sims.append(s)
         if progress:
             progress(i, len(kappas))
     return FullModelComparison(q, tuple(sims), float(t_max))

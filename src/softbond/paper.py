@@ -38,6 +38,12 @@ LATE_TIME = 20.0
 T_END = 100.0
 
 HOLDS, PARTLY, FAILS, NOT_SHOWN = "holds", "holds in part", "does not hold", "not shown"
+#: Fig 7's verdict: the paper's measured curve is not tabulated, so its fit cannot
+#: be redone; the report checks the molecular estimates of its text instead
+NOT_CHECKABLE = "fit not checkable (data not tabulated)"
+#: Fig 1: the late tails "coincide" when their amplitudes C are within this
+#: fraction of one another (and c is one number)
+FIG1_C_TOLERANCE = 0.1
 
 
 @dataclass(frozen=True)
@@ -149,10 +155,12 @@ def _judge_fig1(rs):
     s0, amp, c, late = [r.sigma0_hat for r in rs], [r.tail_amplitude for r in rs], _c(rs), \
         _late(rs)
     spread = max(amp) / min(amp) - 1.0
-    same = spread <= 0.1 and max(c) <= min(c) * (1 + 1e-12)
+    same = spread <= FIG1_C_TOLERANCE and max(c) <= min(c) * (1 + 1e-12)
     verdict = PARTLY if same and _increasing(s0) else FAILS
-    head = (f"the same late level (C within {spread:.1%}, one c = {_g(c[0])}), but it is not "
-            f"non-zero: σ̂(t̂ = {LATE_TIME:g}) = {_gl(late)}, falling on to 0")
+    within = "within" if spread <= FIG1_C_TOLERANCE else "more than"
+    head = (f"the same late level (one c = {_g(c[0])}; the amplitudes C differ by {spread:.1%}, "
+            f"{within} the rule's {FIG1_C_TOLERANCE:.0%}), but it is not non-zero: "
+            f"σ̂(t̂ = {LATE_TIME:g}) = {_gl(late)}, falling on to 0")
     return verdict, head, (
         f"The initial stress σ̂0 = {_gl(s0)} rises with V̂0, as the paper says; late on the "
         f"curves share one tail C e^(-t̂/c), since c is set by the bonds at rest, not by V̂0 "
@@ -240,8 +248,9 @@ def _specs(gamma_hat: float) -> list[dict[str, Any]]:
                    "same non-zero residual level irrespective of V̂0",
              curves=[_curve(f"V0_hat={v:g}", rf"$\hat V_0 = {v:g}$", v, base)
                      for v in (5.0, 9.0, 14.0)],
-             rule="σ̂0 increases with V̂0 and the late tails C e^(-t̂/c) coincide (one c, C "
-                  "within 10%); 'non-zero' would need σ̂ to stay away from 0 as t̂ grows",
+             rule="σ̂0 increases with V̂0 and the late tails C e^(-t̂/c) coincide (one c, and "
+                  f"amplitudes C within {FIG1_C_TOLERANCE:.0%} of one another); 'non-zero' would "
+                  "need σ̂ to stay away from 0 as t̂ grows",
              judge=_judge_fig1),
         dict(number=2, title="strong rupture factor u_s = 0.66, 0.3, 0.1",
              tex_title=r"strong-bond rupture factor $u_s$",
@@ -424,7 +433,8 @@ def report_markdown(figures: list[PaperFigure], gamma_hat: float = PAPER_GAMMA_H
         "rest (it depends on u_w, u_ws, t_wsw, τ_ws but not on V̂0, λ_ws or γ̂). What the "
         "paper reads as a residual stress is this slow tail; with c up to about 13 it looks "
         "flat on a linear plot over the paper's time span. Panel (c) of each figure shows "
-        "the tail as a straight line of slope -1/c (dashed: C e^(-t̂/c)). The verdicts "
+        "the tail as a straight line of slope -1/c (the wide pale line under each curve: "
+        "C e^(-t̂/c)). The verdicts "
         "therefore read 'residual stress' as the stress at a late time (t̂ = "
         f"{LATE_TIME:g}) and 'stabilisation time' as c and the time to fall to 10% of σ̂0.",
         *([f"- **Folds.** {n_jumped} of the {n_curves} curves pass a fold: the "
@@ -480,22 +490,37 @@ class GelatinFigure(ResultRepr):
 
     @property
     def verdict(self) -> str:
-        """The checkable part of the paper's Fig 7 claim: are its molecular
-        estimates consistent with its fitted scales?"""
-        return HOLDS if self.experiment.consistency(warn=False).ok else FAILS
+        """:data:`NOT_CHECKABLE`: the paper's fit needs its measured curve, which
+        it does not tabulate. What can be checked, the molecular estimates of
+        its text against its fitted scales, is :attr:`headline`."""
+        return NOT_CHECKABLE
+
+    @property
+    def scale_mismatches(self) -> tuple[tuple[str, float], ...]:
+        """(scale, factor) for each fitted scale (σ*, V*) that the paper's
+        molecular estimates miss by more than the check's tolerance; the
+        factor is implied/given or given/implied, whichever is > 1."""
+        bad = self.experiment.consistency(warn=False).mismatches
+        return tuple((c.quantity, max(c.ratio, 1.0 / c.ratio)) for c in bad
+                     if c.quantity in _SCALES)
 
     @property
     def headline(self) -> str:
-        """The verdict's numbers in one clause."""
-        bad = self.experiment.consistency(warn=False).mismatches
+        """What the molecular estimates of the paper's text give, in one clause."""
+        bad = self.scale_mismatches
         if not bad:
-            return "the molecular estimates reproduce the fitted scales"
-        return ("the molecular estimates miss the fitted scales: "
-                + ", ".join(f"{c.quantity} by {c.ratio:.3g}x" for c in bad))
+            return "the molecular estimates in the text reproduce the fitted scales"
+        return ("the molecular estimates in the text are inconsistent ("
+                + " and ".join(f"{f:.0f}×" for _, f in bad) + ", for "
+                + " and ".join(_SCALES[q] for q, _ in bad) + ")")
 
     def verdict_row(self) -> tuple[str, str, str, str]:
         """The row of the report's verdict table."""
         return ("7", "gelatin 5% on glass, SI units", self.verdict, self.headline)
+
+
+#: the fitted scales whose molecular estimates Fig 7's headline checks
+_SCALES = {"sigma_star": "σ*", "V_star": "V*"}
 
 
 def gelatin_figure(t_end_s: float | None = None, n: int = 400) -> GelatinFigure:
@@ -556,10 +581,10 @@ def gelatin_report_markdown(fig: GelatinFigure, times_s=(1.0, 10.0, 30.0, 100.0)
         str(cons),
         "```",
         "",
-        f"*Verdict* (do the molecular estimates reproduce σ* and V* within 10%?): "
-        f"**{fig.verdict}**"
+        f"*Verdict*: **{fig.verdict}**. Checked instead, whether the molecular estimates "
+        f"reproduce σ* and V* within {cons.rtol:.0%}: {fig.headline}"
         + (". N0 and M are not consistent with σ* and V*; the dimensionless fit does not "
-           "depend on them, but the paper's 'expected range' does" if fig.verdict == FAILS
+           "depend on them, but the paper's 'expected range' does" if fig.scale_mismatches
            else "") + ".",
         *(["", f"With the paper's τ_w ~ 1 µs, κ = τ_w/t* ≈ {kappa:.2g}: the bond kinetics "
               "are far faster than the relaxation, so the quasi-steady model applies."]

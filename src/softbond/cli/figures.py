@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import multiprocessing
+import signal
 import sys
 from pathlib import Path
 
@@ -93,10 +95,23 @@ def _say(text: str) -> None:
 
 def _make(out: Path, args: argparse.Namespace) -> int:
     """Compute and write the figures into the existing directory *out*."""
+    from ..convergence import FIG8_KAPPAS
+
+    ext = args.format
+    # the dearest full-model run (the smallest kappa) goes to a second process at
+    # once, and runs while this one computes and draws Figs 1-7
+    background = _Background(min(FIG8_KAPPAS)) if args.full_model else None
+    try:
+        return _make_all(out, args, ext, background)
+    finally:
+        if background is not None:
+            background.close()
+
+
+def _make_all(out: Path, args: argparse.Namespace, ext: str, background) -> int:
     from ..paper import gelatin_figure, gelatin_report_markdown, paper_figures, report_markdown
     from ..plotting.paper import plot_paper_figure
 
-    ext = args.format
     figs = paper_figures(args.gamma_hat, n=max(args.n, 2),
                          progress=lambda d, t: _say(f"Figs 1-6: {d}/{t} computed"))
     written = []
@@ -106,7 +121,7 @@ def _make(out: Path, args: argparse.Namespace) -> int:
             fig = plot_paper_figure([r for _, r in relaxed], [lab for lab, _ in relaxed],
                                     title=f"Fig {f.number}: {f.tex_title} "
                                           rf"($\hat\gamma = {args.gamma_hat:g}$)")
-            _common.save_figure(fig, str(out / f"fig{f.number}.{ext}"))
+            _save(fig, out / f"fig{f.number}.{ext}")
             _common.emit_csv(format_csv(f.long_table()), str(out / f"fig{f.number}.csv"))
             written.append(f"fig{f.number}")
     g7 = gelatin_figure(n=max(args.n, 2))
@@ -117,12 +132,12 @@ def _make(out: Path, args: argparse.Namespace) -> int:
                             stress_label=r"stress $\sigma$ [kPa]",
                             time_scale=sysm.t_star, stress_scale=sysm.sigma_star / 1e3,
                             time_unit="s")
-    _common.save_figure(fig, str(out / f"fig7.{ext}"))
+    _save(fig, out / f"fig7.{ext}")
     _common.emit_csv(format_csv(g7.table()), str(out / "fig7.csv"))
     written.append("fig7")
     rows, tail = [g7.verdict_row()], [gelatin_report_markdown(g7)]
     if args.full_model:
-        cmp = _fig8(out, ext)
+        cmp = _fig8(out, ext, background)
         rows.append(cmp.verdict_row())
         tail.append(cmp.report_markdown())
         written.append("fig8")
@@ -148,15 +163,97 @@ def _make(out: Path, args: argparse.Namespace) -> int:
     return 0
 
 
-def _fig8(out: Path, ext: str):
+def _save(fig, path: Path) -> None:
+    """Save a figure of the paper atomically, drawn once: its layout is fixed
+    (plotting.paper), so it is saved at its own size (no tight bounding box,
+    which draws the figure a second time)."""
+    from .._io import atomic_path
+
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=150, format=path.suffix[1:].lower())
+
+
+def _fig8(out: Path, ext: str, background: _Background):
     from ..convergence import full_model_comparison
     from ..plotting.paper import plot_full_model_comparison
 
-    cmp = full_model_comparison(progress=lambda d, t: _say(f"Fig 8: {d}/{t} full-model runs"))
+    runs = {background.kappa: background.result()}
+    cmp = full_model_comparison(progress=lambda d, t: _say(f"Fig 8: {d}/{t} full-model runs"),
+                                simulations=runs)
     fig = plot_full_model_comparison(
         cmp, title=r"Fig 8: full model at $\kappa \to 0$ against the quasi-steady "
                    r"relaxation ($\hat V_0 = 5$, $u_s = 0.3$)")
-    _common.save_figure(fig, str(out / f"fig8.{ext}"))
+    _save(fig, out / f"fig8.{ext}")
     _common.emit_csv(format_csv(cmp.table()), str(out / "fig8.csv"))
     _common.emit_csv(format_csv(cmp.curves_table()), str(out / "fig8_curves.csv"))
     return cmp
+
+
+def _background_run(conn, kappa: float) -> None:
+    """In the second process: one full-model stop, sent back through *conn*."""
+    # the first process answers Ctrl-C and ends this one; a SIGTERM or SIGHUP
+    # sent to it ends it at once
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    for s in (signal.SIGTERM, signal.SIGHUP):
+        signal.signal(s, signal.SIG_DFL)
+    from ..convergence import full_model_stop
+
+    try:
+        conn.send((True, full_model_stop(kappa)))
+    except BaseException as exc:  # handed to the first process, which raises it
+        try:
+            conn.send((False, exc))
+        except Exception:  # an exception that does not pickle: its text
+            conn.send((False, RuntimeError(f"{type(exc).__name__}: {exc}")))
+    finally:
+        conn.close()
+
+
+class _Background:
+    """``full_model_stop(kappa)`` in a second process (forked where the
+    platform can, so that it starts with the modules already imported).
+
+    :meth:`result` waits for it; if that process cannot be started or dies,
+    the run is made here instead (the same computation, only slower).
+    """
+
+    def __init__(self, kappa: float) -> None:
+        self.kappa = kappa
+        self._proc = self._conn = None
+        methods = multiprocessing.get_all_start_methods()
+        ctx = multiprocessing.get_context("fork" if "fork" in methods else "spawn")
+        try:
+            self._conn, child = ctx.Pipe(duplex=False)
+            self._proc = ctx.Process(target=_background_run, args=(child, kappa),
+                                     name="softbond-figures-fig8", daemon=True)
+            self._proc.start()
+            child.close()
+        except OSError:
+            self.close()
+
+    def result(self):
+        from ..convergence import full_model_stop
+
+        if self._conn is not None:
+            try:
+                ok, value = self._conn.recv()
+            except (EOFError, OSError):
+                ok, value = None, None  # the process died: run it here
+            if ok is True:
+                return value
+            if ok is False:
+                raise value
+        return full_model_stop(self.kappa)
+
+    def close(self) -> None:
+        """End the second process if it still runs, and release the pipe."""
+        if self._proc is not None and self._proc.pid is not None:
+            if self._proc.is_alive():
+                self._proc.terminate()
+            self._proc.join(timeout=10)
+            if self._proc.is_alive():
+                self._proc.kill()
+                self._proc.join()
+        if self._conn is not None:
+            self._conn.close()
+        self._proc = self._conn = None

@@ -6,13 +6,29 @@ import numpy as np
 
 
 def new_figure(ncols: int = 1, nrows: int = 1, *, width: float = 5.2, height: float = 3.9,
-               **kwargs):
-    """A Figure with a grid of axes, sized for a slide; returns (fig, axes)."""
+               margins: tuple[float, float, float, float, float] | None = None, **kwargs):
+    """A Figure with a grid of axes, sized for a slide; returns (fig, axes).
+
+    *width* and *height* are those of one panel's cell, inches. The layout is
+    matplotlib's constrained layout, or with *margins* = (left, right,
+    bottom, top, gap between panels), inches, a fixed one: a figure whose
+    labels are known, drawn once at the size it is made (constrained layout
+    lays the figure out at every draw, a cost about that of the draw itself).
+    """
     from matplotlib.figure import Figure
 
-    fig = Figure(figsize=(width * ncols, height * nrows), layout="constrained")
-    axes = fig.subplots(nrows, ncols, squeeze=False, **kwargs)
-    return fig, axes
+    size = (width * ncols, height * nrows)
+    if margins is None:
+        fig = Figure(figsize=size, layout="constrained")
+        return fig, fig.subplots(nrows, ncols, squeeze=False, **kwargs)
+    left, right, bottom, top, gap = margins
+    fig = Figure(figsize=size)
+    panel_w = (size[0] - left - right - gap * (ncols - 1)) / ncols
+    panel_h = (size[1] - bottom - top - gap * (nrows - 1)) / nrows
+    fig.subplots_adjust(left=left / size[0], right=1 - right / size[0],
+                        bottom=bottom / size[1], top=1 - top / size[1],
+                        wspace=gap / panel_w, hspace=gap / panel_h)
+    return fig, fig.subplots(nrows, ncols, squeeze=False, **kwargs)
 
 
 #: the magnitudes a plot draws: matplotlib's axis limits, margins and log ticks

@@ -3,7 +3,9 @@
 (a) σ̂c against linear t̂ over the span where the stress actually changes;
 (b) σ̂c against log t̂ over one range shared by every figure;
 (c) log σ̂c against linear t̂, where the late tail C e^{-t̂/c} is a straight
-line (drawn dashed, its slope -1/c given).
+line (drawn as a wide pale band under its curve, so that it cannot be taken
+for one of the dashed curves; the slopes -1/c are listed in the panel's
+corner, clear of the curves).
 
 Colours are the Okabe-Ito palette (safe for colour-blind readers) and each
 curve also has its own line style, so the figures survive greyscale
@@ -33,6 +35,16 @@ _TAIL_FLOOR = 1e-7
 
 #: The log-time window (t̂) shared by every figure.
 LOG_TIME_RANGE = (1e-4, 1e2)
+
+#: Panel (a) ends where every curve has fallen to this fraction of its σ̂0.
+_LINEAR_END_FRACTION = 0.1
+#: Space left of t̂ = 0 in the linear-time panels, as a fraction of their span,
+#: so that the initial drop is not drawn on the axis line.
+_LEFT_PAD = 0.025
+#: One panel's size and the fixed margins (left, right, bottom, top, gap), inches:
+#: the figures are laid out once, for their known labels (drawn once when saved)
+PANEL_SIZE = (4.1, 3.4)
+PANEL_MARGINS = (0.62, 0.12, 0.5, 0.62, 0.8)
 
 
 def _style(i: int) -> dict:
@@ -70,7 +82,7 @@ def plot_paper_figure(results, labels: Sequence[str], *, title: str | None = Non
         Figure title.
     linear_t_max : float, optional
         End of panel (a), t̂; default the time by which every curve has fallen
-        to 5% of its σ̂0.
+        to 10% of its σ̂0 (at least one decay constant).
     tail_t_max : float, optional
         End of panel (c), t̂; default six decay constants of the slowest tail.
     log_time_range : (float, float)
@@ -91,13 +103,14 @@ def plot_paper_figure(results, labels: Sequence[str], *, title: str | None = Non
         raise ValueError("plot_paper_figure needs at least one relaxation")
     ts, ss = time_scale, stress_scale
     if linear_t_max is None:
-        linear_t_max = max(_time_to(r, 0.05) for r in results)
+        linear_t_max = max(_time_to(r, _LINEAR_END_FRACTION) for r in results)
     if tail_t_max is None:
         tail_t_max = max(6.0 * r.decay_constant for r in results)
-    fig, axes = figure_axes(ax, 3, what="plot_paper_figure", width=4.1, height=3.4)
+    fig, axes = figure_axes(ax, 3, what="plot_paper_figure", width=PANEL_SIZE[0],
+                            height=PANEL_SIZE[1], margins=PANEL_MARGINS)
     lin, logt, tail = axes[0]
     done = [False]
-    slopes: list[float] = []
+    slopes: list[tuple[float, float, str]] = []
     for i, (r, lab) in enumerate(zip(results, labels, strict=True)):
         st = _style(i)
         # panel (a): a dense linear grid, evaluated on the exact solution
@@ -106,41 +119,43 @@ def plot_paper_figure(results, labels: Sequence[str], *, title: str | None = Non
         # panel (b): log time
         tg = np.geomspace(*log_time_range, 500)
         logt.semilogx(tg * ts, np.asarray(r.sigma_at(tg)) * ss, **st)
-        # panel (c): log stress, tail line C e^{-t/c}
+        # panel (c): log stress, over the tail line C e^{-t/c} (a wide pale band)
         tt = np.linspace(0.0, tail_t_max, 400)
-        tail.semilogy(tt * ts, np.asarray(r.sigma_at(tt)) * ss, **st)
         c, amp = r.decay_constant, r.tail_amplitude
-        tail.semilogy(tt * ts, amp * np.exp(-tt / c) * ss, color=st["color"], lw=0.8,
-                      ls=(0, (2, 2)), alpha=0.8)
-        same = [k for k, c0 in enumerate(slopes) if abs(c / c0[0] - 1) < 1e-9]
-        if not same:  # one label per slope, above the highest line that has it
+        tail.semilogy(tt * ts, amp * np.exp(-tt / c) * ss, color=st["color"], lw=6.0,
+                      alpha=0.18, solid_capstyle="butt", zorder=1)
+        tail.semilogy(tt * ts, np.asarray(r.sigma_at(tt)) * ss, zorder=2, **st)
+        if not any(abs(c / c0 - 1) < 1e-9 for c0, _, _ in slopes):  # one entry per slope
             slopes.append((c, amp, st["color"]))
-        elif amp > slopes[same[0]][1]:
-            slopes[same[0]] = (c, amp, "#000000")
         for ax in (lin, logt, tail):
             _mark_jumps(ax, r, i, ts, ss, done if ax is lin else [True])
-    lin.set_xlim(0, linear_t_max * ts)
+    pad = _LEFT_PAD * linear_t_max * ts
+    lin.set_xlim(-pad, linear_t_max * ts)
     logt.set_xlim(log_time_range[0] * ts, log_time_range[1] * ts)
-    tail.set_xlim(0, tail_t_max * ts)
+    tail.set_xlim(-_LEFT_PAD * tail_t_max * ts, tail_t_max * ts)
     s_max = max(r.sigma0_hat for r in results) * ss
     s_min = min(float(r.sigma_at(tail_t_max)) for r in results) * ss
     y_lo = max(s_min * 0.3, s_max * _TAIL_FLOOR)
     tail.set_ylim(y_lo, s_max * 1.6)
-    for k, (c, amp, color) in enumerate(slopes):
-        # labels at staggered times, moved left where the line leaves the window
-        t_lab = tail_t_max * (0.5 if len(slopes) == 1 else 0.08 + 0.3 * k)
-        t_lab = min(t_lab, c * math.log(amp * ss / (4 * y_lo)))
-        rate = (rf"$-1/c = -{1 / c:.3g}$" if time_unit is None
-                else rf"$-1/(c\,t^*) = -{1 / (c * ts):.3g}$ {time_unit}$^{{-1}}$")
-        tail.annotate(rate, (t_lab * ts, amp * math.exp(-t_lab / c) * ss),
-                      textcoords="offset points", xytext=(3, 5), fontsize=7.5, color=color,
-                      bbox={"fc": "white", "ec": "none", "alpha": 0.85, "pad": 0.6})
+    _slope_list(tail, slopes, ts, time_unit)
     for ax in (lin, logt):
         ax.set_ylim(0, s_max * 1.05)
     return _finish(fig, [(lin, time_label, stress_label, "(a) linear time"),
                          (logt, time_label, stress_label, "(b) log time"),
                          (tail, time_label, stress_label,
-                          r"(c) log stress: tail $C\,e^{-\hat t/c}$ dashed")], title)
+                          r"(c) log stress; pale: tail $C\,e^{-\hat t/c}$")], title)
+
+
+def _slope_list(ax, slopes, ts: float, time_unit: str | None) -> None:
+    """The tails' slopes -1/c, one line each in its curve's colour, stacked in
+    the upper right corner of the log-stress panel (the curves fall away from
+    it: each ends at least e^-6 below its start there)."""
+    for k, (c, _amp, color) in enumerate(slopes):
+        rate = (rf"$-1/c = -{1 / c:.3g}$" if time_unit is None
+                else rf"$-1/(c\,t^*) = -{1 / (c * ts):.3g}$ {time_unit}$^{{-1}}$")
+        ax.text(0.97, 0.95 - 0.085 * k, rate, transform=ax.transAxes, ha="right", va="top",
+                fontsize=8, color=color,
+                bbox={"fc": "white", "ec": "none", "alpha": 0.85, "pad": 0.6})
 
 
 def _finish(fig, panels, title: str | None):
@@ -185,8 +200,8 @@ def plot_full_model_comparison(comparison, *, title: str | None = None, ax=None)
         and the jump, (c) |σ̂_sim - σ̂c|/σ̂0 against t̂.
     """
     q = comparison.relaxation
-    fig, axes = figure_axes(ax, 3, what="plot_full_model_comparison", width=4.1,
-                            height=3.4)
+    fig, axes = figure_axes(ax, 3, what="plot_full_model_comparison", width=PANEL_SIZE[0],
+                            height=PANEL_SIZE[1], margins=PANEL_MARGINS)
     sig, vel, err = axes[0]
     t_max = comparison.t_max
     tq = np.linspace(0.0, t_max, 600)
@@ -208,10 +223,10 @@ def plot_full_model_comparison(comparison, *, title: str | None = None, ax=None)
     for j in q.jumps:
         vel.plot([j.t_hat, j.t_hat], [j.V_after, j.V_before], "o", ms=5, mfc="white",
                  mec="#000000", mew=1.3, zorder=5)
-    sig.set_xlim(0, t_max)
+    sig.set_xlim(-_LEFT_PAD * t_max, t_max)
     sig.set_ylim(0, q.sigma0_hat * 1.05)
     vel.set_xlim(1e-4, t_max)
-    err.set_xlim(0, t_max)
+    err.set_xlim(-_LEFT_PAD * t_max, t_max)
     err.set_ylim(bottom=1e-5)
     t_label = r"$\hat t = t/t^*$"
     return _finish(fig, [(sig, t_label, r"$\hat\sigma$", "(a) stress"),

@@ -7,8 +7,9 @@ import numpy as np
 from ._common import check_plottable, figure_axes, scaled
 
 
-def plot_steady(result, *, title: str | None = None, ax=None, system=None):
-    """Steady friction law: σ̂0(V̂) on log-log axes, and the bond fractions.
+def plot_steady(result, *, title: str | None = None, ax=None, system=None,
+                logy: bool = True):
+    """Steady friction law: σ̂0(V̂) against log V̂, and the bond fractions.
 
     Parameters
     ----------
@@ -20,6 +21,10 @@ def plot_steady(result, *, title: str | None = None, ax=None, system=None):
         Where to draw (two Axes: stress and bond fractions); default a new figure.
     system : softbond.PhysicalSystem, optional
         Physical scales: velocity in m/s and stress in Pa.
+    logy : bool
+        Stress on a log axis (default; the decades of σ̂0 and the linear
+        law c V̂ at small V̂), or on a linear axis from 0 (``False``), where
+        the maximum and minimum of an N-shaped law stand out.
 
     Returns
     -------
@@ -38,6 +43,8 @@ def plot_steady(result, *, title: str | None = None, ax=None, system=None):
                label=r"$\hat\sigma_0$")
     c = result.zero_velocity_slope
     ax0.loglog(v[pos] * vs, v[pos] * (c * ss), "k:", lw=1, label=rf"$c\,\hat V$, $c = {c:.4g}$")
+    if not logy:
+        ax0.set_yscale("linear")
     if system is None:
         ax0.set_xlabel(r"sliding velocity $\hat V = V/V^*$")
         ax0.set_ylabel(r"friction stress $\hat\sigma_0 = \sigma_0/\sigma^*$")
@@ -45,7 +52,10 @@ def plot_steady(result, *, title: str | None = None, ax=None, system=None):
         ax0.set_xlabel("sliding velocity $V$ (m/s)")
         ax0.set_ylabel(r"friction stress $\sigma_0$ (Pa)")
     ymax = ss * np.nanmax(np.atleast_1d(result.sigma_hat)[pos]) if np.any(pos) else 1.0
-    ax0.set_ylim(top=ymax * 3)
+    if logy:
+        ax0.set_ylim(top=ymax * 3)
+    else:
+        ax0.set_ylim(0, ymax * 1.08)
     ax0.legend(frameon=False)
     ax0.grid(True, which="both", alpha=0.25)
 
