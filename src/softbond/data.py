@@ -524,6 +524,15 @@ def read_relaxation(path: str | os.PathLike[str], *, time_unit: str | None = Non
     ------
     DataFileError
         Naming the file, the line and the problem.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile, softbond as sb
+    >>> path = pathlib.Path(tempfile.mkdtemp(), "relax.csv")
+    >>> _ = path.write_text("# V0 = 0.37 mm/s\\nt [s], sigma [kPa]\\n0, 0.43\\n10, 0.14\\n")
+    >>> d = sb.read_relaxation(path); path.unlink(); path.parent.rmdir()
+    >>> d.t, d.sigma, d.V0   # in SI: s, Pa, m/s
+    (array([ 0., 10.]), array([430., 140.]), 0.00037)
     """
     d = _read(path, "relaxation", time_unit, stress_unit, delimiter)
     if V0 is not None:

@@ -175,6 +175,15 @@ def experiment(name: str) -> Experiment:
     ------
     ParameterError
         If there is no such preset (the message lists the names).
+
+    Examples
+    --------
+    >>> import softbond as sb
+    >>> e = sb.experiment("gelatin-5pct")
+    >>> e.system.sigma_star, e.system.V_star, e.system.K_b   # Pa, m/s, Pa/m
+    (1770.0, 0.000243, 230000.0)
+    >>> round(e.V0_hat, 3), round(e.system.t_star, 2)         # V0/V*, and t* in s
+    (1.523, 31.67)
     """
     named_set(name)  # raises with the list of names
     return EXPERIMENTS[name]

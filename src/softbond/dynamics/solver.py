@@ -100,6 +100,18 @@ def simulate(protocol: Sequence[Segment] | Segment, params: StrongBondParams | N
         On bad arguments.
     SolverError
         If a step cannot be solved (the message says where and why).
+
+    Examples
+    --------
+    A stop after steady sliding at V̂ = 5, held for 100 τ_w at κ = 0.01:
+
+    >>> import softbond as sb
+    >>> sim = sb.simulate([sb.hold(100.0)], sb.StrongBondParams(), kappa=1e-2,
+    ...                   initial="steady", initial_V_hat=5.0)
+    >>> sim.method, round(float(sim.t_hat[-1]), 1)
+    ('hybrid', 100.0)
+    >>> round(float(sim.sigma_hat[0]), 4), round(float(sim.sigma_hat[-1]), 4)
+    (0.4048, 0.0561)
     """
     if progress:  # a bar on stderr, moved by the solver's callback
         from .._progress import progress_callback

@@ -253,6 +253,23 @@ def fit(data: Any, free: Sequence[str] | str, *, params: Any = None,
     DataFileError
         Fewer data points than free parameters, or a relaxation dataset
         without V0.
+
+    Examples
+    --------
+    σ* and V* from a relaxation curve made by the model itself (no noise):
+
+    >>> import numpy as np
+    >>> import softbond as sb
+    >>> from softbond.data import RelaxationData
+    >>> from softbond.fitting import model_stress
+    >>> p = sb.preset("gelatin-5pct")                     # the paper's Fig 7 bond set
+    >>> truth = {**p.to_dict(), "sigma_star": 1770.0, "V_star": 2.43e-4, "K_b": 230e3}
+    >>> t = np.geomspace(0.01, 300.0, 60)                 # s
+    >>> data = RelaxationData(t, model_stress("relaxation", t, truth, 0.37e-3), V0=0.37e-3)
+    >>> r = sb.fit(data, ["sigma_star", "V_star"], params=p, n_starts=1,
+    ...            values={"K_b": 230e3, "sigma_star": 1500.0, "V_star": 3e-4})
+    >>> round(r.values["sigma_star"]), float(f"{r.values['V_star']:.3g}")   # Pa, m/s
+    (1770, 0.000243)
     """
     t_start = time.perf_counter()
     if n_starts < 1:

@@ -79,6 +79,17 @@ def relax(V0_hat: float, params: StrongBondParams | FrictionLaw | None = None,
         With ``event`` "completed" (also through folds), "runaway" or, with
         ``at_fold="stop"``, "impasse"; an early end keeps the solution up to
         the event (the grid stops there).
+
+    Examples
+    --------
+    >>> import softbond as sb
+    >>> r = sb.relax(5.0, sb.StrongBondParams())   # the base set, stopped from V̂0 = 5
+    >>> r.event
+    'completed'
+    >>> round(r.sigma0_hat, 4), round(r.decay_constant, 4)   # σ̂0, and c of the tail
+    (0.4048, 1.1556)
+    >>> round(float(r.sigma_at(1.0)), 4), round(r.time_to_fraction(0.1), 3)
+    (0.0604, 1.4)
     """
     law = as_law(params)
     v0 = _velocity(V0_hat)

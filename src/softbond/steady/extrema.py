@@ -61,6 +61,13 @@ def steady_extrema(params: StrongBondParams | None = None, *,
         Velocities searched, dimensionless, 0 < min < max.
     points_per_decade : int
         Scan density.
+
+    Examples
+    --------
+    >>> import softbond as sb
+    >>> p = sb.StrongBondParams().replace(u_s=0.3)   # strong bonds: an N-shaped law
+    >>> [(e.kind, round(e.V_hat, 3), round(e.sigma_hat, 4)) for e in sb.steady_extrema(p)]
+    [('maximum', 0.349, 0.2904), ('minimum', 1.028, 0.2189)]
     """
     from scipy.optimize import minimize_scalar
 

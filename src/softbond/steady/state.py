@@ -64,6 +64,12 @@ def steady_stress(V_hat: ArrayLike, params: StrongBondParams | None = None, *,
     -------
     float or ndarray
         :math:`\\hat σ_0 = σ_0/σ^*`, dimensionless, same shape as *V_hat*.
+
+    Examples
+    --------
+    >>> import softbond as sb
+    >>> sb.steady_stress([0.5, 5.0], sb.StrongBondParams()).round(4)
+    array([0.1918, 0.4048])
     """
     p = as_params(params)
     if method == "closed":
@@ -305,6 +311,15 @@ def steady_state(V_hat: ArrayLike, params: StrongBondParams | None = None, *,
     Returns
     -------
     SteadyState
+
+    Examples
+    --------
+    >>> import softbond as sb
+    >>> s = sb.steady_state([0.5, 5.0], sb.StrongBondParams())
+    >>> s.sigma_hat.round(4)
+    array([0.1918, 0.4048])
+    >>> s.bonds.round(4), s.strong_bonds.round(4)   # N/N0 and N_s/N0
+    (array([0.4555, 0.3076]), array([0.0409, 0.    ]))
     """
     p = as_params(params)
     v = _check_velocity(V_hat)

@@ -458,6 +458,28 @@ def run_sweep(spec: SweepSpec | str | os.PathLike[str], out: str | os.PathLike[s
     Returns
     -------
     xarray.Dataset
+
+    Examples
+    --------
+    The steady stress at V̂ = 0.5 on a 2 x 2 grid of u_s and t_wsw, computed
+    in this process:
+
+    >>> import pathlib, tempfile
+    >>> from softbond.sweep import parse_spec, run_sweep
+    >>> spec = parse_spec('preset = "base"\\n'
+    ...                   '[grid]\\n'
+    ...                   'u_s = { linear = [0.3, 0.6, 2] }\\n'
+    ...                   't_wsw = { linear = [1.0, 2.0, 2] }\\n'
+    ...                   '[quantities.steady]\\n'
+    ...                   'V_hat = [0.5]\\n'
+    ...                   'outputs = ["sigma_hat"]\\n')
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     ds = run_sweep(spec, pathlib.Path(tmp) / "steady.nc")
+    ...     sigma = ds["steady_sigma_hat"].sel(V_hat=0.5).values.round(4)
+    ...     ds.close()
+    >>> sigma   # rows: u_s = 0.3, 0.6; columns: t_wsw = 1, 2
+    array([[0.7727, 0.2763],
+           [0.4452, 0.1996]])
     """
     if not isinstance(spec, SweepSpec):
         spec = load_spec(spec)
