@@ -53,7 +53,8 @@ def configure(p: argparse.ArgumentParser) -> None:
     p.add_argument("--format", choices=("png", "pdf", "svg"), default="png",
                    help="figure file format (default png)")
     p.add_argument("--full-model", action=argparse.BooleanOptionalAction, default=True,
-                   help="make Fig 8 (three full-model runs, about 10 s; default on)")
+                   help="make Fig 8 (three full-model runs, about 5 s of CPU, the dearest "
+                        "in a second process while Figs 1-7 are drawn; default on)")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -98,9 +99,9 @@ def _make(out: Path, args: argparse.Namespace) -> int:
     from ..convergence import FIG8_KAPPAS
 
     ext = args.format
-    # the dearest full-model run (the smallest kappa) goes to a second process at
-    # once, and runs while this one computes and draws Figs 1-7
-    background = _Background(min(FIG8_KAPPAS)) if args.full_model else None
+    # Fig 8's full-model runs (about as much work as drawing Figs 1-7) go to a
+    # second process at once, and run while this one computes and draws Figs 1-7
+    background = _Background(FIG8_KAPPAS) if args.full_model else None
     try:
         return _make_all(out, args, ext, background)
     finally:
@@ -174,12 +175,11 @@ def _save(fig, path: Path) -> None:
 
 
 def _fig8(out: Path, ext: str, background: _Background):
+    _say("Fig 8: waiting for the full-model runs")
     from ..convergence import full_model_comparison
     from ..plotting.paper import plot_full_model_comparison
 
-    runs = {background.kappa: background.result()}
-    cmp = full_model_comparison(progress=lambda d, t: _say(f"Fig 8: {d}/{t} full-model runs"),
-                                simulations=runs)
+    cmp = full_model_comparison(background.kappas, simulations=background.result())
     fig = plot_full_model_comparison(
         cmp, title=r"Fig 8: full model at $\kappa \to 0$ against the quasi-steady "
                    r"relaxation ($\hat V_0 = 5$, $u_s = 0.3$)")
@@ -189,8 +189,9 @@ def _fig8(out: Path, ext: str, background: _Background):
     return cmp
 
 
-def _background_run(conn, kappa: float) -> None:
-    """In the second process: one full-model stop, sent back through *conn*."""
+def _background_run(conn, kappas: tuple[float, ...]) -> None:
+    """In the second process: Fig 8's full-model stops, sent back through *conn*
+    as a dict kappa -> Simulation."""
     # the first process answers Ctrl-C and ends this one; a SIGTERM or SIGHUP
     # sent to it ends it at once
     signal.signal(signal.SIGINT, signal.SIG_IGN)
@@ -199,7 +200,7 @@ def _background_run(conn, kappa: float) -> None:
     from ..convergence import full_model_stop
 
     try:
-        conn.send((True, full_model_stop(kappa)))
+        conn.send((True, {k: full_model_stop(k) for k in kappas}))
     except BaseException as exc:  # handed to the first process, which raises it
         try:
             conn.send((False, exc))
@@ -210,28 +211,30 @@ def _background_run(conn, kappa: float) -> None:
 
 
 class _Background:
-    """``full_model_stop(kappa)`` in a second process (forked where the
-    platform can, so that it starts with the modules already imported).
+    """``full_model_stop(kappa)`` for each of *kappas* in a second process
+    (forked where the platform can, so that it starts with the modules
+    already imported).
 
-    :meth:`result` waits for it; if that process cannot be started or dies,
-    the run is made here instead (the same computation, only slower).
+    :meth:`result` waits for them (a dict kappa -> Simulation); if that
+    process cannot be started or dies, they are run here instead (the same
+    computation, only slower).
     """
 
-    def __init__(self, kappa: float) -> None:
-        self.kappa = kappa
+    def __init__(self, kappas) -> None:
+        self.kappas = tuple(kappas)
         self._proc = self._conn = None
         methods = multiprocessing.get_all_start_methods()
         ctx = multiprocessing.get_context("fork" if "fork" in methods else "spawn")
         try:
             self._conn, child = ctx.Pipe(duplex=False)
-            self._proc = ctx.Process(target=_background_run, args=(child, kappa),
+            self._proc = ctx.Process(target=_background_run, args=(child, self.kappas),
                                      name="softbond-figures-fig8", daemon=True)
             self._proc.start()
             child.close()
         except OSError:
             self.close()
 
-    def result(self):
+    def result(self) -> dict:
         from ..convergence import full_model_stop
 
         if self._conn is not None:
@@ -243,7 +246,8 @@ class _Background:
                 return value
             if ok is False:
                 raise value
-        return full_model_stop(self.kappa)
+        _say("Fig 8: the second process gave no result; running the full model here")
+        return {k: full_model_stop(k) for k in self.kappas}
 
     def close(self) -> None:
         """End the second process if it still runs, and release the pipe."""

@@ -47,6 +47,18 @@ PANEL_SIZE = (4.1, 3.4)
 PANEL_MARGINS = (0.62, 0.12, 0.5, 0.62, 0.8)
 
 
+def _sparse_minor_ticks(*axes_and_which) -> None:
+    """Minor ticks at 2 and 5 of each decade on the given log axes (``(ax,
+    "x")``, ``(ax, "y")``): matplotlib's default, 8 a decade, costs an artist
+    each, most of a drawing's time on these many-decade panels."""
+    from matplotlib.ticker import LogLocator, NullFormatter
+
+    for ax, which in axes_and_which:
+        axis = ax.xaxis if which == "x" else ax.yaxis
+        axis.set_minor_locator(LogLocator(base=10.0, subs=(2.0, 5.0)))
+        axis.set_minor_formatter(NullFormatter())
+
+
 def _style(i: int) -> dict:
     return {"color": OKABE_ITO[i % len(OKABE_ITO)], "ls": _DASHES[i % len(_DASHES)],
             "lw": 1.7}
@@ -138,6 +150,7 @@ def plot_paper_figure(results, labels: Sequence[str], *, title: str | None = Non
     y_lo = max(s_min * 0.3, s_max * _TAIL_FLOOR)
     tail.set_ylim(y_lo, s_max * 1.6)
     _slope_list(tail, slopes, ts, time_unit)
+    _sparse_minor_ticks((logt, "x"), (tail, "y"))
     for ax in (lin, logt):
         ax.set_ylim(0, s_max * 1.05)
     return _finish(fig, [(lin, time_label, stress_label, "(a) linear time"),
@@ -228,6 +241,7 @@ def plot_full_model_comparison(comparison, *, title: str | None = None, ax=None)
     vel.set_xlim(1e-4, t_max)
     err.set_xlim(-_LEFT_PAD * t_max, t_max)
     err.set_ylim(bottom=1e-5)
+    _sparse_minor_ticks((vel, "x"), (vel, "y"), (err, "y"))
     t_label = r"$\hat t = t/t^*$"
     return _finish(fig, [(sig, t_label, r"$\hat\sigma$", "(a) stress"),
                          (vel, t_label, r"creep velocity $\hat V_c$", "(b) velocity"),
