@@ -72,7 +72,7 @@ def _reference():
 
 CASES = [
     Case(f"softbond figures, warm (reference: {REF})", _runner(ROOT / "src", "this tree"),
-         reference=_reference, reference_name=REF, repeat=5, info=_info,
+         reference=_reference, reference_name=REF, repeat=3, info=_info,
          note="whole command in a fresh process, default options"),
 ]
 

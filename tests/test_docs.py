@@ -431,3 +431,39 @@ def test_column_lists_in_the_prose_agree_with_the_tables():
                 assert cols in (always, always + other), (page.name, cmd, cols)
     assert _prose_lists("`softbond relax` writes `t_hat, sigma_hat`") == {
         "relax": [["t_hat", "sigma_hat"]]}
+
+
+# -- the Examples sections of the main public functions run as shown ---------------
+
+#: the functions whose docstrings carry an Examples section, run here by doctest
+#: (the sweep's needs the [sweep] extra and takes seconds: imports, a netCDF file)
+EXAMPLES = ["relax", "steady_state", "steady_stress", "steady_extrema", "simulate", "fit",
+            "read_relaxation", "experiment",
+            pytest.param("sweep.run_sweep", marks=pytest.mark.slow)]
+
+
+@pytest.mark.parametrize("name", EXAMPLES)
+def test_examples_section_runs_as_shown(name):
+    import doctest
+    import inspect
+
+    import softbond as sb
+
+    if name.startswith("sweep."):
+        pytest.importorskip("xarray", reason="the [sweep] extra is not installed")
+        import softbond.sweep as mod
+
+        obj = getattr(mod, name.split(".")[1])
+    else:
+        obj = getattr(sb, name)
+    doc = inspect.getdoc(obj) or ""
+    assert "\nExamples\n--------\n" in doc, f"{name} has no Examples section"
+    tests = doctest.DocTestFinder(recurse=False).find(obj, name, globs={})
+    examples = sum(len(t.examples) for t in tests)
+    assert examples >= 2, (name, examples)
+    report: list[str] = []
+    runner = doctest.DocTestRunner(
+        optionflags=doctest.NORMALIZE_WHITESPACE | doctest.ELLIPSIS)
+    for t in tests:
+        runner.run(t, out=report.append)
+    assert runner.failures == 0, "".join(report)
