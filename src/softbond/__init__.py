@@ -49,7 +49,8 @@ from .steady import zero_velocity_slope as zero_velocity_slope
 
 __version__ = "0.1.0"
 
-#: Imported on first use (PEP 562): fitting pulls in scipy.optimize, data pint.
+#: Imported on first use (PEP 562): fitting and rate_state pull in scipy.optimize,
+#: data pint.
 _LAZY = {
     "fit": "fitting",
     "FitResult": "fitting",
@@ -59,6 +60,10 @@ _LAZY = {
     "read_data": "data",
     "read_relaxation": "data",
     "read_steady": "data",
+    "rate_state": "rate_state",
+    "healing": "rate_state",
+    "RateStateResult": "rate_state",
+    "HealingResult": "rate_state",
 }
 
 
@@ -122,5 +127,9 @@ __all__ = [  # noqa: RUF022 - the lazy names are listed after the eager ones
     "read_data",
     "read_relaxation",
     "read_steady",
+    "HealingResult",
+    "RateStateResult",
+    "healing",
+    "rate_state",
 ]
 __all__ += steady.__all__  # the steady law's public names
