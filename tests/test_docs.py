@@ -124,7 +124,8 @@ def test_site_builds_runs_the_gallery_and_has_no_broken_link(tmp_path):
     assert not missing, missing
     # the CLI reference is generated from the parser: every subcommand is there
     cli = (site / "cli.html").read_text(encoding="utf-8")
-    for name in SUBCOMMANDS:
+    for module in SUBCOMMANDS:  # a module may name its subcommand (NAME: rate-state)
+        name = getattr(importlib.import_module(f"softbond.cli.{module}"), "NAME", module)
         assert f'id="softbond-{name}"' in cli, name
     # each example's page shows the figures it drew: sphinx-gallery ran it
     assert GALLERY

@@ -24,8 +24,8 @@ from .. import __version__
 from ..errors import SoftbondError, SoftbondWarning
 
 #: Subcommand modules, in the order ``--help`` lists them.
-SUBCOMMANDS = ("steady", "relax", "fit", "design", "simulate", "figures", "presets",
-               "sweep", "explore")
+SUBCOMMANDS = ("steady", "relax", "fit", "design", "simulate", "rate_state", "figures",
+               "presets", "sweep", "explore")
 
 
 def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
@@ -52,7 +52,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     for name in SUBCOMMANDS:
         command = importlib.import_module(f"{__name__}.{name}")
-        p = sub.add_parser(name, help=command.HELP, description=command.DESCRIPTION,
+        p = sub.add_parser(getattr(command, "NAME", name), help=command.HELP, description=command.DESCRIPTION,
                            epilog=getattr(command, "EPILOG", None),
                            formatter_class=getattr(command, "FORMATTER", argparse.HelpFormatter))
         command.configure(p)
