@@ -52,7 +52,9 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     for name in SUBCOMMANDS:
         command = importlib.import_module(f"{__name__}.{name}")
-        p = sub.add_parser(getattr(command, "NAME", name), help=command.HELP, description=command.DESCRIPTION,
+        # a module may name its subcommand (NAME = "rate-state" for rate_state)
+        p = sub.add_parser(getattr(command, "NAME", name), help=command.HELP,
+                           description=command.DESCRIPTION,
                            epilog=getattr(command, "EPILOG", None),
                            formatter_class=getattr(command, "FORMATTER", argparse.HelpFormatter))
         command.configure(p)
