@@ -14,7 +14,7 @@ from __future__ import annotations
 import math
 
 import softbond as sb
-from softbond.rate_state import fit_steps, rsf_step, velocity_step
+from softbond.rsf import fit_steps, rsf_step, velocity_step
 
 from run import Case
 

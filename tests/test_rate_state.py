@@ -1,4 +1,4 @@
-"""softbond.rate_state: the RSF integrator, the fit of the full model's
+"""softbond.rate_state and softbond.rsf: the RSF integrator, the fit of the full model's
 velocity steps, and healing.
 
 Reference values come from independent routes: the RSF steady state
@@ -19,7 +19,7 @@ import pytest
 
 import softbond as sb
 from softbond.errors import ParameterError, SolverError
-from softbond.rate_state import (
+from softbond.rsf import (
     fit_steps,
     healing,
     healing_rate,

@@ -49,7 +49,7 @@ from .steady import zero_velocity_slope as zero_velocity_slope
 
 __version__ = "0.1.0"
 
-#: Imported on first use (PEP 562): fitting and rate_state pull in scipy.optimize,
+#: Imported on first use (PEP 562): fitting and rsf pull in scipy.optimize,
 #: data pint.
 _LAZY = {
     "fit": "fitting",
@@ -60,10 +60,10 @@ _LAZY = {
     "read_data": "data",
     "read_relaxation": "data",
     "read_steady": "data",
-    "rate_state": "rate_state",
-    "healing": "rate_state",
-    "RateStateResult": "rate_state",
-    "HealingResult": "rate_state",
+    "rate_state": "rsf",
+    "healing": "rsf",
+    "RateStateResult": "rsf",
+    "HealingResult": "rsf",
 }
 
 

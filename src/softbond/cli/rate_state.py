@@ -10,7 +10,7 @@ from .._results import format_csv
 from ..errors import ParameterError
 from . import _common
 
-#: The subcommand's name on the command line (the module is rate_state).
+#: The subcommand's name on the command line (the module is cli/rate_state.py).
 NAME = "rate-state"
 
 HELP = "rate-and-state A, B, D_c from full-model velocity steps; healing across kappa"
@@ -76,7 +76,7 @@ def run(args: argparse.Namespace) -> int:
     V = args.V_hat if args.V_hat is not None else (exp.V0_hat or 1.0)
     system = exp.system
     if args.healing is not None:
-        from ..rate_state import DEFAULT_HOLDS, healing
+        from ..rsf import DEFAULT_HOLDS, healing
 
         result = healing(exp.params, V, args.healing,
                          hold_times=args.holds or DEFAULT_HOLDS,
@@ -90,7 +90,7 @@ def run(args: argparse.Namespace) -> int:
         if args.kappa is None:
             raise ParameterError("--kappa is required for velocity steps (the block "
                                  "stiffness K_b/(M N0)); or give --healing KAPPA ...")
-        from ..rate_state import DEFAULT_STEPS, rate_state
+        from ..rsf import DEFAULT_STEPS, rate_state
 
         result = rate_state(exp.params, V, args.kappa, steps=args.steps or DEFAULT_STEPS,
                             laws=args.laws or ("aging", "slip"), joint=not args.no_joint,

@@ -16,7 +16,7 @@ from ..steady import steady_stress_slope
 from .fit import fit_steps
 from .integrator import STATE_LAWS, check_law
 from .result import RateStateResult
-from .steps import DEFAULT_STEPS, check_steps, velocity_step
+from .steps import DEFAULT_STEPS, WINDOW_SLIP, check_steps, velocity_step
 
 
 def _check_system(system: Any) -> Any:
@@ -36,8 +36,8 @@ def _check_system(system: Any) -> Any:
 def rate_state(params: StrongBondParams | None, V_hat: float, kappa: float, *,
                steps: Sequence[float] = DEFAULT_STEPS, laws: Sequence[str] = STATE_LAWS,
                joint: bool = True, duration: float | None = None, n_points: int = 400,
-               dt: float = DEFAULT_DT, system: Any = None, kappa_c: float | None = None,
-               profiles: bool = True,
+               window_slip: float = WINDOW_SLIP, dt: float = DEFAULT_DT, system: Any = None,
+               kappa_c: float | None = None, profiles: bool = True,
                callback: Callable[[int, int], None] | None = None) -> RateStateResult:
     """Rate-and-state friction parameters A, B, D_c implied by the bond model.
 
@@ -46,7 +46,7 @@ def rate_state(params: StrongBondParams | None, V_hat: float, kappa: float, *,
     steady sliding at V̂, and fits each with the RSF law
     σ̂ = σ̂_ref + A ln(V/V̂) + B ln(V̂θ/D_c) under the Dieterich (aging) and
     Ruina (slip) state laws, loaded through the same spring
-    dσ̂/dt̂ = κ(V_lp - V) (see :mod:`softbond.rate_state.integrator`).
+    dσ̂/dt̂ = κ(V_lp - V) (see :mod:`softbond.rsf.integrator`).
 
     Parameters
     ----------
@@ -64,11 +64,17 @@ def rate_state(params: StrongBondParams | None, V_hat: float, kappa: float, *,
     joint : bool
         Also fit all steps together with one (A, B, D_c) per law.
     duration : float, optional
-        Run length of each step, τ_w (default: 30 slip units at the slower
+        Run length of each step, τ_w (default: 100 slip units at the slower
         velocity and ten spring loading times, whichever is longer).
     n_points : int
-        Samples of each step kept for the fit (half uniform, half log-spaced
-        in time).
+        Samples of each step kept for the fit, uniform in time over the fit
+        window.
+    window_slip : float
+        Load-point displacement after each step that the fit sees, in
+        k_BT/(λ_w M) (default 100, some 50 D_c; the window always holds the
+        whole transient). The RSF form does not fit a bond population exactly,
+        so A, B and D_c depend somewhat on this weighting, and A - B approaches
+        the steady law's value as the window grows.
     dt : float
         Resolution of the cohort solver.
     system : PhysicalSystem, optional
@@ -119,7 +125,8 @@ def rate_state(params: StrongBondParams | None, V_hat: float, kappa: float, *,
 
     runs = []
     for r in ratios:
-        runs.append(velocity_step(p, V, r, kappa, duration=duration, n_points=n_points, dt=dt))
+        runs.append(velocity_step(p, V, r, kappa, duration=duration, n_points=n_points,
+                                  window_slip=window_slip, dt=dt))
         tick()
     fits = []
     for law in laws:

@@ -1,5 +1,7 @@
 """Rate-and-state (RSF) friction from the bond population, and healing.
 
+(The package is ``rsf`` so that ``softbond.rate_state`` stays the function.)
+
 Friction people describe sliding by rate-and-state laws (Dieterich, Ruina):
 σ = σ_ref + A ln(V/V_ref) + B ln(V_ref θ/D_c). This package asks which A, B
 and D_c the strong bond model implies:
@@ -24,17 +26,19 @@ from .fit import RSFFit, fit_steps
 from .healing import DEFAULT_HOLDS, HealingResult, healing, healing_rate, peak_threshold
 from .integrator import STATE_LAWS, rsf_steady_stress, rsf_step
 from .result import RateStateResult
-from .steps import DEFAULT_STEPS, VelocityStep, velocity_step
+from .steps import DEFAULT_STEPS, WINDOW_SLIP, VelocityStep, fit_window, velocity_step
 
 __all__ = [
     "DEFAULT_HOLDS",
     "DEFAULT_STEPS",
     "STATE_LAWS",
+    "WINDOW_SLIP",
     "HealingResult",
     "RSFFit",
     "RateStateResult",
     "VelocityStep",
     "fit_steps",
+    "fit_window",
     "healing",
     "healing_rate",
     "peak_threshold",

@@ -34,15 +34,17 @@ class VelocityStep(ResultRepr):
     V_before, V_after : float
         Puller velocities before and after, dimensionless.
     t_hat : ndarray
-        Sample times after the step, τ_w.
+        Sample times after the step, τ_w: uniform (as a load-point displacement
+        record) over the fit window (:func:`fit_window`: a load-point travel of
+        ``window_slip``, and at least 1.5 times the transient's decay to 1%).
     delta_sigma_hat : ndarray
         σ̂(t̂) - σ̂(0) of the full model (Eq 3 with the block), dimensionless.
     steady_change : float
         σ̂0(r V̂) - σ̂0(V̂) from the steady law (Eq 42), dimensionless: where
         *delta_sigma_hat* must end.
     settle_error : float
-        |Δσ̂(end) - steady_change| / max(|steady_change|, 1e-12): how far from
-        steady sliding the run ended (small when the duration was long enough).
+        |Δσ̂(end of run) - steady_change| / max(|steady_change|, 1e-12): how far
+        from steady sliding the run ended (small when it was long enough).
     """
 
     ratio: float
@@ -84,22 +86,36 @@ def check_steps(steps: Sequence[float] | float) -> tuple[float, ...]:
 
 
 def default_duration(V_hat: float, ratio: float, kappa: float, sigma_max: float) -> float:
-    """Length of a step run, τ_w: 30 units of slip at the slower velocity (tens
-    of bond lifetimes) and ten spring loading times σ̂0/(κ V̂)."""
+    """Length of a step run, τ_w: 100 units of slip at the slower velocity (some
+    tens of D_c) and ten spring loading times σ̂0/(κ V̂), whichever is longer."""
     v = min(V_hat, ratio * V_hat)
-    return max(30.0 / v, 10.0 * sigma_max / (kappa * v))
+    return max(100.0 / v, 10.0 * sigma_max / (kappa * v))
 
 
-def _sample_times(duration: float, n: int) -> np.ndarray:
-    """Half the samples uniform over the run, half log-spaced from 1e-3 of it
-    (the transient is short against the spring's slow return)."""
-    lin = np.linspace(0.0, duration, n - n // 2)
-    log = np.geomspace(duration * 1e-3, duration, n // 2)
-    return np.unique(np.concatenate([lin, log]))
+#: Default load-point displacement recorded after each step (the fit window), in
+#: k_BT/(λ_w M): some 50 D_c, as an RSF experiment records tens of D_c per step.
+WINDOW_SLIP = 100.0
+#: The window always holds the transient: until it has decayed below this fraction
+#: of its largest excursion from the new steady state, times WINDOW_FACTOR.
+SETTLE_FRACTION = 0.01
+WINDOW_FACTOR = 1.5
+
+
+def fit_window(t: np.ndarray, delta_sigma: np.ndarray, change: float, V_after: float,
+               window_slip: float = WINDOW_SLIP) -> float:
+    """End of the fit window, τ_w: the time for the load point to travel
+    *window_slip*, but at least WINDOW_FACTOR times the last time at which
+    |Δσ̂ - change| exceeds SETTLE_FRACTION of its largest value; at most the run."""
+    dev = np.abs(delta_sigma - change)
+    big = np.flatnonzero(dev > SETTLE_FRACTION * dev.max())
+    settle = float(t[-1]) if big.size and big[-1] + 1 >= t.size else \
+        (WINDOW_FACTOR * float(t[big[-1] + 1]) if big.size else 0.0)
+    return float(min(t[-1], max(settle, window_slip / V_after)))
 
 
 def velocity_step(params: StrongBondParams, V_hat: float, ratio: float, kappa: float, *,
-                  duration: float | None = None, n_points: int = 400, dt: float = DEFAULT_DT,
+                  duration: float | None = None, n_points: int = 400,
+                  window_slip: float = WINDOW_SLIP, dt: float = DEFAULT_DT,
                   **solver_options: Any) -> VelocityStep:
     """Run one velocity step of the full model (:func:`softbond.simulate`).
 
@@ -115,7 +131,9 @@ def velocity_step(params: StrongBondParams, V_hat: float, ratio: float, kappa: f
     duration : float, optional
         Run length after the step, τ_w (default :func:`default_duration`).
     n_points : int
-        Samples kept for the fit.
+        Samples kept for the fit (uniform over the fit window).
+    window_slip : float
+        Load-point displacement of the fit window, k_BT/(λ_w M), > 0.
     dt : float
         Resolution of the cohort solver.
     **solver_options
@@ -124,17 +142,21 @@ def velocity_step(params: StrongBondParams, V_hat: float, ratio: float, kappa: f
     """
     V2 = V_hat * ratio
     s1, s2 = (float(steady_stress(v, params)) for v in (V_hat, V2))
+    window_slip = as_real(window_slip, "window_slip", "load-point travel of the fit window",
+                          positive=True, finite=True)
     if duration is None:
-        duration = default_duration(V_hat, ratio, kappa, max(s1, s2))
+        duration = max(default_duration(V_hat, ratio, kappa, max(s1, s2)),
+                       window_slip / V2)
     duration = as_real(duration, "duration", "step run length, tau_w", positive=True,
                        finite=True)
     opts = {"method": "direct", **solver_options}
     sim = simulate(slide(V2, duration), params, kappa=kappa, initial="steady",
                    initial_V_hat=V_hat, dt=dt, **opts)
-    t = _sample_times(duration, n_points)
-    ds = np.interp(t, sim.t_hat, sim.sigma_hat) - sim.sigma_hat[0]
     change = s2 - s1
-    settle = abs(ds[-1] - change) / max(abs(change), 1e-12)
+    full = sim.sigma_hat - sim.sigma_hat[0]
+    settle = abs(full[-1] - change) / max(abs(change), 1e-12)
+    t = np.linspace(0.0, fit_window(sim.t_hat, full, change, V2, window_slip), n_points)
+    ds = np.interp(t, sim.t_hat, full)
     for a in (t, ds):
         a.setflags(write=False)
     return VelocityStep(ratio=float(ratio), V_before=float(V_hat), V_after=float(V2),

@@ -147,15 +147,20 @@ class _StepObjective:
 
 
 def _starts(steps: Sequence[VelocityStep]) -> list[tuple[float, float, float]]:
-    """Initial (A, B, D_c): A - B from the steady law, A and D_c on a small grid."""
+    """Candidate (A, B, D_c): A - B from the steady law (the steps' mean secant
+    slope), A and D_c on a logarithmic grid around the transient's size and the
+    slip of a few bond lifetimes."""
     amb = float(np.mean([s.secant_slope for s in steps]))
     peak = max(float(np.max(np.abs(s.delta_sigma_hat))) for s in steps)
-    V = float(np.mean([s.V_before for s in steps]))
     out = []
-    for a in (abs(amb) + 0.3 * peak, abs(amb) + 1.5 * peak):
-        for d in (1.0, 3.0 * max(1.0, math.sqrt(V))):
-            out.append((a, a - amb, d))
+    for a in abs(amb) + peak * np.array([0.1, 0.3, 1.0, 3.0]):
+        for d in (0.1, 0.3, 1.0, 3.0, 10.0, 30.0):
+            out.append((float(a), float(a - amb), d))
     return out
+
+
+#: least-squares runs from the best grid candidates
+_N_STARTS = 3
 
 
 def fit_steps(steps: Sequence[VelocityStep], law: str, kappa: float, *,
@@ -176,10 +181,11 @@ def fit_steps(steps: Sequence[VelocityStep], law: str, kappa: float, *,
     b_scale = max(float(np.max(np.abs(s.delta_sigma_hat))) for s in steps)
     obj = _StepObjective(steps, law, kappa, b_scale)
     lo, hi = obj.space.internal_bounds()
+    grid = [obj.space.to_internal(x0) for x0 in _starts(steps)]
+    costs = [float(np.sum(obj(th0) ** 2)) for th0 in grid]
     best = None
-    for x0 in _starts(steps):
-        th0 = obj.space.to_internal(x0)
-        f = least_squares(obj, th0, method="trf", x_scale="jac", max_nfev=400)
+    for j in np.argsort(costs)[:_N_STARTS]:
+        f = least_squares(obj, grid[j], method="trf", x_scale="jac", max_nfev=400)
         if best is None or f.cost < best.cost:
             best = f
     th = best.x
