@@ -240,3 +240,13 @@ def test_healing_peaks_grow_with_hold_and_kappa():
     assert math.isnan(r.healing_rate[0]) and r.healing_rate[2] > 0
     assert len(repr(r).splitlines()) <= 15
     assert r.columns()["kappa"].size == 9
+
+
+def test_a_step_that_stick_slips_is_warned_about():
+    """Velocity weakening (gamma_hat = 0 past its maximum) on a soft block: steady
+    sliding is unstable as kappa -> 0 where dsigma0/dV < 0 (MODEL.md), so the step
+    does not settle, and the fit's data say so."""
+    p = sb.preset("base").replace(gamma_hat=0.0)
+    assert sb.steady_stress_slope(10.0, p) < 0
+    with pytest.warns(sb.SoftbondWarning, match="stick-slip"):
+        velocity_step(p, 10.0, math.e, 0.005)

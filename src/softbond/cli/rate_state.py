@@ -25,7 +25,8 @@ critical_stiffness,rms (A, B dimensionless, D_c in k_BT/(lambda_w M), critical_s
 D_c_m, critical_stiffness_Pa_per_m when the experiment has physical scales.
 With --healing KAPPA [KAPPA ...]: slide-hold-slide peaks against the hold time for each
 kappa, the healing rate per decade and the kappa below which there is no peak; a row per
-(kappa, hold): kappa,hold_t_hat,peak_minus_steady,interior_peak,healing_rate.
+(kappa, hold): kappa,hold_t_hat,peak_minus_steady,interior_peak,healing_rate,local_healing_rate
+(to the next hold; the bond model's healing saturates after some 10-100 tau_w).
 """
 
 

@@ -33,7 +33,7 @@ class HealingResult(TableResult):
     kappas : ndarray
         Stiffnesses κ = K_b/(M N0) run, dimensionless (increasing).
     hold_t_hat : ndarray
-        Hold durations, τ_w.
+        Hold durations, τ_w (increasing).
     peak_minus_steady : ndarray, shape (kappas, holds)
         Δσ̂_peak = peak stress of the re-slide - σ̂0(V̂), dimensionless.
     interior_peak : ndarray of bool, shape (kappas, holds)
@@ -81,12 +81,26 @@ class HealingResult(TableResult):
                                             f"{int(pk.sum())}/{pk.size} holds"))
         return items
 
+    @property
+    def local_healing_rate(self) -> NDArray[np.float64]:
+        """dΔσ̂_peak/dlog10 t_hold from each hold to the next, shape (kappas,
+        holds - 1), dimensionless per decade: the bond model's healing is not
+        log-linear, it saturates once the population has reached its rest
+        state (some 10-100 τ_w for the base set). Holds without a peak count
+        with their Δσ̂ (≤ 0) as measured."""
+        lt = np.log10(self.hold_t_hat)
+        return np.diff(self.peak_minus_steady, axis=1) / np.diff(lt)
+
     def columns(self) -> dict[str, NDArray[Any]]:
         nk, nh = self.peak_minus_steady.shape
+        local = np.full((nk, nh), np.nan)  # from this hold to the next; NaN at the last
+        if nh > 1:
+            local[:, :-1] = self.local_healing_rate
         cols = {"kappa": np.repeat(self.kappas, nh), "hold_t_hat": np.tile(self.hold_t_hat, nk),
                 "peak_minus_steady": self.peak_minus_steady.ravel(),
                 "interior_peak": self.interior_peak.ravel().astype(np.int64),
-                "healing_rate": np.repeat(self.healing_rate, nh)}
+                "healing_rate": np.repeat(self.healing_rate, nh),
+                "local_healing_rate": local.ravel()}
         if self.system is not None:
             s = self.system
             # tau_w from the molecular values, else tau_w = kappa t* at each run's kappa
@@ -100,7 +114,8 @@ class HealingResult(TableResult):
         d = {"V_hat": self.V_hat, "params": self.params.to_dict(),
              "threshold_kappa": self.threshold_kappa,
              "threshold_bracket": self.threshold_bracket,
-             "note": "healing_rate is NaN where fewer than two holds give a peak"}
+             "note": "healing_rate is NaN where fewer than two holds give a peak; "
+                     "local_healing_rate (to the next hold) is NaN at the last hold"}
         if self.system is not None:
             d["system"] = self.system.to_dict()
         return d
@@ -227,8 +242,9 @@ def healing(params: StrongBondParams | None, V_hat: float, kappas: Sequence[floa
     for k in ks:
         check_kappa(k)
     ks = np.unique(ks)
-    holds = np.atleast_1d(as_real_array(hold_times, "hold_times", "durations in tau_w",
-                                        positive=True, finite=True))
+    holds = np.unique(np.atleast_1d(as_real_array(hold_times, "hold_times",
+                                                  "durations in tau_w", positive=True,
+                                                  finite=True)))
     series = []
     for i, k in enumerate(ks):
         series.append(slide_hold_slide(V, holds, p, kappa=float(k), dt=dt, **solver_options))

@@ -12,7 +12,7 @@ import numpy as np
 from .._checks import as_real, as_real_array
 from .._results import FloatArray, ResultRepr
 from ..dynamics import DEFAULT_DT, simulate, slide
-from ..errors import ParameterError
+from ..errors import ParameterError, warn
 from ..params import StrongBondParams
 from ..steady import steady_stress
 
@@ -155,6 +155,11 @@ def velocity_step(params: StrongBondParams, V_hat: float, ratio: float, kappa: f
     change = s2 - s1
     full = sim.sigma_hat - sim.sigma_hat[0]
     settle = abs(full[-1] - change) / max(abs(change), 1e-12)
+    if settle > 1e-2:
+        warn(f"velocity step x{ratio:.4g} from V_hat = {V_hat:.4g} (kappa = {kappa:.4g}): the "
+             f"full model ended {settle:.2g} (relative) away from steady sliding at "
+             f"{V2:.4g}; a longer duration, or kappa below the critical stiffness "
+             "(stick-slip)?")
     t = np.linspace(0.0, fit_window(sim.t_hat, full, change, V2, window_slip), n_points)
     ds = np.interp(t, sim.t_hat, full)
     for a in (t, ds):
