@@ -242,6 +242,7 @@ def test_healing_peaks_grow_with_hold_and_kappa():
     assert r.columns()["kappa"].size == 9
 
 
+@pytest.mark.slow
 def test_a_step_that_stick_slips_is_warned_about():
     """Velocity weakening (gamma_hat = 0 past its maximum) on a soft block: steady
     sliding is unstable as kappa -> 0 where dsigma0/dV < 0 (MODEL.md), so the step
