@@ -41,8 +41,8 @@ def configure(p: argparse.ArgumentParser) -> None:
                    metavar="R", help="step factors V_after/V_before (default e 10 1/e 0.1)")
     p.add_argument("--laws", nargs="+", choices=("aging", "slip"), default=None,
                    help="state laws to fit (default both)")
-    p.add_argument("--no-joint", action="store_true",
-                   help="do not fit all steps together")
+    p.add_argument("--joint", action="store_true",
+                   help="also fit all steps together (one A, B, D_c per law)")
     p.add_argument("--no-profiles", action="store_true",
                    help="skip the profile intervals (faster; the _lo/_hi columns are nan)")
     p.add_argument("--duration", type=_common.positive_finite, default=None, metavar="T",
@@ -94,7 +94,7 @@ def run(args: argparse.Namespace) -> int:
         from ..rsf import DEFAULT_STEPS, rate_state
 
         result = rate_state(exp.params, V, args.kappa, steps=args.steps or DEFAULT_STEPS,
-                            laws=args.laws or ("aging", "slip"), joint=not args.no_joint,
+                            laws=args.laws or ("aging", "slip"), joint=args.joint,
                             duration=args.duration, system=system, kappa_c=args.kappa_c,
                             profiles=not args.no_profiles, callback=_progress(args))
         if not args.quiet:

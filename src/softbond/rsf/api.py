@@ -35,7 +35,7 @@ def _check_system(system: Any) -> Any:
 
 def rate_state(params: StrongBondParams | None, V_hat: float, kappa: float, *,
                steps: Sequence[float] = DEFAULT_STEPS, laws: Sequence[str] = STATE_LAWS,
-               joint: bool = True, duration: float | None = None, n_points: int = 400,
+               joint: bool = False, duration: float | None = None, n_points: int = 400,
                window_slip: float = WINDOW_SLIP, dt: float = DEFAULT_DT, system: Any = None,
                kappa_c: float | None = None, profiles: bool = True,
                callback: Callable[[int, int], None] | None = None) -> RateStateResult:
@@ -62,7 +62,11 @@ def rate_state(params: StrongBondParams | None, V_hat: float, kappa: float, *,
         Step factors V_after/V̂; default up and down by e and by 10.
     laws : sequence of {"aging", "slip"}
     joint : bool
-        Also fit all steps together with one (A, B, D_c) per law.
+        Also fit all steps together with one (A, B, D_c) per law. Off by
+        default: the bond model's steady law is not RSF's straight line in
+        ln V over a factor 100, so one parameter set fits the steps of both
+        directions badly and can land on a degenerate optimum (huge D_c); its
+        rms, beside the single steps', says so.
     duration : float, optional
         Run length of each step, τ_w (default: 100 slip units at the slower
         velocity and ten spring loading times, whichever is longer).
