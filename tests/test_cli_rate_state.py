@@ -21,7 +21,7 @@ def _rows(text: str) -> list[dict[str, str]]:
 def test_rate_state_table_to_stdout_and_plot(tmp_path):
     png = tmp_path / "rs.png"
     r = run_cli("rate-state", "--V-hat", "1", "--kappa", "0.1", "--steps", "2.718281828459045",
-                "--laws", "aging", "--no-joint", "--no-profiles", "--plot", png, "--quiet")
+                "--laws", "aging", "--no-profiles", "--plot", png, "--quiet")
     assert r.returncode == 0, r.stderr
     rows = _rows(r.stdout)
     assert len(rows) == 1 and rows[0]["law"] == "aging"
@@ -36,7 +36,7 @@ def test_rate_state_table_to_stdout_and_plot(tmp_path):
 def test_rate_state_si_columns_with_a_physical_preset(tmp_path):
     out = tmp_path / "rs.csv"
     r = run_cli("rate-state", "--preset", "gelatin-5pct", "--kappa", "0.1", "--steps", "2.7",
-                "--laws", "slip", "--no-joint", "--no-profiles", "--out", out, "--quiet")
+                "--laws", "slip", "--no-profiles", "--out", out, "--quiet")
     assert r.returncode == 0, r.stderr
     row = _rows(out.read_text())[0]
     s = sb.experiment("gelatin-5pct").system

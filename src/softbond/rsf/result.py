@@ -20,7 +20,7 @@ class RateStateResult(TableResult):
     """Rate-and-state parameters of the full model at V̂ and κ (frozen).
 
     One table row per fit: each velocity step alone with each state law,
-    and (``joint``) all steps together.
+    and (with ``joint=True``) all steps together.
 
     Attributes
     ----------
