@@ -16,7 +16,9 @@ import pytest
 import softbond as sb
 from softbond.data import RelaxationData, SteadyData
 from softbond.errors import DataFileError, ParameterError
-from softbond.fitting import _Objective, _Space, fit, model_stress
+from softbond.fitting import fit, model_stress
+from softbond.fitting.objective import _Objective
+from softbond.fitting.parameters import _Space
 from softbond.relaxation import RelaxationEnded, relax, relaxation_stress
 
 P = sb.preset("gelatin-5pct")
@@ -303,3 +305,25 @@ def test_stresses_a_fit_cannot_handle_are_rejected_before_fitting(scale, err, ma
     with pytest.raises(DataFileError, match=match):
         fit(d, ["sigma_star", "V_star"], params=sb.preset("gelatin-5pct"),
             values={"K_b": 230e3, "V_star": 3e-4})
+
+
+def test_one_engine_vocabulary():
+    # fitting and the relaxation front name their one engine the same way; the old
+    # names are deprecated aliases, anything else is refused by name
+    from softbond.fitting.model import ENGINES as FIT_ENGINES
+    from softbond.relaxation.front import ENGINES as FRONT_ENGINES
+
+    assert FIT_ENGINES == FRONT_ENGINES == ("exact",)
+    t = np.array([0.0, 1.0, 10.0])
+    exact = model_stress("relaxation", t, TRUTH, V0, engine="exact")
+    with pytest.warns(DeprecationWarning, match="one relaxation engine"):
+        alias = model_stress("relaxation", t, TRUTH, V0, engine="fast")
+    np.testing.assert_array_equal(alias, exact)
+    with pytest.raises(sb.ParameterError, match="engine must be 'exact'"):
+        model_stress("relaxation", t, TRUTH, V0, engine="grid")
+
+
+def test_fitting_exports_no_private_names():
+    import softbond.fitting as fitting
+
+    assert not [n for n in fitting.__all__ if n.startswith("_")]

@@ -247,8 +247,8 @@ def test_jumps_in_tables(tmp_path):
 
 
 @pytest.mark.parametrize("name", list(FOLD_SETS))
-def test_grid_engine_through_the_fold(name):
-    # the fitting engine against relax (itself checked against mpmath above)
+def test_relaxation_stress_through_the_fold(name):
+    # the fitting front against relax (itself checked against mpmath above)
     p = FOLD_SETS[name]
     r = sb.relax(V0, p, t_end=20.0)
     t = np.concatenate([np.geomspace(1e-4, 20.0, 200), [r.jumps[0].t_hat]])
@@ -261,7 +261,7 @@ def test_grid_engine_through_the_fold(name):
     assert info.value.t_hat == pytest.approx(r.jumps[0].t_hat, rel=1e-6)
 
 
-def test_grid_engine_two_folds_and_runaway():
+def test_relaxation_stress_runaway():
     # runaway stays a runaway (base set, gamma_hat = 0, V0 = 9 past the maximum)
     with pytest.raises(RelaxationEnded, match="runaway"):
         relaxation_stress(9.0, sb.StrongBondParams(gamma_hat=0.0), np.array([0.0, 1.0]))
@@ -303,7 +303,7 @@ def test_full_model_within_1p5_percent_at_kappa_1e4():
 
 def test_fit_across_a_fold_recovers_the_generating_values():
     # synthetic relaxation (exact engine) for u_s = 0.3 through its fold at t ≈ 2.5 s,
-    # 1% noise, fitted with the grid engine (before the jump every trial ended in an
+    # 1% noise, fitted through the relaxation front (before the jump every trial ended in an
     # impasse and was rejected)
     from softbond.data import RelaxationData
     from softbond.fitting import fit, model_stress

@@ -41,8 +41,9 @@ def configure(p: argparse.ArgumentParser) -> None:
                    help="local fits from different starting points (default 4)")
     p.add_argument("--seed", type=_common.nonnegative_int, default=0,
                    help="seed of the starting points / sampler (an integer >= 0)")
-    p.add_argument("--engine", choices=("fast", "exact"), default="fast",
-                   help="accepted for compatibility: both are softbond.relax's engine")
+    p.add_argument("--engine", choices=("exact", "fast"), default=None,
+                   help="deprecated: softbond has one relaxation engine, 'exact' "
+                        "(softbond.relax's); 'fast' is an alias of it. Drop the option")
     p.add_argument("--out", metavar="FILE.json", default=None,
                    help="write the fit (all parameters, errors, statistics, curves) as JSON")
     p.add_argument("--plot", metavar="FILE.png", default=None,
@@ -188,7 +189,7 @@ def run(args: argparse.Namespace) -> int:
                  bounds=_bounds(args.bounds), n_starts=args.starts, seed=args.seed,
                  sample=args.mcmc, n_steps=args.steps, max_steps=args.max_steps,
                  n_walkers=args.walkers, progress=args.mcmc and not args.no_progress,
-                 engine=args.engine, profile=not args.no_profile)
+                 profile=not args.no_profile)
     figs = []
     if args.plot:
         from ..plotting import plot_fit

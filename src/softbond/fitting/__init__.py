@@ -22,8 +22,8 @@ t* s, K_b Pa/m) and plain numbers for the dimensionless parameters.
 
 from .core import fit
 from .model import DIMENSIONLESS, ENGINES, PARAMETER_NAMES, SCALES, model_stress
-from .objective import _Objective, as_datasets
-from .parameters import Parameter, Parameters, _Space
+from .objective import as_datasets
+from .parameters import Parameter, Parameters
 from .result import FitResult, Posterior, Profile
 
 __all__ = [
@@ -36,8 +36,6 @@ __all__ = [
     "Parameters",
     "Posterior",
     "Profile",
-    "_Objective",
-    "_Space",
     "as_datasets",
     "fit",
     "model_stress",

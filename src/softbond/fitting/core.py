@@ -19,7 +19,7 @@ import numpy as np
 from .._pint import to_si
 from ..errors import DataFileError, ParameterError, SoftbondError
 from .mcmc import sample_posterior
-from .model import ENGINES, PARAMETER_NAMES, SCALES, _scales
+from .model import PARAMETER_NAMES, SCALES, _scales, check_engine
 from .objective import _Objective, as_datasets, fill_V0
 from .parameters import Parameters, build_parameters, check_initial
 from .profile import profiles
@@ -81,8 +81,7 @@ def _from_experiment(params: Any, values: Mapping[str, Any] | None, free):
 
 def _prepare(data, free, params, values, bounds, kind, V0, engine):
     """Datasets, parameters and objective, every argument checked."""
-    if engine not in ENGINES:
-        raise ParameterError(f"engine must be one of {', '.join(ENGINES)}; got {engine!r}")
+    check_engine(engine)
     params, values, exp_V0 = _from_experiment(params, values, free)
     V0 = None if V0 is None else to_si(V0, "velocity", "V0")
     datasets = as_datasets(data, kind, V0)
@@ -93,10 +92,10 @@ def _prepare(data, free, params, values, bounds, kind, V0, engine):
     need_time = any(d.kind == "relaxation" for d in datasets)
     has_err = _check_data(datasets, len(pars.free))
     _scales({n: v for n, v in pars.valuesdict().items() if n in SCALES}, need_time)
-    obj = _Objective.from_parameters(datasets, pars, engine)
+    obj = _Objective.from_parameters(datasets, pars)
     if auto_sigma:
         pars = pars.with_values({"sigma_star": _guess_sigma(obj, pars)})
-        obj = _Objective.from_parameters(datasets, pars, engine)
+        obj = _Objective.from_parameters(datasets, pars)
     check_initial(pars)
     return datasets, pars, obj, has_err
 
@@ -164,7 +163,7 @@ def fit(data: Any, free: Sequence[str] | str, *, params: Any = None,
         scale_covar: bool | None = None, max_nfev: int | None = None,
         sample: bool = False, n_walkers: int | None = None, n_steps: int | None = None,
         max_steps: int = 20000, burn: int | None = None, thin: int = 1,
-        progress: bool = False, engine: str = "fast", profile: bool = True,
+        progress: bool = False, engine: str | None = None, profile: bool = True,
         kind: str | None = None, V0: Any = None) -> FitResult:
     """Fit the strong bond model to relaxation and/or steady friction data.
 
@@ -239,8 +238,9 @@ def fit(data: Any, free: Sequence[str] | str, *, params: Any = None,
     V0 : float or str, optional
         Pull velocity before the stop, m/s (or with a unit), for relaxation
         data that have none.
-    engine : {"fast", "exact"}
-        Relaxation solver (see :func:`model_stress`).
+    engine : {"exact"}, optional
+        The one relaxation engine (see :func:`model_stress`); ``"fast"`` is a
+        deprecated alias of it.
 
     Returns
     -------

@@ -11,6 +11,7 @@ t* = σ*/(K_b V*) in s):
 from __future__ import annotations
 
 import math
+import warnings
 from collections.abc import Mapping
 from typing import Any
 
@@ -64,9 +65,21 @@ def _scales(v: Mapping[str, float], need_time: bool) -> tuple[float, float, floa
     return s, V, t, K
 
 
-#: fit's engine names; since 0.2 both are the relaxation front's one engine (the
-#: exact Chebyshev panels of softbond.relax), "fast" once named the fixed-grid one
-ENGINES = ("fast", "exact")
+#: the relaxation engine's one name (softbond.relax's exact Chebyshev panels), the same
+#: vocabulary as softbond.relaxation.ENGINES; "fast" is a deprecated alias of it
+ENGINES = ("exact",)
+
+
+def check_engine(engine: str | None) -> None:
+    """ParameterError for an unknown *engine*; DeprecationWarning for the alias "fast"."""
+    if engine is None or engine == "exact":
+        return
+    if engine == "fast":
+        warnings.warn("engine='fast' is deprecated: softbond has one relaxation engine, "
+                      "'exact' (softbond.relax's); drop engine=", DeprecationWarning,
+                      stacklevel=3)
+        return
+    raise ParameterError(f"engine must be {ENGINES[0]!r} (or omitted); got {engine!r}")
 
 
 def _relaxation_stress_hat(V0_hats: list[float], p: StrongBondParams,
@@ -81,7 +94,7 @@ def _relaxation_stress_hat(V0_hats: list[float], p: StrongBondParams,
 
 
 def model_stress(kind: str, x: Any, values: Mapping[str, float], V0: float | None = None,
-                 *, engine: str = "fast") -> NDArray[np.float64]:
+                 *, engine: str | None = None) -> NDArray[np.float64]:
     """The model's stress, Pa, for a dataset of *kind* at abscissae *x*.
 
     Parameters
@@ -98,9 +111,9 @@ def model_stress(kind: str, x: Any, values: Mapping[str, float], V0: float | Non
         (``sigma_star`` Pa; ``V_star`` m/s or ``t_star`` s; ``K_b`` Pa/m).
     V0 : float, optional
         Pull velocity, m/s (relaxation only).
-    engine : {"fast", "exact"}
-        Accepted for compatibility: both are the engine of :func:`softbond.relax`
-        (about 0.1 ms a curve; "fast" once named a fixed-grid approximation).
+    engine : {"exact"}, optional
+        The one relaxation engine, :func:`softbond.relax`'s (about 0.1 ms a
+        curve); ``"fast"`` is a deprecated alias of it.
 
     Returns
     -------
@@ -115,10 +128,8 @@ def model_stress(kind: str, x: Any, values: Mapping[str, float], V0: float | Non
     if kind == "relaxation":
         if V0 is None:
             raise ParameterError("relaxation model needs V0 (pull velocity before the stop, m/s)")
+        check_engine(engine)
         try:
-            if engine not in ENGINES:
-                raise ParameterError(f"engine must be one of {', '.join(ENGINES)}; got "
-                                     f"{engine!r}")
             return s * _relaxation_stress_hat([V0 / V], p, [x / t])[0]
         except _Rejected as exc:
             raise SoftbondError(str(exc)) from None

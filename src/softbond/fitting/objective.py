@@ -103,9 +103,8 @@ def fill_V0(datasets: list[Dataset], V0: float | None, origin: str) -> list[Data
 class _Objective:
     """Weighted residuals of all datasets as a function of internal coordinates."""
 
-    def __init__(self, datasets, space: _Space, fixed: dict[str, float], engine: str = "fast"):
+    def __init__(self, datasets, space: _Space, fixed: dict[str, float]):
         self.datasets = datasets
-        self.engine = engine
         self.space = space
         self.fixed = fixed
         self.need_time = any(d.kind == "relaxation" for d in datasets)
@@ -120,9 +119,9 @@ class _Objective:
         self.penalty = 1e3 * (rms + 1.0)
 
     @classmethod
-    def from_parameters(cls, datasets, pars: Parameters, engine: str = "fast") -> _Objective:
+    def from_parameters(cls, datasets, pars: Parameters) -> _Objective:
         """The objective over the free parameters of *pars*, the others fixed."""
-        return cls(datasets, pars.space(), pars.fixed, engine)
+        return cls(datasets, pars.space(), pars.fixed)
 
     def values(self, th: NDArray[np.float64]) -> dict[str, float]:
         v = dict(self.fixed)

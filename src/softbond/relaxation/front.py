@@ -19,9 +19,10 @@ from .exact import _build_path, _extend, _invert, _slope_of_x, _t_of_x
 from .laws import FrictionLaw, as_law
 from .result import RelaxationResult
 
-#: the engine names :func:`relaxation_stress` accepts: the adaptive Chebyshev panels
-#: ("grid", the fixed-grid engine fitting used while relax was slow, is deprecated)
-ENGINES = ("exact", "grid")
+#: the relaxation engine's one name: the adaptive Chebyshev panels of :func:`relax`
+#: ("grid", the fixed-grid engine fitting used while relax was slow, is a deprecated
+#: alias that runs it)
+ENGINES = ("exact",)
 
 MAX_POINTS = 10_000_000
 
@@ -290,8 +291,8 @@ def _time_at(path, w: float) -> float | None:
 
 
 def _check_engine(engine: str | None, F) -> None:
-    if engine is not None and engine not in ENGINES:
-        raise ParameterError(f"engine must be one of {', '.join(ENGINES)}; got {engine!r}")
+    if engine is not None and engine not in (*ENGINES, "grid"):
+        raise ParameterError(f"engine must be {ENGINES[0]!r} (or omitted); got {engine!r}")
     if engine == "grid" or F is not None:
         warnings.warn("relaxation_stress(engine='grid', F=...) is deprecated: the grid engine "
                       "is gone, relax's exact engine is as fast (drop engine= and F=)",
