@@ -110,6 +110,21 @@ def test_integrator_against_radau_on_v_theta_sigma(law):
     assert np.max(np.abs(theta / ref.y[1] - 1)) < 1e-6
 
 
+def test_integrator_is_thread_safe():
+    """Eight problems at once in threads give what each gives alone (the fits of
+    a sweep may run in threads)."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    t = np.linspace(0.0, 100.0, 200)
+    cases = [{"A": 0.05 + 0.01 * i, "B": 0.03, "D_c": 1.0 + i, "kappa": 0.1, "V_ref": 1.0,
+              "law": LAWS[i % 2]} for i in range(8)]
+    alone = [rsf_step(t, math.e, **c)[0] for c in cases]
+    with ThreadPoolExecutor(8) as ex:
+        together = list(ex.map(lambda c: rsf_step(t, math.e, **c)[0], cases * 3))
+    for i, s in enumerate(together):
+        assert np.array_equal(s, alone[i % 8])
+
+
 def test_integrator_refuses_bad_input_and_says_when_it_runs_away():
     kw = {"A": 0.05, "B": 0.03, "D_c": 1.0, "kappa": 0.1, "V_ref": 1.0}
     with pytest.raises(ParameterError, match="state law"):
