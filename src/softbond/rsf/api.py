@@ -15,22 +15,8 @@ from ..params import StrongBondParams
 from ..steady import steady_stress_slope
 from .fit import fit_steps
 from .integrator import STATE_LAWS, check_law
-from .result import RateStateResult
+from .result import RateStateResult, check_system
 from .steps import DEFAULT_STEPS, WINDOW_SLIP, check_steps, velocity_step
-
-
-def _check_system(system: Any) -> Any:
-    if system is None:
-        return None
-    from ..physical import PhysicalSystem
-
-    if not isinstance(system, PhysicalSystem):
-        raise ParameterError("system must be a softbond.PhysicalSystem (e.g. "
-                             f"sb.experiment('gelatin-5pct').system); got {type(system).__name__}")
-    if system.K_b is None and system.tau_w is None:
-        raise ParameterError("system: the SI slip D_c needs tau_w (molecular) or K_b (then "
-                             "tau_w = kappa t*); this system has neither")
-    return system
 
 
 def rate_state(params: StrongBondParams | None, V_hat: float, kappa: float, *,
@@ -117,7 +103,7 @@ def rate_state(params: StrongBondParams | None, V_hat: float, kappa: float, *,
     if kappa_c is not None:
         kappa_c = as_real(kappa_c, "kappa_c", "the full model's critical stiffness",
                           positive=True, finite=True)
-    system = _check_system(system)
+    system = check_system(system)
     total = len(ratios) * (1 + len(laws)) + (len(laws) if joint and len(ratios) > 1 else 0)
     done = 0
 

@@ -17,6 +17,7 @@ from ..dynamics import DEFAULT_DT, HoldSlideSeries, slide_hold_slide
 from ..dynamics._args import KAPPA_MAX, _check_params, check_kappa
 from ..errors import ParameterError
 from ..params import StrongBondParams
+from .result import check_system
 
 #: Default holds, τ_w (10 to 1000, as the independent check).
 DEFAULT_HOLDS = (10.0, 30.0, 100.0, 300.0, 1000.0)
@@ -235,6 +236,7 @@ def healing(params: StrongBondParams | None, V_hat: float, kappas: Sequence[floa
     """
     p = _check_params(params)
     V = as_real(V_hat, "V_hat", "sliding velocity", positive=True, finite=True)
+    system = check_system(system)
     ks = np.atleast_1d(as_real_array(kappas, "kappas", "block stiffnesses K_b/(M N0)",
                                      positive=True, finite=True))
     if ks.ndim != 1 or ks.size == 0:

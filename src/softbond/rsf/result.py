@@ -10,9 +10,24 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .._results import TableResult
+from ..errors import ParameterError
 from ..params import StrongBondParams
+from ..physical import PhysicalSystem
 from .fit import NAMES, RSFFit
 from .steps import VelocityStep
+
+
+def check_system(system: Any) -> Any:
+    """*system*, checked: None or a PhysicalSystem that can give the SI slip unit."""
+    if system is None:
+        return None
+    if not isinstance(system, PhysicalSystem):
+        raise ParameterError("system must be a softbond.PhysicalSystem (e.g. "
+                             f"sb.experiment('gelatin-5pct').system); got {type(system).__name__}")
+    if system.K_b is None and system.tau_w is None:
+        raise ParameterError("system: SI slips and hold times need tau_w (molecular) or K_b (then "
+                             "tau_w = kappa t*); this system has neither")
+    return system
 
 
 @dataclass(frozen=True)
@@ -67,8 +82,6 @@ class RateStateResult(TableResult):
     def fit(self, ratio: float | None = None, law: str | None = None) -> RSFFit:
         """The fit of the step *ratio* (None: the joint fit) with *law*
         (default :attr:`better_law`)."""
-        from ..errors import ParameterError
-
         law = law or self.better_law
         for f in self.fits:
             joint = len(f.ratios) > 1
