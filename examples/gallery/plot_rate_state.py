@@ -35,6 +35,15 @@ print("tangent V dsigma0/dV =", round(result.steady_log_slope, 5))
 result.plot()
 
 # %%
+# The finite steps see the secant of the steady law, which curves strongly in
+# ln V̂. Small steps up and down (10%) fitted together give the RSF parameters
+# of the linearised response, whose A − B is the tangent V̂ dσ̂0/dV̂:
+lin = sb.rate_state(p, 1.0, 0.1, steps=(1.1, 1 / 1.1), laws=("aging",), joint=True)
+f = lin.fit()  # the joint fit
+print(f"A = {f.A:.4f}, B = {f.B:.4f}, D_c = {f.D_c:.3f}: A - B = {f.A_minus_B:.5f} "
+      f"against {lin.steady_log_slope:.5f}")
+
+# %%
 # A velocity-weakening case: the base set without the viscous term (γ̂ = 0)
 # past its maximum, at V̂ = 10, on a block stiff enough to slide steadily.
 weak = sb.rate_state(p.replace(gamma_hat=0.0), 10.0, 1.0, steps=(math.e,), profiles=False)
