@@ -55,7 +55,8 @@ class RSFFit(ResultRepr):
         Characteristic slip, in k_BT/(λ_w M) (the unit of x̂_b).
     intervals : dict
         name -> {1: (lo, hi), 2: (lo, hi)}: 1σ and 2σ profile-likelihood
-        intervals (Δχ²/χ²_red = 1, 4), ±inf where the profile stays low.
+        intervals (Δχ²/χ²_red = 1, 4), open to the search bound where the
+        profile stays low; NaN when the profiles were not asked for.
     profiles : tuple of Profile
         The profiles of A, B, D_c.
     chisqr : float
