@@ -11,6 +11,13 @@ tree's ``src``. The info column gives each run's CPU time (user + system of
 the process and its children) beside its wall time: the speed-up comes from
 drawing each figure once and from running the full model's κ = 1e-4 stop
 in a second process while the first draws Figs 1-7.
+
+Measured 24 Dec 2026 on the shared 2-core machine at load 9-15 (so the
+wall times are 4-8x an idle machine's): medians of 3 pairs 42.5 s against
+57.3 s (ratio 1.36, 1.29-1.47), CPU 13.1 s against 18.5 s. One run at load 8:
+4.7 s of CPU in the first process and 4.2 s in the second (where 573118f
+spent 18.5 s in one), so an idle machine's warm run takes about 5-5.5 s
+(573118f: about 15 s).
 """
 
 from __future__ import annotations
