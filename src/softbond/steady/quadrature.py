@@ -29,15 +29,15 @@ def _quadrature_integrals(v: NDArray[np.float64], p: StrongBondParams) -> _Integ
             f"V_hat = {bad:.6g} is too small for method='quadrature': it needs V_hat >= "
             f"{_NORMAL_MIN * max(p.lambda_ws, 1.0):.3g} (V_hat and V_hat/lambda_ws normal "
             "doubles, >= 2.2e-308); method='closed' covers it")
-    from scipy.integrate import IntegrationWarning
-
     out = np.empty((4, v.size))
     rough: list[float] = []
     for i, vi in enumerate(v):
-        with warnings.catch_warnings(record=True) as caught:
-            warnings.simplefilter("always", IntegrationWarning)
-            out[:, i] = _quadrature_one(float(vi), p, quad)
-        if any(issubclass(w.category, IntegrationWarning) for w in caught):
+        # scipy's quad says it missed its tolerance in its return value (full_output)
+        # rather than by an IntegrationWarning: catching warnings would swap the
+        # process-wide filters and is not thread-safe
+        *values, missed = _quadrature_one(float(vi), p, quad)
+        out[:, i] = values
+        if missed:
             rough.append(float(vi))
     if rough:  # scipy's own warning (a foreign one) said once, as the package's
         warnings.warn(f"method='quadrature' did not reach its tolerance at {len(rough)} "
@@ -48,7 +48,9 @@ def _quadrature_integrals(v: NDArray[np.float64], p: StrongBondParams) -> _Integ
     return _Integrals(*out)
 
 
-def _quadrature_one(v: float, p: StrongBondParams, quad) -> tuple[float, float, float, float]:
+def _quadrature_one(v: float, p: StrongBondParams,
+                    quad) -> tuple[float, float, float, float, bool]:
+    """Î_w, Î_s, Ĵ_w, Ĵ_s at one V̂, and whether any piece missed quad's tolerance."""
     t = p.t_wsw
     g = p.gamma_hat
     lam = p.lambda_ws
@@ -79,6 +81,7 @@ def _quadrature_one(v: float, p: StrongBondParams, quad) -> tuple[float, float, 
     # H = 1e-16 the integrand is polynomial to rounding, so no bump is missed
     levels = (1e-16, 1e-12, 1e-9, 1e-6, 1e-3, 0.1, 1.0, 3.0, 8.0, 20.0, 45.0)
     kw = dict(epsabs=0.0, epsrel=1e-13, limit=400)
+    missed = [False]
 
     def segment(hazard, age_at, end: float, age0: float) -> tuple[float, float]:
         """∫_0^end (1, age0 + s) e^{-hazard(s)} ds, split where the hazard reaches *levels*."""
@@ -87,20 +90,24 @@ def _quadrature_one(v: float, p: StrongBondParams, quad) -> tuple[float, float, 
         for lo, hi in itertools.pairwise(pts):
             if hi <= lo:
                 continue
-            i += quad(lambda s: math.exp(-hazard(s)), lo, hi, **kw)[0]
-            j += quad(lambda s: (age0 + s) * math.exp(-hazard(s)), lo, hi, **kw)[0]
+            ri = quad(lambda s: math.exp(-hazard(s)), lo, hi, full_output=1, **kw)
+            rj = quad(lambda s: (age0 + s) * math.exp(-hazard(s)), lo, hi, full_output=1,
+                      **kw)
+            i += ri[0]
+            j += rj[0]
+            missed[0] |= len(ri) > 3 or len(rj) > 3  # (a 4th item: quad's complaint)
         return i, j
 
     # weak segment [0, min(t, end)]
     t_end_w = t if math.isfinite(t) else age_at_weak(80.0)
     i_w, j_w = segment(h_weak, age_at_weak, t_end_w, 0.0)
     if not math.isfinite(t):
-        return i_w, 0.0, j_w, 0.0
+        return i_w, 0.0, j_w, 0.0, missed[0]
     ln_gw = -h_weak(t)
     gw = math.exp(ln_gw)
     if gw == 0.0:
-        return i_w, 0.0, j_w, 0.0
+        return i_w, 0.0, j_w, 0.0, missed[0]
     # strong segment, s = â - t from 0 to where the strong hazard reaches 80
     s_end = age_at_strong(80.0)
     i_s, j_s = segment(h_strong, age_at_strong, s_end, t)
-    return i_w, gw * i_s, j_w, gw * j_s
+    return i_w, gw * i_s, j_w, gw * j_s, missed[0]

@@ -10,7 +10,6 @@ import itertools
 import math
 import os
 import tomllib
-import warnings
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -438,13 +437,14 @@ def _reslide_cost(q: ReslideQuery | None, axes: Sequence[Axis], base: StrongBond
         # rounding to 0, hold times overflowing) give an infinite cost, not an error,
         # and a corner where the steady state cannot be computed (a stress beyond
         # the largest double, bonds that never rupture at rest) is skipped
-        with warnings.catch_warnings(), np.errstate(all="ignore"):
-            warnings.simplefilter("ignore", RuntimeWarning)
-            try:
-                p = base.replace(**values) if values else base
-                sigma0 = float(steady_state(q.V_hat, p).sigma_hat)
-            except (SoftbondError, ArithmeticError):
-                continue
+        try:
+            p = base.replace(**values) if values else base
+            sigma0 = float(steady_state(q.V_hat, p).sigma_hat)
+        except (SoftbondError, ArithmeticError):
+            continue
+        # np.errstate (thread-local) around this arithmetic only, which calls no
+        # library code: no warnings filters swapped (not thread-safe)
+        with np.errstate(all="ignore"):
             holds, re = q.inputs(kappa)
             if re is None:
                 rate = kappa * q.V_hat
