@@ -201,3 +201,38 @@ def test_linear_regime_continuous_through_asymptotic_branch():
         v = np.logspace(-170, -120, 200)
         ratio = sb.steady_stress(v, p) / v
         assert np.max(np.abs(ratio / sb.zero_velocity_slope(p) - 1)) < 1e-13
+
+
+def _mp_rest_slope(p) -> float:
+    """c = ∫ â g dâ / (1 + ∫ g dâ) at rest by mpmath quadrature (50 digits), in
+    x = k1 â and x = k2 (â - t_wsw), so that huge rates are no trouble."""
+    import mpmath as mp
+
+    with mp.workdps(50):
+        k1, k2, t = mp.mpf(p.u_w), mp.mpf(p.u_w) / p.u_ws * p.tau_ws, mp.mpf(p.t_wsw)
+        ends = [0, *(x for x in (1, 10, 100) if x < k1 * t), k1 * t]
+        i_w = mp.quad(lambda x: mp.exp(-x), ends) / k1
+        j_w = mp.quad(lambda x: x * mp.exp(-x), ends) / k1 ** 2
+        gw = mp.exp(-k1 * t)
+        i_s = gw * mp.quad(lambda x: mp.exp(-x), [0, mp.inf]) / k2
+        j_s = gw * mp.quad(lambda x: (t + x / k2) * mp.exp(-x), [0, mp.inf]) / k2
+        return float((j_w + j_s) / (1 + i_w + i_s))
+
+
+@pytest.mark.parametrize("changes", [{"u_ws": 1e-160}, {"u_ws": 1e-300},
+                                     {"u_ws": 1e-200, "tau_ws": 1e100}, {"u_w": 1e140}])
+def test_zero_velocity_slope_with_huge_rest_rates(changes):
+    """Issue 27 item 10: a strong rest rate u_s tau_ws beyond 1e154 made k2**2
+    overflow, refused with the opposite reason ("practically never rupture")."""
+    p = sb.StrongBondParams(**changes)
+    assert sb.zero_velocity_slope(p) == pytest.approx(_mp_rest_slope(p), rel=1e-13, abs=0)
+
+
+def test_zero_velocity_slope_refuses_with_the_true_reason():
+    with pytest.raises(sb.ParameterError, match="never rupture"):
+        sb.zero_velocity_slope(sb.StrongBondParams(u_w=1e-160))
+    with pytest.raises(sb.ParameterError, match="rupture almost at once.*smallest normal"):
+        sb.zero_velocity_slope(sb.StrongBondParams(u_w=1e160))
+    # the bond numbers at rest are still fine there
+    assert sb.steady_state(0.0, sb.StrongBondParams(u_w=1e160)).bonds == pytest.approx(
+        1e-160, rel=1e-12)

@@ -101,26 +101,34 @@ def rest_integrals(params: StrongBondParams) -> tuple[float, float, float, float
     """Î_w, Î_s, Ĵ_w, Ĵ_s at V̂ = 0 (bonds unstretched), elementary forms.
 
     With k1 = u_w and k2 = u_s τ_ws the rest rupture rates, g(â) = e^{-k1 â}
-    below t_wsw and e^{-k1 t_wsw - k2(â - t_wsw)} above it.
+    below t_wsw and e^{-k1 t_wsw - k2(â - t_wsw)} above it. Each rate divides
+    once at a time (Ĵ_s = g_w(t_wsw)(t_wsw + 1/k2)/k2, never 1/k2²), so a rate
+    up to the largest double gives finite integrals.
+
+    Raises
+    ------
+    ParameterError
+        If a rest rupture rate is so small that the bond numbers at rest
+        exceed the largest double.
     """
     k1 = params.weak_rest_rate
     k2 = params.strong_rest_rate
     t = params.t_wsw
     try:
         if math.isinf(t):
-            out = (1.0 / k1, 0.0, 1.0 / k1**2, 0.0)
+            out = (1.0 / k1, 0.0, 1.0 / k1 / k1, 0.0)
         else:
             gw = math.exp(-k1 * t)
             i_w = -math.expm1(-k1 * t) / k1
             # ∫0^t â e^{-k1 â} dâ = [1 - e^{-k1 t}(1 + k1 t)]/k1², without cancellation
-            j_w = _one_minus_exp_poly(k1 * t) / k1**2
+            j_w = _one_minus_exp_poly(k1 * t) / k1 / k1
             if gw == 0.0:  # no bond lives to turn strong
                 i_s = j_s = 0.0
             else:
                 i_s = gw / k2
-                j_s = gw * (t / k2 + 1.0 / k2**2)
+                j_s = gw * (t + 1.0 / k2) / k2
             out = (i_w, i_s, j_w, j_s)
-    except (ZeroDivisionError, OverflowError):
+    except ZeroDivisionError:  # a rest rate that underflowed to 0
         out = (math.inf,) * 4
     if not all(math.isfinite(q) for q in out):
         raise ParameterError(

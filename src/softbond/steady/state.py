@@ -24,7 +24,7 @@ from ._common import (
     log_expm1_array,
     rest_integrals,
 )
-from .quadrature import _quadrature_integrals
+from .quadrature import _NORMAL_MIN, _quadrature_integrals
 
 
 def _integrals(v: NDArray[np.float64], p: StrongBondParams, method: str) -> _Integrals:
@@ -102,7 +102,14 @@ def zero_velocity_slope(params: StrongBondParams | None = None) -> float:
     """
     p = as_params(params)
     i_w, i_s, j_w, j_s = rest_integrals(p)
-    return (j_w + j_s) / (1.0 + i_w + i_s)
+    c = (j_w + j_s) / (1.0 + i_w + i_s)
+    if c < _NORMAL_MIN:  # (c ≈ 1/u_w² when bonds rupture fast)
+        raise ParameterError(
+            f"bonds at rest rupture almost at once with these parameters (rest rupture "
+            f"rates u_w = {p.weak_rest_rate:.3g} and u_s tau_ws = {p.strong_rest_rate:.3g} "
+            "per tau_w): the decay constant c = lim sigma0/V_hat (about 1/u_w^2) falls below "
+            "the smallest normal double (2.2e-308); u_w up to about 1e150 keeps it one")
+    return c
 
 
 #: steady_stress_slope's default step in ln V̂ (and closed_form_slope's)
