@@ -231,7 +231,7 @@ def test_zero_velocity_slope_with_huge_rest_rates(changes):
 def test_zero_velocity_slope_refuses_with_the_true_reason():
     with pytest.raises(sb.ParameterError, match="never rupture"):
         sb.zero_velocity_slope(sb.StrongBondParams(u_w=1e-160))
-    with pytest.raises(sb.ParameterError, match="rupture almost at once.*smallest normal"):
+    with pytest.raises(sb.ParameterError, match=r"rupture almost at once.*smallest normal"):
         sb.zero_velocity_slope(sb.StrongBondParams(u_w=1e160))
     # the bond numbers at rest are still fine there
     assert sb.steady_state(0.0, sb.StrongBondParams(u_w=1e160)).bonds == pytest.approx(
