@@ -277,5 +277,36 @@ def test_default_grid_to_the_largest_double_for_every_n():
         for n in range(2, 200):
             r = sb.relax(5.0, PARAM_SETS["base"], t_end=big, n=n)
             assert r.t_hat[-1] == big and r.t_hat.size == n
-            assert n == 2 or r.t_hat[1] == 1e-5 * big
+            assert n == 2 or 0 < r.t_hat[1] < 1e-5  # (from the drop's scale, 0.25)
             assert np.all(np.diff(r.t_hat) > 0)
+
+
+@pytest.mark.parametrize("changes,V0", [
+    ({"u_ws": 1e4}, 5.0),     # the issue's case: a fold at 0.055, t_end = 10 c = 2e5
+    ({"u_ws": 10.0}, 5.0), ({"u_ws": 1e3}, 5.0), ({"u_ws": 1e10}, 5.0),
+    ({"u_ws": 1e100}, 5.0), ({"u_ws": 1e100}, 0.01),
+    ({"u_w": 1e3}, 5.0),      # c = 1e-6, t_end = 50: the drop 7 decades below t_end
+    ({}, 5.0), ({"u_ws": 0.5}, 50.0)])
+def test_default_grid_resolves_the_drop_for_every_c(changes, V0):
+    """Issue 27 item 9: the grid was 5 decades below t_end = max(50, 10 c), so with a
+    large c (or a tiny one) no row fell inside the initial drop. Now at least 50 rows
+    lie within the first e-fold of sigma_c and before the first fold's jump; the
+    e-fold time from mpmath quadrature of t(V) (its V where F(V) = sigma0/e)."""
+    from scipy.optimize import brentq
+
+    p = sb.StrongBondParams(**changes)
+    r = sb.relax(V0, p)
+    assert r.event == "completed"
+    target = r.sigma0_hat / math.e
+    if r.jumps and r.jumps[0].sigma_hat <= target:
+        raise AssertionError("no case here falls by e before its first fold")
+    if r.jumps:  # the e-fold comes on the slow branch, after the jump
+        drop_end, t_e = r.jumps[0].t_hat, r.time_to_fraction(1 / math.e)
+    else:  # F(V_e) = sigma0/e on the one rising branch, t(V_e) by mpmath
+        u_e = brentq(lambda u: float(sb.steady_stress(math.exp(u), p)) - target,
+                     math.log(V0) - 690.0, math.log(V0), xtol=1e-14)
+        drop_end = t_e = _t_reference(math.exp(u_e), V0, p)
+        assert r.time_to_fraction(1 / math.e) == pytest.approx(t_e, rel=1e-6, abs=0)
+    inside = np.count_nonzero((r.t_hat > 0) & (r.t_hat <= t_e))
+    in_drop = np.count_nonzero((r.t_hat > 0) & (r.t_hat < drop_end))
+    assert inside >= 50 and in_drop >= 50

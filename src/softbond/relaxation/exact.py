@@ -312,6 +312,27 @@ def _invert(p: _Path, c: float, t: NDArray[np.float64]):
     return v, s
 
 
+def _time_at_stress(p: _Path, target: float) -> float | None:
+    """The first t̂ on the panels of *p* where σ̂c falls to *target*, or None if
+    it stays above it to the last panel (σ̂c decreases along the path)."""
+    from scipy.optimize import brentq  # (lazy, as scipy.integrate)
+
+    below = np.nonzero(cheb.chebval(-1.0, p.coef.T) * np.exp(p.lo) <= target)[0]
+    if below.size == 0:
+        return None
+    k = int(below[0])
+    half = 0.5 * (p.hi[k] - p.lo[k])
+    mid = 0.5 * (p.hi[k] + p.lo[k])
+
+    def resid(x):
+        return float(cheb.chebval(x, p.coef[k]) * math.exp(mid + half * x)) - target
+
+    if resid(1.0) <= 0:  # (at the panel's upper edge already: a jump's landing)
+        return float(p.t_hi[k])
+    x = brentq(resid, -1.0, 1.0, xtol=1e-15, rtol=1e-15)
+    return float(_t_of_x(p, np.array([k]), np.array([x]))[0])
+
+
 def _tail_amplitude(law: FrictionLaw, w0: float, g0: float, c: float,
                     t0: float = 0.0) -> float:
     """C in σ̂c ≈ C e^{-t̂/c}, on the last branch, which starts at t̂ = t0 from

@@ -26,21 +26,61 @@ ENGINES = ("exact", "grid")
 MAX_POINTS = 10_000_000
 
 
-def _default_grid(t_end: float, n: int) -> NDArray[np.float64]:
-    """t̂ = 0 and n - 1 times geometric from 1e-5·t_end (linear if that underflows)."""
-    if 1e-5 * t_end > 0:
-        # np.geomspace's values (to rounding), at a third of its cost; scaled by
-        # t_end last, so that nothing overflows for t_end up to 1.8e308
-        # (np.linspace's arithmetic, start + i·step, without its Python overhead)
-        ln_lo = math.log(1e-5)
-        out = np.arange(-1.0, n - 1.0)
-        out *= -ln_lo / max(n - 2, 1)
-        out += ln_lo
-        np.exp(out, out=out)
-        out[0], out[1], out[-1] = 0.0, 1e-5, 1.0  # the ends exact before scaling (the
-        out *= t_end  # last may round to 1 + 2e-16, which overflows for t_end = 1.8e308)
-        return out
-    return np.linspace(0.0, t_end, n)
+def _geometric(lo: float, hi: float, m: int) -> NDArray[np.float64]:
+    """m times geometric from lo to hi (0 < lo < hi; the ends exact), computed as
+    hi·e^{x} with x <= 0, so that nothing overflows for hi up to 1.8e308."""
+    out = np.linspace(math.log(lo) - math.log(hi), 0.0, m)
+    np.exp(out, out=out)
+    out *= hi
+    out[0], out[-1] = lo, hi
+    return out
+
+
+def _default_grid(t_end: float, n: int, t_drop: float | None = None) -> NDArray[np.float64]:
+    """relax's default output times: t̂ = 0 and n - 1 times geometric from 1e-5·t_drop.
+
+    *t_drop* is the time scale of the initial drop (:func:`_drop_time`; t_end
+    if None or later). Up to four decades between the drop and 1e-3·t_end
+    the times are geometric from 1e-5·t_drop to t_end; with more (a fold to a
+    slow branch, a large decay constant c: t_end = 10 c), the n - 1 times are
+    split 5 : 4 : 3 between the drop (five decades up to t_drop), the gap up
+    to 1e-3·t_end and the last three decades (the slow tail), so that the
+    drop keeps 5/12 of them for every c.
+    """
+    t_d = t_drop if t_drop is not None and 0.0 < t_drop < t_end else t_end
+    lo = 1e-5 * t_d
+    if not lo > 0:
+        return np.linspace(0.0, t_end, n)
+    t_c = max(t_d, 1e-3 * t_end)
+    m = n - 1
+    if t_c <= 1e4 * t_d or m < 12:
+        return np.concatenate([[0.0], _geometric(lo, t_end, m)])
+    n_a, n_c = (5 * m) // 12, (3 * m) // 12
+    n_b = m - n_a - n_c
+    return np.concatenate([[0.0], _geometric(lo, t_d, n_a),
+                           _geometric(t_d, t_c, n_b + 2)[1:-1], _geometric(t_c, t_end, n_c)])
+
+
+def _drop_time(path, c: float, sigma0: float, jumps, t_end: float) -> float:
+    """The initial drop's time scale: the first e-fold of σ̂c (σ̂c = σ̂0/e) or the
+    first jump at a fold, whichever comes first, capped at t_end. The e-fold is
+    bracketed on the panel where σ̂c first falls below σ̂0/e and located to
+    1/32 of that panel's time span (an upper bound: the grid only needs its scale)."""
+    t_first = min(jumps[0].t_hat if jumps else math.inf, t_end)
+    target = sigma0 / math.e
+    coef = path.coef  # σ̂c at each panel's lower edge, x = -1 (T_j(-1) = (-1)^j)
+    below = np.nonzero((coef[:, ::2].sum(1) - coef[:, 1::2].sum(1)) * np.exp(path.lo)
+                       <= target)[0]
+    if below.size == 0:
+        return t_first
+    k = int(below[0])
+    if path.t_hi[k] >= t_first:
+        return t_first
+    probe = np.linspace(float(path.t_hi[k]), float(path.t_lo[k]), 33)[1:]
+    _, s = _invert(path, c, probe)
+    crossed = np.flatnonzero(s <= target)
+    t_e = float(probe[crossed[0]]) if crossed.size else float(path.t_lo[k])
+    return min(t_e, t_first)
 
 
 def relax(V0_hat: float, params: StrongBondParams | FrictionLaw | None = None,
@@ -60,9 +100,11 @@ def relax(V0_hat: float, params: StrongBondParams | FrictionLaw | None = None,
         ``max(50, 10 c)``. :meth:`RelaxationResult.sigma_at` also works
         beyond it (the panels continued).
     n : int
-        Points on the output grid: t̂ = 0 and n - 1 geometric from
-        1e-5·t_end, which resolves the fast initial drop and the slow tail;
-        each jump adds two rows at its time (one on either branch).
+        Points on the output grid: t̂ = 0 and n - 1 geometric from 1e-5 of
+        the initial drop's time (its first e-fold, σ̂c = σ̂0/e, or the first
+        fold if sooner), which resolves the fast drop for every c (5/12 of
+        the points within it when the slow tail is far away) and the slow
+        tail; each jump adds two rows at its time (one on either branch).
     times : array_like, optional
         Output times instead of the default grid (t/t*, >= 0, increasing);
         *t_end* then defaults to the last of them. A row at a jump's time
@@ -112,12 +154,12 @@ def relax(V0_hat: float, params: StrongBondParams | FrictionLaw | None = None,
                    f"of the friction law) at t_hat = {ev_t:.10g}; stopped there as asked "
                    "(at_fold='stop'; the default at_fold='jump' continues on the slow branch)")
             if grid is None:
-                grid = _default_grid(ev_t, n)
+                grid = _default_grid(ev_t, n, _drop_time(path, c, sigma0, jumps, ev_t))
             else:
                 grid = grid[grid <= ev_t]
             return _build(ctx, grid, IMPASSE, ev_t, ev_v, msg)
     if grid is None:
-        grid = _default_grid(t_end, n)
+        grid = _default_grid(t_end, n, _drop_time(path, c, sigma0, jumps, t_end))
         if jumps:  # a row on either side of each jump
             tj = np.array([j.t_hat for j in jumps])
             grid = np.sort(np.concatenate([grid, tj, tj]))

@@ -18,7 +18,7 @@ from ..errors import ParameterError, SoftbondWarning, SolverError
 from ..params import StrongBondParams
 from . import _path as _pk
 from .events import COMPLETED, RUNAWAY, FoldJump
-from .exact import _continue, _invert, _Path, _t_of_x, _tail_amplitude
+from .exact import _continue, _invert, _Path, _t_of_x, _tail_amplitude, _time_at_stress
 from .laws import FrictionLaw
 
 
@@ -198,8 +198,6 @@ class RelaxationResult(TableResult):
 
         Raises ParameterError if the solution ends (runaway, impasse) first.
         """
-        from scipy.optimize import brentq
-
         fraction = as_real(fraction, "fraction", "of sigma0", lo=0.0, hi=1.0, lo_open=True,
                            hi_open=True)
         target = fraction * self.sigma0_hat
@@ -209,33 +207,20 @@ class RelaxationResult(TableResult):
         end, what = self.event_t_hat, self.event  # where the solution stops (not completed)
         if self.event == COMPLETED:
             end = math.inf
-
-        def lower_edges(p):  # σ̂ at each panel's lower edge; the panels it is <= target on
-            s = cheb.chebval(-1.0, p.coef.T) * np.exp(p.lo)
-            return s, np.nonzero(s <= target)[0]
-
-        sig_lo, below = lower_edges(p)
-        if below.size == 0 and self.event == COMPLETED:  # past t_end: the continuation
+        t = _time_at_stress(p, target)
+        if t is None and self.event == COMPLETED:  # past t_end: the continuation
             p, end = self._continuation
             what = "fold (at_fold='stop')"
-            sig_lo, below = lower_edges(p)
+            t = _time_at_stress(p, target)
         never = ParameterError(f"the stress never falls to {fraction:g} of sigma0 before the "
                                f"{what} at t_hat = {end:.6g}")
-        if below.size == 0:
+        if t is None:
             if end < math.inf:
                 raise never
             # below V̂ = 1e-300 (the continuation's end) σ̂0 = cV̂ to rounding:
             # σ = σ_end e^{-(t - t_end)/c}
-            return float(p.t_lo[-1] + self.decay_constant * math.log(sig_lo[-1] / target))
-        k = int(below[0])
-        half = 0.5 * (p.hi[k] - p.lo[k])
-        mid = 0.5 * (p.hi[k] + p.lo[k])
-
-        def resid(x):
-            return float(cheb.chebval(x, p.coef[k]) * math.exp(mid + half * x)) - target
-
-        x = brentq(resid, -1.0, 1.0, xtol=1e-15, rtol=1e-15)
-        t = float(_t_of_x(p, np.array([k]), np.array([x]))[0])
+            sig_end = float(cheb.chebval(-1.0, p.coef[-1]) * math.exp(p.lo[-1]))
+            return float(p.t_lo[-1] + self.decay_constant * math.log(sig_end / target))
         if t > end:
             raise never
         return t
