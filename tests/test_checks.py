@@ -12,11 +12,17 @@ import pytest
 
 import softbond as sb
 from softbond._checks import as_real, as_real_array
-from softbond.errors import ParameterError
+from softbond.errors import DataFileError, ParameterError
 from softbond.params import as_params
 
 BAD = {"str": "abc", "None": None, "complex": 3 + 0j, "object": object(), "nan": math.nan,
-       "complex_array": np.array([1 + 1j]), "bool": True, "dict": {"a": 1}}
+       "complex_array": np.array([1 + 1j]), "bool": True, "dict": {"a": 1},
+       # issue 27 item 11-12: a time span, an integer beyond the float range, nested
+       # and object arrays, masked values (never silently unmasked)
+       "timedelta": np.timedelta64(5, "s"), "huge_int": 10**400, "ragged": [[1.0, 2.0], [3.0]],
+       "object_array": np.array([object(), 1.0], dtype=object),
+       "masked": np.ma.masked_array([1.0, 2.0], mask=[False, True]),
+       "masked_scalar": np.ma.masked}
 
 
 # -- the checker itself --------------------------------------------------------------
@@ -111,7 +117,8 @@ CALLS = [
      "rel_step"),
     ("steady_stress.params", lambda b: sb.steady_stress(1.0, b if b is not None else "x"),
      "params"),
-    ("zero_velocity_slope.params", lambda b: sb.zero_velocity_slope(b or "x"), "params"),
+    ("zero_velocity_slope.params",
+     lambda b: sb.zero_velocity_slope(b if b is not None else "x"), "params"),
     ("stress_maximum.V_range", lambda b: sb.stress_maximum(P, V_range=(b, 1e3)), "V_range"),
     ("steady_extrema.V_range", lambda b: sb.steady_extrema(P, V_range=(1e-3, b)), "V_range"),
     ("steady_extrema.points_per_decade",
@@ -163,13 +170,40 @@ CALLS = [
     ("PhysicalSystem.time_to_hat", lambda b: SYSTEM.time_to_hat(b), "t"),
     ("MolecularParameters", lambda b: sb.MolecularParameters(tau_w=b), "tau_w"),
     ("ConsistencyReport.rtol", lambda b: SYSTEM.consistency(P, rtol=b, warn=False), "rtol"),
+    # issue 27 item 11: the protocol, the initial state, snapshot times, data, free names
+    ("simulate.protocol", lambda b: sb.simulate(b, P, kappa=1e-2), "protocol"),
+    ("simulate.protocol.list", lambda b: sb.simulate([sb.hold(1.0), b], P, kappa=1e-2),
+     "protocol"),
+    ("simulate.initial", lambda b: sb.simulate([sb.hold(1.0)], P, kappa=1.0, initial=b),
+     "initial"),
+    ("simulate.initial_V_hat", lambda b: sb.simulate([sb.hold(1.0)], P, kappa=1.0,
+                                                     initial="steady", initial_V_hat=b),
+     "initial_V_hat"),
+    ("simulate.snapshot_times.whole",
+     lambda b: sb.simulate([sb.hold(1.0)], P, kappa=1.0, snapshot_times=b), "snapshot_times"),
+    ("simulate.tol", lambda b: sb.simulate([sb.hold(1.0)], P, kappa=1.0, tol=b), "tol"),
+    ("RelaxationData.x", lambda b: sb.RelaxationData([0.0, b], [1.0, 2.0]), "time"),
+    ("RelaxationData.sigma", lambda b: sb.RelaxationData([0.0, 1.0], [1.0, b]), "stress"),
+    ("RelaxationData.sigma_err",
+     lambda b: sb.RelaxationData([0.0, 1.0], [1.0, 2.0], [0.1, b]), "uncertainty"),
+    ("RelaxationData.x.whole", lambda b: sb.RelaxationData(b, [1.0, 2.0]), "time"),
+    ("RelaxationData.V0", lambda b: sb.RelaxationData([0.0, 1.0], [2.0, 1.0], V0=b), "V0"),
+    ("SteadyData.x", lambda b: sb.SteadyData([1.0, b], [1.0, 2.0]), "velocity"),
+    ("fit.free", lambda b: sb.fit(_DATA, b, params=P), "free"),
+    ("fit.data", lambda b: sb.fit(b, ("sigma_star",), params=P), "data"),
+    ("fit.n_starts", lambda b: sb.fit(_DATA, ("sigma_star",), params=P, n_starts=b),
+     "n_starts"),
 ]
+
+_DATA = sb.RelaxationData(np.linspace(0.0, 10.0, 12), np.linspace(1000.0, 500.0, 12),
+                          V0=1e-3)
 
 #: which bad values a call may legitimately accept (documented meanings)
 ACCEPTS = {
     # None means "the default" for these arguments
     ("relax.t_end", "None"), ("steady_stress.params", "None"), ("MolecularParameters", "None"),
-    ("zero_velocity_slope.params", "None"),
+    ("zero_velocity_slope.params", "None"), ("simulate.initial_V_hat", "None-no"),
+    ("RelaxationData.sigma_err", "None-no"), ("RelaxationData.V0", "None"),
     # a str is a quantity with a unit for the to_hat conversions ('abc' is refused
     # by the unit parser: still a ParameterError, checked below all the same)
 }
@@ -181,7 +215,10 @@ def test_public_api_refuses_bad_values_with_a_parameter_error(label, call, arg, 
     if (label, bad_name) in ACCEPTS:
         pytest.skip("None means the default here")
     bad = BAD[bad_name]
-    with pytest.raises(ParameterError) as exc:
+    # (a dataset reports a NaN point as a data problem, naming the point)
+    kinds = (ParameterError, DataFileError) if label.startswith(("Relax", "Steady")) \
+        else ParameterError
+    with pytest.raises(kinds) as exc:
         call(bad)
     assert arg in str(exc.value), str(exc.value)
 
@@ -201,3 +238,43 @@ def test_public_api_accepts_a_pandas_series():
     s = pd.Series([0.5, 1.0, 2.0])
     assert np.array_equal(sb.steady_stress(s, P), sb.steady_stress(s.to_numpy(), P))
     assert np.array_equal(sb.e1(s), sb.e1(s.to_numpy()))
+
+
+# -- issue 27 items 11-12, as reported -------------------------------------------------
+_GEL_DATA = sb.RelaxationData([0.0, 1.0, 2.0, 3.0], [4.0, 3.0, 2.5, 2.2], V0=1e-3)
+
+REPORTED = [
+    ("simulate(None)", lambda: sb.simulate(None, kappa=1e-2), r"^protocol must be"),
+    ("snapshot_times=5.0", lambda: sb.simulate([sb.hold(1.0)], P, kappa=1.0,
+                                               snapshot_times=5.0), r"^snapshot_times must"),
+    ("initial=array", lambda: sb.simulate([sb.hold(1.0)], P, kappa=1.0,
+                                          initial=np.array(["steady", "rest"])),
+     r"^initial must be one of"),
+    ("fit(data, 5)", lambda: sb.fit(_GEL_DATA, 5), r"^free \(the parameters to fit\) must"),
+    ("RelaxationData huge int", lambda: sb.RelaxationData([0, 10**400], [1, 2]),
+     r"x \(time, s\) must be a real number; got an integer too large"),
+    ("timedelta64 parameter", lambda: sb.StrongBondParams(u_w=np.timedelta64(5, "s")),
+     r"^u_w .* must be a real number"),
+    ("timedelta64 velocity", lambda: sb.steady_stress(np.timedelta64(5, "s")), r"^V_hat"),
+    ("timedelta64 count", lambda: sb.relax(5.0, P, n=np.timedelta64(50)), r"^n \("),
+    ("masked steady_stress", lambda: sb.steady_stress(np.ma.masked_array([1, 2], mask=[0, 1])),
+     r"^V_hat .* masked array with 1 masked value"),
+    ("masked RelaxationData", lambda: sb.RelaxationData(
+        [0.0, 1.0, 2.0], np.ma.masked_array([3.0, 2.0, 1.0], mask=[0, 1, 0])),
+     r"sigma \(stress, Pa\) must be unmasked"),
+    ("masked element in a list", lambda: sb.steady_stress([1.0, np.ma.masked]),
+     r"^V_hat .* masked value"),
+]
+
+
+@pytest.mark.parametrize("label,call,match", REPORTED, ids=[r[0] for r in REPORTED])
+def test_reported_wrong_types_are_parameter_errors(label, call, match):
+    with pytest.raises(ParameterError, match=match):
+        call()
+
+
+def test_a_masked_array_with_nothing_masked_is_its_data():
+    v = np.ma.masked_array([0.5, 2.0], mask=[False, False])
+    assert np.array_equal(sb.steady_stress(v, P), sb.steady_stress([0.5, 2.0], P))
+    d = sb.RelaxationData(np.ma.masked_array([0.0, 1.0]), np.ma.masked_array([2.0, 1.0]))
+    assert type(d.sigma) is np.ndarray and np.array_equal(d.sigma, [2.0, 1.0])

@@ -8,9 +8,14 @@ is) and what is allowed, never numpy's own ``TypeError``/``ValueError``.
 
 Accepted: Python and numpy reals, lists and tuples of them, integer and
 float arrays, 0-d arrays, pandas Series (anything ``np.asarray`` turns into
-a real array). Refused: ``None``, strings and bytes, booleans, complex
-numbers (no silent cast to real), dates, arbitrary objects, integers beyond
-the float range, NaN (always) and, unless allowed, ±inf.
+a real array), masked arrays with nothing masked. Refused: ``None``,
+strings and bytes, booleans, complex numbers (no silent cast to real),
+dates and time spans (``np.datetime64``, ``np.timedelta64``: give the
+number in the unit asked for), arbitrary objects, ragged lists, integers
+beyond the float range, NaN (always) and, unless allowed, ±inf. A masked
+array with masked values is refused, never silently unmasked (``np.asarray``
+would compute with the hidden values): what a masked value should mean
+(drop the point, fill it) depends on the argument, so the caller says so.
 
 Ranges are given as ``lo``/``hi`` with ``lo_open``/``hi_open`` (open ends
 by default at 0 for ``positive``); the message says the range in words.
@@ -26,7 +31,7 @@ from numpy.typing import NDArray
 
 from .errors import ParameterError
 
-__all__ = ["as_int", "as_real", "as_real_array", "check_range", "describe",
+__all__ = ["as_float_array", "as_int", "as_real", "as_real_array", "check_range", "describe",
            "is_real_scalar"]
 
 
@@ -66,22 +71,46 @@ def _refuse_kind(value: Any, label: str, plural: bool) -> ParameterError:
 
 
 def is_real_scalar(x: Any) -> bool:
-    """True for a Python or numpy real number that is not a bool."""
+    """True for a Python or numpy real number that is not a bool (nor a numpy
+    time span: ``np.timedelta64`` derives from ``np.signedinteger``)."""
     return isinstance(x, (numbers.Real, np.integer, np.floating)) and not isinstance(
-        x, (bool, np.bool_))
+        x, (bool, np.bool_, np.timedelta64))
 
 
-def _holds_bool(seq: list | tuple) -> bool:
-    return any(isinstance(x, (bool, np.bool_)) or (isinstance(x, (list, tuple))
-                                                    and _holds_bool(x)) for x in seq)
+def _holds(seq: list | tuple, kinds: tuple[type, ...]) -> bool:
+    return any(isinstance(x, kinds) or (isinstance(x, (list, tuple)) and _holds(x, kinds))
+               for x in seq)
+
+
+def _refuse_masked(value: np.ma.MaskedArray, label: str) -> None:
+    """A masked array is taken for its data only when nothing is masked: a masked
+    value is never silently unmasked (np.asarray would), nor dropped or filled,
+    whose meaning depends on the argument; the message says how to do either."""
+    mask = np.ma.getmaskarray(value)
+    if mask.any():
+        first = int(np.flatnonzero(mask.ravel())[0])
+        where = "" if mask.ndim == 0 else f" (first at flat index {first})"
+        raise ParameterError(
+            f"{label} must be unmasked real numbers; got a masked array with "
+            f"{int(mask.sum())} masked value(s){where}, which softbond does not unmask: drop "
+            "them (a.compressed(), or keep the points where the mask is False) or fill them "
+            "(a.filled(value)) first")
 
 
 def _float_array(value: Any, label: str) -> NDArray[np.float64]:
     """*value* as a float64 array, refusing what is not real numbers."""
     if value is None or isinstance(value, (str, bytes, bool, np.bool_, dict, set)):
         raise _refuse_kind(value, label, True)
-    if isinstance(value, (list, tuple)) and _holds_bool(value):  # numpy would make it 0/1
-        raise ParameterError(f"{label} must be real numbers; got a boolean in {_short(value)}")
+    if isinstance(value, np.ma.MaskedArray):
+        _refuse_masked(value, label)
+        value = value.data
+    if isinstance(value, (list, tuple)):
+        if _holds(value, (bool, np.bool_)):  # numpy would make it 0/1
+            raise ParameterError(f"{label} must be real numbers; got a boolean in "
+                                 f"{_short(value)}")
+        if _holds(value, (np.ma.MaskedArray,)):  # numpy would make a masked element NaN
+            raise ParameterError(f"{label} must be real numbers; got a masked value in "
+                                 f"{_short(value)} (softbond does not unmask it)")
     try:
         arr = np.asarray(value)
     except Exception:  # ragged lists, objects whose __array__ fails, ...
@@ -184,14 +213,23 @@ def as_real_array(value: Any, name: str, what: str | None = None, *,
     return arr
 
 
+def as_float_array(value: Any, name: str, what: str | None = None) -> NDArray[np.float64]:
+    """*value* as a float64 array with the kinds of :func:`as_real_array`, or
+    ParameterError naming *name*; no range check (NaN and ±inf pass, for a
+    caller that reports them in its own terms, such as a data point's index)."""
+    if is_real_scalar(value):
+        return np.asarray(as_real(value, name, what), dtype=np.float64)
+    return _float_array(value, describe(name, what))
+
+
 def as_int(value: Any, name: str, what: str | None = None, *, lo: int | None = None,
            hi: int | None = None) -> int:
     """*value* as a Python int (an integer, not a bool or a float), or ParameterError."""
     label = describe(name, what)
     if isinstance(value, np.ndarray) and value.ndim == 0:
         value = value[()]
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (numbers.Integral,
-                                                                     np.integer)):
+    if isinstance(value, (bool, np.bool_, np.timedelta64)) or not isinstance(
+            value, (numbers.Integral, np.integer)):
         got = "None" if value is None else f"{type(value).__name__} {_short(value)}"
         raise ParameterError(f"{label} must be an integer; got {got}")
     v = int(value)

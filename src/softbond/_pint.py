@@ -166,7 +166,10 @@ def to_si(value: Any, dimension: str, name: str) -> float:
     expected.
     """
     dims, si = DIMENSIONS[dimension]
-    if isinstance(value, bool):
+    # (a bool is no number here, nor a numpy time span: np.timedelta64 registers as
+    # a numbers.Integral but float() refuses it)
+    if isinstance(value, bool) or type(value).__name__ in ("bool_", "timedelta64",
+                                                           "datetime64"):
         raise ParameterError(f"{name} must be a {dimension} (in {si or 'no unit'}); got {value!r}")
     if isinstance(value, numbers.Real):  # SI already: no need to load pint
         try:

@@ -20,7 +20,10 @@ the stop in a comment ``# V0 = 0.37 mm/s``.
 
 Every problem raises :class:`~softbond.errors.DataFileError` whose message
 starts with ``FILE:LINE:`` and says what is wrong. Datasets are frozen and
-hold SI values (s, m/s, Pa).
+hold SI values (s, m/s, Pa). Given arrays must be real numbers (else a
+ParameterError naming the field); masked points are refused, neither unmasked
+(they would be fitted) nor dropped unasked: ``m = np.ma.getmaskarray(sigma);
+RelaxationData(t[~m], sigma[~m])`` drops them.
 """
 
 from __future__ import annotations
@@ -36,6 +39,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from ._checks import as_float_array
 from ._pint import (
     DIMENSIONS,
     MAX_QUANTITY_LENGTH,
@@ -85,9 +89,10 @@ class _Dataset(ResultRepr):
     name: str = ""
 
     def __post_init__(self) -> None:
-        role = KINDS[self.kind][0]
-        x = np.asarray(self.x, dtype=np.float64)
-        s = np.asarray(self.sigma, dtype=np.float64)
+        role, _, unit = KINDS[self.kind]
+        # real numbers only (ParameterError naming the field); masked points refused
+        x = as_float_array(self.x, f"{self.source}: x", f"{role}, {unit}")
+        s = as_float_array(self.sigma, f"{self.source}: sigma", "stress, Pa")
         if x.ndim != 1 or s.shape != x.shape:
             raise DataFileError(f"{self.source}: {role} and stress must be 1-D arrays of one "
                                 f"length; got shapes {x.shape} and {s.shape}")
@@ -100,7 +105,8 @@ class _Dataset(ResultRepr):
         object.__setattr__(self, "x", _frozen(x))
         object.__setattr__(self, "sigma", _frozen(s))
         if self.sigma_err is not None:
-            e = np.asarray(self.sigma_err, dtype=np.float64)
+            e = as_float_array(self.sigma_err, f"{self.source}: sigma_err",
+                               "stress uncertainty, Pa")
             if e.shape != x.shape:
                 raise DataFileError(f"{self.source}: uncertainty has shape {e.shape}, "
                                     f"expected {x.shape}")

@@ -7,9 +7,10 @@ from collections.abc import Callable, Iterable, Sequence
 import numpy as np
 
 from .. import _budget
+from .._checks import as_int, as_real_array
 from ..errors import ParameterError
 from ..params import StrongBondParams
-from ._args import _check_params, _positive, _real, check_kappa
+from ._args import _check_params, _positive, check_kappa
 from .hybrid import run_hybrid
 from .integrator import (
     _INITIAL_KINDS,
@@ -170,10 +171,7 @@ def _run_direct(it, rec, segs, snaps, snapshots, callback) -> None:
 def _check_options(protocol, params, a) -> tuple[StrongBondParams, tuple[Segment, ...], dict]:
     """Check simulate's arguments (``a``: its locals); return params, legs, options."""
     p = _check_params(params)
-    segs = (protocol,) if isinstance(protocol, Segment) else tuple(protocol)
-    if not segs or not all(isinstance(s, Segment) for s in segs):
-        raise ParameterError("protocol must be a non-empty sequence of softbond Segment "
-                             "(see softbond.slide, softbond.hold)")
+    segs = _check_protocol(protocol)
     o = {"kappa": check_kappa(a["kappa"]),
          "dt": _positive(a["dt"], "dt (resolution, tau_w)"),
          "max_step": _positive(a["max_step"], "max_step (tau_w)"),
@@ -182,7 +180,7 @@ def _check_options(protocol, params, a) -> tuple[StrongBondParams, tuple[Segment
          "max_stretch_step": _positive(a["max_stretch_step"], "max_stretch_step")}
     _budget.check_solver_accuracy(o["dt"], o["min_step"], o["prune_tol"])
     initial, initial_V_hat = a["initial"], a["initial_V_hat"]
-    if initial not in _INITIAL_KINDS:
+    if not isinstance(initial, str) or initial not in _INITIAL_KINDS:
         raise ParameterError(f"initial must be one of {', '.join(_INITIAL_KINDS)}; "
                              f"got {initial!r}")
     if initial == "steady":
@@ -194,19 +192,49 @@ def _check_options(protocol, params, a) -> tuple[StrongBondParams, tuple[Segment
                              f"{initial!r})")
     o["initial_V_hat"] = initial_V_hat
     t_total = float(sum(s.duration for s in segs))
-    snaps = sorted(_real(s, "snapshot_times") for s in a["snapshot_times"])
+    snaps = _check_snapshot_times(a["snapshot_times"])
     if snaps and (snaps[0] < 0 or snaps[-1] > t_total):
         raise ParameterError(f"snapshot_times must lie in [0, {t_total:g}] (the protocol's "
                              f"length in tau_w); got {snaps[0]:g} ... {snaps[-1]:g}")
     o["snaps"] = snaps
-    max_steps, max_cohorts = a["max_steps"], a["max_cohorts"]
-    if isinstance(max_steps, bool) or not isinstance(max_steps, int) or max_steps < 1:
-        raise ParameterError(f"max_steps must be an integer >= 1; got {max_steps!r}")
-    if isinstance(max_cohorts, bool) or not isinstance(max_cohorts, int) or max_cohorts < 1000:
-        raise ParameterError(f"max_cohorts must be an integer >= 1000; got {max_cohorts!r}")
-    if a["method"] not in ("auto", "direct", "hybrid"):
+    # (an int64 bound: both reach compiled code)
+    as_int(a["max_steps"], "max_steps", "most solver steps", lo=1, hi=2**62)
+    as_int(a["max_cohorts"], "max_cohorts", "most cohorts kept", lo=1000, hi=2**62)
+    if not isinstance(a["method"], str) or a["method"] not in ("auto", "direct", "hybrid"):
         raise ParameterError(f"method must be 'auto', 'direct' or 'hybrid'; got {a['method']!r}")
     tol = _positive(a["tol"], "tol (hybrid error tolerance, fraction of the steady stress)")
     if tol >= 1:
         raise ParameterError(f"tol (hybrid error tolerance) must be in (0, 1); got {tol!r}")
     return p, segs, o
+
+
+def _check_protocol(protocol) -> tuple[Segment, ...]:
+    """*protocol* (a Segment or a non-empty list/tuple of them) as a tuple, or
+    ParameterError saying what was given."""
+    if isinstance(protocol, Segment):
+        return (protocol,)
+    segs = tuple(protocol) if isinstance(protocol, (list, tuple)) else None
+    if segs and all(isinstance(s, Segment) for s in segs):
+        return segs
+    if segs is None:
+        got = "None" if protocol is None else f"{type(protocol).__name__} {protocol!r}"[:80]
+    elif not segs:
+        got = "an empty sequence"
+    else:
+        bad = next(s for s in segs if not isinstance(s, Segment))
+        got = f"{type(bad).__name__} {bad!r}"[:80] + " among its legs"
+    raise ParameterError("protocol must be a softbond Segment or a non-empty list of them "
+                         f"(see softbond.slide, softbond.hold); got {got}")
+
+
+def _check_snapshot_times(times) -> list[float]:
+    """*times* (a sequence of times in τ_w, possibly empty) sorted, or ParameterError."""
+    if isinstance(times, (list, tuple)) and not times:
+        return []
+    ok = isinstance(times, (list, tuple, range, np.ndarray))
+    t = as_real_array(times, "snapshot_times", "times in tau_w", finite=True) if ok else None
+    if t is None or t.ndim != 1:
+        got = "None" if times is None else f"{type(times).__name__} {times!r}"[:80]
+        raise ParameterError("snapshot_times must be a sequence of times in tau_w (a list or "
+                             f"1-D array, e.g. [5.0]); got {got}")
+    return sorted(t.tolist())

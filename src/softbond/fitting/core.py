@@ -16,16 +16,20 @@ from typing import Any
 
 import numpy as np
 
+from .._checks import as_int
 from .._pint import to_si
 from ..errors import DataFileError, ParameterError, SoftbondError
 from .mcmc import sample_posterior
 from .model import ENGINES, PARAMETER_NAMES, SCALES, _scales
 from .objective import _Objective, as_datasets, fill_V0
-from .parameters import Parameters, build_parameters, check_initial
+from .parameters import Parameters, build_parameters, check_initial, free_names
 from .profile import profiles
 from .result import FitResult
 from .search import _search
 from .uncertainty import JacobianErrors, jacobian_errors
+
+#: most local fits a call may ask for (each up to 100 model runs per free parameter)
+MAX_STARTS = 10_000
 
 #: accepted range of max |σ| (Pa) or max |σ/σ_err| of a dataset
 _MIN_WEIGHTED, _MAX_WEIGHTED = 1e-100, 1e100
@@ -255,8 +259,8 @@ def fit(data: Any, free: Sequence[str] | str, *, params: Any = None,
         without V0.
     """
     t_start = time.perf_counter()
-    if n_starts < 1:
-        raise ParameterError(f"n_starts must be >= 1; got {n_starts}")
+    free = free_names(free)
+    n_starts = as_int(n_starts, "n_starts", "number of local fits", lo=1, hi=MAX_STARTS)
     if not spread > 1:
         raise ParameterError(f"spread must be > 1; got {spread}")
     datasets, pars, obj, has_err = _prepare(data, free, params, values, bounds, kind, V0,

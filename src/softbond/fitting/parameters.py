@@ -146,11 +146,24 @@ def _value(name: str, v: Any) -> float:
     return as_real(v, name, _DESCRIPTIONS[name])
 
 
+def free_names(free: Any) -> tuple[str, ...]:
+    """The free parameters' names from :func:`~softbond.fit`'s *free*: a
+    comma-separated str or a list/tuple (or 1-D str array) of str; else
+    ParameterError."""
+    if isinstance(free, str):
+        return tuple(f.strip() for f in free.split(",") if f.strip())
+    if isinstance(free, np.ndarray) and free.ndim == 1 and free.dtype.kind == "U":
+        free = free.tolist()
+    if isinstance(free, (list, tuple)) and all(isinstance(f, str) for f in free):
+        return tuple(free)
+    got = "None" if free is None else f"{type(free).__name__} {free!r}"[:80]
+    raise ParameterError("free (the parameters to fit) must be their names, a comma-separated "
+                         f"str or a sequence of str such as ('sigma_star', 'u_ws'); got {got}")
+
+
 def _check_names(free: Sequence[str] | str, values: Mapping[str, Any],
                  bounds: Mapping[str, Any]) -> tuple[str, ...]:
-    if isinstance(free, str):
-        free = [f.strip() for f in free.split(",") if f.strip()]
-    free = tuple(free)
+    free = free_names(free)
     if not free:
         raise ParameterError("free: name at least one parameter to fit")
     unknown = [n for n in free if n not in PARAMETER_NAMES]
