@@ -147,3 +147,86 @@ def test_quasi_steady_law_checks_what_its_fast_path_does_not():
     c = sb.zero_velocity_slope(p)
     assert law.F(1e-9) / 1e-9 == pytest.approx(c, rel=1e-6)
     assert law.dF(1e-9) == pytest.approx(c, rel=1e-6)
+
+
+# -- evaluation between rows (issue 27 item 15) -------------------------------------
+def _t_of_V(p, kappa, t_a, V_a, V, Vp):
+    """t̂ (τ_w) where the quasi-steady law F'(V̂) dV̂/dt̂_relax = V̂_p - V̂ reaches V
+    from (t_a, V_a): t_a + ∫_{V_a}^{V} F'(v)/(V̂_p - v) dv / κ, by adaptive
+    quadrature (F' = steady_stress_slope: an independent route from the
+    integrator's dense output)."""
+    from scipy.integrate import quad
+
+    val, _ = quad(lambda v: float(sb.steady_stress_slope(v, p)) / (Vp - v), V_a, V,
+                  epsabs=0.0, epsrel=1e-12, limit=200)
+    return t_a + val / kappa
+
+
+def test_sigma_at_on_quasi_steady_slides_and_holds_against_quadrature():
+    """Between the rows of each quasi-steady phase (a slide at V_p = 2, then a
+    hold), sigma_at and V_at follow the law's solution t(V) by quadrature."""
+    kappa = 1e-4
+    r = sb.simulate([sb.slide(2.0, 5.0 / kappa), sb.hold(5.0 / kappa)], BASE, kappa=kappa,
+                    initial="steady", initial_V_hat=1.0)
+    kinds = {ph.log_state for ph in r.dense_phases}
+    assert kinds == {False, True}  # a slide phase (in V) and a hold phase (in ln V)
+    for ph in r.dense_phases:
+        rows = np.flatnonzero((r.t_hat >= ph.t0) & (r.t_hat <= ph.t1))
+        Vp = float(r.puller_V_hat[rows[-1]])
+        # the three widest gaps between rows where V is not yet at V_p (there 1/(V_p - v)
+        # makes the quadrature ill-conditioned)
+        far = np.abs(Vp - r.V_hat[rows]) > 1e-2 * np.maximum(Vp, r.V_hat[rows])
+        gaps = np.where(far[:-1] & far[1:], np.diff(r.t_hat[rows]), 0.0)
+        assert np.count_nonzero(gaps) >= 3
+        for k in np.argsort(gaps)[-3:]:
+            a, b = rows[k], rows[k + 1]
+            for f in (0.25, 0.5, 0.75):
+                V = float(r.V_hat[a] + f * (r.V_hat[b] - r.V_hat[a]))
+                t = _t_of_V(BASE, kappa, float(r.t_hat[a]), float(r.V_hat[a]), V, Vp)
+                assert r.t_hat[a] < t < r.t_hat[b]
+                assert r.V_at(t) == pytest.approx(V, rel=1e-8, abs=0)
+                assert r.sigma_at(t) == pytest.approx(float(sb.steady_stress(V, BASE)),
+                                                      rel=1e-8, abs=0)
+
+
+def test_sigma_at_between_the_sparse_rows_at_the_real_gelatin_stiffness():
+    """The reported case: gelatin-5pct at kappa = 3.2e-8 over 50 t* has ~120 rows up
+    to 0.8 t* apart; np.interp on them is off by 2e-3 sigma0 against a stated error
+    of 3e-6. sigma_at at the midpoints is within the stated error of softbond.relax
+    (the quasi-steady relaxation by its Chebyshev panels, an independent solver)."""
+    p = sb.preset("gelatin-5pct")
+    kappa, V0_gel = 3.2e-8, 0.37e-3 / 2.43e-4
+    r = sb.simulate([sb.hold(50.0 / kappa)], p, kappa=kappa, initial="steady",
+                    initial_V_hat=V0_gel)
+    s0 = float(sb.steady_stress(V0_gel, p))
+    mid = 0.5 * (r.t_hat[1:] + r.t_hat[:-1])
+    ref = sb.relax(V0_gel, p, times=mid * kappa).sigma_hat
+    stated = r.stats["error_estimate_max"]  # 2.8e-6 sigma0
+    assert stated <= 1e-5 * s0
+    err = np.abs(r.sigma_at(mid) - ref)
+    assert err.max() <= stated
+    # interval by interval no worse than the rows at its ends (their own difference
+    # from relax: the cohort solver's O(dt^2) and the hybrid's estimate)
+    at_rows = np.abs(r.sigma_hat - sb.relax(V0_gel, p, times=r.t_relax).sigma_hat)
+    assert np.all(err <= np.maximum(at_rows[1:], at_rows[:-1]) + 1e-9 * s0)
+    assert np.max(np.abs(np.interp(mid, r.t_hat, r.sigma_hat) - ref)) > 100 * stated
+    # at the rows themselves it is the rows (a hand-over row: F(V) there is the
+    # cohort stress to the inversion's precision)
+    np.testing.assert_allclose(r.sigma_at(r.t_hat), r.sigma_hat, rtol=1e-12, atol=0)
+
+
+def test_sigma_at_between_cohort_rows_and_its_range():
+    """Between the cohort solver's rows (method="direct"): cubic Hermite with the
+    exact rates at both ends, against a second run whose steps land on the
+    midpoints (snapshot_times) - two solutions of the same resolution."""
+    kappa = 0.05
+    legs = [sb.slide(1.0, 30.0), sb.hold(30.0)]
+    d = sb.simulate(legs, BASE, kappa=kappa, method="direct")
+    mid = 0.5 * (d.t_hat[1:] + d.t_hat[:-1])[::97]
+    e = sb.simulate(legs, BASE, kappa=kappa, method="direct", snapshot_times=mid)
+    at = np.array([np.flatnonzero(e.t_hat == m)[0] for m in mid])
+    s0 = float(sb.steady_stress(1.0, BASE))
+    assert np.max(np.abs(d.sigma_at(mid) - e.sigma_hat[at])) <= 1e-5 * s0
+    with pytest.raises(sb.ParameterError, match=r"t_hat \(time / tau_w\) must be"):
+        d.sigma_at(d.t_hat[-1] * 1.01)
+    assert isinstance(d.sigma_at(1.0), float)

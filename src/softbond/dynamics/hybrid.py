@@ -239,6 +239,24 @@ class QSPhase:
     Ns: np.ndarray
     lag: np.ndarray    # predicted lag r ε (before the running sup)
     ended: str         # "end" (the leg's end) or "invalid" (hand back)
+    dense: QSDense | None = None  # V̂ between the rows (None: a phase of one point)
+
+
+@dataclass(frozen=True)
+class QSDense:
+    """V̂(t̂) on one quasi-steady phase from t0 to t1 (τ_w): the integrator's own
+    dense output (DOP853's 7th-order interpolant, rtol 1e-10) in s = κ t̂, of
+    ln V̂ in a hold and of V̂ in a slide; :meth:`Simulation.sigma_at` reads it."""
+
+    t0: float
+    t1: float
+    kappa: float
+    sol: object        # scipy's OdeSolution
+    log_state: bool
+
+    def V(self, t: np.ndarray) -> np.ndarray:
+        y = np.asarray(self.sol(self.kappa * t))[0]
+        return np.exp(y) if self.log_state else np.maximum(y, 0.0)
 
 
 def run_quasi_steady(law: QuasiSteadyLaw, kappa: float, t0: float, V0: float, Vp: float,
@@ -285,6 +303,7 @@ def run_quasi_steady(law: QuasiSteadyLaw, kappa: float, t0: float, V0: float, Vp
 
     s0, s1 = kappa * t0, kappa * t_end
     y0 = math.log(V0) if log_state else V0
+    dense = None
     if invalid(s0, [y0]) > 0:
         ended, grid, V = "invalid", np.array([s0]), np.array([V0])
     else:
@@ -300,6 +319,8 @@ def run_quasi_steady(law: QuasiSteadyLaw, kappa: float, t0: float, V0: float, Vp
         y = sol.sol(grid)[0]
         V = np.exp(y) if log_state else np.maximum(y, 0.0)
         V[0] = V0
+        dense = QSDense(t0, t_end if ended == "end" else s_stop / kappa, kappa, sol.sol,
+                        log_state)
     st = steady_state(V, law.p)
     acc = kappa * (Vp - V) / np.maximum(law.dF(V), 1e-300)
     lags = np.abs(law.Phi(V) * acc)
@@ -308,7 +329,7 @@ def run_quasi_steady(law: QuasiSteadyLaw, kappa: float, t0: float, V0: float, Vp
     if ended == "end":
         t[-1] = t_end
     return QSPhase(t, V, np.asarray(st.sigma_hat, float), np.asarray(st.bonds, float),
-                   np.asarray(st.strong_bonds, float), lags, ended)
+                   np.asarray(st.strong_bonds, float), lags, ended, dense)
 
 
 class _Switch:
@@ -405,6 +426,7 @@ def run_hybrid(it, rec, segs, p: StrongBondParams, V0: float, tol: float, callba
     rebuilt = 0.0
     t_start = 0.0
     V_qs = 0.0
+    dense: list[QSDense] = []  # the quasi-steady phases' dense output (Simulation.sigma_at)
     for k, seg in enumerate(segs):
         t_end = t_start + seg.duration
         eps_t = 1e-12 * max(1.0, abs(t_end))
@@ -423,6 +445,8 @@ def run_hybrid(it, rec, segs, p: StrongBondParams, V0: float, tol: float, callba
             rows = _qs_rows(ph, it, seg.V_hat, k, kappa)
             if rows.shape[0]:
                 rec.add_rows(rows)
+                if ph.dense is not None:
+                    dense.append(ph.dense)
                 lag = SAFETY * np.maximum.accumulate(ph.lag[1:]) + sw.bias
                 err_rows.extend(np.maximum(lag, err_now).tolist())
                 err_now = max(err_now, float(lag[-1]))
@@ -450,7 +474,7 @@ def run_hybrid(it, rec, segs, p: StrongBondParams, V0: float, tol: float, callba
         t_start = t_end
         if mode == "direct":
             sw.reset(it.t, it.V_mid_prev, segs[k + 1].V_hat if k + 1 < len(segs) else 0.0)
-    return {"error": np.asarray(err_rows), "stats": {
+    return {"error": np.asarray(err_rows), "dense": tuple(dense), "stats": {
         "handovers": handovers, "quasi_steady_t_hat": qs_time,
         "rebuild_bond_adjustment": rebuilt,
         "error_estimate_max": float(max(err_rows))}}

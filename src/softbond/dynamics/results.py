@@ -6,11 +6,13 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
+from .._checks import as_real_array
 from .._results import BoolArray, FloatArray, IntArray, ResultRepr, TableResult
 from ..errors import ParameterError
 from ..params import StrongBondParams
+from ..steady import steady_stress
 from .segments import Segment
 from .validity import _node_derivative, quasi_steady_validity
 
@@ -140,6 +142,9 @@ class Simulation(TableResult):
     method: str = "direct"
     error_sigma_hat: FloatArray | None = None
     quasi_steady: BoolArray | None = None
+    #: the hybrid's quasi-steady phases, each V̂(t̂) from its integrator's dense
+    #: output (:class:`~softbond.dynamics.hybrid.QSDense`): what sigma_at reads there
+    dense_phases: tuple[Any, ...] = field(default=(), repr=False, compare=False)
 
     @property
     def t_relax(self) -> NDArray[np.float64]:
@@ -164,6 +169,56 @@ class Simulation(TableResult):
             i = int(before[-1]) if before.size else 0
             return slice(i, i + 1)
         return slice(max(int(rows[0]) - 1, 0), int(rows[-1]) + 1)
+
+    def sigma_at(self, t_hat: ArrayLike):
+        """Stress σ̂ at any times *t_hat* of the run (τ_w), between the rows too.
+
+        On the hybrid's quasi-steady phases (``quasi_steady`` rows) σ̂ = σ̂0(V̂)
+        at the V̂ of the integrator's dense output (7th order, rtol 1e-10: the
+        rows there can be far apart, up to 0.8 t* at κ = 3e-8, where linear
+        interpolation of the rows is off by 1e-3 σ̂0). Between the cohort
+        solver's rows, a cubic Hermite interpolant with the exact rates
+        dσ̂/dt̂ = κ(V̂_p - V̂) at both ends (error O(h⁴) in the step h, far below
+        the solver's own O(dt²)). So the stated accuracy holds between rows:
+        ``error_sigma_hat`` (hybrid) or the resolution *dt* (direct).
+
+        Parameters
+        ----------
+        t_hat : float or array_like
+            Times, τ_w, within ``[t_hat[0], t_hat[-1]]``.
+
+        Returns
+        -------
+        float or ndarray
+            σ̂, dimensionless, the shape of *t_hat*.
+        """
+        return self._dense_eval(t_hat)[0]
+
+    def V_at(self, t_hat: ArrayLike):
+        """Base velocity V̂c at times *t_hat* (τ_w), dimensionless: the dense
+        output on quasi-steady phases, linear between the cohort solver's rows
+        (second order, as the rows' ``V_hat`` itself)."""
+        return self._dense_eval(t_hat)[1]
+
+    def _dense_eval(self, t_hat: ArrayLike):
+        t_all = self.t_hat
+        t = as_real_array(t_hat, "t_hat", "time / tau_w", lo=float(t_all[0]),
+                          hi=float(t_all[-1]), finite=True)
+        tt = np.atleast_1d(t).ravel()
+        sig, vel = np.empty(tt.size), np.empty(tt.size)
+        done = np.zeros(tt.size, dtype=bool)
+        for ph in self.dense_phases:
+            on = ~done & (tt >= ph.t0) & (tt <= ph.t1)
+            if on.any():
+                vel[on] = ph.V(tt[on])
+                sig[on] = steady_stress(vel[on], self.params)
+                done |= on
+        rest = np.flatnonzero(~done)
+        if rest.size:
+            sig[rest], vel[rest] = _hermite(self, tt[rest])
+        if t.ndim == 0:
+            return float(sig[0]), float(vel[0])
+        return sig.reshape(t.shape), vel.reshape(t.shape)
 
     def eq5_ratio(self) -> NDArray[np.float64]:
         """The validity measure of the quasi-steady approximation (Eq 5)
@@ -216,3 +271,23 @@ class Simulation(TableResult):
                 "initial": self.initial, "initial_V_hat": self.initial_V_hat,
                 "dt": self.dt, "stats": dict(self.stats), "method": self.method,
                 "snapshot_times": [s.t_hat for s in self.snapshots]}
+
+
+def _hermite(sim: Simulation, t: NDArray[np.float64]):
+    """(σ̂, V̂) at times *t* between rows: σ̂ by cubic Hermite with dσ̂/dt̂ =
+    κ(V̂_p - V̂) at both ends (V̂_p of the leg ending at the later row), V̂ linear."""
+    rows = sim.t_hat
+    i = np.clip(np.searchsorted(rows, t, side="right") - 1, 0, max(rows.size - 2, 0))
+    j = np.minimum(i + 1, rows.size - 1)
+    h = rows[j] - rows[i]
+    safe = np.where(h > 0, h, 1.0)
+    x = np.where(h > 0, (t - rows[i]) / safe, 0.0)
+    vp = sim.puller_V_hat[j]
+    d0 = sim.kappa * (vp - sim.V_hat[i]) * h
+    d1 = sim.kappa * (vp - sim.V_hat[j]) * h
+    s0, s1 = sim.sigma_hat[i], sim.sigma_hat[j]
+    x2, x3 = x * x, x * x * x
+    sig = (2 * x3 - 3 * x2 + 1) * s0 + (x3 - 2 * x2 + x) * d0 + (-2 * x3 + 3 * x2) * s1 \
+        + (x3 - x2) * d1
+    vel = sim.V_hat[i] + x * (sim.V_hat[j] - sim.V_hat[i])
+    return sig, vel

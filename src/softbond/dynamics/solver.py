@@ -151,7 +151,8 @@ def simulate(protocol: Sequence[Segment] | Segment, params: StrongBondParams | N
         ruptures=arr[:, 8], segment=seg_col, kappa=opts["kappa"], params=p, protocol=segs,
         initial=initial, initial_V_hat=opts["initial_V_hat"], dt=opts["dt"],
         snapshots=tuple(snapshots), stats=stats, method=method,
-        error_sigma_hat=extra.get("error"), quasi_steady=qs if method == "hybrid" else None)
+        error_sigma_hat=extra.get("error"), quasi_steady=qs if method == "hybrid" else None,
+        dense_phases=extra.get("dense", ()))
 
 
 def _run_direct(it, rec, segs, snaps, snapshots, callback) -> None:
