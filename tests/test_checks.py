@@ -193,6 +193,13 @@ CALLS = [
     ("fit.data", lambda b: sb.fit(b, ("sigma_star",), params=P), "data"),
     ("fit.n_starts", lambda b: sb.fit(_DATA, ("sigma_star",), params=P, n_starts=b),
      "n_starts"),
+    ("fit.values", lambda b: sb.fit(_DATA, ("sigma_star",), params=P, values=b), "values"),
+    ("fit.bounds", lambda b: sb.fit(_DATA, ("sigma_star",), params=P, bounds=b), "bounds"),
+    ("fit.spread", lambda b: sb.fit(_DATA, ("sigma_star",), params=P, spread=b), "spread"),
+    ("fit.seed", lambda b: sb.fit(_DATA, ("sigma_star",), params=P, seed=b), "seed"),
+    ("fit.n_steps", lambda b: sb.fit(_DATA, ("sigma_star",), params=P, n_steps=b), "n_steps"),
+    ("quasi_steady_validity.n_age", lambda b: sb.quasi_steady_validity(1.0, 0.1, P, n_age=b),
+     "n_age"),
 ]
 
 _DATA = sb.RelaxationData(np.linspace(0.0, 10.0, 12), np.linspace(1000.0, 500.0, 12),
@@ -204,6 +211,7 @@ ACCEPTS = {
     ("relax.t_end", "None"), ("steady_stress.params", "None"), ("MolecularParameters", "None"),
     ("zero_velocity_slope.params", "None"), ("simulate.initial_V_hat", "None-no"),
     ("RelaxationData.sigma_err", "None-no"), ("RelaxationData.V0", "None"),
+    ("fit.values", "None"), ("fit.bounds", "None"), ("fit.n_steps", "None"),
     # a str is a quantity with a unit for the to_hat conversions ('abc' is refused
     # by the unit parser: still a ParameterError, checked below all the same)
 }

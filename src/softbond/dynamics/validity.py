@@ -7,7 +7,7 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._checks import as_real_array
+from .._checks import as_int, as_real_array
 from ..params import StrongBondParams
 from ..steady import steady_state, survival_log
 from ._args import _check_params, _positive
@@ -67,6 +67,7 @@ def quasi_steady_validity(V_hat: ArrayLike, dV_dt_hat: ArrayLike,
         ε, dimensionless, same shape as *V_hat*.
     """
     p = _check_params(params)
+    n_age = as_int(n_age, "n_age", "age nodes per bond kind", lo=10, hi=10**6)
     v = np.atleast_1d(as_real_array(V_hat, "V_hat", "sliding velocity", lo=0.0, finite=True))
     a_dot = np.abs(np.atleast_1d(as_real_array(dV_dt_hat, "dV_dt_hat", finite=True)))
     v, a_dot = np.broadcast_arrays(v, a_dot)

@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from .._checks import as_int
+from .._checks import as_int, as_real
 from .._pint import to_si
 from ..errors import DataFileError, ParameterError, SoftbondError
 from .mcmc import sample_posterior
@@ -30,6 +30,8 @@ from .uncertainty import JacobianErrors, jacobian_errors
 
 #: most local fits a call may ask for (each up to 100 model runs per free parameter)
 MAX_STARTS = 10_000
+#: largest screening size, evaluation budget or sampler count a call may ask for
+MAX_COUNT = 10**9
 
 #: accepted range of max |σ| (Pa) or max |σ/σ_err| of a dataset
 _MIN_WEIGHTED, _MAX_WEIGHTED = 1e-100, 1e100
@@ -62,6 +64,22 @@ def _check_data(datasets, n_free: int) -> bool:
                 f"{d.source}: the largest {what} is {top:.3g}; a fit needs it between "
                 f"{_MIN_WEIGHTED:g} and {_MAX_WEIGHTED:g} (check the stress unit)")
     return all(with_err)
+
+
+def _check_options(values, bounds, spread, seed, **counts) -> None:
+    """fit's mappings, spread, seed and counts of the right kinds (ParameterError naming them)."""
+    for name, m in (("values", values), ("bounds", bounds)):
+        if m is not None and not isinstance(m, Mapping):
+            raise ParameterError(f"{name} must be a mapping of parameter names (a dict); got "
+                                 f"{type(m).__name__} {m!r}"[:160])
+    as_real(spread, "spread", "factor of the start points' spread", lo=1.0, lo_open=True,
+            finite=True)
+    as_int(seed, "seed", "random seed", lo=0, hi=2**32 - 2)  # (seed + 1 seeds numpy's RandomState)
+    lowest = {"n_screen": 1, "max_nfev": 1, "n_walkers": 2, "n_steps": 10, "max_steps": 10,
+              "burn": 0, "thin": 1}
+    for name, v in counts.items():
+        if v is not None:
+            as_int(v, name, lo=lowest[name], hi=MAX_COUNT)
 
 
 def _from_experiment(params: Any, values: Mapping[str, Any] | None, free):
@@ -261,8 +279,9 @@ def fit(data: Any, free: Sequence[str] | str, *, params: Any = None,
     t_start = time.perf_counter()
     free = free_names(free)
     n_starts = as_int(n_starts, "n_starts", "number of local fits", lo=1, hi=MAX_STARTS)
-    if not spread > 1:
-        raise ParameterError(f"spread must be > 1; got {spread}")
+    _check_options(values, bounds, spread, seed, n_screen=n_screen, max_nfev=max_nfev,
+                   n_walkers=n_walkers, n_steps=n_steps, max_steps=max_steps, burn=burn,
+                   thin=thin)
     datasets, pars, obj, has_err = _prepare(data, free, params, values, bounds, kind, V0,
                                             engine)
     if scale_covar is None:
