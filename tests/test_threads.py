@@ -39,7 +39,7 @@ def _calls() -> dict[str, object]:
         "steady_stress quadrature": lambda: sb.steady_stress(V, P, method="quadrature"),
         "steady_state": lambda: sb.steady_state(V, GEL).strong_bonds,
         "steady_extrema": lambda: np.array([e.V_hat for e in sb.steady_extrema(
-            sb.StrongBondParams(u_ws=0.3 ** -1 * 1.5, gamma_hat=0.1895))]),
+            sb.StrongBondParams(u_ws=5.0, gamma_hat=0.1895))]),
         "zero_velocity_slope": lambda: sb.zero_velocity_slope(GEL),
         "relax": lambda: sb.relax(5.0, P, n=300).sigma_hat,
         "simulate": lambda: sb.simulate([sb.slide(1.0, 15.0), sb.hold(15.0)], P,
