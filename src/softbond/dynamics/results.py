@@ -106,6 +106,10 @@ class Simulation(TableResult):
         (the direct method at the same ``dt``), dimensionless.
     quasi_steady : ndarray of bool or None
         Hybrid only: rows computed from the quasi-steady law.
+    dense_phases : tuple
+        Hybrid only: each quasi-steady phase's V̂(t̂) from its integrator's
+        dense output, read by :meth:`sigma_at` and :meth:`V_at`, which
+        evaluate the run between its rows (there far apart at small κ).
     """
 
     t_hat: FloatArray
