@@ -210,6 +210,14 @@ def test_sigma_at_between_the_sparse_rows_at_the_real_gelatin_stiffness():
     at_rows = np.abs(r.sigma_hat - sb.relax(V0_gel, p, times=r.t_relax).sigma_hat)
     assert np.all(err <= np.maximum(at_rows[1:], at_rows[:-1]) + 1e-9 * s0)
     assert np.max(np.abs(np.interp(mid, r.t_hat, r.sigma_hat) - ref)) > 100 * stated
+    # on the quasi-steady phase alone: relax from the phase's start (V at t0) is the
+    # same solution by another solver, to ~5e-11 sigma0
+    ph = r.dense_phases[0]
+    on = (mid > ph.t0) & (mid < ph.t1)
+    V_start = float(ph.V(np.array([ph.t0]))[0])
+    ref_ph = sb.relax(V_start, p, times=(mid[on] - ph.t0) * kappa).sigma_hat
+    assert np.count_nonzero(on) > 90
+    assert np.max(np.abs(r.sigma_at(mid[on]) - ref_ph)) <= 1e-9 * s0
     # at the rows themselves it is the rows (a hand-over row: F(V) there is the
     # cohort stress to the inversion's precision)
     np.testing.assert_allclose(r.sigma_at(r.t_hat), r.sigma_hat, rtol=1e-12, atol=0)
