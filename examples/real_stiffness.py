@@ -34,13 +34,13 @@ def stop_and_relax() -> None:
     print(f"  largest error estimate {r.stats['error_estimate_max'] / S0:.1e} of sigma0; "
           f"largest difference from softbond.relax "
           f"{np.max(np.abs(r.sigma_hat - q.sigma_hat)) / S0:.1e} of sigma0")
-    # between the rows (here up to 0.8 t* apart) Simulation.sigma_at / V_at evaluate
-    # the solution itself (np.interp on the rows would be off by ~2e-3 sigma0)
-    print("   t/t*    sigma/sigma0    V/V*      softbond.relax")
+    # between the rows (here up to 0.8 t* apart) Simulation.evaluate (sigma_at, V_at)
+    # gives the solution itself (np.interp on the rows would be off by ~2e-3 sigma0)
+    print("   t/t*   sigma/sigma0    V/V*      N_s/N0   softbond.relax")
     for tr in (0.0, 0.1, 1.0, 5.0, 20.0, 50.0):
-        t = tr / KAPPA
-        print(f"  {tr:6.2f}  {r.sigma_at(t) / S0:12.6g}  {r.V_at(t):10.3e}  "
-              f"{sb.relax(V0, P, times=[tr]).sigma_hat[0] / S0:12.6g}")
+        at = r.evaluate(tr / KAPPA)
+        print(f"  {tr:6.2f}  {at['sigma_hat'] / S0:12.6g}  {at['V_hat']:10.3e}  "
+              f"{at['strong_bonds']:8.5f}  {sb.relax(V0, P, times=[tr]).sigma_hat[0] / S0:12.6g}")
 
 
 def hold_slide() -> None:

@@ -215,9 +215,12 @@ def test_sigma_at_between_the_sparse_rows_at_the_real_gelatin_stiffness():
     ph = r.dense_phases[0]
     on = (mid > ph.t0) & (mid < ph.t1)
     V_start = float(ph.V(np.array([ph.t0]))[0])
-    ref_ph = sb.relax(V_start, p, times=(mid[on] - ph.t0) * kappa).sigma_hat
+    q = sb.relax(V_start, p, times=(mid[on] - ph.t0) * kappa)
     assert np.count_nonzero(on) > 90
-    assert np.max(np.abs(r.sigma_at(mid[on]) - ref_ph)) <= 1e-9 * s0
+    assert np.max(np.abs(r.sigma_at(mid[on]) - q.sigma_hat)) <= 1e-9 * s0
+    at = r.evaluate(mid[on])  # and the bond fractions with it
+    assert np.max(np.abs(at["strong_bonds"] - q.strong_bonds)) <= 1e-9
+    assert np.max(np.abs(at["bonds"] - q.bonds)) <= 1e-9
     # at the rows themselves it is the rows (a hand-over row: F(V) there is the
     # cohort stress to the inversion's precision)
     np.testing.assert_allclose(r.sigma_at(r.t_hat), r.sigma_hat, rtol=1e-12, atol=0)
@@ -235,6 +238,10 @@ def test_sigma_at_between_cohort_rows_and_its_range():
     at = np.array([np.flatnonzero(e.t_hat == m)[0] for m in mid])
     s0 = float(sb.steady_stress(1.0, BASE))
     assert np.max(np.abs(d.sigma_at(mid) - e.sigma_hat[at])) <= 1e-5 * s0
+    got = d.evaluate(mid)
+    assert np.max(np.abs(got["strong_bonds"] - e.strong_bonds[at])) <= 1e-5
+    assert np.array_equal(got["t_hat"], mid) and set(got) == {
+        "t_hat", "sigma_hat", "V_hat", "bonds", "strong_bonds"}
     with pytest.raises(sb.ParameterError, match=r"t_hat \(time / tau_w\) must be"):
         d.sigma_at(d.t_hat[-1] * 1.01)
     assert isinstance(d.sigma_at(1.0), float)

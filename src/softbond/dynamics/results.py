@@ -12,7 +12,7 @@ from .._checks import as_real_array
 from .._results import BoolArray, FloatArray, IntArray, ResultRepr, TableResult
 from ..errors import ParameterError
 from ..params import StrongBondParams
-from ..steady import steady_stress
+from ..steady import steady_state
 from .segments import Segment
 from .validity import _node_derivative, quasi_steady_validity
 
@@ -196,33 +196,50 @@ class Simulation(TableResult):
         float or ndarray
             σ̂, dimensionless, the shape of *t_hat*.
         """
-        return self._dense_eval(t_hat)[0]
+        return self.evaluate(t_hat)["sigma_hat"]
 
     def V_at(self, t_hat: ArrayLike):
         """Base velocity V̂c at times *t_hat* (τ_w), dimensionless: the dense
         output on quasi-steady phases, linear between the cohort solver's rows
         (second order, as the rows' ``V_hat`` itself)."""
-        return self._dense_eval(t_hat)[1]
+        return self.evaluate(t_hat)["V_hat"]
 
-    def _dense_eval(self, t_hat: ArrayLike):
+    def evaluate(self, t_hat: ArrayLike) -> dict[str, Any]:
+        """σ̂, V̂c, N/N0 and N_s/N0 at times *t_hat* (τ_w), between rows too.
+
+        σ̂ as :meth:`sigma_at`, V̂c as :meth:`V_at`; the bond fractions are
+        the steady state's at V̂c on quasi-steady phases (as their rows are)
+        and linear between the cohort solver's rows.
+
+        Returns
+        -------
+        dict
+            ``t_hat``, ``sigma_hat``, ``V_hat``, ``bonds``, ``strong_bonds``
+            (dimensionless), each a float or an array of the shape of *t_hat*.
+        """
         t_all = self.t_hat
         t = as_real_array(t_hat, "t_hat", "time / tau_w", lo=float(t_all[0]),
                           hi=float(t_all[-1]), finite=True)
         tt = np.atleast_1d(t).ravel()
-        sig, vel = np.empty(tt.size), np.empty(tt.size)
+        out = {k: np.empty(tt.size) for k in ("sigma_hat", "V_hat", "bonds", "strong_bonds")}
         done = np.zeros(tt.size, dtype=bool)
         for ph in self.dense_phases:
             on = ~done & (tt >= ph.t0) & (tt <= ph.t1)
             if on.any():
-                vel[on] = ph.V(tt[on])
-                sig[on] = steady_stress(vel[on], self.params)
+                v = ph.V(tt[on])
+                st = steady_state(v, self.params)
+                for k, x in (("V_hat", v), ("sigma_hat", st.sigma_hat), ("bonds", st.bonds),
+                             ("strong_bonds", st.strong_bonds)):
+                    out[k][on] = x
                 done |= on
         rest = np.flatnonzero(~done)
         if rest.size:
-            sig[rest], vel[rest] = _hermite(self, tt[rest])
+            for k, x in _between_rows(self, tt[rest]).items():
+                out[k][rest] = x
+        out["t_hat"] = tt
         if t.ndim == 0:
-            return float(sig[0]), float(vel[0])
-        return sig.reshape(t.shape), vel.reshape(t.shape)
+            return {k: float(x[0]) for k, x in out.items()}
+        return {k: x.reshape(t.shape) for k, x in out.items()}
 
     def eq5_ratio(self) -> NDArray[np.float64]:
         """The validity measure of the quasi-steady approximation (Eq 5)
@@ -277,9 +294,9 @@ class Simulation(TableResult):
                 "snapshot_times": [s.t_hat for s in self.snapshots]}
 
 
-def _hermite(sim: Simulation, t: NDArray[np.float64]):
-    """(σ̂, V̂) at times *t* between rows: σ̂ by cubic Hermite with dσ̂/dt̂ =
-    κ(V̂_p - V̂) at both ends (V̂_p of the leg ending at the later row), V̂ linear."""
+def _between_rows(sim: Simulation, t: NDArray[np.float64]) -> dict[str, NDArray[np.float64]]:
+    """σ̂, V̂, N, N_s at times *t* between rows: σ̂ by cubic Hermite with dσ̂/dt̂ =
+    κ(V̂_p - V̂) at both ends (V̂_p of the leg ending at the later row), the rest linear."""
     rows = sim.t_hat
     i = np.clip(np.searchsorted(rows, t, side="right") - 1, 0, max(rows.size - 2, 0))
     j = np.minimum(i + 1, rows.size - 1)
@@ -293,5 +310,8 @@ def _hermite(sim: Simulation, t: NDArray[np.float64]):
     x2, x3 = x * x, x * x * x
     sig = (2 * x3 - 3 * x2 + 1) * s0 + (x3 - 2 * x2 + x) * d0 + (-2 * x3 + 3 * x2) * s1 \
         + (x3 - x2) * d1
-    vel = sim.V_hat[i] + x * (sim.V_hat[j] - sim.V_hat[i])
-    return sig, vel
+    out = {"sigma_hat": sig}
+    for k in ("V_hat", "bonds", "strong_bonds"):
+        y = getattr(sim, k)
+        out[k] = y[i] + x * (y[j] - y[i])
+    return out
