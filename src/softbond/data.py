@@ -6,17 +6,10 @@ blank lines. The columns are, in order, the abscissa (time for relaxation
 data, sliding velocity for steady friction data), the shear stress, and
 optionally the stress's standard uncertainty (one standard deviation, same
 kind of unit as the stress). Units come from the header, in brackets or
-after an underscore::
-
-    # relaxation of gelatin 5% on glass
-    # V0 = 0.37 mm/s
-    t [s], sigma [kPa], sigma_err [kPa]
-    0.0, 1.523, 0.015
-    ...
-
-(``t_s sigma_Pa`` works too), or from the ``*_unit`` arguments, which
-override the header. A relaxation file may give the pull velocity before
-the stop in a comment ``# V0 = 0.37 mm/s``.
+after an underscore (``t [s], sigma [kPa], sigma_err [kPa]`` or ``t_s sigma_Pa``),
+or from the ``*_unit`` arguments, which override the header. A relaxation file
+may give the pull velocity before the stop in a comment ``# V0 = 0.37 mm/s``
+(a whole file: :func:`read_relaxation`'s Examples).
 
 Every problem raises :class:`~softbond.errors.DataFileError` whose message
 starts with ``FILE:LINE:`` and says what is wrong. Datasets are frozen and
@@ -530,6 +523,15 @@ def read_relaxation(path: str | os.PathLike[str], *, time_unit: str | None = Non
     ------
     DataFileError
         Naming the file, the line and the problem.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile, softbond as sb
+    >>> path = pathlib.Path(tempfile.mkdtemp(), "relax.csv")
+    >>> _ = path.write_text("# V0 = 0.37 mm/s\\nt [s], sigma [kPa]\\n0, 0.43\\n10, 0.14\\n")
+    >>> d = sb.read_relaxation(path); path.unlink(); path.parent.rmdir()
+    >>> d.t, d.sigma, d.V0   # in SI: s, Pa, m/s
+    (array([ 0., 10.]), array([430., 140.]), 0.00037)
     """
     d = _read(path, "relaxation", time_unit, stress_unit, delimiter)
     if V0 is not None:
