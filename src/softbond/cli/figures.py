@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import multiprocessing
+import signal
 import sys
 from pathlib import Path
 
@@ -31,6 +33,13 @@ DESCRIPTION = ("Writes DIR/fig1 ... fig6 (the parametric study) as plots and dat
                "and the verdict.")  # one paragraph: FORMATTER prints it as it stands
 FORMATTER = argparse.RawDescriptionHelpFormatter
 
+#: largest --n: the CSV files hold every curve at --n times (17 curves), and
+#: writing them is the cost that grows with it (about 1 s per 10,000 on a 2-core
+#: machine; 20,000 gives about 25 MB of CSV)
+MAX_N = 20_000
+#: curves written at --n times (Figs 1-6 and Fig 7), and bytes per CSV row
+_CURVES, _ROW_BYTES = 17, 68
+
 
 def configure(p: argparse.ArgumentParser) -> None:
     p.add_argument("--out", metavar="DIR", default="figures",
@@ -39,15 +48,23 @@ def configure(p: argparse.ArgumentParser) -> None:
                    help="chain friction gamma_hat for Figs 1-6 (default 0.1895, the "
                         "paper's only printed value)")
     p.add_argument("--n", type=_common.positive_int, default=400, metavar="N",
-                   help="output times per curve in the CSV files (default 400)")
+                   help=f"output times per curve in the CSV files (default 400, at most "
+                        f"{MAX_N})")
     p.add_argument("--format", choices=("png", "pdf", "svg"), default="png",
                    help="figure file format (default png)")
     p.add_argument("--full-model", action=argparse.BooleanOptionalAction, default=True,
-                   help="make Fig 8 (three full-model runs, about 10 s; default on)")
+                   help="make Fig 8 (three full-model runs, about 5 s of CPU, the dearest "
+                        "in a second process while Figs 1-7 are drawn; default on)")
 
 
 def run(args: argparse.Namespace) -> int:
     StrongBondParams(gamma_hat=args.gamma_hat)  # validate before any work
+    if args.n > MAX_N:
+        rows = _CURVES * args.n
+        raise ParameterError(
+            f"--n: {args.n} output times per curve would write {rows:.3g} CSV rows (about "
+            f"{rows * _ROW_BYTES / 1e6:.3g} MB); allowed: at most {MAX_N} (the figures "
+            "themselves do not depend on --n)")
     if not args.out.strip():
         raise ParameterError("--out: empty directory name")
     out = Path(args.out)
@@ -79,10 +96,23 @@ def _say(text: str) -> None:
 
 def _make(out: Path, args: argparse.Namespace) -> int:
     """Compute and write the figures into the existing directory *out*."""
+    from ..convergence import FIG8_KAPPAS
+
+    ext = args.format
+    # Fig 8's full-model runs (about as much work as drawing Figs 1-7) go to a
+    # second process at once, and run while this one computes and draws Figs 1-7
+    background = _Background(FIG8_KAPPAS) if args.full_model else None
+    try:
+        return _make_all(out, args, ext, background)
+    finally:
+        if background is not None:
+            background.close()
+
+
+def _make_all(out: Path, args: argparse.Namespace, ext: str, background) -> int:
     from ..paper import gelatin_figure, gelatin_report_markdown, paper_figures, report_markdown
     from ..plotting.paper import plot_paper_figure
 
-    ext = args.format
     figs = paper_figures(args.gamma_hat, n=max(args.n, 2),
                          progress=lambda d, t: _say(f"Figs 1-6: {d}/{t} computed"))
     written = []
@@ -92,7 +122,7 @@ def _make(out: Path, args: argparse.Namespace) -> int:
             fig = plot_paper_figure([r for _, r in relaxed], [lab for lab, _ in relaxed],
                                     title=f"Fig {f.number}: {f.tex_title} "
                                           rf"($\hat\gamma = {args.gamma_hat:g}$)")
-            _common.save_figure(fig, str(out / f"fig{f.number}.{ext}"))
+            _save(fig, out / f"fig{f.number}.{ext}")
             _common.emit_csv(format_csv(f.long_table()), str(out / f"fig{f.number}.csv"))
             written.append(f"fig{f.number}")
     g7 = gelatin_figure(n=max(args.n, 2))
@@ -103,12 +133,12 @@ def _make(out: Path, args: argparse.Namespace) -> int:
                             stress_label=r"stress $\sigma$ [kPa]",
                             time_scale=sysm.t_star, stress_scale=sysm.sigma_star / 1e3,
                             time_unit="s")
-    _common.save_figure(fig, str(out / f"fig7.{ext}"))
+    _save(fig, out / f"fig7.{ext}")
     _common.emit_csv(format_csv(g7.table()), str(out / "fig7.csv"))
     written.append("fig7")
     rows, tail = [g7.verdict_row()], [gelatin_report_markdown(g7)]
     if args.full_model:
-        cmp = _fig8(out, ext)
+        cmp = _fig8(out, ext, background)
         rows.append(cmp.verdict_row())
         tail.append(cmp.report_markdown())
         written.append("fig8")
@@ -134,15 +164,100 @@ def _make(out: Path, args: argparse.Namespace) -> int:
     return 0
 
 
-def _fig8(out: Path, ext: str):
+def _save(fig, path: Path) -> None:
+    """Save a figure of the paper atomically, drawn once: its layout is fixed
+    (plotting.paper), so it is saved at its own size (no tight bounding box,
+    which draws the figure a second time)."""
+    from .._io import atomic_path
+
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=150, format=path.suffix[1:].lower())
+
+
+def _fig8(out: Path, ext: str, background: _Background):
+    _say("Fig 8: waiting for the full-model runs")
     from ..convergence import full_model_comparison
     from ..plotting.paper import plot_full_model_comparison
 
-    cmp = full_model_comparison(progress=lambda d, t: _say(f"Fig 8: {d}/{t} full-model runs"))
+    cmp = full_model_comparison(background.kappas, simulations=background.result())
     fig = plot_full_model_comparison(
         cmp, title=r"Fig 8: full model at $\kappa \to 0$ against the quasi-steady "
                    r"relaxation ($\hat V_0 = 5$, $u_s = 0.3$)")
-    _common.save_figure(fig, str(out / f"fig8.{ext}"))
+    _save(fig, out / f"fig8.{ext}")
     _common.emit_csv(format_csv(cmp.table()), str(out / "fig8.csv"))
     _common.emit_csv(format_csv(cmp.curves_table()), str(out / "fig8_curves.csv"))
     return cmp
+
+
+def _background_run(conn, kappas: tuple[float, ...]) -> None:
+    """In the second process: Fig 8's full-model stops, sent back through *conn*
+    as a dict kappa -> Simulation."""
+    # the first process answers Ctrl-C and ends this one; a SIGTERM or SIGHUP
+    # sent to it ends it at once
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    for s in (signal.SIGTERM, signal.SIGHUP):
+        signal.signal(s, signal.SIG_DFL)
+    from ..convergence import full_model_stop
+
+    try:
+        conn.send((True, {k: full_model_stop(k) for k in kappas}))
+    except BaseException as exc:  # handed to the first process, which raises it
+        try:
+            conn.send((False, exc))
+        except Exception:  # an exception that does not pickle: its text
+            conn.send((False, RuntimeError(f"{type(exc).__name__}: {exc}")))
+    finally:
+        conn.close()
+
+
+class _Background:
+    """``full_model_stop(kappa)`` for each of *kappas* in a second process
+    (forked where the platform can, so that it starts with the modules
+    already imported).
+
+    :meth:`result` waits for them (a dict kappa -> Simulation); if that
+    process cannot be started or dies, they are run here instead (the same
+    computation, only slower).
+    """
+
+    def __init__(self, kappas) -> None:
+        self.kappas = tuple(kappas)
+        self._proc = self._conn = None
+        methods = multiprocessing.get_all_start_methods()
+        ctx = multiprocessing.get_context("fork" if "fork" in methods else "spawn")
+        try:
+            self._conn, child = ctx.Pipe(duplex=False)
+            self._proc = ctx.Process(target=_background_run, args=(child, self.kappas),
+                                     name="softbond-figures-fig8", daemon=True)
+            self._proc.start()
+            child.close()
+        except OSError:
+            self.close()
+
+    def result(self) -> dict:
+        from ..convergence import full_model_stop
+
+        if self._conn is not None:
+            try:
+                ok, value = self._conn.recv()
+            except (EOFError, OSError):
+                ok, value = None, None  # the process died: run it here
+            if ok is True:
+                return value
+            if ok is False:
+                raise value
+        _say("Fig 8: the second process gave no result; running the full model here")
+        return {k: full_model_stop(k) for k in self.kappas}
+
+    def close(self) -> None:
+        """End the second process if it still runs, and release the pipe."""
+        if self._proc is not None and self._proc.pid is not None:
+            if self._proc.is_alive():
+                self._proc.terminate()
+            self._proc.join(timeout=10)
+            if self._proc.is_alive():
+                self._proc.kill()
+                self._proc.join()
+        if self._conn is not None:
+            self._conn.close()
+        self._proc = self._conn = None

@@ -16,16 +16,22 @@ from typing import Any
 
 import numpy as np
 
+from .._checks import as_int, as_real
 from .._pint import to_si
 from ..errors import DataFileError, ParameterError, SoftbondError
 from .mcmc import sample_posterior
-from .model import ENGINES, PARAMETER_NAMES, SCALES, _scales
+from .model import PARAMETER_NAMES, SCALES, _scales, check_engine
 from .objective import _Objective, as_datasets, fill_V0
-from .parameters import Parameters, build_parameters, check_initial
+from .parameters import Parameters, build_parameters, check_initial, free_names
 from .profile import profiles
 from .result import FitResult
 from .search import _search
 from .uncertainty import JacobianErrors, jacobian_errors
+
+#: most local fits a call may ask for (each up to 100 model runs per free parameter)
+MAX_STARTS = 10_000
+#: largest screening size, evaluation budget or sampler count a call may ask for
+MAX_COUNT = 10**9
 
 #: accepted range of max |σ| (Pa) or max |σ/σ_err| of a dataset
 _MIN_WEIGHTED, _MAX_WEIGHTED = 1e-100, 1e100
@@ -60,6 +66,22 @@ def _check_data(datasets, n_free: int) -> bool:
     return all(with_err)
 
 
+def _check_options(values, bounds, spread, seed, **counts) -> None:
+    """fit's mappings, spread, seed and counts of the right kinds (ParameterError naming them)."""
+    for name, m in (("values", values), ("bounds", bounds)):
+        if m is not None and not isinstance(m, Mapping):
+            raise ParameterError(f"{name} must be a mapping of parameter names (a dict); got "
+                                 f"{type(m).__name__} {m!r}"[:160])
+    as_real(spread, "spread", "factor of the start points' spread", lo=1.0, lo_open=True,
+            finite=True)
+    as_int(seed, "seed", "random seed", lo=0, hi=2**32 - 2)  # (seed + 1 seeds numpy's RandomState)
+    lowest = {"n_screen": 1, "max_nfev": 1, "n_walkers": 2, "n_steps": 10, "max_steps": 10,
+              "burn": 0, "thin": 1}
+    for name, v in counts.items():
+        if v is not None:
+            as_int(v, name, lo=lowest[name], hi=MAX_COUNT)
+
+
 def _from_experiment(params: Any, values: Mapping[str, Any] | None, free):
     """(params, values, V0) with an Experiment's scales as defaults of *values*."""
     from ..experiments import Experiment
@@ -81,8 +103,7 @@ def _from_experiment(params: Any, values: Mapping[str, Any] | None, free):
 
 def _prepare(data, free, params, values, bounds, kind, V0, engine):
     """Datasets, parameters and objective, every argument checked."""
-    if engine not in ENGINES:
-        raise ParameterError(f"engine must be one of {', '.join(ENGINES)}; got {engine!r}")
+    check_engine(engine)
     params, values, exp_V0 = _from_experiment(params, values, free)
     V0 = None if V0 is None else to_si(V0, "velocity", "V0")
     datasets = as_datasets(data, kind, V0)
@@ -93,10 +114,10 @@ def _prepare(data, free, params, values, bounds, kind, V0, engine):
     need_time = any(d.kind == "relaxation" for d in datasets)
     has_err = _check_data(datasets, len(pars.free))
     _scales({n: v for n, v in pars.valuesdict().items() if n in SCALES}, need_time)
-    obj = _Objective.from_parameters(datasets, pars, engine)
+    obj = _Objective.from_parameters(datasets, pars)
     if auto_sigma:
         pars = pars.with_values({"sigma_star": _guess_sigma(obj, pars)})
-        obj = _Objective.from_parameters(datasets, pars, engine)
+        obj = _Objective.from_parameters(datasets, pars)
     check_initial(pars)
     return datasets, pars, obj, has_err
 
@@ -164,7 +185,7 @@ def fit(data: Any, free: Sequence[str] | str, *, params: Any = None,
         scale_covar: bool | None = None, max_nfev: int | None = None,
         sample: bool = False, n_walkers: int | None = None, n_steps: int | None = None,
         max_steps: int = 20000, burn: int | None = None, thin: int = 1,
-        progress: bool = False, engine: str = "fast", profile: bool = True,
+        progress: bool = False, engine: str | None = None, profile: bool = True,
         kind: str | None = None, V0: Any = None) -> FitResult:
     """Fit the strong bond model to relaxation and/or steady friction data.
 
@@ -239,8 +260,9 @@ def fit(data: Any, free: Sequence[str] | str, *, params: Any = None,
     V0 : float or str, optional
         Pull velocity before the stop, m/s (or with a unit), for relaxation
         data that have none.
-    engine : {"fast", "exact"}
-        Relaxation solver (see :func:`model_stress`).
+    engine : {"exact"}, optional
+        The one relaxation engine (see :func:`model_stress`); ``"fast"`` is a
+        deprecated alias of it.
 
     Returns
     -------
@@ -253,12 +275,30 @@ def fit(data: Any, free: Sequence[str] | str, *, params: Any = None,
     DataFileError
         Fewer data points than free parameters, or a relaxation dataset
         without V0.
+
+    Examples
+    --------
+    σ* and V* from a relaxation curve made by the model itself (no noise):
+
+    >>> import numpy as np
+    >>> import softbond as sb
+    >>> from softbond.data import RelaxationData
+    >>> from softbond.fitting import model_stress
+    >>> p = sb.preset("gelatin-5pct")                     # the paper's Fig 7 bond set
+    >>> truth = {**p.to_dict(), "sigma_star": 1770.0, "V_star": 2.43e-4, "K_b": 230e3}
+    >>> t = np.geomspace(0.01, 300.0, 60)                 # s
+    >>> data = RelaxationData(t, model_stress("relaxation", t, truth, 0.37e-3), V0=0.37e-3)
+    >>> r = sb.fit(data, ["sigma_star", "V_star"], params=p, n_starts=1,
+    ...            values={"K_b": 230e3, "sigma_star": 1500.0, "V_star": 3e-4})
+    >>> round(r.values["sigma_star"]), float(f"{r.values['V_star']:.3g}")   # Pa, m/s
+    (1770, 0.000243)
     """
     t_start = time.perf_counter()
-    if n_starts < 1:
-        raise ParameterError(f"n_starts must be >= 1; got {n_starts}")
-    if not spread > 1:
-        raise ParameterError(f"spread must be > 1; got {spread}")
+    free = free_names(free)
+    n_starts = as_int(n_starts, "n_starts", "number of local fits", lo=1, hi=MAX_STARTS)
+    _check_options(values, bounds, spread, seed, n_screen=n_screen, max_nfev=max_nfev,
+                   n_walkers=n_walkers, n_steps=n_steps, max_steps=max_steps, burn=burn,
+                   thin=thin)
     datasets, pars, obj, has_err = _prepare(data, free, params, values, bounds, kind, V0,
                                             engine)
     if scale_covar is None:

@@ -30,7 +30,7 @@ from .general import (
     general_survivals,
     needs_general,
 )
-from .quadrature import _quadrature_integrals
+from .quadrature import _NORMAL_MIN, _quadrature_integrals
 
 
 def _route(p: StrongBondParams, method: str) -> str:
@@ -89,6 +89,12 @@ def steady_stress(V_hat: ArrayLike, params: StrongBondParams | None = None, *,
     -------
     float or ndarray
         :math:`\\hat σ_0 = σ_0/σ^*`, dimensionless, same shape as *V_hat*.
+
+    Examples
+    --------
+    >>> import softbond as sb
+    >>> sb.steady_stress([0.5, 5.0], sb.StrongBondParams()).round(4)
+    array([0.1918, 0.4048])
     """
     p = as_params(params)
     if method == "closed" and not needs_general(p):
@@ -129,7 +135,14 @@ def zero_velocity_slope(params: StrongBondParams | None = None) -> float:
     """
     p = as_params(params)
     i_w, i_s, j_w, j_s = general_rest_integrals(p)
-    return (j_w + j_s) / (1.0 + i_w + i_s)
+    c = (j_w + j_s) / (1.0 + i_w + i_s)
+    if c < _NORMAL_MIN:  # (c ≈ 1/u_w² when bonds rupture fast)
+        raise ParameterError(
+            f"bonds at rest rupture almost at once with these parameters (rest rupture "
+            f"rates u_w = {p.weak_rest_rate:.3g} and u_s tau_ws = {p.strong_rest_rate:.3g} "
+            "per tau_w): the decay constant c = lim sigma0/V_hat (about 1/u_w^2) falls below "
+            "the smallest normal double (2.2e-308); u_w up to about 1e150 keeps it one")
+    return c
 
 
 #: steady_stress_slope's default step in ln V̂ (and closed_form_slope's)
@@ -374,6 +387,15 @@ def steady_state(V_hat: ArrayLike, params: StrongBondParams | None = None, *,
     Returns
     -------
     SteadyState
+
+    Examples
+    --------
+    >>> import softbond as sb
+    >>> s = sb.steady_state([0.5, 5.0], sb.StrongBondParams())
+    >>> s.sigma_hat.round(4)
+    array([0.1918, 0.4048])
+    >>> s.bonds.round(4), s.strong_bonds.round(4)   # N/N0 and N_s/N0
+    (array([0.4555, 0.3076]), array([0.0409, 0.    ]))
     """
     p = as_params(params)
     v = _check_velocity(V_hat)
