@@ -278,9 +278,15 @@ def _width(a, a_end, a_axis, a_on, v, law, xm, table, ln_kw0, ln_ks0, lam,
         if a < a_t:
             h = min(h, a_t - a)
         else:
-            slope = abs((m - 1) / a - r)
+            # ln p_T = (m-1) ln â - r â + const: the power is a polynomial the nodes
+            # interpolate exactly while m - 1 < N/2, so only e^{-r â} (and P(T > â),
+            # whose hazard is below r) limit the width; past that the log-slope does,
+            # and near the mode (where it vanishes) the density's width σ
+            slope = r if m - 1 < N // 2 else abs((m - 1) / a - r)
             sigma = math.sqrt(max(m - 1.0, 1.0)) / r
-            h = min(h, 2.0 * _C_ERLANG / slope if slope > 0.0 else math.inf, 3.0 * sigma)
+            near_mode = abs(a - (m - 1) / r) < 3.0 * sigma
+            h_e = 2.0 * _C_ERLANG / slope if slope > 0.0 else math.inf
+            h = min(h, min(h_e, 3.0 * sigma) if near_mode else h_e)
     return h
 
 
