@@ -225,3 +225,19 @@ def test_fene_bonds_never_outlive_x_max():
 def test_quadrature_refuses_general_models():
     with pytest.raises(ParameterError, match="general"):
         sb.steady_stress(1.0, BASE.replace(force_law="fene", x_max=5.0), method="quadrature")
+
+
+def test_tabulated_force_law_reproduces_fene():
+    from softbond.steady.general import TabulatedForce, tabulated_stress
+
+    xm = 10.0
+    x = np.linspace(0.0, xm * (1 - 1e-4), 20001)
+    force = TabulatedForce(x, x / (1 - (x / xm) ** 2))
+    v = np.array([0.05, 0.5, 2.0, 6.0])
+    got = tabulated_stress(BASE, force)(v)
+    want = [reference(float(u), BASE, "fene", xm) for u in v]
+    np.testing.assert_allclose(got, [w[0] for w in want], rtol=1e-7)
+    r = sb.relax(5.0, sb.FrictionLaw(tabulated_stress(FOLD, force), name="table"), t_end=2.0)
+    assert r.sigma_hat[-1] < r.sigma_hat[0]
+    with pytest.raises(ParameterError, match="increasing"):
+        TabulatedForce([0.0, 2.0, 1.0], [0.0, 1.0, 2.0])

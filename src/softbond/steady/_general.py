@@ -103,9 +103,11 @@ def force(x, law, xm, table):
 def table_force(x, table):
     """A tabulated law: table[0] the knots x̂_k (increasing, from 0), table[1:5]
     the cubic's coefficients on each interval (c0 + c1 d + c2 d² + c3 d³, d =
-    x̂ - x̂_k); beyond the last knot the last cubic is continued."""
+    x̂ - x̂_k); the last knot is the end of the chain (infinite force there)."""
     knots = table[0]
     n = knots.shape[0] - 1
+    if x >= knots[n]:  # the table's end is the chain's end: no bond holds past it
+        return math.inf, math.inf
     lo, hi = 0, n
     while hi - lo > 1:
         mid = (lo + hi) // 2
@@ -405,6 +407,8 @@ def _march(a, a_end, st, acc, wk, v, law, xm, table, ln_kw0, ln_ks0, lam,
     """Panels from â to a_end (or until the survivals are negligible); returns a
     status (0 ok, 1 too many panels, 2 no progress) and leaves the state in st."""
     a_axis = xm / v if (law == FENE or law == WLC) else math.inf
+    if law == TABLE:
+        a_axis = table[0, table.shape[1] - 1] / v
     a_on = _onset(v, law, xm, table, ln_kw0, ln_ks0, lam, weak_on, strong_on)
     for _ in range(MAX_PANELS):
         f = force(v * a, law, xm, table)[0] if a < a_axis else math.inf
@@ -417,13 +421,13 @@ def _march(a, a_end, st, acc, wk, v, law, xm, table, ln_kw0, ln_ks0, lam,
             if weak_on:
                 qt = erlang_terms(a, r, m, lg_m)[0] if erl else 1.0
                 kw = math.exp(min(ln_kw0 + f, 700.0))
-                if st[0] * qt * (1.0 + 1.0 / kw) * (1.0 + f) <= _TAIL * scale:
+                if st[0] * qt * (1.0 + 1.0 / max(kw, 1e-300)) * (1.0 + abs(f)) <= _TAIL * scale:
                     weak_on = False
                     if not strong_on:
                         return 0
             if strong_on and not weak_on:
                 ks = math.exp(min(ln_ks0 + f / lam, 700.0))
-                if st[1] * (1.0 + 1.0 / ks) * (1.0 + f) <= _TAIL * scale:
+                if st[1] * (1.0 + 1.0 / max(ks, 1e-300)) * (1.0 + abs(f)) <= _TAIL * scale:
                     return 0
         h = _width(a, a_end, a_axis, a_on, v, law, xm, table, ln_kw0, ln_ks0, lam,
                    weak_on, strong_on, erl, r, m, a_t)

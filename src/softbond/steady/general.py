@@ -129,3 +129,59 @@ def general_survivals(V_hat: float, a_hat: ArrayLike, p: StrongBondParams,
     res = np.empty_like(out)
     res[:, order] = out
     return res[0].reshape(a.shape), res[1].reshape(a.shape)
+
+
+class TabulatedForce:
+    """A chain force law of the user's own, tabulated: f̂_e at stretches x̂ (dimensionless).
+
+    The table is interpolated by a monotone cubic (scipy's PCHIP) and evaluated in
+    the compiled route; its last stretch is the chain's end (a bond reaching it
+    breaks, as at x̂_max), so tabulate up to where the bonds break. Slower than a
+    built-in law (no onset is skipped: the route cannot bound the hazard's growth
+    from a table).
+
+    Parameters
+    ----------
+    x_hat : array_like
+        Stretches x̂ in k_BT/(λ_w M), increasing, starting at 0, dimensionless.
+    f_hat : array_like
+        Elastic forces f̂_e(x̂) in k_BT/λ_w, increasing, f̂_e(0) = 0.
+
+    Examples
+    --------
+    Use it through :func:`tabulated_stress` (and, for relaxation, a
+    :class:`softbond.FrictionLaw` of that stress)::
+
+        force = TabulatedForce(x, f)
+        F = tabulated_stress(params, force)   # σ̂0(V̂) on 1-D arrays of V̂ > 0
+        sb.relax(5.0, sb.FrictionLaw(F, name="my chains"))
+    """
+
+    def __init__(self, x_hat: ArrayLike, f_hat: ArrayLike) -> None:
+        from scipy.interpolate import PchipInterpolator
+
+        x = np.asarray(x_hat, dtype=np.float64)
+        f = np.asarray(f_hat, dtype=np.float64)
+        if x.ndim != 1 or x.shape != f.shape or x.size < 3:
+            raise ParameterError("x_hat and f_hat must be 1-D arrays of one length, >= 3 points")
+        if not (np.all(np.isfinite(x)) and np.all(np.isfinite(f))):
+            raise ParameterError("x_hat and f_hat must be finite")
+        if x[0] != 0.0 or f[0] != 0.0 or np.any(np.diff(x) <= 0) or np.any(np.diff(f) <= 0):
+            raise ParameterError("a tabulated force law needs x_hat increasing from 0 and "
+                                 "f_hat increasing from f_hat(0) = 0")
+        pp = PchipInterpolator(x, f)
+        c = pp.c  # (4, n): highest power first
+        table = np.zeros((5, x.size))
+        table[0] = x
+        table[1, :-1], table[2, :-1], table[3, :-1], table[4, :-1] = c[3], c[2], c[1], c[0]
+        self.table = table
+        self.x_hat, self.f_hat = x, f
+
+
+def tabulated_stress(params: StrongBondParams, force: TabulatedForce):
+    """σ̂0(V̂) with a :class:`TabulatedForce` in place of ``params.force_law``: a
+    callable on 1-D float arrays of V̂ > 0 (dimensionless), for
+    :class:`softbond.FrictionLaw` or direct use."""
+    if not isinstance(force, TabulatedForce):
+        raise ParameterError(f"force must be a TabulatedForce; got {type(force).__name__}")
+    return general_stress(params, force.table)
