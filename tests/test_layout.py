@@ -31,6 +31,7 @@ LAYERS = {
     "special": 1, "params": 2, "units": 3, "molecular": 3, "physical": 3, "consistency": 3,
     "experiments": 3, "config": 4, "data": 4, "files": 4, "_tables": 4,
     "steady": 5, "validity": 6, "relaxation": 6, "dynamics": 6,
+    "linear_stability": 6,
     "protocol": 7, "convergence": 7, "paper": 8, "fitting": 8, "sweep": 9,
     "plotting": 10, "explore": 11, "cli": 11, "__init__": 12, "__main__": 12,
 }

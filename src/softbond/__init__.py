@@ -31,6 +31,7 @@ from .errors import (
     SolverError,
 )
 from .experiments import Experiment, experiment, experiment_names, physical_preset_names
+from .linear_stability import StabilityResult, stability
 from .molecular import MolecularParameters
 from .params import PRESETS, StrongBondParams, preset, preset_names
 from .physical import PhysicalSystem
@@ -91,6 +92,7 @@ __all__ = [  # noqa: RUF022 - the lazy names are listed after the eager ones
     "SoftbondError",
     "SoftbondWarning",
     "SolverError",
+    "StabilityResult",
     "StrongBondParams",
     "__version__",
     "dumps_config",
@@ -114,6 +116,7 @@ __all__ = [  # noqa: RUF022 - the lazy names are listed after the eager ones
     "simulate",
     "slide",
     "slide_hold_slide",
+    "stability",
     "FitResult",
     "Posterior",
     "RelaxationData",

@@ -12,9 +12,11 @@ from .dynamics import plot_hold_slide, plot_simulation, plot_snapshots
 from .fit import plot_corner, plot_fit, plot_profiles
 from .paper import plot_full_model_comparison, plot_paper_figure
 from .relaxation import plot_relaxation
+from .stability import plot_stability
 from .steady import plot_steady
 from .sweep import plot_sweep_map
 
 __all__ = ["new_figure", "plot_corner", "plot_fit", "plot_full_model_comparison",
            "plot_hold_slide", "plot_paper_figure", "plot_profiles", "plot_relaxation",
-           "plot_simulation", "plot_snapshots", "plot_steady", "plot_sweep_map"]
+           "plot_simulation", "plot_snapshots", "plot_stability", "plot_steady",
+           "plot_sweep_map"]
