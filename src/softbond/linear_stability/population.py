@@ -40,9 +40,9 @@ PANEL_NODES = 16
 #: The age grid ends where the cumulative rupture hazard reaches this (survival e^-50).
 HAZARD_END = 50.0
 #: Largest growth of the cumulative hazard across one panel.
-PANEL_HAZARD = 3.0
+PANEL_HAZARD = 2.0
 #: Largest exponent of the rupture rate's growth (V̂ Δâ/λ), and of |s| Δâ, across a panel.
-PANEL_EXPONENT = 8.0
+PANEL_EXPONENT = 6.0
 #: Most panels of one grid (a parameter set beyond it is refused, not truncated).
 MAX_PANELS = 20_000
 
