@@ -24,8 +24,8 @@ from .. import __version__
 from ..errors import SoftbondError, SoftbondWarning
 
 #: Subcommand modules, in the order ``--help`` lists them.
-SUBCOMMANDS = ("steady", "relax", "fit", "design", "simulate", "figures", "presets",
-               "sweep", "explore")
+SUBCOMMANDS = ("steady", "relax", "fit", "design", "simulate", "stability", "figures",
+               "presets", "sweep", "explore")
 
 
 def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:

@@ -25,7 +25,7 @@ from .response import _batch, _response
 #: The frequency scan, in units of 1/ā (ā the steady bonds' mean age): the
 #: onsets of the paper's sets lie at ω ā = 1e-3 ... 1 (lower near an extremum,
 #: where the scan extends down).
-SCAN = np.logspace(-3.0, 1.0, 13)
+SCAN = np.logspace(-3.0, 1.0, 9)
 #: Lowest ω ā searched below the scan before giving up.
 SCAN_FLOOR = 1e-14
 #: Velocities per batch (memory: batch × scan × panels × nodes complex numbers).

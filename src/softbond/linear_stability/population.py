@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cached_property, lru_cache
 
 import numpy as np
 from numpy.polynomial import chebyshev as _cheb
@@ -131,17 +131,17 @@ class AgePopulation:
         if self.transition_flux is not None and np.shape(self.transition_flux) != shape[1:]:
             raise ParameterError(f"AgePopulation.transition_flux must have shape {shape[1:]}")
 
-    @property
+    @cached_property
     def half_widths(self) -> FloatArray:
         """Half the width of each panel, τ_w."""
         return 0.5 * np.diff(self.edges)
 
-    @property
+    @cached_property
     def ages(self) -> FloatArray:
         """Node ages â, shape (panels, nodes), τ_w."""
         return age_nodes(self.edges)
 
-    @property
+    @cached_property
     def weights(self) -> FloatArray:
         """Quadrature weights of the nodes (Clenshaw-Curtis per panel), τ_w."""
         return self.half_widths[:, None] * panel_rule()[1][-1][None, :]

@@ -106,9 +106,11 @@ class StabilityResult(TableResult):
                 "omega_c": np.atleast_1d(self.omega_c),
                 "period_hat": np.atleast_1d(self.period),
                 "crossings": np.atleast_1d(self.crossings)}
+        if self.system is not None:
+            cols["V_m_per_s"] = np.atleast_1d(self.system.velocity_from_hat(self.V_hat))
+            cols["sigma_Pa"] = np.atleast_1d(self.system.stress_from_hat(self.sigma_hat))
         if self.system is not None and self.system.has_kappa:
             per_kappa, tau_w = self._si_factor()
-            cols["V_m_per_s"] = np.atleast_1d(self.system.velocity_from_hat(self.V_hat))
             cols["K_b_c_Pa_per_m"] = cols["kappa_c"] * per_kappa
             cols["f_c_Hz"] = cols["omega_c"] / (2.0 * math.pi * tau_w)
         return cols
