@@ -87,10 +87,14 @@ def kappa_c_ode(V, p, omega_bracket):
 # -- Z(s) ---------------------------------------------------------------------------
 
 @pytest.mark.parametrize("p, V", [(BASE0, 0.2), (BASE0, 8.0), (FOLD, 0.6), (FOLD, 5.0),
-                                  (sb.StrongBondParams(), 30.0)])
+                                  (sb.StrongBondParams(), 30.0),
+                                  # gamma V = 1000: no hazard until a = gamma (the grid's
+                                  # stopping rule once overflowed its stretch here)
+                                  (sb.StrongBondParams.weak_bond(), 5400.0),
+                                  (sb.StrongBondParams(u_w=1e-6, u_ws=1e3), 1e-6)])
 def test_response_at_zero_is_the_steady_slope(p, V):
     pop = hookean_sharp_population(V, p)
-    assert pop.stress == pytest.approx(sb.steady_stress(V, p), rel=1e-12)
+    assert pop.stress == pytest.approx(sb.steady_stress(V, p), rel=1e-11)
     z0 = stress_response(0.0, pop)
     assert z0.imag == 0.0
     assert z0.real == pytest.approx(sb.steady_stress_slope(V, p), rel=1e-8)

@@ -33,7 +33,7 @@ from numpy.polynomial import chebyshev as _cheb
 from .._results import FloatArray
 from ..errors import ParameterError
 from ..params import StrongBondParams
-from ..steady import survival_log
+from ..steady import log_expm1, survival_log
 
 #: Chebyshev-Lobatto nodes per panel.
 PANEL_NODES = 16
@@ -189,17 +189,16 @@ def _hazard_integral(V: float, a: float, p: StrongBondParams) -> float:
     ln_w = math.log(p.u_w) - math.log(V) - p.gamma_hat * V
     total = 0.0
     if aw > 0:
-        total = math.exp(min(ln_w + math.log(math.expm1(min(V * aw, 700.0))), 700.0))
+        total = math.exp(min(ln_w + log_expm1(V * aw), 700.0))
     if a > t:
         lam = p.lambda_ws
         ln_s = (p.log_strong_rest_rate + math.log(lam) - math.log(V)
                 + V * (t - p.gamma_hat) / lam)
-        total += math.exp(min(ln_s + math.log(math.expm1(min(V * (a - t) / lam, 700.0))),
-                              700.0))
+        total += math.exp(min(ln_s + log_expm1(V * (a - t) / lam), 700.0))
     return total
 
 
-def _hazard_edges(V: float, p: StrongBondParams, omega_max: float) -> FloatArray:
+def _hazard_edges(V: float, p: StrongBondParams, omega_max: float | None) -> FloatArray:
     """Panel edges for the Hookean sharp model: split at t_wsw, each panel
     narrow enough that the hazard's growth (V̂ Δâ/λ), its integral over the
     panel and ω_max Δâ stay within the panel resolution; up to the age where
@@ -207,7 +206,7 @@ def _hazard_edges(V: float, p: StrongBondParams, omega_max: float) -> FloatArray
     t = p.t_wsw
     edges = [0.0]
     a = 0.0
-    h_omega = PANEL_EXPONENT / omega_max
+    h_omega = math.inf if omega_max is None else PANEL_EXPONENT / omega_max
     while True:
         if _hazard_integral(V, a, p) >= HAZARD_END:
             break
@@ -237,13 +236,13 @@ def _hazard_edges(V: float, p: StrongBondParams, omega_max: float) -> FloatArray
                 f"{MAX_PANELS} quadrature panels (rupture rates u_w = {p.u_w:.3g}, "
                 f"u_s tau_ws = {p.strong_rest_rate:.3g} per tau_w): bonds live too long "
                 "against the frequencies asked for")
-    if len(edges) < 2:
+    if len(edges) < 2:  # (the hazard starts above HAZARD_END: cannot happen for finite rates)
         edges.append(min(h_omega, 1.0))
     return np.asarray(edges)
 
 
 def hookean_sharp_population(V_hat: float, params: StrongBondParams, *,
-                             omega_max: float = 1.0) -> AgePopulation:
+                             omega_max: float | None = None) -> AgePopulation:
     """The paper's model at steady sliding speed V̂ as an :class:`AgePopulation`.
 
     Hookean chain, f̂_e = x̂ = V̂â and f̂ = f̂_e − γ̂V̂_b (before Eq 27); rupture
@@ -257,12 +256,13 @@ def hookean_sharp_population(V_hat: float, params: StrongBondParams, *,
         Steady sliding velocity, dimensionless, >= 0.
     params : StrongBondParams
         Model parameters.
-    omega_max : float
-        Largest |s| (per τ_w) the grid must resolve, > 0.
+    omega_max : float, optional
+        Largest |s| (per τ_w) the grid must resolve, > 0; default: only the
+        rates' own scales (enough for |s| up to about the rupture rates).
     """
     p = params
     V = float(V_hat)
-    edges = _hazard_edges(V, p, float(omega_max))
+    edges = _hazard_edges(V, p, None if omega_max is None else float(omega_max))
     a = age_nodes(edges)
     t = p.t_wsw
     weak_panel = (edges[:-1] < t)[:, None] & np.ones(a.shape, dtype=bool)
