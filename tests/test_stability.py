@@ -239,14 +239,11 @@ def _gradual_population(V, p, r_T, edges):
     return pop, sol, b0, kw, ks
 
 
-def test_gradual_transition_against_two_kind_balance():
-    V, p, r_T, s = 3.0, BASE0, 0.8, 0.7j
-    edges = np.linspace(0.0, 2.2, 45)
-    pop, sol, b0, kw, ks = _gradual_population(V, p, r_T, edges)
+def z_two_kind(s, V, p, r_T, sol, b0, kw, ks, a_end):
+    """Z(s) of the two-kind model from its linearised balance as ODEs in age."""
     g, lam = p.gamma_hat, p.lambda_ws
-    assert stress_response(0.0, pop).real != 0.0
 
-    def rhs(a, y):  # the linearised two-kind balance: δn_w, δn_s per δV and per δN
+    def rhs(a, y):  # δn_w, δn_s per δV and per δN, and their integrals
         Pw, Ps = sol.sol(a)
         D = -np.expm1(-s * a) / s
         dkw, dks = kw(a) * (D - g), ks(a) / lam * (D - g)
@@ -258,11 +255,43 @@ def test_gradual_transition_against_two_kind_balance():
         return [dwV, dsV, dwN, dsN, wV + sV, wN + sN, (wV + sV) * V * a, (wN + sN) * V * a,
                 b0 * (Pw + Ps) * D]
 
-    y = solve_ivp(rhs, (0, edges[-1]), np.array([0, 0, -1, 0, 0, 0, 0, 0, 0], complex),
+    y = solve_ivp(rhs, (0, a_end), np.array([0, 0, -1, 0, 0, 0, 0, 0, 0], complex),
                   method="DOP853", rtol=1e-13, atol=1e-18).y[:, -1]
     IV, IN, FV, FN, E = y[4:]
-    ref = FV + FN * IV / (1 - IN) + E
-    assert stress_response(s, pop) == pytest.approx(complex(ref), rel=1e-8)
+    return complex(FV + FN * IV / (1 - IN) + E)
+
+
+def test_gradual_transition_against_two_kind_balance():
+    V, p, r_T, s = 3.0, BASE0, 0.8, 0.7j
+    edges = np.linspace(0.0, 2.2, 45)
+    pop, sol, b0, kw, ks = _gradual_population(V, p, r_T, edges)
+    ref = z_two_kind(s, V, p, r_T, sol, b0, kw, ks, edges[-1])
+    assert stress_response(s, pop) == pytest.approx(ref, rel=1e-8)
+
+
+def test_kappa_c_of_a_gradual_transition_through_the_population_seam():
+    """stability(population=...) with a two-kind (Erlang(1)) model: at the ω_c
+    it returns, the independent two-kind Z(iω) has Re Z = 0 and ω Im Z = κ_c."""
+    # both kinds with one activation length, so that the age axis ends before the
+    # rates make the independent ODEs stiff; velocity weakening at V = 4
+    V, p, r_T = 4.0, sb.StrongBondParams(gamma_hat=0.0, lambda_ws=1.0, u_ws=3.0), 0.8
+    a_end = math.log(60.0 * V / (p.u_s * p.tau_ws) + 1.0) / V  # hazard >= 60 beyond it
+    edges = np.linspace(0.0, a_end, 81)
+    built = {}
+
+    def builder(v, omega_max):
+        if v not in built:
+            built[v] = _gradual_population(v, p, r_T, edges)
+        return built[v][0]
+
+    r = sb.stability(V, p, population=builder)
+    pop, sol, b0, kw, ks = built[V]
+    assert r.extrema == () and float(r.slope) < 0 < float(r.kappa_c)
+    assert float(r.sigma_hat) == pytest.approx(pop.stress, rel=1e-15)
+    w = float(r.omega_c)
+    z = z_two_kind(1j * w, V, p, r_T, sol, b0, kw, ks, edges[-1])
+    assert abs(z.real) < 1e-8 * abs(z)
+    assert w * z.imag == pytest.approx(float(r.kappa_c), rel=1e-7)
 
 
 # -- the result --------------------------------------------------------------------------

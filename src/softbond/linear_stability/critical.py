@@ -14,13 +14,17 @@ paper's sets (stable at every κ; ``crossings`` says so per velocity).
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 import numpy as np
 
 from ..errors import SolverError
-from ..params import StrongBondParams
-from .population import hookean_sharp_population
+from .population import AgePopulation
 from .response import _batch, _response
+
+#: ``builder(V_hat, omega_max) -> AgePopulation``: the steady population at V̂ on a
+#: grid that resolves frequencies up to omega_max (per τ_w).
+PopulationBuilder = Callable[[float, float], AgePopulation]
 
 #: The frequency scan, in units of 1/ā (ā the steady bonds' mean age): the
 #: onsets of the paper's sets lie at ω ā = 1e-3 ... 1 (lower near an extremum,
@@ -80,24 +84,24 @@ def _below_scan(b: dict, row: int, V: float, omega_lo: float, f_lo: float, slope
                       f"although dsigma0/dV_hat = {slope:.3g} < 0 (at V_hat = {V:.6g})")
 
 
-def critical_stiffness(V: np.ndarray, p: StrongBondParams, abar: np.ndarray,
+def critical_stiffness(V: np.ndarray, builder: PopulationBuilder, abar: np.ndarray,
                        slope: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """κ_c, ω_c (per τ_w; NaN where there is no onset) and the number of
-    crossings at each velocity *V* (> 0), given the mean bond ages *abar*
-    (τ_w) and the steady slopes dσ̂0/dV̂."""
+    crossings at each velocity *V* (> 0), given the population *builder*
+    (``builder(V_hat, omega_max) -> AgePopulation``), the mean bond ages
+    *abar* (τ_w) and the steady slopes dσ̂0/dV̂."""
     kappa = np.zeros(V.size)
     omega = np.full(V.size, np.nan)
     count = np.zeros(V.size, dtype=np.int64)
     for start in range(0, V.size, BATCH):
         sl = slice(start, min(start + BATCH, V.size))
-        k, w, c = _critical_batch(V[sl], p, abar[sl], slope[sl])
+        k, w, c = _critical_batch(V[sl], builder, abar[sl], slope[sl])
         kappa[sl], omega[sl], count[sl] = k, w, c
     return kappa, omega, count
 
 
-def _critical_batch(V, p, abar, slope):
-    pops = [hookean_sharp_population(v, p, omega_max=SCAN[-1] / a) for v, a in zip(V, abar,
-                                                                                   strict=True)]
+def _critical_batch(V, builder, abar, slope):
+    pops = [builder(float(v), SCAN[-1] / a) for v, a in zip(V, abar, strict=True)]
     b = _batch(pops)
     omegas = SCAN[None, :] / abar[:, None]
     Z = _response(1j * omegas, b)

@@ -15,7 +15,9 @@ from ..errors import ParameterError
 from ..params import StrongBondParams, as_params
 from ..physical import PhysicalSystem
 from ..steady import StressExtremum, steady_extrema, steady_state, steady_stress_slope
-from .critical import critical_stiffness
+from .critical import PopulationBuilder, critical_stiffness
+from .population import AgePopulation, hookean_sharp_population
+from .response import stress_response
 
 
 @dataclass(frozen=True)
@@ -125,7 +127,8 @@ class StabilityResult(TableResult):
 
 
 def stability(V_hat: ArrayLike, params: StrongBondParams | None = None, *,
-              system: PhysicalSystem | None = None) -> StabilityResult:
+              system: PhysicalSystem | None = None,
+              population: PopulationBuilder | None = None) -> StabilityResult:
     """Linear stability of steady sliding at V̂ on a spring: κ_c(V̂) and ω_c.
 
     The characteristic function χ(s) = Z(s) + κ/s (docs/model.md §7.1) of
@@ -142,6 +145,14 @@ def stability(V_hat: ArrayLike, params: StrongBondParams | None = None, *,
     system : PhysicalSystem, optional
         Physical scales; with K_b and τ_w (or M and N0) the result also has
         the critical stiffness in Pa/m and the onset frequency in Hz.
+    population : callable, optional
+        ``population(V_hat, omega_max) -> AgePopulation``: the steady bond
+        population of another force law or transition, on a grid resolving
+        frequencies up to *omega_max* (per τ_w; None: the rates' own
+        scales). Then σ̂0 and its slope come from the population (its
+        stress and Z(0)), and no extrema are listed. Default: the paper's
+        Hookean chain with the sharp transition, with σ̂0, the slope and
+        the extrema from the steady law's closed form.
 
     Returns
     -------
@@ -167,14 +178,30 @@ def stability(V_hat: ArrayLike, params: StrongBondParams | None = None, *,
         raise ParameterError(f"system must be a softbond.PhysicalSystem; got "
                              f"{type(system).__name__}")
     flat = np.atleast_1d(v).ravel()
-    state = steady_state(flat, p)
-    slope = np.atleast_1d(steady_stress_slope(flat, p))
-    abar = state.sigma_hat / (flat * state.bonds)  # mean bond age J/I, τ_w
-    kappa, omega, count = critical_stiffness(flat, p, abar, slope)
-    lo, hi = float(flat.min()), float(flat.max())
-    extrema = tuple(steady_extrema(p, V_range=(lo * 0.999, hi * 1.001))) if hi > lo else ()
+    if population is None:
+        state = steady_state(flat, p)
+        sigma = state.sigma_hat
+        slope = np.atleast_1d(steady_stress_slope(flat, p))
+        abar = sigma / (flat * state.bonds)  # mean bond age J/I, τ_w
+
+        def population(V: float, omega_max: float | None) -> AgePopulation:
+            return hookean_sharp_population(V, p, omega_max=omega_max)
+
+        lo, hi = float(flat.min()), float(flat.max())
+        extrema = tuple(steady_extrema(p, V_range=(lo * 0.999, hi * 1.001))) if hi > lo else ()
+    else:
+        if not callable(population):
+            raise ParameterError("population must be a callable (V_hat, omega_max) -> "
+                                 f"AgePopulation; got {type(population).__name__}")
+        pops = [population(float(x), None) for x in flat]
+        sigma = np.array([q.stress for q in pops])
+        slope = np.array([float(stress_response(0.0, q).real) for q in pops])
+        abar = np.array([float(np.sum(q.ages * q.density.sum(axis=0) * q.weights)) / q.bonds
+                         for q in pops])
+        extrema = ()
+    kappa, omega, count = critical_stiffness(flat, population, abar, slope)
     shape = v.shape
     return StabilityResult(
-        V_hat=v, sigma_hat=state.sigma_hat.reshape(shape), slope=slope.reshape(shape),
+        V_hat=v, sigma_hat=sigma.reshape(shape), slope=slope.reshape(shape),
         kappa_c=kappa.reshape(shape), omega_c=omega.reshape(shape),
         crossings=count.reshape(shape), extrema=extrema, params=p, system=system)
