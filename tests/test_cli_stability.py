@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 import softbond as sb
+from test_docs import documented_columns
 from test_stability import kappa_c_ode
 
 from clitools import run_cli
@@ -67,3 +68,14 @@ def test_bad_input_exits_2_without_traceback(args, needle, tmp_path):
     assert r.returncode == 2
     assert needle in r.stderr and "Traceback" not in r.stderr
     assert not list(tmp_path.iterdir())  # no partial file
+
+
+def test_table_columns_are_as_documented(tmp_path):
+    always, other = documented_columns("stability")
+    r = run_cli("stability", "--v", "1", "8", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.splitlines()[0].split(",") == always
+    r = run_cli("stability", "--v", "1", "--preset", "gelatin-5pct", "--kappa", "1e-8",
+                cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.splitlines()[0].split(",") == always + other
