@@ -439,7 +439,7 @@ def test_column_lists_in_the_prose_agree_with_the_tables():
 #: the functions whose docstrings carry an Examples section, run here by doctest
 #: (the sweep's needs the [sweep] extra and takes seconds: imports, a netCDF file)
 EXAMPLES = ["relax", "steady_state", "steady_stress", "steady_extrema", "simulate", "fit",
-            "read_relaxation", "experiment",
+            "read_relaxation", "experiment", "stability",
             pytest.param("sweep.run_sweep", marks=pytest.mark.slow)]
 
 
