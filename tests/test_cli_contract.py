@@ -327,7 +327,8 @@ def test_relax_to_the_largest_double_runs_without_overflow(capsys):
     assert status == 0
     t = np.array([float(line.split(",")[0]) for line in out.splitlines()[1:]])
     assert t.size == 60 and t[-1] == 1.7976931348623157e308 and np.all(np.diff(t) > 0)
-    assert t[1] == pytest.approx(1e-5 * 1.7976931348623157e308, rel=1e-12)
+    # the grid starts 5 decades below the initial drop (issue 27 item 9), not below t_end
+    assert 0 < t[1] < 1.0
 
 
 def test_a_relaxation_plot_of_two_points_warns_nothing(capsys, tmp_path):
