@@ -15,7 +15,9 @@ from ..errors import ParameterError
 from ..params import StrongBondParams, as_params
 from ..physical import PhysicalSystem
 from ..steady import StressExtremum, steady_extrema, steady_state, steady_stress_slope
+from ..steady.general import needs_general
 from .critical import PopulationBuilder, critical_stiffness
+from .general import general_population
 from .population import AgePopulation, hookean_sharp_population
 from .response import stress_response
 
@@ -126,6 +128,11 @@ class StabilityResult(TableResult):
         return d
 
 
+def _mean_age(pop: AgePopulation) -> float:
+    """Mean age of the steady bonds, τ_w (the frequency scan's scale)."""
+    return float(np.sum(pop.ages * pop.density.sum(axis=0) * pop.weights)) / pop.bonds
+
+
 def stability(V_hat: ArrayLike, params: StrongBondParams | None = None, *,
               system: PhysicalSystem | None = None,
               population: PopulationBuilder | None = None) -> StabilityResult:
@@ -150,9 +157,11 @@ def stability(V_hat: ArrayLike, params: StrongBondParams | None = None, *,
         population of another force law or transition, on a grid resolving
         frequencies up to *omega_max* (per τ_w; None: the rates' own
         scales). Then σ̂0 and its slope come from the population (its
-        stress and Z(0)), and no extrema are listed. Default: the paper's
-        Hookean chain with the sharp transition, with σ̂0, the slope and
-        the extrema from the steady law's closed form.
+        stress and Z(0)), and no extrema are listed. Default: the model of
+        *params*, any force law and transition (the paper's Hookean chain
+        with the sharp transition by its closed form, the others through
+        the general steady route), with σ̂0, the slope and the extrema from
+        the steady law.
 
     Returns
     -------
@@ -180,12 +189,19 @@ def stability(V_hat: ArrayLike, params: StrongBondParams | None = None, *,
     flat = np.atleast_1d(v).ravel()
     if population is None:
         state = steady_state(flat, p)
-        sigma = state.sigma_hat
+        sigma = np.atleast_1d(state.sigma_hat)
         slope = np.atleast_1d(steady_stress_slope(flat, p))
-        abar = sigma / (flat * state.bonds)  # mean bond age J/I, τ_w
+        if needs_general(p):  # FENE, WLC, Erlang: the general steady route's population
 
-        def population(V: float, omega_max: float | None) -> AgePopulation:
-            return hookean_sharp_population(V, p, omega_max=omega_max)
+            def population(V: float, omega_max: float | None) -> AgePopulation:
+                return general_population(V, p, omega_max=omega_max)
+
+            abar = np.array([_mean_age(population(float(x), None)) for x in flat])
+        else:
+            abar = sigma / (flat * state.bonds)  # mean bond age J/I, τ_w
+
+            def population(V: float, omega_max: float | None) -> AgePopulation:
+                return hookean_sharp_population(V, p, omega_max=omega_max)
 
         lo, hi = float(flat.min()), float(flat.max())
         extrema = tuple(steady_extrema(p, V_range=(lo * 0.999, hi * 1.001))) if hi > lo else ()
@@ -196,8 +212,7 @@ def stability(V_hat: ArrayLike, params: StrongBondParams | None = None, *,
         pops = [population(float(x), None) for x in flat]
         sigma = np.array([q.stress for q in pops])
         slope = np.array([float(stress_response(0.0, q).real) for q in pops])
-        abar = np.array([float(np.sum(q.ages * q.density.sum(axis=0) * q.weights)) / q.bonds
-                         for q in pops])
+        abar = np.array([_mean_age(q) for q in pops])
         extrema = ()
     kappa, omega, count = critical_stiffness(flat, population, abar, slope)
     shape = v.shape

@@ -535,3 +535,18 @@ def survival_kernel(v, ages, out, law, xm, table, ln_u_w, ln_k2, lam, g, t, erl,
         out[0, i] = st[0] * qt if weak else 0.0
         out[1, i] = st[1]
     return 0
+
+
+@jit(nogil=True)
+def force_array(x, out, law, xm, table):
+    """f̂_e and df̂_e/dx̂ at every stretch x[i] (1-D) into out[0, i], out[1, i]."""
+    for i in range(x.shape[0]):
+        out[0, i], out[1, i] = force(x[i], law, xm, table)
+
+
+@jit(nogil=True)
+def erlang_array(a, out, r, m, lg_m):
+    """P(T > â) and p_T(â) of Erlang(m, rate r) at every age a[i] (1-D) into out[0, i],
+    out[1, i]."""
+    for i in range(a.shape[0]):
+        out[0, i], out[1, i] = erlang_terms(a[i], r, m, lg_m)
