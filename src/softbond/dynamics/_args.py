@@ -18,17 +18,24 @@ def _real(value: Any, name: str) -> float:
     return as_real(value, name)
 
 
-def _check_params(params: Any) -> StrongBondParams:
+def _check_params(params: Any, *, hybrid: bool = False) -> StrongBondParams:
+    """The parameters, or ParameterError where the time-dependent model lacks them:
+    the cohorts take every chain force law with the sharp transition; the Erlang
+    stages are not in them yet, nor is a general law in the hybrid's hand-over
+    (*hybrid*: the hybrid or Eq 5's ratio is asked for)."""
     p = as_params(params)
-    if not getattr(p, "is_hookean_sharp", True):
-        # the cohorts integrate the Hookean hazard exactly over a step; the general
-        # force and the Erlang stages are not in them yet (issue 25): refuse rather
-        # than compute the paper's model under another model's name
+    if getattr(p, "transition", "sharp") != "sharp":
+        # refuse rather than compute the paper's model under another model's name
         raise ParameterError(
             f"the time-dependent model (simulate, slide-hold-slide, the hybrid) covers "
-            f"force_law='hookean' (or x_max=inf) with transition='sharp' only; got "
-            f"force_law={p.force_law!r}, x_max={p.x_max:g}, transition={p.transition!r}. "
-            "Steady sliding and the quasi-steady relaxation (relax) take every model")
+            f"transition='sharp' only; got transition={p.transition!r} (shape "
+            f"{getattr(p, 'shape', 1)}). Steady sliding and the quasi-steady relaxation "
+            "(relax) take every model")
+    if hybrid and not getattr(p, "is_hookean_sharp", True):
+        raise ParameterError(
+            f"the hybrid solver and Eq 5's validity ratio cover force_law='hookean' (or "
+            f"x_max=inf) only; got force_law={p.force_law!r}, x_max={p.x_max:g}: use "
+            "simulate(..., method='direct') (the default for this law)")
     return p
 
 

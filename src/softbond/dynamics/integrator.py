@@ -11,7 +11,8 @@ from numpy.typing import NDArray
 from ..errors import ParameterError, SolverError
 from ..params import StrongBondParams
 from ..steady import survival_log
-from . import _cohorts
+from ..steady.general import general_args, general_survivals
+from . import _cohorts, _cohorts_general
 from .results import AgeSnapshot
 from .segments import Segment
 
@@ -25,6 +26,12 @@ _INITIAL_CELLS_LIMIT = 2_000_000
 #: chord deviation h²|ẍ|/8 allowed: dt²/8 times _REL_CHORD min(1, mean stretch)
 _STRETCH_FLOOR = 1e-9
 _REL_CHORD = 2.0
+#: a general chain force: stretch step D <= _CURV_STEP (dt / max f̂_e'')^{1/2} (the
+#: force's deviation from its chord over a step, f̂_e'' D²/8, stays ~dt/4: the
+#: Gauss-Legendre correction of _cohorts_general is then as accurate as the
+#: Hookean kernel), over the cohorts whose survival exceeds _CURV_SURVIVAL
+_CURV_STEP = 2.6
+_CURV_SURVIVAL = 1e-3
 
 
 class _Integrator:
@@ -40,6 +47,7 @@ class _Integrator:
         self.min_step = min_step
         self.prune_tol = prune_tol
         self.max_stretch_step = max_stretch_step
+        self.stretch_step = max_stretch_step  # the limit in force (update_stretch_step)
         self.max_steps = max_steps
         self.cohort_cap = max_cohorts
         self.t_wsw = p.t_wsw
@@ -49,7 +57,14 @@ class _Integrator:
         self.g = p.gamma_hat
         self.rate_scale = max(1.0, p.weak_rest_rate,
                               p.strong_rest_rate if math.isfinite(p.t_wsw) else 0.0)
+        # a general chain force (FENE, WLC at finite x̂_max) runs the kernels of
+        # _cohorts_general; the Hookean chain keeps those of _cohorts
+        args = general_args(p)
+        self.law, self.xm, self.table = args[0], args[1], args[2]
+        self.general = self.law != 0
+        self.force_args = (self.law, self.xm, self.table)
         cap = 4096
+        self.f0 = np.zeros(cap)
         self.C = np.zeros((6, cap))  # rows: _cohorts.TB, XI, M, W, DXI, E
         self.strong = np.zeros(cap, dtype=np.bool_)
         self.kind = np.zeros(cap, dtype=np.int8)
@@ -71,7 +86,6 @@ class _Integrator:
         return _AGE_CELL * self.dt / max(self.rate_scale, abs(V))
 
     def start(self, kind: str, V0: float | None) -> None:
-        p = self.p
         if kind == "empty":
             self._load(np.zeros(0), np.zeros(0), np.zeros(0), np.zeros(0), np.zeros(0))
             self.Xp = 0.0
@@ -80,7 +94,7 @@ class _Integrator:
         edges = self._initial_edges(V)
         a = 0.5 * (edges[:-1] + edges[1:])
         w = np.diff(edges)
-        g = np.exp(survival_log(V, a, p))
+        g = np.exp(self._survival_log(V, a))
         S = float(np.sum(w * g))
         N = S / (1.0 + S)
         m = w * (1.0 - N) * g
@@ -91,6 +105,25 @@ class _Integrator:
         self._load(self.t - a, self.x - V * a, m, w, V * w)
         self.Xp = self.x + self.sigma / self.kappa
         self.V_mid_prev = V
+        self.update_stretch_step()
+
+    def update_stretch_step(self) -> None:
+        """The stretch step allowed now: max_stretch_step, and for a general chain
+        force the bound of _CURV_STEP by the force's curvature."""
+        if not self.general:
+            return
+        c = _cohorts_general.max_curvature(self.nc, self.C, self.x, *self.force_args,
+                                           _CURV_SURVIVAL * max(1.0 - self.N, 0.0))
+        lim = _CURV_STEP * math.sqrt(self.dt / c) if c > 0 else math.inf
+        self.stretch_step = min(self.max_stretch_step, lim)
+
+    def _survival_log(self, V: float, a):
+        """ln of the steady survival P_w + P_s at V of bonds of ages a (any law)."""
+        if not self.general or V == 0.0:  # (at rest the chains carry no force)
+            return survival_log(V, a, self.p)
+        pw, ps = general_survivals(V, a, self.p)
+        with np.errstate(divide="ignore"):
+            return np.log(pw + ps)
 
     def restart_steady(self, V: float, t: float, x: float, Xp: float) -> None:
         """Replace the population by the steady one at V (the hybrid's hand-back)
@@ -119,7 +152,7 @@ class _Integrator:
             return np.linspace(0.0, a_end, max(math.ceil(a_end / delta), 1) + 1)
         weak_end = min(p.t_wsw, a_end)
         half = 0.5 * self.dt
-        l0 = float(survival_log(V, weak_end, p)) if weak_end < a_end else 0.0
+        l0 = float(self._survival_log(V, weak_end)) if weak_end < a_end else 0.0
         n_weak = max(math.ceil(weak_end / delta), 1)
         n_lev = math.ceil((l0 - math.log(1e-18)) / half) if weak_end < a_end else 0
         n_stretch = math.ceil((a_end - weak_end) * V / self.dt) if weak_end < a_end else 0
@@ -137,7 +170,7 @@ class _Integrator:
             hi = np.full(n_lev, a_end)
             for _ in range(200):  # bisection: ln g is decreasing in age
                 mid = 0.5 * (lo + hi)
-                above = survival_log(V, mid, p) > levels
+                above = self._survival_log(V, mid) > levels
                 lo = np.where(above, mid, lo)
                 hi = np.where(above, hi, mid)
                 if np.all(hi - lo <= 1e-12 * hi):
@@ -151,10 +184,9 @@ class _Integrator:
 
     def _lifetime_span(self, V: float) -> float:
         """Age beyond which a steady-state cohort at V has survival < 1e-18."""
-        p = self.p
         a_hi = 1.0
         for _ in range(200):
-            if survival_log(V, a_hi, p) < math.log(1e-18):
+            if self._survival_log(V, a_hi) < math.log(1e-18):
                 return a_hi
             a_hi *= 1.5
         raise SolverError("bonds never rupture in the initial state (their survival stays "
@@ -169,6 +201,10 @@ class _Integrator:
         strong = -tb >= self.t_wsw
         self.strong[:n] = strong
         stretch = self.x - xi
+        if self.general:  # the chains' forces in place of their stretches
+            f = np.empty(n)
+            _cohorts_general.forces(np.ascontiguousarray(stretch), *self.force_args, f)
+            stretch = f
         lnE = np.where(strong, self.ln_cs + self.inv_lam * stretch, self.ln_cw + stretch)
         C[_cohorts.E, :n] = np.exp(np.minimum(lnE, 700.0))
         self.nc = n
@@ -184,7 +220,7 @@ class _Integrator:
         grown = np.zeros((6, new))
         grown[:, :cap] = self.C
         self.C = grown
-        for name in ("strong", "kind", "mnew"):
+        for name in ("strong", "kind", "mnew", "f0"):
             arr = getattr(self, name)
             g = np.zeros(new, dtype=arr.dtype)
             g[:cap] = arr
@@ -202,20 +238,28 @@ class _Integrator:
         self._ensure(self.nc + nsub)
         self._ensure_nb(nsub)
         Xp_new = self.Xp + Vp * h
-        D, N_new, sig, status, its = _cohorts.solve_step(
-            V_guess * h, self.nc, self.C, self.strong, self.kind, self.mnew, self.nb,
-            self.t, self.x, Xp_new, h, nsub, self.N, self.kappa, self.t_wsw, self.ln_cw,
-            self.ln_cs, self.inv_lam, self.g)
+        if self.general:
+            D, N_new, sig, status, its = _cohorts_general.solve_step(
+                V_guess * h, self.nc, self.C, self.strong, self.kind, self.f0, self.mnew,
+                self.nb, self.t, self.x, Xp_new, h, nsub, self.N, self.kappa, self.t_wsw,
+                self.ln_cw, self.ln_cs, self.inv_lam, self.g, *self.force_args)
+        else:
+            D, N_new, sig, status, its = _cohorts.solve_step(
+                V_guess * h, self.nc, self.C, self.strong, self.kind, self.mnew, self.nb,
+                self.t, self.x, Xp_new, h, nsub, self.N, self.kappa, self.t_wsw, self.ln_cw,
+                self.ln_cs, self.inv_lam, self.g)
         self.newton += its
         if status != _cohorts.STATUS_OK:
             return None
         return D, N_new, sig, nsub
 
     def commit(self, h: float, Vp: float, D: float, N_new: float, nsub: int) -> None:
-        nc, births, rupt, pruned, N, Ns, sig = _cohorts.commit_step(
+        kernels = _cohorts_general if self.general else _cohorts
+        extra = self.force_args if self.general else ()
+        nc, births, rupt, pruned, N, Ns, sig = kernels.commit_step(
             self.nc, self.C, self.strong, self.kind, self.mnew, self.nb, self.t, self.x, D, h,
             nsub, self.N, N_new, self.prune_tol, self.t_wsw, self.ln_cw, self.ln_cs,
-            self.inv_lam)
+            self.inv_lam, *extra)
         self.nc = nc
         self.t += h
         self.x += D
@@ -226,6 +270,7 @@ class _Integrator:
         self.pruned += pruned
         self.V_mid_prev = D / h
         self.steps += 1
+        self.update_stretch_step()
         if not (math.isfinite(sig) and math.isfinite(N) and math.isfinite(self.x)):
             raise SolverError(f"the state became non-finite at t_hat = {self.t:.6g} "
                               f"(sigma_hat = {sig!r}, N = {N!r})")
@@ -248,6 +293,10 @@ class _Integrator:
                                          self.t_wsw, self.dt * factor,
                                          2.0 * factor * self.age_cell(0.0), self.ln_cw,
                                          self.ln_cs, self.inv_lam)
+        if self.general:  # (the merge set E from the stretch: the force's instead)
+            _cohorts_general.refresh_prefactors(self.nc, self.C, self.strong, self.x,
+                                                self.ln_cw, self.ln_cs, self.inv_lam,
+                                                *self.force_args)
         self.merge_mark = self.nc
 
     def snapshot(self) -> AgeSnapshot:
@@ -372,10 +421,10 @@ def _run_leg(it: _Integrator, rec: _Recorder, seg: Segment, k: int, t_end: float
                     V_guess = V_mid
                     h = max(h * 0.5, it.min_step)
                     continue
-                if abs(D) > 2.0 * it.max_stretch_step and h > it.min_step:
+                if abs(D) > 2.0 * it.stretch_step and h > it.min_step:
                     it.rejected += 1
                     V_guess = V_mid
-                    h = max(h * it.max_stretch_step / abs(D), it.min_step)
+                    h = max(h * it.stretch_step / abs(D), it.min_step)
                     continue
                 break
             if h <= it.min_step:
@@ -424,6 +473,6 @@ def _run_leg(it: _Integrator, rec: _Recorder, seg: Segment, k: int, t_end: float
                 h_new = min(h_new, dt / math.sqrt(curv))
             del hist[:-3]
         if abs(V_mid) > 0:
-            h_new = min(h_new, it.max_stretch_step / abs(V_mid))
+            h_new = min(h_new, it.stretch_step / abs(V_mid))
         h = max(min(h_new, it.max_step), it.min_step)
     return True

@@ -125,8 +125,10 @@ def simulate(protocol: Sequence[Segment] | Segment, params: StrongBondParams | N
                             max_steps=max_steps, max_cohorts=max_cohorts, callback=cb,
                             method=method, tol=tol)
     p, segs, opts = _check_options(protocol, params, locals())
-    if method == "auto":
-        method = "direct" if opts["snaps"] else "hybrid"
+    if method == "auto":  # (the hand-over covers the Hookean chain only)
+        method = "direct" if opts["snaps"] or not p.is_hookean_sharp else "hybrid"
+    if method == "hybrid":
+        _check_params(p, hybrid=True)
     if method == "hybrid" and opts["snaps"]:
         raise ParameterError("snapshot_times need method='direct' (the hybrid does not keep "
                              "the population in its quasi-steady phases)")

@@ -66,7 +66,7 @@ def quasi_steady_validity(V_hat: ArrayLike, dV_dt_hat: ArrayLike,
     ndarray
         ε, dimensionless, same shape as *V_hat*.
     """
-    p = _check_params(params)
+    p = _check_params(params, hybrid=True)
     n_age = as_int(n_age, "n_age", "age nodes per bond kind", lo=10, hi=10**6)
     v = np.atleast_1d(as_real_array(V_hat, "V_hat", "sliding velocity", lo=0.0, finite=True))
     a_dot = np.abs(np.atleast_1d(as_real_array(dV_dt_hat, "dV_dt_hat", finite=True)))
