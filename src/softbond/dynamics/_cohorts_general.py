@@ -20,8 +20,8 @@ exact for a Hookean chain, plus the force's deviation from that chord
 at the Hookean kernel's accuracy by limiting the stretch step to
 D <= 2.6 (dt/max f̂_e'')^{1/2} over the living cohorts (see
 :meth:`~softbond.dynamics.integrator._Integrator.update_stretch_step`).
-Cohorts that turn strong inside the step and the newborn sub-cohorts (one
-step each) take the chord alone. The derivative
+A cohort that turns strong inside the step takes that rule on each side of
+its switch; a newborn sub-cohort on the rest of the step from its birth. The derivative
 with respect to D is exact (Newton converges quadratically). A cohort whose
 stretch reaches x̂_max (|Δ| >= x̂_max, infinite force) breaks at once: its
 bonds are counted as ruptured, so bond conservation stays exact.
@@ -51,8 +51,6 @@ from ._cohorts import (
     M,
     W,
     _birth_weights,
-    _ln_phi1,
-    _psi,
     strong_share,
 )
 
@@ -129,35 +127,36 @@ def _whole_step(EG, d0, f0, f1, fp1, D, h, lam, g, law, xm, table):
 
 
 @jit(fastmath=False)
-def _hazard(a_s, f_s, u, fp1, tau_s, h, v, t_wsw, ln_cw, ln_cs, inv_lam, g):
-    """Hazard H of a cohort over [τ_s, h] and dH/dv, its force taken linear in
-    time from f_s at τ_s at the rate u (chord), du/dv = fp1 (f̂_e' at the end).
-
-    The cohort has age ``a_s`` at τ_s; weak until its age reaches t_wsw."""
-    if not (abs(u) < math.inf and abs(f_s) < math.inf):
+def _segment(a0, d0, f0, f1, fp1, D, h, v, t_wsw, ln_cw, ln_cs, inv_lam, g, law, xm, table):
+    """Hazard H and dH/dv of a cohort over a segment of length h in which its
+    stretch rises linearly from d0 (force f0) by D = v h (force f1, slope fp1 at
+    the end); the cohort has age a0 at the segment's start and turns strong at
+    age t_wsw (Eq 6): :func:`_whole_step` on each side of the switch."""
+    if not (abs(f1) < math.inf and abs(f0) < math.inf):
         return _H_BROKEN, 0.0
-    H = 0.0
-    dH = 0.0
-    tau_sw = tau_s + (t_wsw - a_s)
-    if tau_sw > tau_s:
-        tb = h if tau_sw > h else tau_sw
-        w = tb - tau_s
-        if w > 0.0:
-            y = u * w
-            lnH = ln_cw + (f_s - g * v) + math.log(w) + _ln_phi1(y)
-            Hw = math.exp(lnH if lnH < _LN_H_CAP else _LN_H_CAP)
-            H += Hw
-            dH += Hw * (-g + w * _psi(y) * fp1)
-    ta = tau_s if tau_sw < tau_s else tau_sw
-    if ta < h:
-        w = h - ta
-        da = ta - tau_s
-        y = inv_lam * u * w
-        lnH = ln_cs + inv_lam * (f_s + u * da - g * v) + math.log(w) + _ln_phi1(y)
-        Hs = math.exp(lnH if lnH < _LN_H_CAP else _LN_H_CAP)
-        H += Hs
-        dH += Hs * inv_lam * (da * fp1 - g + w * _psi(y) * fp1)
-    return H, dH
+    lam = 1.0 / inv_lam
+    tsw = t_wsw - a0  # the switch, from the segment's start
+    if tsw >= h:  # weak throughout
+        EG = math.exp(min(ln_cw + f0, _LN_H_CAP)) * h * math.exp(max(-g * v, -745.0))
+        return _whole_step(EG, d0, f0, f1, fp1, D, h, 1.0, g, law, xm, table)
+    if tsw <= 0.0:  # strong throughout
+        EG = math.exp(min(ln_cs + inv_lam * f0, _LN_H_CAP)) * h * math.exp(
+            max(-inv_lam * g * v, -745.0))
+        return _whole_step(EG, d0, f0, f1, fp1, D, h, lam, g, law, xm, table)
+    dsw = d0 + v * tsw
+    fsw, fpsw = fe(dsw, law, xm, table)
+    if not abs(fsw) < math.inf:
+        return _H_BROKEN, 0.0
+    EGw = math.exp(min(ln_cw + f0, _LN_H_CAP)) * tsw * math.exp(max(-g * v, -745.0))
+    Hw, dHw = _whole_step(EGw, d0, f0, fsw, fpsw, v * tsw, tsw, 1.0, g, law, xm, table)
+    w = h - tsw
+    EGs = math.exp(min(ln_cs + inv_lam * fsw, _LN_H_CAP)) * w * math.exp(
+        max(-inv_lam * g * v, -745.0))
+    Hs, dHs = _whole_step(EGs, dsw, fsw, f1, fp1, v * w, w, lam, g, law, xm, table)
+    # the strong side starts from the stretch at the switch, which moves with v
+    # (its force's slope taken as the mean of its ends': a derivative to O(f̂_e''))
+    dHs += Hs * tsw * 0.5 * (fpsw + fp1) * inv_lam
+    return Hw + Hs, dHw + dHs
 
 
 @jit(fastmath=False)
@@ -197,8 +196,8 @@ def _evaluate(D, nc, C, kind, f0, mnew, nb, t, x, Xp_new, h, nsub, N_old, kappa,
             continue
         ki = kind[i]
         if ki == 2:
-            Hi, dHi = _hazard(t - C[TB, i], f0[i], (f1 - f0[i]) / h, fp1, 0.0, h, v, t_wsw,
-                              ln_cw, ln_cs, inv_lam, g)
+            Hi, dHi = _segment(t - C[TB, i], x - C[XI, i], f0[i], f1, fp1, D, h, v, t_wsw,
+                               ln_cw, ln_cs, inv_lam, g, law, xm, table)
         else:
             lam = 1.0 if ki == 0 else 1.0 / inv_lam
             Hi, dHi = _whole_step(C[E, i] * (Gw if ki == 0 else Gs), x - C[XI, i], f0[i],
@@ -219,9 +218,8 @@ def _evaluate(D, nc, C, kind, f0, mnew, nb, t, x, Xp_new, h, nsub, N_old, kappa,
     for k in range(nsub):
         th = nb[THETA, k]
         fk, fpk = fe(D * (1.0 - th), law, xm, table)
-        rest = (1.0 - th) * h
-        Hk, dHk = _hazard(0.0, 0.0, fk / rest, fpk, th * h, h, v, t_wsw, ln_cw, ln_cs,
-                          inv_lam, g)
+        Hk, dHk = _segment(0.0, 0.0, 0.0, fk, fpk, D * (1.0 - th), (1.0 - th) * h, v, t_wsw,
+                           ln_cw, ln_cs, inv_lam, g, law, xm, table)
         nb[HNEW, k] = Hk
         nb[DHNEW, k] = dHk / h
         ek = math.exp(-Hk)
