@@ -109,9 +109,6 @@ def _on_signal(signum, frame) -> None:
     sys.setprofile(_profile)
 
 
-_on_sigint = _on_signal  # the name it had when it handled SIGINT only
-
-
 def install() -> None:
     """Turn SIGINT, SIGTERM and SIGHUP into KeyboardInterrupt, raised outside numba."""
     for s in SIGNALS:
@@ -127,8 +124,17 @@ def uninstall() -> None:
     sys.setprofile(None)
 
 
+def _say(text: str) -> None:
+    """Write one line to stderr; a closed or broken stderr swallows it (nothing else can
+    be said then)."""
+    try:
+        print(text, file=sys.stderr, flush=True)
+    except (OSError, ValueError):
+        pass
+
+
 def _interrupted(exc: BaseException) -> int:
-    print(message(exc), file=sys.stderr)
+    _say(message(exc))
     return exit_status(exc)
 
 
@@ -147,18 +153,95 @@ def _interrupt_behind(exc: BaseException) -> KeyboardInterrupt | None:
     return None
 
 
-def _show_early_warning(message, category, filename, lineno, file=None, line=None) -> None:
-    """softbond's warnings during the package's import (numba's cache) as one line."""
-    if category.__name__ == "SoftbondWarning":
-        print(f"softbond: warning: {message}", file=sys.stderr)
-    else:
+def show_warning(message, category, filename, lineno, file=None, line=None) -> None:
+    """The command's one warning display: softbond's own as ``softbond: warning: ...``,
+    others in Python's format (``FILE:LINE: CATEGORY: ...``), from the package's
+    import (numba's cache) to the end; a closed or broken stderr drops them."""
+    if any(c.__name__ == "SoftbondWarning" for c in category.__mro__):
+        _say(f"softbond: warning: {message}")
+        return
+    try:
         sys.stderr.write(warnings.formatwarning(message, category, filename, lineno, line))
+    except (OSError, ValueError):
+        pass
+
+
+class ClosedStream:
+    """Stands for a standard stream that was closed when the program started
+    (``softbond ... >&-``: Python then has ``sys.stdout = None``): a write raises
+    ``OSError(EBADF)`` naming the stream, which the CLI turns into its error line."""
+
+    def __init__(self, name: str) -> None:
+        self.name = name
+
+    def write(self, text: str) -> int:
+        import errno
+
+        raise OSError(errno.EBADF, f"{self.name} is closed: nowhere to write the result")
+
+    def flush(self) -> None:
+        pass
+
+    def isatty(self) -> bool:
+        return False
+
+    def fileno(self) -> int:
+        import io
+
+        raise io.UnsupportedOperation("closed stream")
+
+
+def _open_streams() -> None:
+    """A closed stdout becomes a :class:`ClosedStream` (an error when written to), a
+    closed stderr the null device (the command still runs and exits with its status)."""
+    if sys.stdout is None:
+        sys.stdout = ClosedStream("standard output")
+    if sys.stderr is None:
+        import os
+
+        sys.stderr = open(os.devnull, "w")  # noqa: SIM115 - for the process's life
+
+
+def _close_streams(status: int) -> int:
+    """Flush stdout and stderr before the exit; the exit status.
+
+    A stream that broke (its reader gone) is pointed at the null device, so
+    that Python's own flush at exit says nothing; if it was stdout, the
+    result did not arrive: a command that had succeeded then says so and
+    exits 2.
+    """
+    import os
+
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError, AttributeError):
+            if stream is sys.stdout and status == 0:
+                status = 2
+                _say("softbond: error: broken pipe: the reader of the output has gone")
+            try:
+                fd = stream.fileno()
+                null = os.open(os.devnull, os.O_WRONLY)
+                os.dup2(null, fd)
+                os.close(null)
+            except (OSError, ValueError, AttributeError):
+                pass
+    return status
 
 
 def run() -> None:
-    """The console script: ``softbond ARGS``."""
+    """The console script: ``softbond ARGS``.
+
+    The one front end of the program: it installs the signal handlers, the
+    warning display (:func:`show_warning`) and the standard streams, runs
+    :func:`softbond.cli.main` (which turns softbond's errors into
+    ``softbond: error: ...`` and exit status 2) and says how an interrupt
+    ended the program (``softbond: interrupted``, 130; 143 and 129 for
+    SIGTERM and SIGHUP).
+    """
     install()
-    warnings.showwarning = _show_early_warning
+    _open_streams()
+    warnings.showwarning = show_warning
     try:
         try:
             from softbond.cli import main
@@ -171,8 +254,8 @@ def run() -> None:
             status = _interrupted(cause or interrupt(_received))
         else:
             status = main()
-    except KeyboardInterrupt as exc:  # between main's own handler and here
+    except KeyboardInterrupt as exc:  # from the command, or after it
         status = _interrupted(exc)
     finally:
         uninstall()
-    sys.exit(status)
+    sys.exit(_close_streams(status))

@@ -497,3 +497,126 @@ def test_huge_gamma_hat_simulates_or_is_refused_without_numpy_warnings(capsys, t
         else:
             assert words in _refused(capsys, "simulate", "p.toml", "--quiet", "--max-hours",
                                      "2e-4", "--validity")
+
+
+# -- issue 27: closed and broken streams, interrupts in third-party code, progress ------
+def _closed_stdout(*argv: str, cwd, stderr_too: bool = False):
+    """The console script with its standard output (and stderr) closed (``>&-``)."""
+    import shlex
+    import subprocess
+
+    from clitools import script
+
+    redir = ">&- 2>&-" if stderr_too else ">&-"
+    cmd = f"exec {shlex.quote(script())} {' '.join(map(shlex.quote, argv))} {redir}"
+    return subprocess.run(["sh", "-c", cmd], cwd=cwd, capture_output=not stderr_too,
+                          text=True, timeout=300, env=dict(os.environ, MPLBACKEND="Agg"))
+
+
+CLOSED_STDOUT = [
+    ["steady", "--v", "0.5", "5"],
+    ["relax", "--v0", "5", "--n", "20"],
+    ["presets"],
+    ["simulate", str(EXAMPLES / "slide-hold-slide.toml"), "--quiet", "--max-hours", "0.01"],
+    ["fit", str(EXAMPLES / "steady_synthetic.txt"), "--kind", "steady", "--preset",
+     "gelatin-5pct", "--free", "sigma_star", "--starts", "1", "--no-profile", "--quiet"],
+    ["design", "--preset", "gelatin-5pct", "--free", "sigma_star", "--no-profile",
+     "--points", "50"],
+]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("argv", CLOSED_STDOUT, ids=lambda a: a[0])
+def test_a_closed_stdout_is_an_error_not_a_traceback(tmp_path, argv):
+    # each of these gave "AttributeError: 'NoneType' object has no attribute 'write'"
+    r = _closed_stdout(*argv, cwd=tmp_path)
+    assert "Traceback" not in r.stderr, r.stderr
+    assert r.returncode == 2
+    assert r.stderr.splitlines()[-1] == ("softbond: error: standard output is closed: "
+                                         "nowhere to write the result")
+
+
+def test_a_closed_stdout_does_not_matter_when_the_result_goes_to_a_file(tmp_path):
+    r = _closed_stdout("steady", "--v", "0.5", "5", "--out", "o.csv", cwd=tmp_path)
+    assert r.returncode == 0 and r.stderr == ""
+    assert len((tmp_path / "o.csv").read_text().splitlines()) == 3
+
+
+def test_closed_stdout_and_stderr_exit_2_in_silence(tmp_path):
+    r = _closed_stdout("steady", "--v", "0.5", "5", cwd=tmp_path, stderr_too=True)
+    assert r.returncode == 2
+
+
+def test_a_broken_pipe_is_one_error_line(tmp_path):
+    import subprocess
+
+    from clitools import script
+
+    # the reader goes away at once: the write fails with EPIPE
+    cmd = f"{script()} steady --v-range 1e-3 1e3 200000 | true"
+    r = subprocess.run(["bash", "-o", "pipefail", "-c", cmd], cwd=tmp_path,
+                       capture_output=True, text=True, timeout=300)
+    assert "Traceback" not in r.stderr and "Exception ignored" not in r.stderr, r.stderr
+    assert r.returncode == 2
+    assert r.stderr == "softbond: error: broken pipe: the reader of the output has gone\n"
+
+
+def test_an_interrupt_inside_emcee_is_one_line(capsys):
+    # emcee's wrapper of the log-probability printed a 25-line report ("emcee: Exception
+    # while calling your likelihood function", the parameters, a traceback) of the
+    # KeyboardInterrupt to stdout before softbond's "interrupted"
+    pytest.importorskip("emcee")
+    import signal
+
+    from softbond.fitting import mcmc
+
+    calls = [0]
+
+    class Objective:  # what sample_posterior uses of the fit's objective
+        rejections = 0
+
+        def __call__(self, x):
+            calls[0] += 1
+            if calls[0] == 40:
+                raise KeyboardInterrupt  # what the console script's handler raises
+            return np.asarray(x, float)
+
+    with pytest.raises(KeyboardInterrupt):
+        mcmc.sample_posterior(Objective(), np.zeros(2), np.full(2, -5.0), np.full(2, 5.0),
+                              np.eye(2), 1.0, 8, 50, None, 1, False, 0)
+    out, err = capsys.readouterr()
+    assert out == "" and err == "", (out, err)
+    assert calls[0] == 40 and signal.getsignal(signal.SIGINT) is not None
+
+
+def _long_steady_file(path: Path, n: int) -> Path:
+    v = np.geomspace(1e-5, 1e-2, n)
+    path.write_text("V [m/s], sigma [Pa]\n" + "".join(f"{x:.9g}, {1000 + x:.9g}\n" for x in v))
+    return path
+
+
+@pytest.mark.slow
+def test_reading_a_long_file_shows_progress_unless_quiet(tmp_path, capsys):
+    # a 2-million-row file took 11 s to read, with nothing on stderr
+    from softbond.data import read_data
+
+    f = _long_steady_file(tmp_path / "long.csv", 600_000)
+    d = read_data(f, "steady", progress=True)
+    assert d.n == 600_000
+    err = capsys.readouterr().err
+    assert "reading long.csv" in err and "line" in err
+    read_data(f, "steady")  # the library is quiet unless asked
+    assert capsys.readouterr().err == ""
+
+
+@pytest.mark.slow
+def test_fit_without_mcmc_shows_progress_unless_quiet(tmp_path):
+    # an 8-parameter fit ran 74 s with nothing on stderr: a bar only came with --mcmc
+    argv = ["fit", EXAMPLES / "relaxation_synthetic.csv", "--preset", "gelatin-5pct",
+            "--free", "sigma_star,V_star,t_wsw,u_ws,u_w", "--fix", "K_b=230 kPa/m",
+            "--starts", "2"]
+    r = run_cli(*argv, cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    assert "fit: " in r.stderr and "model evaluations" in r.stderr
+    q = run_cli(*argv, "--quiet", cwd=tmp_path)
+    assert q.returncode == 0 and q.stderr == "", q.stderr

@@ -20,7 +20,8 @@ def test_fit_example_writes_report_json_and_plot(tmp_path):
     out, png = tmp_path / "fit.json", tmp_path / "fit.png"
     r = run_cli("fit", EXAMPLE, "--preset", "gelatin-5pct", "--free", "sigma_star,V_star,t_wsw",
                 "--fix", "K_b=230 kPa/m", "--init", "V_star=3e-4", "--init", "t_wsw=2",
-                "--bounds", "t_wsw=0.5:10", "--out", out, "--plot", png, "--log-time")
+                "--bounds", "t_wsw=0.5:10", "--out", out, "--plot", png, "--log-time",
+                "--quiet")  # (a fit past 2 s shows a progress bar otherwise)
     assert r.returncode == 0, r.stderr
     assert "[[Fit Statistics]]" in r.stdout and "[[Variables]]" in r.stdout
     assert r.stderr == ""

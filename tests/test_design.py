@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import math
+import warnings
 
 import numpy as np
 import pytest
@@ -130,3 +131,41 @@ def test_cli_design_bad_input():
                 "--steady", "fast:slow")
     assert r.returncode == 2
     assert r.stderr.startswith("softbond: error: --steady") and "Traceback" not in r.stderr
+
+
+# -- issue 27, item 5: design under the CLI contract ----------------------------------
+def _design_cli(capsys, *argv):
+    from softbond.cli import main
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # numpy's overflow warnings were the fault
+        try:
+            status = main(["design", "--preset", "gelatin-5pct", "--no-profile", *argv])
+        except SystemExit as exc:
+            status = exc.code
+    out, err = capsys.readouterr()
+    assert "Traceback" not in err and "nan" not in out, (out, err)
+    return status, out, err
+
+
+def test_design_with_a_singular_information_proposes_without_a_domain_error(capsys):
+    # u_ws and tau_ws from one relaxation: F is singular, and v F^-1 v came out
+    # negative by rounding (math domain error in math.sqrt)
+    status, out, err = _design_cli(capsys, "--free", "u_ws,tau_ws")
+    assert status == 0, err
+    assert "undetermined" in out and "[[Next experiment]]" in out
+
+
+@pytest.mark.parametrize("argv, needle", [
+    (["--noise", "1e300 Pa"], "noise"),                 # OverflowError in noise ** 2
+    (["--rel-noise", "1e300"], "rel_noise"),            # overflow warnings, +/- nan
+    (["--relaxation", "1e300 m/s"], "beyond what the design can weigh"),
+    (["--steady", "1:1e300"], "beyond what the design can weigh"),
+    (["--points", "100000000"], "from 2 to 100000"),   # no cost guard: 1e6 took 11 s
+])
+def test_design_overflow_and_size_are_refused(capsys, argv, needle):
+    status, _out, err = _design_cli(capsys, "--free", "sigma_star", *argv)
+    assert status == 2
+    line = err.strip().splitlines()[-1]
+    assert line.startswith("softbond: error: ") and needle in line, err
+

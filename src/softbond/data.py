@@ -411,15 +411,36 @@ def _row(s: str, src: str, lineno: int, header: list[_Column], csv: bool) -> lis
     return vals
 
 
-def _scan(raw: str, src: str, role: str, delimiter: str | None) -> dict[str, Any]:
-    """The header, the rows (with their line numbers) and the ``# V0`` line of a file."""
+#: lines of a data file between two updates of the reading progress bar
+_PROGRESS_LINES = 50_000
+
+
+def _scan(raw: str, src: str, role: str, delimiter: str | None,
+          progress: bool = False) -> dict[str, Any]:
+    """The header, the rows (with their line numbers) and the ``# V0`` line of a file.
+
+    With *progress*, a bar on stderr counts the lines read (shown once the
+    reading has taken half a second: a file of a million lines takes seconds).
+    """
+    from ._progress import progress_bar
+
+    lines = raw.splitlines()
+    with progress_bar(len(lines), unit="line", desc=f"reading {Path(src).name}",
+                      enabled=progress and len(lines) > _PROGRESS_LINES) as bar:
+        return _scan_lines(lines, src, role, delimiter, bar)
+
+
+def _scan_lines(lines: list[str], src: str, role: str, delimiter: str | None,
+                bar) -> dict[str, Any]:
     header: list[_Column] | None = None
     header_line = v0_line = 0
     csv = False
     v0: str | None = None
     rows: list[list[float]] = []
     row_lines: list[int] = []
-    for lineno, line in enumerate(raw.splitlines(), start=1):
+    for lineno, line in enumerate(lines, start=1):
+        if not lineno % _PROGRESS_LINES:
+            bar.update(_PROGRESS_LINES)
         s = line.strip()
         if not s:
             continue
@@ -447,12 +468,13 @@ def _scan(raw: str, src: str, role: str, delimiter: str | None) -> dict[str, Any
 
 
 def _read(path: str | os.PathLike[str], kind: str, x_unit: str | None,
-          stress_unit: str | None, delimiter: str | None) -> dict[str, Any]:
+          stress_unit: str | None, delimiter: str | None,
+          progress: bool = False) -> dict[str, Any]:
     if kind not in KINDS:
         raise ParameterError(f"kind must be one of {', '.join(KINDS)}; got {kind!r}")
     role, x_dim, _ = KINDS[kind]
     src = str(path)
-    f = _scan(_read_text(path), src, role, delimiter)
+    f = _scan(_read_text(path), src, role, delimiter, progress)
     header, rows, lines_arr = f["header"], f["rows"], f["row_lines"]
     where = f"{src}:{f['header_line']}"
     units = [x_unit, stress_unit, stress_unit]
@@ -499,7 +521,7 @@ def _read(path: str | os.PathLike[str], kind: str, x_unit: str | None,
 
 def read_relaxation(path: str | os.PathLike[str], *, time_unit: str | None = None,
                     stress_unit: str | None = None, V0: Any = None,
-                    delimiter: str | None = None) -> RelaxationData:
+                    delimiter: str | None = None, progress: bool = False) -> RelaxationData:
     """Read a stress-relaxation file: time since the stop, stress, [uncertainty].
 
     Parameters
@@ -514,6 +536,8 @@ def read_relaxation(path: str | os.PathLike[str], *, time_unit: str | None = Non
         (``"0.37 mm/s"``). Overrides a ``# V0 = ...`` comment in the file.
     delimiter : {None, ",", " "}
         Force CSV (``","``) or whitespace; default: CSV if the header has a comma.
+    progress : bool
+        Show a bar on stderr while a long file (over 50 000 lines) is read.
 
     Returns
     -------
@@ -525,7 +549,7 @@ def read_relaxation(path: str | os.PathLike[str], *, time_unit: str | None = Non
     DataFileError
         Naming the file, the line and the problem.
     """
-    d = _read(path, "relaxation", time_unit, stress_unit, delimiter)
+    d = _read(path, "relaxation", time_unit, stress_unit, delimiter, progress)
     if V0 is not None:
         try:
             d["V0"] = to_si(V0, "velocity", "V0")
@@ -535,7 +559,8 @@ def read_relaxation(path: str | os.PathLike[str], *, time_unit: str | None = Non
 
 
 def read_steady(path: str | os.PathLike[str], *, velocity_unit: str | None = None,
-                stress_unit: str | None = None, delimiter: str | None = None) -> SteadyData:
+                stress_unit: str | None = None, delimiter: str | None = None,
+                progress: bool = False) -> SteadyData:
     """Read a steady friction file: sliding velocity, stress, [uncertainty].
 
     Parameters are as for :func:`read_relaxation` (``velocity_unit`` for the
@@ -546,24 +571,26 @@ def read_steady(path: str | os.PathLike[str], *, velocity_unit: str | None = Non
     SteadyData
         In SI units (m/s, Pa).
     """
-    return SteadyData(**_read(path, "steady", velocity_unit, stress_unit, delimiter))
+    return SteadyData(**_read(path, "steady", velocity_unit, stress_unit, delimiter, progress))
 
 
 def read_data(path: str | os.PathLike[str], kind: str, *, x_unit: str | None = None,
               stress_unit: str | None = None, V0: Any = None,
-              delimiter: str | None = None) -> RelaxationData | SteadyData:
+              delimiter: str | None = None,
+              progress: bool = False) -> RelaxationData | SteadyData:
     """Read a data file of the given *kind* (``"relaxation"`` or ``"steady"``).
 
-    *x_unit* is the unit of the first column (time or velocity).
+    *x_unit* is the unit of the first column (time or velocity); *progress*
+    shows a bar on stderr while a long file is read.
     """
     if kind == "relaxation":
         return read_relaxation(path, time_unit=x_unit, stress_unit=stress_unit, V0=V0,
-                               delimiter=delimiter)
+                               delimiter=delimiter, progress=progress)
     if kind == "steady":
         if V0 is not None:
             raise ParameterError("V0 applies to relaxation data only")
         return read_steady(path, velocity_unit=x_unit, stress_unit=stress_unit,
-                           delimiter=delimiter)
+                           delimiter=delimiter, progress=progress)
     raise ParameterError(f"kind must be one of {', '.join(KINDS)}; got {kind!r}")
 
 

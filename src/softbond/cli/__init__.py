@@ -5,17 +5,21 @@ subcommand, which declares it the one way :func:`build_parser` reads: the
 constants ``HELP`` (the line ``softbond --help`` shows) and ``DESCRIPTION``
 (optionally ``EPILOG`` and ``FORMATTER``, an argparse formatter class),
 ``configure(parser)`` adding its arguments and ``run(args)`` returning the exit
-status. :func:`main` parses, runs, and turns the
-package's errors into a message on stderr and exit status 2 (Ctrl-C: 130;
-SIGTERM, SIGHUP: 143, 129),
-never a traceback. Only this package prints or exits.
+status. :func:`main` parses, runs, and turns the package's errors, an
+unwritable or closed output stream and a want of memory into one line
+``softbond: error: ...`` on stderr and exit status 2, never a traceback.
+Interrupts (Ctrl-C, SIGTERM, SIGHUP) and the display of warnings belong to
+the program's one front end, the console script's module ``_softbond_cli``,
+which installs them before this package is imported; called from Python,
+:func:`main` lets a KeyboardInterrupt through. Only this package prints or
+exits.
 """
 
 from __future__ import annotations
 
 import argparse
+import errno
 import importlib
-import signal
 import sys
 import warnings
 from collections.abc import Sequence
@@ -28,12 +32,12 @@ SUBCOMMANDS = ("steady", "relax", "fit", "design", "simulate", "figures", "prese
                "sweep", "explore")
 
 
-def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
-    """Show softbond's own warnings as one plain line on stderr."""
-    if issubclass(category, SoftbondWarning):
-        print(f"softbond: warning: {message}", file=sys.stderr)
-    else:
-        sys.stderr.write(warnings.formatwarning(message, category, filename, lineno, line))
+def _say(text: str) -> None:
+    """One line on stderr; a closed or broken stderr swallows it."""
+    try:
+        print(text, file=sys.stderr, flush=True)
+    except (OSError, ValueError):
+        pass
 
 
 class _Parser(argparse.ArgumentParser):
@@ -61,10 +65,10 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the command line; returns the exit status."""
+    """Run the command line; returns the exit status (0, 2 on an error, 3 for a
+    relaxation that ended early)."""
     with warnings.catch_warnings():
-        warnings.simplefilter("always", SoftbondWarning)
-        warnings.showwarning = _show_warning
+        warnings.simplefilter("always", SoftbondWarning)  # each time, not once a place
         return _main(argv)
 
 
@@ -74,29 +78,23 @@ def _main(argv: Sequence[str] | None) -> int:
         args = parser.parse_args(argv)
         if not getattr(args, "command", None):
             parser.print_help(sys.stderr)
-            print(f"softbond: error: a COMMAND is required ({', '.join(SUBCOMMANDS)})",
-                  file=sys.stderr)
+            _say(f"softbond: error: a COMMAND is required ({', '.join(SUBCOMMANDS)})")
             return 2
         return int(args.func(args) or 0)
     except SoftbondError as exc:
-        print(f"softbond: error: {exc}", file=sys.stderr)
+        _say(f"softbond: error: {exc}")
         return 2
-    except KeyboardInterrupt as exc:  # Ctrl-C, or SIGTERM / SIGHUP (see _softbond_cli)
-        signum = int(getattr(exc, "signum", signal.SIGINT))
-        if signum == signal.SIGINT:
-            print("softbond: interrupted", file=sys.stderr)
-        else:
-            print(f"softbond: terminated by {signal.Signals(signum).name}", file=sys.stderr)
-        return 128 + signum
-    except BrokenPipeError:
-        return 1
-    except OSError as exc:  # unwritable output path, missing input file
+    except BrokenPipeError:  # the reader of stdout (or of an output pipe) has gone
+        _say("softbond: error: broken pipe: the reader of the output has gone")
+        return 2
+    except OSError as exc:  # unwritable output path, missing input file, closed stdout
         what = exc.strerror or str(exc)
-        print(f"softbond: error: {exc.filename}: {what}" if exc.filename else
-              f"softbond: error: {what}", file=sys.stderr)
+        if exc.errno == errno.EBADF and exc.filename is None and "closed" not in what:
+            what = f"a closed file descriptor ({what})"
+        _say(f"softbond: error: {exc.filename}: {what}" if exc.filename else
+             f"softbond: error: {what}")
         return 2
     except MemoryError as exc:  # e.g. a resolution or number of points far too large
-        print(f"softbond: error: not enough memory ({exc or 'MemoryError'}); ask for fewer "
-              "points or a coarser resolution", file=sys.stderr)
+        _say(f"softbond: error: not enough memory ({exc or 'MemoryError'}); ask for fewer "
+             "points or a coarser resolution")
         return 2
-

@@ -64,7 +64,8 @@ def configure(p: argparse.ArgumentParser) -> None:
     m.add_argument("--corner", metavar="FILE.png", default=None,
                    help="corner plot of the posterior (with --mcmc)")
     m.add_argument("--quiet", "--no-progress", dest="no_progress", action="store_true",
-                   help="no progress bar on stderr")
+                   help="no progress bars on stderr (reading a long file, the fit's model "
+                        "evaluations, the sampler's steps)")
     _common.add_param_flags(p)
 
 
@@ -125,7 +126,7 @@ def _read_all(args: argparse.Namespace):
             v0 = v0s[0] if len(v0s) == 1 else v0s[i]
             i += 1
         out.append(read_data(path, kind, x_unit=args.x_unit, stress_unit=args.stress_unit,
-                             V0=v0))
+                             V0=v0, progress=not args.no_progress))
     return out
 
 
@@ -187,7 +188,7 @@ def run(args: argparse.Namespace) -> int:
     result = fit(datasets, free, params=params, values={**defaults, **fixed, **init},
                  bounds=_bounds(args.bounds), n_starts=args.starts, seed=args.seed,
                  sample=args.mcmc, n_steps=args.steps, max_steps=args.max_steps,
-                 n_walkers=args.walkers, progress=args.mcmc and not args.no_progress,
+                 n_walkers=args.walkers, progress=not args.no_progress,
                  engine=args.engine, profile=not args.no_profile)
     figs = []
     if args.plot:

@@ -8,6 +8,7 @@ from several starting points, in log coordinates for positive parameters.
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import math
 import time
@@ -17,6 +18,7 @@ from typing import Any
 import numpy as np
 
 from .._pint import to_si
+from .._progress import progress_bar
 from ..errors import DataFileError, ParameterError, SoftbondError
 from .mcmc import sample_posterior
 from .model import ENGINES, PARAMETER_NAMES, SCALES, _scales
@@ -157,6 +159,20 @@ def _result(datasets, pars: Parameters, obj: _Objective, best, costs, resid,
         notes=_notes(obj, costs, n_best))
 
 
+@contextlib.contextmanager
+def _evaluation_bar(obj: _Objective, enabled: bool):
+    """A bar on stderr counting the model evaluations of a fit (the local fits,
+    standard errors and profiles; their number is not known in advance), shown
+    once the fit has taken two seconds."""
+    with progress_bar(None, unit=" model evaluations", desc="fit", enabled=enabled,
+                      delay=2.0, postfix="local fits") as bar:
+        obj.on_evaluation = bar.update if enabled else None
+        try:
+            yield bar
+        finally:
+            obj.on_evaluation = None
+
+
 def fit(data: Any, free: Sequence[str] | str, *, params: Any = None,
         values: Mapping[str, Any] | None = None,
         bounds: Mapping[str, tuple[Any, Any]] | None = None,
@@ -229,7 +245,8 @@ def fit(data: Any, free: Sequence[str] | str, *, params: Any = None,
     max_steps : int
         Cap of the adaptive chain length (default 20000 steps).
     progress : bool
-        Show progress bars on stderr: the local fits, and the sampler's.
+        Show progress bars on stderr: the model evaluations of the fit (its
+        local fits, standard errors and profiles), and the sampler's steps.
     profile : bool
         Also compute the profile likelihood of every free parameter and its
         1σ and 2σ intervals (:class:`Profile`, in ``result.profiles``).
@@ -269,23 +286,27 @@ def fit(data: Any, free: Sequence[str] | str, *, params: Any = None,
     k = x0.size
     # search: multi-start local fits
     per_fit = max_nfev if max_nfev is not None else 100 * (k + 1)
-    best, costs = _search(obj, x0, lo, hi, space, n_starts, n_screen, spread,
-                          np.random.default_rng(seed), per_fit, progress)
-    th = best.x
-    resid = obj(th)
-    if np.all(resid == obj.penalty):
-        raise SoftbondError("the fit found no parameter set for which the model gives a valid "
-                            f"curve ({obj.last_rejection}); change the initial values or bounds")
-    # errors: Jacobian, then profiles
-    chisqr = float(resid @ resid)
-    nfree = obj.n - k
-    redchi = chisqr / nfree if nfree > 0 else math.nan
-    scale = redchi if scale_covar and math.isfinite(redchi) else 1.0
-    err = jacobian_errors(obj, th, lo, hi, best.active_mask, scale)
-    result = _result(datasets, pars, obj, best, costs, resid, err, scale_covar)
-    if profile:
-        prof = profiles(obj, th, lo, hi, chisqr, scale, err.cov_int)
-        result = dataclasses.replace(result, profiles=prof, nfev=obj.nfev)
+    with _evaluation_bar(obj, progress) as bar:
+        best, costs = _search(obj, x0, lo, hi, space, n_starts, n_screen, spread,
+                              np.random.default_rng(seed), per_fit)
+        th = best.x
+        resid = obj(th)
+        if np.all(resid == obj.penalty):
+            raise SoftbondError("the fit found no parameter set for which the model gives a "
+                                f"valid curve ({obj.last_rejection}); change the initial "
+                                "values or bounds")
+        # errors: Jacobian, then profiles
+        bar.set_postfix_str("standard errors", refresh=False)
+        chisqr = float(resid @ resid)
+        nfree = obj.n - k
+        redchi = chisqr / nfree if nfree > 0 else math.nan
+        scale = redchi if scale_covar and math.isfinite(redchi) else 1.0
+        err = jacobian_errors(obj, th, lo, hi, best.active_mask, scale)
+        result = _result(datasets, pars, obj, best, costs, resid, err, scale_covar)
+        if profile:
+            bar.set_postfix_str("profiles", refresh=False)
+            prof = profiles(obj, th, lo, hi, chisqr, scale, err.cov_int)
+            result = dataclasses.replace(result, profiles=prof, nfev=obj.nfev)
     if sample:
         post = sample_posterior(obj, th, lo, hi, err.cov_int / scale,
                                 redchi if not has_err else 1.0, n_walkers, n_steps, burn,

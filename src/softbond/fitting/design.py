@@ -77,12 +77,37 @@ class Planned(ResultRepr):
                 f"over {self.x.max():.3g} s")
 
 
+#: the most points of one planned experiment (the design evaluates the model at each
+#: point about 20 times a free parameter; 1e6 points took 11 s and 450 MB)
+MAX_POINTS = 100_000
+
+
+def _check_noise(noise: float, rel_noise: float) -> None:
+    """Refuse an uncertainty that is not a finite number > 0 (noise, Pa) or >= 0
+    (rel_noise), or so large that its square, the weight of a point, overflows."""
+    if not (isinstance(noise, (int, float)) and math.isfinite(noise) and 0 < noise <= 1e150):
+        raise ParameterError(f"noise: the absolute uncertainty must be > 0 and at most "
+                             f"1e150 Pa (its square must be a float); got {noise!r} Pa")
+    if not (isinstance(rel_noise, (int, float)) and 0 <= rel_noise <= 1e6):
+        raise ParameterError(f"rel_noise: the relative uncertainty must be in [0, 1e6] "
+                             f"(dimensionless); got {rel_noise!r}")
+
+
+def _check_n(n: Any, what: str) -> None:
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or not 2 <= n <= MAX_POINTS:
+        raise ParameterError(f"{what}: the number of points must be an integer from 2 to "
+                             f"{MAX_POINTS}; got {n!r}")
+
+
 def relaxation(V0: float, t_end: float = 300.0, n: int = 300, noise: float = 3.0,
                rel_noise: float = 0.0) -> Planned:
     """A planned relaxation: *n* points, t = 0 then log-spaced from t_end/3e4 to *t_end* s."""
-    if not (V0 > 0 and t_end > 0 and n >= 2):
-        raise ParameterError(f"relaxation: V0 (m/s) and t_end (s) must be > 0 and n >= 2; "
-                             f"got {V0!r}, {t_end!r}, {n!r}")
+    _check_n(n, "relaxation")
+    if not (math.isfinite(V0) and math.isfinite(t_end) and V0 > 0 and t_end / 3e4 > 0):
+        raise ParameterError(f"relaxation: V0 (m/s) and t_end (s) must be finite and > 0 "
+                             f"(t_end at least 3e4 x the smallest float); got {V0!r}, "
+                             f"{t_end!r}")
+    _check_noise(noise, rel_noise)
     t = np.concatenate([[0.0], np.geomspace(t_end / 3e4, t_end, n - 1)])
     return Planned("relaxation", t, float(V0), noise, rel_noise)
 
@@ -90,9 +115,11 @@ def relaxation(V0: float, t_end: float = 300.0, n: int = 300, noise: float = 3.0
 def steady(V_min: float, V_max: float, n: int = 60, noise: float = 3.0,
            rel_noise: float = 0.0) -> Planned:
     """A planned steady friction curve: *n* log-spaced velocities, m/s."""
-    if not (0 < V_min < V_max and n >= 2):
-        raise ParameterError(f"steady: need 0 < V_min < V_max (m/s) and n >= 2; got "
-                             f"{V_min!r}, {V_max!r}, {n!r}")
+    _check_n(n, "steady")
+    if not (0 < V_min < V_max < math.inf):
+        raise ParameterError(f"steady: need 0 < V_min < V_max < inf (m/s); got "
+                             f"{V_min!r}, {V_max!r}")
+    _check_noise(noise, rel_noise)
     return Planned("steady", np.geomspace(V_min, V_max, n), None, noise, rel_noise)
 
 
@@ -102,6 +129,9 @@ def from_data(d: RelaxationData | SteadyData) -> Planned:
     if d.sigma_err is None:
         raise ParameterError(f"{d.source}: a design from measured data needs its stress "
                              "uncertainties (a sigma_err column)")
+    if d.n > MAX_POINTS:
+        raise ParameterError(f"{d.source}: {d.n} points; a design takes at most "
+                             f"{MAX_POINTS} points a dataset (thin the file)")
     return Planned(d.kind, np.asarray(d.x), getattr(d, "V0", None),
                    float(np.sqrt(np.mean(np.asarray(d.sigma_err) ** 2))))
 
@@ -111,7 +141,19 @@ def _datasets(plan: Sequence[Planned], values: Mapping[str, float]):
     out = []
     for i, p in enumerate(plan):
         m = model_stress(p.kind, p.x, values, p.V0)
-        err = np.sqrt(p.noise ** 2 + (p.rel_noise * m) ** 2)
+        with np.errstate(over="ignore"):
+            err = np.hypot(p.noise, p.rel_noise * m)
+        if not np.all(np.isfinite(err)):
+            raise ParameterError(f"planned {i + 1} ({p.label()}): noise + rel_noise x the "
+                                 "model stress is beyond the floating-point range; ask for "
+                                 "a smaller relative uncertainty")
+        with np.errstate(all="ignore"):
+            snr = np.max(np.abs(m / err)) if m.size else 0.0
+        if not snr < 1e150:  # its square (the information) must be a float
+            raise ParameterError(f"planned {i + 1} ({p.label()}): the model stress reaches "
+                                 f"{np.max(np.abs(m)):.3g} Pa, {snr:.3g} x its uncertainty, "
+                                 "beyond what the design can weigh: check the guess, or "
+                                 "plan velocities and times nearer the model's scales")
         if p.kind == "steady":
             out.append(SteadyData(p.x, m, err, name=f"planned {i + 1}"))
         else:
@@ -125,8 +167,15 @@ def _fisher(plan, free, values, params) -> tuple[NDArray[np.float64], _Objective
     obj = _Objective.from_parameters(_datasets(plan, pars.valuesdict()), pars)
     th = obj.space.to_internal([pars[n].value for n in pars.free])
     lo, hi = obj.space.internal_bounds()
-    J = _jacobian(obj, th, lo, hi)
-    return J.T @ J, obj, th
+    with np.errstate(all="ignore"):
+        J = _jacobian(obj, th, lo, hi)
+        F = J.T @ J
+    if not np.all(np.isfinite(F)):
+        what = "; ".join(p.label() for p in plan)
+        raise ParameterError(f"the Fisher information of {what} is beyond the floating-point "
+                             "range at this guess (model stresses or their sensitivities "
+                             "overflow): plan velocities and times nearer the model's scales")
+    return F, obj, th
 
 
 def _combination(v: NDArray[np.float64], space) -> str:
@@ -269,11 +318,15 @@ def _propose(plan, free, values, params, F, obj, th, n_best: int = 3) -> tuple[P
             continue  # the model has no curve there (e.g. the relaxation ends)
         Fn = F + Fc
         try:
-            after = math.sqrt(float(v @ np.linalg.solve(Fn, v)))
+            with np.errstate(all="ignore"):
+                var = float(v @ np.linalg.solve(Fn, v))
         except np.linalg.LinAlgError:
             continue
-        if not math.isfinite(after):
+        # a variance <= 0 or not finite is rounding in a (nearly) singular F, and 0 an
+        # information beyond the floating-point range: no prediction, not a candidate
+        if not 0 < var < math.inf:
             continue
+        after = math.sqrt(var)
         se, _, _ = _predicted(Fn, obj, th)
         props.append(Proposal(cand, before, after, se))
     props.sort(key=lambda q: q.worst_after)

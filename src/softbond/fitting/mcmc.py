@@ -108,7 +108,13 @@ def sample_posterior(obj: _Objective, th, lo, hi, cov_int, noise_var, n_walkers,
     # differential-evolution moves follow the long, narrow valleys of correlated
     # parameters far better than the default stretch move (shorter τ)
     moves = [(emcee.moves.DEMove(), 0.8), (emcee.moves.DESnookerMove(), 0.2)]
-    sampler = emcee.EnsembleSampler(nw, k, _log_prob(obj, lo, hi, noise_var), moves=moves)
+    log_prob = _log_prob(obj, lo, hi, noise_var)
+    sampler = emcee.EnsembleSampler(nw, k, log_prob, moves=moves)
+    # emcee wraps the function in one that prints its own 25-line report of any
+    # exception, a KeyboardInterrupt included, to stdout before passing it on; the
+    # function takes no extra arguments, so the wrapper adds nothing but that report
+    if getattr(sampler, "log_prob_fn", None) is not None:
+        sampler.log_prob_fn = log_prob
     sampler.random_state = np.random.RandomState(seed).get_state()
     steps, tmax = _run(sampler, p0, n_steps, max_steps, progress)
     tau = sampler.get_autocorr_time(tol=0)

@@ -114,6 +114,8 @@ class _Objective:
         self.w = np.concatenate(w)
         self.n = self.y.size
         self.nfev = 0
+        #: called (no arguments) at each evaluation: a progress bar's update, or None
+        self.on_evaluation = None
         self.rejections = 0
         self.last_rejection = ""
         rms = float(np.sqrt(np.mean((self.y / self.w) ** 2)))
@@ -153,6 +155,8 @@ class _Objective:
 
     def __call__(self, th: NDArray[np.float64]) -> NDArray[np.float64]:
         self.nfev += 1
+        if self.on_evaluation is not None:
+            self.on_evaluation()
         try:
             with np.errstate(all="ignore"):
                 m = self.model(self.values(th))
