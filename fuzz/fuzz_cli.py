@@ -74,6 +74,10 @@ HARD_LIMIT = 60.0
 RAN = (0, 3)
 _FOREIGN_WARNING = re.compile(r"^.*:\d+: \w*Warning: .*$", re.MULTILINE)
 _ERROR_LINE = re.compile(r"^softbond(?: [a-z]+)?: error: \s*\S", re.MULTILINE)
+#: files a command may remove: a sweep's own files in its parts directory (chunks,
+#: manifest, log, lock; the directory itself) and the temporary file of a killed write
+_MAY_GO = re.compile(r"^(?:out\.nc\.parts(?:/(?:chunk-\d{6}\.npz|manifest\.json|log\.jsonl|lock))?"
+                     r"|\.out\.nc\.[0-9a-f]{8}\.tmp\.nc)$")
 #: the words of a refusal by the run-time limit (simulate --max-hours), which
 #: depends on the machine's speed: the console script's run may stop where the
 #: in-process run finished, or at another time
@@ -87,9 +91,15 @@ class CliCase:
     argv: tuple[str, ...]
     files: tuple[tuple[str, bytes], ...] = ()
     links: tuple[tuple[str, str, str], ...] = ()  # (kind 'sym'|'hard', name, target)
+    #: "" (both streams captured), or which standard stream is broken: "stdout-pipe"
+    #: (a reader that went away: BrokenPipeError), "stdout-closed" (``>&-``: EBADF),
+    #: "stderr-pipe"
+    streams: str = ""
 
     def __repr__(self) -> str:
-        return f"CliCase(argv={self.argv!r}, files={self.files!r}, links={self.links!r})"
+        tail = f", streams={self.streams!r}" if self.streams else ""
+        return (f"CliCase(argv={self.argv!r}, files={self.files!r}, links={self.links!r}"
+                f"{tail})")
 
 
 @dataclass
@@ -133,12 +143,53 @@ def _use_one_parser() -> None:
         cli.build_parser = functools.cache(cli.build_parser)
 
 
-def _run_in_process(argv: list[str], hard_limit: float) -> tuple[int, str, str, list[str]]:
+class _BrokenStream(io.StringIO):
+    """A standard stream whose reader has gone (a pipe) or that was closed (``>&-``,
+    as the console script stands it in: :class:`_softbond_cli.ClosedStream`)."""
+
+    def __init__(self, kind: str) -> None:
+        super().__init__()
+        self.kind = kind
+
+    def write(self, text: str) -> int:
+        if self.kind == "pipe":
+            raise BrokenPipeError(32, "Broken pipe")
+        import errno
+
+        raise OSError(errno.EBADF, "standard output is closed: nowhere to write the result")
+
+
+def _use_stopped_explorer() -> None:
+    """``explore`` starts its server and stops it at once (it serves until Ctrl-C
+    otherwise): everything up to the event loop runs, the port is bound and freed."""
+    import softbond.explore._server as server_module
+
+    if getattr(server_module.run, "fuzz_stub", False):
+        return
+
+    def run(server, *, show: bool) -> None:
+        server.start()
+        server.stop()
+
+    run.fuzz_stub = True  # type: ignore[attr-defined]
+    server_module.run = run
+
+
+def _run_in_process(argv: list[str], hard_limit: float,
+                    streams: str = "") -> tuple[int, str, str, list[str]]:
     from softbond.cli import main as cli_main
 
     _use_one_parser()
+    if argv[:1] == ["explore"]:
+        _use_stopped_explorer()
 
     out, err = io.StringIO(), io.StringIO()
+    if streams == "stdout-pipe":
+        out = _BrokenStream("pipe")
+    elif streams == "stdout-closed":
+        out = _BrokenStream("closed")
+    elif streams == "stderr-pipe":
+        err = _BrokenStream("pipe")
     caught: list[str] = []
     with warnings.catch_warnings(record=True) as rec:
         warnings.simplefilter("always")
@@ -189,15 +240,12 @@ def check_cli_case(case: CliCase, stats: CliStats | None = None, *,
     old = os.getcwd()
     t0 = time.perf_counter()
     try:
-        for name, blob in case.files:
-            (d / name).write_bytes(blob)
-        for kind, name, target in case.links:
-            with contextlib.suppress(OSError):
-                (os.symlink if kind == "sym" else os.link)(d / target, d / name)
+        _write_files(case, d)
         before = _files_in(d)
         os.chdir(d)
         try:
-            status, _out, err, foreign = _run_in_process(list(case.argv), hard_limit)
+            status, _out, err, foreign = _run_in_process(list(case.argv), hard_limit,
+                                                         case.streams)
         finally:
             os.chdir(old)
         elapsed = time.perf_counter() - t0
@@ -208,13 +256,18 @@ def check_cli_case(case: CliCase, stats: CliStats | None = None, *,
         if status not in (*RAN, 2):
             raise CliFailure(f"exit status {status!r}\nstderr: {err[-2000:]}")
         line = _error_line(err)
-        if status == 2 and line is None:
+        if status == 2 and line is None and case.streams != "stderr-pipe":
             raise CliFailure(f"exit status 2 without a 'softbond: error:' line: {err[-2000:]!r}")
+        after = _files_in(d)
         if status == 2:
-            left = _files_in(d) - before
+            left = after - before
             if left:
                 raise CliFailure(f"a refused command left {sorted(left)} behind ({line})")
-        if script:
+        gone = {f for f in before - after if not _MAY_GO.match(f)}
+        if gone:
+            raise CliFailure(f"the command deleted {sorted(gone)}, which it did not make "
+                             f"(exit {status}; {line})")
+        if script and not case.streams:
             _compare_with_script(case, d, status, line, hard_limit)
             if stats is not None:
                 stats.script_runs += 1
@@ -233,19 +286,27 @@ def check_cli_case(case: CliCase, stats: CliStats | None = None, *,
     return status
 
 
+def _write_files(case: CliCase, d: Path) -> None:
+    """The case's files (in subdirectories as named) and links, in *d*."""
+    for name, blob in case.files:
+        (d / name).parent.mkdir(parents=True, exist_ok=True)
+        (d / name).write_bytes(blob)
+    for kind, name, target in case.links:
+        with contextlib.suppress(OSError):
+            (os.symlink if kind == "sym" else os.link)(d / target, d / name)
+
+
 def _compare_with_script(case: CliCase, d: Path, status: int, line: str | None,
                          hard_limit: float) -> None:
     """Run the same input through the console script in a copy of the files."""
     if any("\x00" in a for a in case.argv):
         return  # no command line can carry a NUL byte (execve ends the string there)
+    if case.argv[:1] == ("explore",) and status != 2:
+        return  # the console script would serve until interrupted
     exe = shutil.which("softbond") or str(Path(sys.executable).with_name("softbond"))
     e = Path(tempfile.mkdtemp(prefix="softbond-fuzz-script-"))
     try:
-        for name, blob in case.files:
-            (e / name).write_bytes(blob)
-        for kind, name, target in case.links:
-            with contextlib.suppress(OSError):
-                (os.symlink if kind == "sym" else os.link)(e / target, e / name)
+        _write_files(case, e)
         r = subprocess.run([exe, *case.argv], cwd=e, capture_output=True, text=True,
                            timeout=hard_limit + 30, errors="replace")
     finally:
@@ -430,20 +491,137 @@ def _figures(draw) -> tuple[list[str], list[tuple[str, bytes]]]:
 
 
 @st.composite
+def _design(draw) -> tuple[list[str], list[tuple[str, bytes]]]:
+    free = draw(st.lists(st.sampled_from(["sigma_star", "u_ws", "t_wsw", "V_star", "tau_ws",
+                                          "K_b", "u_w", "gamma_hat", "bogus", ""]),
+                         min_size=1, max_size=3))
+    argv = ["design", "--free", ",".join(free)]
+    if draw(st.integers(0, 5)):
+        argv += ["--preset", draw(st.sampled_from(["gelatin-5pct"] * 4 + ["base", "nope"]))]
+    for _ in range(draw(st.integers(0, 2))):
+        argv += ["--relaxation", draw(st.one_of(fr._quantity("velocity"),
+                                                st.sampled_from(["0.37 mm/s", "1e300 m/s",
+                                                                 "1e-300 m/s", "0 m/s"])))]
+    if draw(st.integers(0, 3)) == 0:
+        argv += ["--steady", f"{draw(_num(1e-6, 1e-3))}:{draw(_num(1e-3, 1))}"]
+    if draw(st.integers(0, 2)) == 0:
+        argv += ["--points", draw(_int(2, 200))]
+    else:
+        argv += ["--points", "40"]
+    for flag, strategy in (("--t-end", fr._quantity("time")),
+                           ("--noise", fr._quantity("stress")),
+                           ("--rel-noise", _num(0, 1))):
+        if draw(st.integers(0, 4)) == 0:
+            argv += [flag, draw(strategy)]
+    if draw(st.integers(0, 4)) == 0:
+        name = draw(st.sampled_from(["sigma_star", "u_ws", "V_star", "t_wsw", "x"]))
+        argv += ["--set", f"{name}={draw(st.one_of(_num(0.1, 1e4), fr._quantity()))}"]
+    files = []
+    if draw(st.integers(0, 5)) == 0:
+        argv += ["--data", draw(st.sampled_from(["data.csv", "steady:data.csv", "missing"]))]
+        files.append(("data.csv", draw(_data_blob("relaxation"))))
+    if draw(st.integers(0, 15)):
+        argv.append("--no-profile")  # (profiles fit the noise-free data: seconds)
+    argv += draw(_param_flags()) + draw(_out_flags(["--out"]))
+    return argv, files
+
+
+@st.composite
+def _explore(draw) -> tuple[list[str], list[tuple[str, bytes]]]:
+    # the server is built, started on a free port and stopped (_use_stopped_explorer)
+    argv = ["explore", "--no-browser"]
+    if draw(st.integers(0, 3)):
+        argv += ["--host", draw(st.sampled_from(["127.0.0.1", "localhost", "::1", "0.0.0.0",
+                                                 "10.1.2.3", "", " ", "local host",
+                                                 "127.0.0.2", "[::1]", "x" * 300]))]
+    argv += ["--port", draw(st.sampled_from(["0"] * 6 + ["-1", "65536", "x", "1e3", "", "9" * 30]))]
+    if draw(st.integers(0, 4)) == 0:
+        argv.append("--allow-remote")
+    if draw(st.integers(0, 2)) == 0:
+        argv += ["--preset", draw(st.sampled_from(fr.PRESETS))]
+    return argv, []
+
+
+#: tiny sweeps that compute in a fraction of a second (``--workers 0``: in-process)
+_TINY_SPECS = [
+    b"""preset = "base"
+[grid]
+lambda_ws = [1.0, 2.0]
+tau_ws = { log = [0.1, 1.0, 3] }
+[quantities.steady]
+V_hat = [0.5, 5.0]
+outputs = ["sigma_hat", "bonds"]
+""",
+    b"""preset = "base"
+[sweep]
+chunk_size = 2
+[grid]
+V0 = { log = [0.5, 8.0, 3] }
+[quantities.relaxation]
+times = [1.0]
+fractions = [0.5]
+""",
+]
+
+
+@st.composite
+def _sweep(draw) -> tuple[list[str], list[tuple[str, bytes]]]:
+    """A sweep: a tiny spec computed in this process, or any spec from the reader
+    harness with an unreachable scheduler (all the checks before the run: the spec,
+    the cost guard, the files, the plot options)."""
+    tiny = draw(st.integers(0, 2)) == 0
+    blob = draw(st.sampled_from(_TINY_SPECS)) if tiny else draw(_toml_blob("sweep"))
+    where = draw(st.sampled_from(["spec.toml"] * 6 + ["out.nc.parts/spec.toml",
+                                                      "sub/spec.toml"]))
+    out = draw(st.sampled_from(["out.nc"] * 6 + ["spec.toml", "sub/out.nc", "missing/out.nc",
+                                                 "out.nc.parts/x.nc", "dir", "", "sub"]))
+    argv = ["sweep", where, "--out", out, "--quiet"]
+    argv += ["--workers", "0"] if tiny else ["--scheduler", "tcp://127.0.0.1:1", "--timeout",
+                                             "0.01"]
+    files = [(where, blob)]
+    if draw(st.integers(0, 3)) == 0:
+        argv.append(draw(st.sampled_from(["--fresh", "--keep-parts", "--allow-long"])))
+    if draw(st.integers(0, 3)) == 0:
+        argv += ["--plot", draw(st.sampled_from(["plot.png", "spec.toml", "out.nc", "x.jpg"]))]
+        for flag in ("--plot-var", "--plot-x", "--plot-y"):
+            if draw(st.integers(0, 2)) == 0:
+                argv += [flag, draw(st.sampled_from(["sigma_hat", "tau_ws", "lambda_ws", "V0",
+                                                     "V_hat", "c", "x", ""]))]
+        if draw(st.integers(0, 3)) == 0:
+            argv += ["--plot-at", draw(st.sampled_from(["V_hat=5", "V_hat", "x=1", "=",
+                                                        "tau_ws=nan"]))]
+    if draw(st.integers(0, 6)) == 0:  # leftovers of an earlier run
+        files.append(("out.nc.parts/chunk-000000.npz", draw(st.binary(max_size=64))))
+        files.append(("out.nc.parts/manifest.json", draw(st.sampled_from(
+            [b"{}", b"", b'{"spec_hash": "x", "chunks": {}, "runs": []}', b"\xff"]))))
+    if draw(st.integers(0, 8)) == 0:
+        files.append(("out.nc", b"CDF\x02 not a netCDF file"))
+    if draw(st.integers(0, 8)) == 0:
+        files.append((".out.nc.1234abcd.tmp.nc", b"a temporary file of a killed run"))
+    if draw(st.integers(0, 8)) == 0:
+        files.append(("dir/keep", b"x"))
+    return argv, files
+
+
+@st.composite
 def cli_cases(draw) -> CliCase:
     """A whole command: subcommand, options, files and links among them."""
     which = draw(st.sampled_from(["steady"] * 6 + ["relax"] * 5 + ["simulate"] * 4
-                                 + ["fit"] * 2 + ["presets"] * 2 + ["figures", "garbage",
-                                                                    "garbage"]))
+                                 + ["fit"] * 2 + ["presets"] * 2 + ["design"] * 2
+                                 + ["sweep"] * 2 + ["explore", "figures", "garbage",
+                                                    "garbage"]))
     if which == "garbage":
         # (not figures: with no argument it computes the paper's figures, minutes of work)
         argv = [draw(st.sampled_from(["steady", "relax", "fit", "simulate", "presets",
-                                      "nope", "", "--help"]))]
+                                      "design", "sweep", "explore", "nope", "", "--help"]))]
+        if argv[0] == "explore":
+            argv += ["--port", "0", "--no-browser"]
         argv += draw(_garbage_tokens())
         files: list[tuple[str, bytes]] = []
     else:
         argv, files = draw({"steady": _steady(), "relax": _relax(), "simulate": _simulate(),
-                            "fit": _fit(), "presets": _presets(),
+                            "fit": _fit(), "presets": _presets(), "design": _design(),
+                            "sweep": _sweep(), "explore": _explore(),
                             "figures": _figures()}[which])
     if "params.toml" in argv:
         files.append(("params.toml", draw(_toml_blob("config"))))
@@ -454,7 +632,9 @@ def cli_cases(draw) -> CliCase:
                       draw(st.sampled_from(["link.csv", "hard.csv"])), target))
     if draw(st.integers(0, 5)) == 0:
         files.append(("out.csv", b"old output\n"))  # an existing output to replace
-    return CliCase(tuple(argv), tuple(files), tuple(links))
+    streams = draw(st.sampled_from([""] * 24 + ["stdout-pipe", "stdout-closed",
+                                                "stderr-pipe"]))
+    return CliCase(tuple(argv), tuple(files), tuple(links), streams)
 
 
 # ========================================================================== the run

@@ -199,7 +199,7 @@ def _open_streams() -> None:
     if sys.stderr is None:
         import os
 
-        sys.stderr = open(os.devnull, "w")  # noqa: SIM115 - for the process's life
+        sys.stderr = open(os.devnull, "w")  # for the rest of the process
 
 
 def _close_streams(status: int) -> int:

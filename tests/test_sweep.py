@@ -286,7 +286,7 @@ def _raw_netcdf(path):
 @pytest.mark.parametrize("fmt", ["netCDF-3", "netCDF-4"])
 def test_file_has_fill_values_not_nan_and_round_trips(tmp_path, monkeypatch, fmt):
     if fmt == "netCDF-4":  # the format of datasets over NETCDF3_MAX_BYTES
-        monkeypatch.setattr(sw.store, "NETCDF3_MAX_BYTES", 0)
+        monkeypatch.setattr(sw.assembly, "NETCDF3_MAX_BYTES", 0)
     spec = _spec(RELAX_SPEC)
     ds = sw.run_sweep(spec, tmp_path / "s.nc")
     with open(tmp_path / "s.nc", "rb") as fh:

@@ -170,14 +170,14 @@ def test_fresh_takes_the_lock_before_deleting(finished):
     """`--fresh` against a running sweep: refused, and that sweep's parts untouched."""
     _, out = finished
     running = sw.SweepRun(_spec(), out)
-    running._open_parts()  # holds the lock, as a sweep in progress does
+    running.store.open()  # holds the lock, as a sweep in progress does
     try:
         before = sorted(p.name for p in running.parts.iterdir())
         with pytest.raises(ConfigError, match="another sweep is running"):
             next(sw.SweepRun(_spec(), out, fresh=True).iter_run(), None)
         assert sorted(p.name for p in running.parts.iterdir()) == before
     finally:
-        running._release()
+        running.store.release()
     fresh = sw.SweepRun(_spec(), out, fresh=True)
     for _ in fresh.iter_run():
         pass

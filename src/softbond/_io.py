@@ -9,19 +9,76 @@ The temporary file is created with the permissions a new file would get
 is followed (the file it points to is replaced, the link stays), and a target
 that exists but is not a regular file (``/dev/stdout``, a named pipe) is
 written in place, since it cannot be renamed onto.
+
+A temporary file is named ``.NAME.TAG.tmpSUFFIX`` where TAG holds this
+host's and this process's identity (:func:`_tag`); a process killed with
+SIGKILL cannot remove its own, so the next write to the same file removes
+the temporaries of processes of this host that no longer exist
+(:func:`remove_stale_temporaries`), and never another live process's.
 """
 
 from __future__ import annotations
 
 import contextlib
 import os
+import re
 import secrets
+import socket
 import stat
+import zlib
 from collections.abc import Iterable, Iterator
 from pathlib import Path
 from typing import IO
 
-__all__ = ["atomic_path", "atomic_write", "check_outputs_distinct"]
+__all__ = ["atomic_path", "atomic_write", "check_outputs_distinct",
+           "remove_stale_temporaries"]
+
+
+def _host() -> str:
+    """Four hex digits of this host's name (temporaries on a shared file system)."""
+    return f"{zlib.crc32(socket.gethostname().encode()) & 0xFFFF:04x}"
+
+
+def _tag() -> str:
+    """HOST-PID-RANDOM: whose temporary file it is, and a unique part."""
+    return f"{_host()}-{os.getpid()}-{secrets.token_hex(4)}"
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except (PermissionError, OverflowError, OSError):  # another user's: alive
+        return True
+    return True
+
+
+def remove_stale_temporaries(path: str | os.PathLike[str]) -> list[Path]:
+    """Remove the temporary files that writers of *path* killed on this host left.
+
+    Only names of the form :func:`atomic_path` gives (``.NAME.HOST-PID-XXXXXXXX.tmpSUFFIX``)
+    with this host's HOST and the PID of no running process are removed; returns them.
+    """
+    target = Path(path)
+    pattern = re.compile(re.escape(f".{target.name}.") + r"([0-9a-f]{4})-(\d{1,10})-[0-9a-f]{8}"
+                         + re.escape(f".tmp{target.suffix}") + "$")
+    removed = []
+    try:
+        names = os.listdir(target.parent if str(target.parent) else ".")
+    except OSError:
+        return removed
+    host = _host()
+    for name in names:
+        m = pattern.match(name)
+        if m is None or m.group(1) != host or _alive(int(m.group(2))):
+            continue
+        stale = target.parent / name
+        with contextlib.suppress(OSError):
+            if stale.is_symlink() or stale.is_file():
+                stale.unlink()
+                removed.append(stale)
+    return removed
 
 
 def _create_temp(target: Path, made: list[Path]) -> Path:
@@ -33,7 +90,7 @@ def _create_temp(target: Path, made: list[Path]) -> Path:
     except OSError:
         mode = None  # a new file: 0o666 less the umask, as open() gives
     for _ in range(100):
-        tmp = target.parent / f".{target.name}.{secrets.token_hex(4)}.tmp{target.suffix}"
+        tmp = target.parent / f".{target.name}.{_tag()}.tmp{target.suffix}"
         made.append(tmp)
         try:
             fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
@@ -69,6 +126,7 @@ def atomic_path(path: str | os.PathLike[str]) -> Iterator[Path]:
         yield target  # a device or pipe: nothing to rename onto
         return
     made: list[Path] = []
+    remove_stale_temporaries(target)  # of writers of this file killed before their end
     try:
         tmp = _create_temp(target, made)
         yield tmp

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import logging
 import sys
 
@@ -47,8 +48,9 @@ def configure(p: argparse.ArgumentParser) -> None:
     g.add_argument("--allow-long", action="store_true",
                    help=f"run a sweep estimated at more than {MAX_POINTS:.0e} points or "
                         f"{MAX_HOURS:g} hour of CPU time (refused otherwise)")
-    g.add_argument("--workers", type=_common.positive_int, default=None, metavar="N",
-                   help="worker processes of the LocalCluster (default: one per core)")
+    g.add_argument("--workers", type=_common.nonnegative_int, default=None, metavar="N",
+                   help="worker processes of the LocalCluster (default: one per core); 0: "
+                        "no cluster, the chunks computed one after another in this process")
     g.add_argument("--fresh", action="store_true",
                    help="discard chunks left in OUT.parts/ by an earlier run and start over")
     g.add_argument("--keep-parts", action="store_true",
@@ -69,6 +71,8 @@ def configure(p: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     from .. import sweep as sw
 
+    # the parts directory is the sweep's: an input or a plot in it would go with it
+    sw.check_outside_parts(args.out, {"SPEC.toml": args.spec, "--plot": args.plot})
     spec = sw.load_spec(args.spec)
     _common.check_output_path(args.out)
     _common.check_plot_path(args.plot)
@@ -159,7 +163,8 @@ def _compute(job, args: argparse.Namespace):
                disable=args.no_progress, dynamic_ncols=True, desc="sweep",
                postfix=None if estimate is None else f"estimated {_cost_text(estimate)} CPU")
     try:
-        with sw.open_client(args.scheduler, args.workers, timeout=args.timeout) as client:
+        with (contextlib.nullcontext() if args.workers == 0 else
+              sw.open_client(args.scheduler, args.workers, timeout=args.timeout)) as client:
             for ev in job.iter_run(client):
                 bar.update(ev.n_points)
     except KeyboardInterrupt:

@@ -29,7 +29,7 @@ builds an :class:`xarray.Dataset` (one dimension per axis, units and
 long names in the attributes, the spec in the global attributes) and
 writes it to netCDF atomically (netCDF-3 with 64-bit offsets through
 scipy, netCDF-4 through h5netcdf for datasets over 2 GiB:
-:func:`~softbond.sweep.store.netcdf_engine`). Resume state is verified, not
+:func:`~softbond.sweep.assembly.netcdf_engine`). Resume state is verified, not
 trusted: each chunk's SHA-256 is kept in the manifest (rewritten at most
 once a second while chunks come in, and at the end of every run), a chunk
 that does not match or has no record is judged by its contents, damaged
@@ -39,8 +39,12 @@ chunks are computed again and a damaged manifest or log is rebuilt
 The package's modules: :mod:`~softbond.sweep.types` (axes, queries, the spec
 object, event codes), :mod:`~softbond.sweep.spec` (the TOML format, plot
 slices, cost estimates), :mod:`~softbond.sweep.evaluate` (one point, one
-chunk), :mod:`~softbond.sweep.store` (parts, manifest, log, netCDF) and
-:mod:`~softbond.sweep.runner` (dask, interruption, lost workers).
+chunk), :mod:`~softbond.sweep.store` (the parts directory: lock, manifest,
+log, verified chunks, and removing exactly what the sweep made),
+:mod:`~softbond.sweep.assembly` (the Dataset and its netCDF file) and
+:mod:`~softbond.sweep.runner` (dask, interruption, lost workers; a
+:class:`SweepRun` has a store and holds its lock until the netCDF file is
+in place).
 
 Points where the relaxation runs away or the solver fails, or where the
 model refuses the point's parameters (``out_of_range``), are data, not
@@ -55,6 +59,7 @@ outputs).
 
 
 from ._paths import check_distinct_files as check_distinct_files
+from .assembly import open_result
 from .evaluate import compute_chunk, evaluate_point, warm_up
 from .runner import MAX_CONNECT_TIMEOUT as MAX_CONNECT_TIMEOUT
 from .runner import ChunkDone, SweepRun, open_client, run_sweep
@@ -62,7 +67,7 @@ from .runner import scheduler_address as scheduler_address
 from .spec import PlotOptions, estimate_seconds, load_spec, parse_spec, plot_options
 from .spec import plot_table as plot_table
 from .store import PartsStore as PartsStore
-from .store import open_result
+from .store import check_outside_parts as check_outside_parts
 from .types import AXIS_NAMES as AXIS_NAMES
 from .types import (
     EVENT_CODES,

@@ -9,10 +9,13 @@ from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from typing import Any
 
+import numpy as np
+
 from ..errors import ConfigError, ParameterError, SoftbondError, SolverError
+from . import assembly
 from .evaluate import compute_chunk, warm_up
 from .spec import load_spec
-from .store import PartsStore, _now, open_result
+from .store import PartsStore, _now
 from .types import SweepSpec
 
 
@@ -47,7 +50,7 @@ def _scheduler_name(client) -> str:
 
 
 
-class SweepRun(PartsStore):
+class SweepRun:
     """A sweep bound to its output file, resumable through ``OUT.parts/``.
 
     Parameters
@@ -58,10 +61,11 @@ class SweepRun(PartsStore):
         The netCDF file to assemble; finished chunks live in
         ``<out>.parts/`` (``chunk-NNNNNN.npz``, ``manifest.json`` with the
         spec hash, ``log.jsonl`` with one line per computed chunk) until
-        :meth:`assemble` succeeds.
+        :meth:`assemble` succeeds: its :class:`~softbond.sweep.store.PartsStore`,
+        :attr:`store`.
     fresh : bool
-        Discard a parts directory left by an earlier run (of any spec),
-        once this run holds its lock.
+        Discard the chunks left by an earlier run (of any spec), once this
+        run holds the parts directory's lock.
     worker_wait : float
         Seconds a dask run waits while the cluster has no worker (or the
         scheduler cannot be reached) before it stops with a SolverError,
@@ -70,19 +74,64 @@ class SweepRun(PartsStore):
     Raises
     ------
     ConfigError
-        If ``<out>.parts/`` belongs to a different spec (and not *fresh*),
-        or another process is running a sweep into it.
+        If ``<out>.parts`` is a symbolic link or not a directory, or the spec
+        file lies in it; when running, if it belongs to a different spec (and
+        not *fresh*), or another process is running a sweep into it.
+
+    Notes
+    -----
+    The lock is taken when :meth:`iter_run` starts and held until
+    :meth:`assemble` has put the netCDF file in place and removed the parts
+    (or until an interruption or failure), so that no other run meets a
+    half-removed parts directory.
     """
 
     def __init__(self, spec: SweepSpec, out: str | os.PathLike[str], *, fresh: bool = False,
                  worker_wait: float = 60.0) -> None:
-        super().__init__(spec, out, fresh=fresh)
         if not (isinstance(worker_wait, (int, float)) and 0 < worker_wait < 1e6):
             raise ParameterError(f"worker_wait must be a number of seconds in (0, 1e6); got "
                                  f"{worker_wait!r}")
+        self.store = PartsStore(spec, out, fresh=fresh)
+        self.spec = spec
+        self.out = self.store.out
+        self.parts = self.store.parts
+        self.fresh = fresh
         self.worker_wait = float(worker_wait)
+        self.computed: list[int] = []  # chunks computed by this run
+        self.reused = 0  # chunks found on disk
+        self.run_id = ""
+        self.messages: list[tuple[int, str]] = []
+        # arrays of the chunks this run computed, so that assembly need not read them back
+        self._results: dict[int, dict[str, np.ndarray]] = {}
+
+    # -- what is on disk ----------------------------------------------------------
+    def manifest(self) -> dict[str, Any] | None:
+        """See :meth:`PartsStore.manifest`."""
+        return self.store.manifest()
+
+    def log(self) -> list[dict[str, Any]]:
+        """See :meth:`PartsStore.log`."""
+        return self.store.log()
+
+    def done_chunks(self) -> set[int]:
+        """See :meth:`PartsStore.done_chunks`."""
+        return self.store.done_chunks()
+
+    def is_up_to_date(self) -> bool:
+        """True if *out* already holds this spec's complete result (and no parts
+        directory says a run is under way)."""
+        return not self.parts.exists() and assembly.is_result_of(self.out, self.spec)
 
     # -- running ----------------------------------------------------------------
+    def _save(self, result: dict[str, Any]) -> None:
+        k = int(result["chunk"])
+        self._results[k] = self.store.save(result, self.run_id)
+        self.computed.append(k)
+        self.messages.extend(result["messages"])
+
+    def _record_run(self, **entry: Any) -> None:
+        self.store.record_run(self.run_id, **entry)
+
     def iter_run(self, client=None) -> Iterator[ChunkDone]:
         """Compute the missing chunks, yielding after each one is saved.
 
@@ -102,10 +151,11 @@ class SweepRun(PartsStore):
         On an exception or interruption (KeyboardInterrupt) the chunks
         that have already finished are saved first, the chunks still
         running are recorded in the manifest as ``in_flight`` and
-        cancelled, and the exception propagates. Running again with the
-        same spec and *out* computes only the chunks not on disk.
+        cancelled, the lock is given up and the exception propagates.
+        Running again with the same spec and *out* computes only the chunks
+        not on disk. On completion the lock is kept for :meth:`assemble`.
         """
-        self._open_parts()
+        self.store.open()
         try:
             done = self.done_chunks()
             self.reused = len(done)
@@ -133,9 +183,51 @@ class SweepRun(PartsStore):
                                  else "failed", finished=_now(), computed=len(self.computed),
                                  in_flight=sorted(getattr(self, "_in_flight", [])),
                                  error=f"{type(exc).__name__}: {exc}")
+            self.store.release()
             raise
+
+    # -- the result ---------------------------------------------------------------
+    def dataset(self):
+        """The result as an :class:`xarray.Dataset` (see
+        :func:`~softbond.sweep.assembly.build_dataset`) from the chunks this
+        run computed and the chunk files.
+
+        Raises
+        ------
+        SolverError
+            If a chunk is missing or its file does not belong to this spec.
+        """
+        spec = self.spec
+        held = set(self._results)
+        on_disk = self.done_chunks() if held != set(range(spec.n_chunks)) else set()
+        missing = sorted(set(range(spec.n_chunks)) - held - on_disk)
+        if missing:
+            raise SolverError(f"{len(missing)} chunk(s) not computed yet (first: {missing[0]})")
+        flat = assembly.flat_arrays(
+            spec, lambda k: self._results[k] if k in held else self.store.load_chunk(k))
+        return assembly.build_dataset(spec, flat, self.store.messages())
+
+    def assemble(self, *, keep_parts: bool = False):
+        """Write the netCDF file atomically from the chunks; return the Dataset.
+
+        Masked values are written as ``_FillValue`` (``FILL_VALUE``), so the
+        file holds no NaN; :func:`open_result` (or ``xarray.open_dataset``)
+        reads them back as NaN. Then the parts directory's files are removed
+        (:meth:`PartsStore.remove`: only those the sweep made) unless
+        *keep_parts*, and only then is the lock given up. Without a
+        preceding :meth:`iter_run` the lock is taken here.
+        """
+        if not self.store.locked:
+            self.store.open()
+        try:
+            ds = self.dataset()
+            assembly.write_netcdf(ds, self.out)
+            self._results.clear()  # the dataset holds them now
+            if not keep_parts:
+                self.store.remove()
         finally:
-            self._release()
+            self.store.release()
+        return ds
 
     def _size(self, k: int) -> int:
         a, b = self.spec.chunk_bounds(k)
@@ -249,7 +341,7 @@ class SweepRun(PartsStore):
             See :meth:`assemble`.
         """
         if not self.fresh and self.is_up_to_date():
-            return open_result(self.out)
+            return assembly.open_result(self.out)
         for ev in self.iter_run(client):
             if progress is not None:
                 progress(ev)
@@ -463,7 +555,7 @@ def run_sweep(spec: SweepSpec | str | os.PathLike[str], out: str | os.PathLike[s
         spec = load_spec(spec)
     run = SweepRun(spec, out, fresh=fresh)
     if not fresh and run.is_up_to_date():
-        return open_result(out)
+        return assembly.open_result(out)
     for ev in run.iter_run(client):
         if progress is not None:
             progress(ev)

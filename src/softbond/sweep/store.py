@@ -1,18 +1,41 @@
-"""The sweep's store: finished chunks in ``OUT.parts/``, its manifest and log, the netCDF file.
+"""The sweep's parts directory ``OUT.parts/``: its lock, manifest, log and chunk files.
 
-:class:`PartsStore` knows files only; :class:`softbond.sweep.SweepRun`
-adds the running.
+:class:`PartsStore` knows files only: it takes and holds the lock, keeps
+the manifest (the spec, the SHA-256 of every chunk file it wrote, the runs)
+and the log, verifies what an earlier run left (:mod:`._verify`), saves and
+loads chunks, and removes, at the end, exactly the files it made. Building
+the dataset and writing the netCDF file are :mod:`.assembly`'s; running the
+chunks is :class:`~softbond.sweep.SweepRun`'s, which *has* a store.
+
+What the store may delete, and never anything else:
+
+- the files of its naming scheme in its own parts directory (never a
+  symbolic link: ``OUT.parts`` that is one, or a link among its files, is
+  refused before any work): ``manifest.json``, ``log.jsonl``, ``lock``, the
+  chunk files the manifest records (or that were written or verified as
+  this spec's by this run), and the temporaries of killed writers
+  (``.chunk-*``, and those :func:`softbond._io.remove_stale_temporaries`
+  recognises, the final netCDF file's ``.OUT.*.tmp.nc`` included);
+- with ``fresh``, an earlier spec's chunk files as its manifest records
+  them or as they name themselves (a readable chunk file carries its spec
+  hash).
+
+The directory itself is removed only when that leaves it empty; a file
+the sweep did not make keeps it, with a warning. An input inside the parts
+directory (the spec, a plot to write) is refused before any work.
 """
 
 from __future__ import annotations
 
 import contextlib
 import datetime as _dt
+import errno
 import hashlib
 import io
 import json
 import os
-import shutil
+import re
+import secrets
 import time
 import warnings
 from pathlib import Path
@@ -20,64 +43,118 @@ from typing import Any
 
 import numpy as np
 
-from .._io import atomic_path, atomic_write
+from .._io import atomic_write, remove_stale_temporaries
 from ..errors import ConfigError, SoftbondWarning, SolverError
 from . import _verify
-from .types import (
-    _AXIS_LONG_NAMES,
-    _FLAG_VARIABLES,
-    _RELAX_OUTPUTS,
-    _RESLIDE_OUTPUTS,
-    _STEADY_OUTPUTS,
-    _VARIABLE_ATTRS,
-    EVENT_CODES,
-    FILL_VALUE,
-    FORMAT_VERSION,
-    RESLIDE_EVENT_CODES,
-    SweepSpec,
-)
+from .types import FORMAT_VERSION, SweepSpec
 
 #: least seconds between two rewrites of the manifest while chunks come in, s
 _MANIFEST_SECONDS = 1.0
+
+#: the names of a sweep's own files in its parts directory
+_CHUNK_NAME = re.compile(r"^chunk-(\d{6})\.npz$")
+_TEMP_NAME = re.compile(r"^\.chunk-\d{6}\.npz\.[0-9a-f]{8}\.tmp$")
+_FIXED_NAMES = ("manifest.json", "log.jsonl", "lock")
 
 
 def _now() -> str:
     return _dt.datetime.now(_dt.UTC).isoformat(timespec="milliseconds")
 
 
+def parts_dir(out: str | os.PathLike[str]) -> Path:
+    """The parts directory of the sweep writing *out*: ``OUT.parts`` beside it."""
+    out = Path(out)
+    return out.with_name(out.name + ".parts")
+
+
+def check_outside_parts(out: str | os.PathLike[str],
+                        paths: dict[str, str | os.PathLike[str] | None]) -> None:
+    """Refuse, before any work, a file of the command inside the parts directory.
+
+    Parameters
+    ----------
+    out : path
+        The sweep's netCDF file.
+    paths : mapping
+        What each path is called in messages (``"SPEC.toml"``, ``"--plot"``)
+        -> the path (None: not given).
+
+    Raises
+    ------
+    ConfigError
+        Naming the file: the parts directory is the sweep's own, and what is
+        in it goes when the sweep is done.
+    """
+    parts = os.path.realpath(parts_dir(out))
+    for what, path in paths.items():
+        if path is None or not os.fspath(path).strip():
+            continue
+        real = os.path.realpath(path)
+        if real == parts or real.startswith(parts + os.sep):
+            raise ConfigError(
+                f"{what} {os.fspath(path)!r} is inside {parts_dir(out)}, the sweep's own parts "
+                "directory (kept only until the netCDF file is written); move it elsewhere")
+
+
 class PartsStore:
-    """The parts directory ``<out>.parts/`` of a sweep and its assembly into *out*.
+    """The parts directory ``<out>.parts/`` of a sweep.
 
     Parameters
     ----------
     spec : SweepSpec
         What is computed.
     out : path
-        The netCDF file to assemble.
+        The netCDF file the sweep writes (beside it: ``<out>.parts/``).
     fresh : bool
-        Discard a parts directory left by an earlier run (of any spec).
+        On :meth:`open`, discard the chunks an earlier run left (of any spec).
+
+    Raises
+    ------
+    ConfigError
+        If ``<out>.parts`` is a symbolic link or not a directory, or the spec
+        file lies inside it.
     """
 
     def __init__(self, spec: SweepSpec, out: str | os.PathLike[str], *,
                  fresh: bool = False) -> None:
         self.spec = spec
         self.out = Path(out)
-        self.parts = self.out.with_name(self.out.name + ".parts")
+        self.parts = parts_dir(self.out)
         self.fresh = fresh
-        self._lock_fh = None
+        self._lock_fd: int | None = None
         self._man: dict[str, Any] = {}
-        self.computed: list[int] = []  # chunks computed by this run
-        self.reused = 0  # chunks found on disk
-        self.run_id = ""
-        self.messages: list[tuple[int, str]] = []
-        # arrays of the chunks this run computed, so that assembly need not read them back
-        self._results: dict[int, dict[str, np.ndarray]] = {}
+        self._ours: set[int] = set()  # chunk files written or verified by this run
         self._man_written = -np.inf  # time.monotonic() of the last manifest write
+        self._check_parts_path()
+        if spec.source and os.path.exists(spec.source):
+            check_outside_parts(self.out, {"the spec file": spec.source})
 
-    # -- parts directory --------------------------------------------------------
-    def _part(self, chunk: int) -> Path:
+    def _check_parts_path(self) -> None:
+        if self.parts.is_symlink():
+            raise ConfigError(
+                f"{self.parts} is a symbolic link (to {os.readlink(self.parts)!r}); a sweep "
+                "keeps its parts in a directory of its own and never follows a link out of "
+                "it: remove the link, or choose another --out")
+        if self.parts.exists() and not self.parts.is_dir():
+            raise ConfigError(f"{self.parts} exists and is not a directory (a sweep keeps its "
+                              "parts there): move it, or choose another --out")
+
+    # -- paths ------------------------------------------------------------------
+    def part(self, chunk: int) -> Path:
+        """The file of chunk *chunk*."""
         return self.parts / f"chunk-{chunk:06d}.npz"
 
+    def _chunk_files(self) -> dict[int, Path]:
+        if not self.parts.is_dir():
+            return {}
+        files = {}
+        for p in self.parts.iterdir():
+            m = _CHUNK_NAME.match(p.name)
+            if m and int(m.group(1)) < self.spec.n_chunks:
+                files[int(m.group(1))] = p
+        return files
+
+    # -- reading ----------------------------------------------------------------
     def manifest(self) -> dict[str, Any] | None:
         """The parts directory's manifest (None if there is none).
 
@@ -97,6 +174,13 @@ class PartsStore:
         """Entries of ``log.jsonl`` (torn or damaged lines are skipped)."""
         return _verify.read_log(self.parts / "log.jsonl")[0]
 
+    def messages(self) -> list[tuple[int, str]]:
+        """Every solver message of the log, (flat index, text), sorted, once each."""
+        out = []
+        for e in self.log():
+            out.extend(tuple(m) for m in e.get("messages", []))
+        return sorted(set(out))
+
     def done_chunks(self) -> set[int]:
         """Chunk numbers with a verified file on disk.
 
@@ -109,16 +193,6 @@ class PartsStore:
         """
         return set(self._verified_chunks()[0])
 
-    def _chunk_files(self) -> dict[int, Path]:
-        if not self.parts.is_dir():
-            return {}
-        files = {}
-        for p in self.parts.glob("chunk-*.npz"):
-            digits = p.stem.removeprefix("chunk-")
-            if digits.isdigit() and 0 <= int(digits) < self.spec.n_chunks:
-                files[int(digits)] = p
-        return files
-
     def _verified_chunks(self) -> tuple[dict[int, str], dict[int, str]]:
         """({chunk: sha256} of the good files, {chunk: reason} of the damaged ones)."""
         man, _ = _verify.read_manifest(self.parts / "manifest.json")
@@ -127,6 +201,9 @@ class PartsStore:
         good: dict[int, str] = {}
         bad: dict[int, str] = {}
         for k, path in sorted(self._chunk_files().items()):
+            if path.is_symlink() or not path.is_file():
+                bad[k] = "not a regular file"
+                continue
             try:
                 digest = _verify.sha256_file(path)
             except OSError as exc:
@@ -145,60 +222,124 @@ class PartsStore:
                 bad[k] = why
         return good, bad
 
-    def is_up_to_date(self) -> bool:
-        """True if *out* already holds this spec's complete result."""
-        if not self.out.is_file() or self.parts.exists():
-            return False
-        try:
-            import xarray as xr
+    def load_chunk(self, k: int) -> dict[str, np.ndarray]:
+        """The output arrays of chunk *k* from its file.
 
-            with xr.open_dataset(self.out, decode_cf=False) as f:  # the header only
-                h = f.attrs.get("spec_hash")
-        except Exception:
-            return False
-        if isinstance(h, bytes):
-            h = h.decode()
-        return h == self.spec.hash
+        Raises
+        ------
+        SolverError
+            If the file is missing, unreadable or not this spec's chunk *k*.
+        """
+        spec = self.spec
+        path = self.part(k)
+        try:
+            with np.load(path, allow_pickle=False) as z:
+                if str(z["spec_hash"]) != spec.hash:
+                    raise SolverError(f"{path} belongs to another spec; delete it and run again")
+                a, b = int(z["start"]), int(z["stop"])
+                if (a, b) != spec.chunk_bounds(k):
+                    raise SolverError(f"{path} covers [{a}, {b}), expected "
+                                      f"{spec.chunk_bounds(k)}")
+                return {name: z[name] for name in spec.variables()}
+        except (OSError, ValueError, KeyError) as exc:
+            raise SolverError(f"{path} is unreadable ({exc}); delete it and run again") \
+                from None
+
+    # -- the lock -----------------------------------------------------------------
+    @property
+    def locked(self) -> bool:
+        """True while this store holds the parts directory's lock."""
+        return self._lock_fd is not None
 
     def _lock(self) -> None:
         import fcntl
 
+        self._check_parts_path()
         self.parts.mkdir(exist_ok=True)
-        self._lock_fh = open(self.parts / "lock", "a")  # held while running
         try:
-            fcntl.flock(self._lock_fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            fd = os.open(self.parts / "lock", os.O_RDWR | os.O_CREAT | os.O_NOFOLLOW, 0o666)
+        except OSError as exc:
+            if exc.errno == errno.ELOOP:
+                raise ConfigError(f"{self.parts}/lock is a symbolic link; a sweep never "
+                                  "follows a link out of its parts directory: remove it") \
+                    from None
+            raise
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except OSError:
-            self._lock_fh.close()
-            self._lock_fh = None
+            os.close(fd)
             raise ConfigError(f"another sweep is running into {self.parts}") from None
+        self._lock_fd = fd
 
-    def _open_parts(self) -> None:
-        """Take the lock, then (only then) discard, verify and repair the parts."""
+    def release(self) -> None:
+        """Give the lock up (a no-op if not held)."""
+        if self._lock_fd is not None:
+            os.close(self._lock_fd)
+            self._lock_fd = None
+
+    def open(self) -> None:
+        """Take the lock, then (only then) discard, verify and repair the parts.
+
+        Held until :meth:`remove` (the sweep's end, after its last file is in
+        place) or :meth:`release` (an interruption, a failure).
+        """
         self._lock()
         try:
+            self._refuse_links()
             if self.fresh:  # under the lock: a running sweep's parts are never deleted
-                for p in self.parts.iterdir():
-                    if p.name != "lock":
-                        shutil.rmtree(p) if p.is_dir() and not p.is_symlink() else p.unlink()
-            for stale in self.parts.glob(".chunk-*"):  # temporaries of a killed run
-                with contextlib.suppress(OSError):
-                    stale.unlink()
+                self._discard_earlier()
+            self._remove_temporaries()
             self._man = self._checked_manifest()
             good, bad = self._verified_chunks()
             for k in bad:
                 with contextlib.suppress(OSError):
-                    self._part(k).unlink()
+                    self.part(k).unlink()
             if bad:
                 what = ", ".join(f"{k} ({why})" for k, why in list(bad.items())[:5])
                 warnings.warn(f"{len(bad)} damaged chunk file(s) in {self.parts} discarded, "
                               f"to be recomputed: {what}", SoftbondWarning, stacklevel=3)
             self._man["chunks"] = {str(k): v for k, v in good.items()}
-            self._write_manifest(self._man)
+            self._ours = set(good)
+            self.write_manifest()
             self._repair_log()
         except BaseException:
-            self._release()
+            self.release()
             raise
 
+    def _refuse_links(self) -> None:
+        """Refuse symbolic links among the files of the sweep's own names."""
+        for p in self.parts.iterdir():
+            if p.is_symlink() and (p.name in _FIXED_NAMES or _CHUNK_NAME.match(p.name)):
+                raise ConfigError(
+                    f"{p} is a symbolic link (to {os.readlink(p)!r}); a sweep never follows "
+                    "a link out of its parts directory: remove it, or rerun elsewhere")
+
+    def _discard_earlier(self) -> None:
+        """``fresh``: remove the chunk files an earlier run made, its manifest and log."""
+        man, _ = _verify.read_manifest(self.parts / "manifest.json")
+        recorded = {int(k) for k in (man or {}).get("chunks", {})}
+        for p in list(self.parts.iterdir()):
+            m = _CHUNK_NAME.match(p.name)
+            if m is None or p.is_symlink() or not p.is_file():
+                continue
+            if int(m.group(1)) in recorded or _verify.chunk_spec_hash(p) is not None:
+                with contextlib.suppress(OSError):
+                    p.unlink()
+        for name in ("manifest.json", "log.jsonl"):
+            with contextlib.suppress(FileNotFoundError):
+                (self.parts / name).unlink()
+
+    def _remove_temporaries(self) -> None:
+        """The temporaries of killed writers: chunk files, manifest, log, the netCDF file."""
+        for p in self.parts.iterdir():
+            if _TEMP_NAME.match(p.name) and not p.is_symlink():
+                with contextlib.suppress(OSError):
+                    p.unlink()
+        for name in ("manifest.json", "log.jsonl"):
+            remove_stale_temporaries(self.parts / name)
+        remove_stale_temporaries(self.out)
+
+    # -- the manifest and the log ---------------------------------------------
     def _new_manifest(self) -> dict[str, Any]:
         return {"format": FORMAT_VERSION, "spec_hash": self.spec.hash,
                 "spec": self.spec.to_dict(), "spec_toml": self.spec.text,
@@ -217,7 +358,7 @@ class PartsStore:
                     f"there belong to another spec (hash {sorted(other)[0][:12]}); rerun "
                     "with --fresh to discard them, or choose another --out")
             warnings.warn(f"{self.parts}/manifest.json was damaged ({why}); rebuilt from "
-                          "the chunk files", SoftbondWarning, stacklevel=4)
+                          "the chunk files", SoftbondWarning, stacklevel=5)
             man = self._new_manifest()
             man["rebuilt"] = _now()
             return man
@@ -238,32 +379,30 @@ class PartsStore:
             return
         if bad:
             warnings.warn(f"{path}: {bad} damaged line(s) dropped", SoftbondWarning,
-                          stacklevel=4)
+                          stacklevel=5)
         with atomic_write(path) as fh:
             fh.writelines(json.dumps(e) + "\n" for e in entries)
 
-    def _release(self) -> None:
-        if self._lock_fh is not None:
-            self._lock_fh.close()
-            self._lock_fh = None
-
-    def _write_manifest(self, man: dict[str, Any]) -> None:
-        text = json.dumps(man, indent=1)  # one write (json.dump writes piece by piece)
+    def write_manifest(self) -> None:
+        """Rewrite the manifest (atomically) from the store's record."""
+        text = json.dumps(self._man, indent=1)  # one write (json.dump writes piecewise)
         with atomic_write(self.parts / "manifest.json") as fh:
             fh.write(text)
         self._man_written = time.monotonic()
 
-    def _record_run(self, **entry: Any) -> None:
+    def record_run(self, run_id: str, **entry: Any) -> None:
+        """Add or update run *run_id*'s entry in the manifest, and write it."""
         runs = self._man.setdefault("runs", [])
         for r in runs:
-            if r.get("run") == self.run_id:
+            if r.get("run") == run_id:
                 r.update(entry)
                 break
         else:
-            runs.append({"run": self.run_id, **entry})
-        self._write_manifest(self._man)
+            runs.append({"run": run_id, **entry})
+        self.write_manifest()
 
-    def _save(self, result: dict[str, Any]) -> None:
+    # -- saving -------------------------------------------------------------------
+    def save(self, result: dict[str, Any], run_id: str) -> dict[str, np.ndarray]:
         """Chunk file (atomic), then its checksum in the manifest, then the log line.
 
         The manifest (the whole spec and every checksum so far) is rewritten
@@ -272,6 +411,11 @@ class PartsStore:
         interruption): a chunk whose checksum a hard kill kept out of the
         manifest is verified by its contents on resume
         (:meth:`done_chunks`), as after a kill between the two writes.
+
+        Returns
+        -------
+        dict
+            The chunk's output arrays, by variable.
         """
         k = int(result["chunk"])
         if result["spec_hash"] != self.spec.hash:  # pragma: no cover - defensive
@@ -281,223 +425,61 @@ class PartsStore:
         np.savez(buf, start=result["start"], stop=result["stop"],
                  spec_hash=np.array(self.spec.hash), **arrays)
         data = buf.getvalue()
-        with atomic_path(self._part(k)) as tmp:
-            tmp.write_bytes(data)
+        self._write_chunk(k, data)
+        self._ours.add(k)
         self._man.setdefault("chunks", {})[str(k)] = hashlib.sha256(data).hexdigest()
         if time.monotonic() - self._man_written >= _MANIFEST_SECONDS:
-            self._write_manifest(self._man)
-        line = json.dumps({"run": self.run_id, "chunk": k, "start": int(result["start"]),
+            self.write_manifest()
+        line = json.dumps({"run": run_id, "chunk": k, "start": int(result["start"]),
                            "stop": int(result["stop"]), "seconds": result["seconds"],
                            "messages": [list(m) for m in result["messages"]], "t": _now()})
-        with open(self.parts / "log.jsonl", "a", encoding="utf-8") as fh:
+        fd = os.open(self.parts / "log.jsonl", os.O_WRONLY | os.O_APPEND | os.O_CREAT
+                     | os.O_NOFOLLOW, 0o666)
+        with open(fd, "a", encoding="utf-8") as fh:
             fh.write(line + "\n")
-        self.computed.append(k)
-        self.messages.extend(result["messages"])
-        self._results[k] = arrays
+        return arrays
 
-    # -- assembly ---------------------------------------------------------------
-    def dataset(self):
-        """The result as an :class:`xarray.Dataset` from the chunk files (all present).
+    def _write_chunk(self, k: int, data: bytes) -> None:
+        """Write chunk *k*'s bytes to a temporary file in the parts directory and
+        rename it onto the chunk's name (which replaces a link, never follows it)."""
+        target = self.part(k)
+        tmp = self.parts / f".{target.name}.{secrets.token_hex(4)}.tmp"
+        try:
+            fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL | os.O_NOFOLLOW, 0o666)
+            with open(fd, "wb") as fh:
+                fh.write(data)
+            os.replace(tmp, target)
+        except BaseException:
+            with contextlib.suppress(OSError):
+                tmp.unlink()
+            raise
 
-        Dimensions: the grid axes in spec order, then ``V_hat`` (steady
-        velocities), ``t_hat`` (observation times), ``fraction`` or
-        ``hold_time`` (re-slide hold durations) as the variable needs.
-        Float variables are NaN where the quantity does not exist;
-        ``event`` (``reslide_event`` for the re-slide outputs) says why.
-        Attributes: ``units = "1"`` (dimensionless) and ``long_name`` on
-        every variable and coordinate (``flag_values``/``flag_meanings`` on
-        the int8 ``event``, ``reslide_event`` and ``interior_peak``), the
-        spec (TOML and normalised JSON) and its hash, and counts of each
-        event (``n_completed``, ..., ``n_reslide_completed``, ...).
+    # -- the end --------------------------------------------------------------------
+    def remove(self) -> None:
+        """Remove the files the store made, then the directory if that empties it, then
+        give up the lock: the last step of a sweep, after its netCDF file is in place.
 
-        Raises
-        ------
-        SolverError
-            If a chunk file is missing or does not belong to this spec.
+        A file it did not make keeps the directory, with a warning naming it.
         """
-        import xarray as xr
-
-        spec = self.spec
-        flat = self._load_chunks()
-        variables = spec.variables()
-        data_vars = {}
-        for name, edims in variables.items():
-            arr = flat[name].reshape((*spec.shape, *flat[name].shape[1:]))
-            long = _RELAX_OUTPUTS.get(name) or _RESLIDE_OUTPUTS.get(name) or next(
-                ln for (v, ln) in _STEADY_OUTPUTS.values() if v == name)
-            attrs = {"long_name": long, "units": "1", **_VARIABLE_ATTRS.get(name, {})}
-            if name in _FLAG_VARIABLES:
-                codes = _FLAG_VARIABLES[name]
-                attrs = {"long_name": long,
-                         "flag_values": np.array(list(codes.values()), np.int8),
-                         "flag_meanings": " ".join(codes)}
-            data_vars[name] = xr.Variable((*spec.dims, *edims), arr, attrs)
-        return xr.Dataset(data_vars, self._coords(), self._attrs(flat))
-
-    def _load_chunks(self) -> dict[str, np.ndarray]:
-        """Every output variable over the flat grid, from the chunk files.
-
-        The chunks this run computed come from memory (the arrays that were
-        saved), the others from their files.
-        """
-        spec = self.spec
-        held = set(self._results)
-        on_disk = self.done_chunks() if held != set(range(spec.n_chunks)) else set()
-        missing = sorted(set(range(spec.n_chunks)) - held - on_disk)
-        if missing:
-            raise SolverError(f"{len(missing)} chunk(s) not computed yet (first: {missing[0]})")
-        extra = spec.extra_coords()
-        variables = spec.variables()
-        flat = {}
-        for name, edims in variables.items():
-            shape = (spec.n_points, *(len(extra[d]) for d in edims))
-            flat[name] = np.zeros(shape, np.int8) if name in _FLAG_VARIABLES \
-                else np.empty(shape)
-        covered = np.zeros(spec.n_points, dtype=np.int64)
-        for k in range(spec.n_chunks):
-            if k in held:
-                a, b = spec.chunk_bounds(k)
-                for name in variables:
-                    flat[name][a:b] = self._results[k][name]
-                covered[a:b] += 1
-                continue
-            path = self._part(k)
+        try:
+            recorded = {int(k) for k in self._man.get("chunks", {})}
+            for k in sorted(recorded | self._ours):
+                p = self.part(k)
+                if p.is_file() and not p.is_symlink():
+                    with contextlib.suppress(FileNotFoundError):
+                        p.unlink()
+            self._remove_temporaries()
+            for name in ("manifest.json", "log.jsonl", "lock"):
+                with contextlib.suppress(FileNotFoundError):
+                    (self.parts / name).unlink()
             try:
-                with np.load(path) as z:
-                    if str(z["spec_hash"]) != spec.hash:
-                        raise SolverError(f"{path} belongs to another spec; delete it and "
-                                          "run again")
-                    a, b = int(z["start"]), int(z["stop"])
-                    if (a, b) != spec.chunk_bounds(k):
-                        raise SolverError(f"{path} covers [{a}, {b}), expected "
-                                          f"{spec.chunk_bounds(k)}")
-                    for name in variables:
-                        flat[name][a:b] = z[name]
-                    covered[a:b] += 1
-            except (OSError, ValueError, KeyError) as exc:
-                raise SolverError(f"{path} is unreadable ({exc}); delete it and run "
-                                  "again") from None
-        if not np.all(covered == 1):  # pragma: no cover - guaranteed by chunk_bounds
-            raise SolverError("chunks do not cover the grid exactly once")
-        return flat
-
-    def _coords(self) -> dict[str, Any]:
-        """Coordinates of the grid axes and of the extra dimensions, with attributes."""
-        import xarray as xr
-
-        spec = self.spec
-        coords = {}
-        for a in spec.axes:
-            coords[a.name] = xr.Variable(a.name, np.asarray(a.values),
-                                         {"long_name": _AXIS_LONG_NAMES[a.name], "units": "1",
-                                          "spacing": a.spacing})
-        long_extra = {"V_hat": "steady sliding velocity V/V*",
-                      "t_hat": "time since the stop t/t*",
-                      "fraction": "fraction of sigma0(V0)"}
-        if spec.reslide is not None:
-            long_extra["hold_time"] = ("hold duration kappa t_h = t_h/t* (relaxation time)"
-                                       if spec.reslide.relax_units
-                                       else "hold duration t_h/tau_w")
-        for d, vals in spec.extra_coords().items():
-            coords[d] = xr.Variable(d, np.asarray(vals), {"long_name": long_extra[d],
-                                                          "units": "1"})
-        return coords
-
-    def _attrs(self, flat: dict[str, np.ndarray]) -> dict[str, Any]:
-        """Global attributes: the spec, its hash, event counts, the first solver errors."""
-        spec = self.spec
-        attrs = {
-            "title": spec.title or "softbond parameter sweep",
-            "Conventions": "CF-1.8",
-            "source": "softbond sweep (strong bond model of Singh & Juvekar)",
-            "softbond_version": _version(),
-            "spec_hash": spec.hash,
-            "spec_toml": spec.text,
-            "spec_json": json.dumps(spec.to_dict(), sort_keys=True),
-            "spec_file": spec.source,
-            "base_params": json.dumps(spec.base.to_dict()),
-            "created": _now(),
-            "n_points": spec.n_points,
-            "n_chunks": spec.n_chunks,
-            "chunk_size": spec.chunk_size,
-        }
-        if "event" in flat:
-            for name, code in EVENT_CODES.items():
-                attrs[f"n_{name}"] = int(np.count_nonzero(flat["event"] == code))
-        if "reslide_event" in flat:
-            for name, code in RESLIDE_EVENT_CODES.items():
-                attrs[f"n_reslide_{name}"] = int(np.count_nonzero(flat["reslide_event"] == code))
-        errs = [f"{i}: {m}" for i, m in self._all_messages()[:5]]
-        if errs:
-            attrs["solver_errors"] = "\n".join(errs)
-        return attrs
-
-    def _all_messages(self) -> list[tuple[int, str]]:
-        out = []
-        for e in self.log():
-            out.extend(tuple(m) for m in e.get("messages", []))
-        return sorted(set(out))
-
-    def assemble(self, *, keep_parts: bool = False):
-        """Write the netCDF file atomically from the chunk files; return the Dataset.
-
-        Masked values are written as ``_FillValue`` (``FILL_VALUE``), so the
-        file holds no NaN; :func:`open_result` (or ``xarray.open_dataset``)
-        reads them back as NaN. The parts directory is removed afterwards
-        unless *keep_parts*.
-        """
-        ds = self.dataset()
-        encoding = {}
-        for name, var in {**ds.coords, **ds.data_vars}.items():
-            if var.dtype.kind == "f":
-                encoding[name] = {"_FillValue": FILL_VALUE if name in ds.data_vars else None}
-        # xarray takes its write lock from the active dask scheduler: with a
-        # distributed client that is a distributed.Lock, a round trip to the
-        # scheduler per variable written (25 ms of a 320-point sweep's 250);
-        # this dataset is in memory, so this process's own lock is the one
-        with atomic_path(self.out) as tmp, _local_dask_scheduler():
-            ds.to_netcdf(tmp, engine=netcdf_engine(ds), encoding=encoding)
-        self._results.clear()  # the dataset holds them now
-        if not keep_parts:
-            shutil.rmtree(self.parts, ignore_errors=True)
-        return ds
-
-
-#: the largest dataset written as netCDF-3 (64-bit offset, CDF-2), bytes: that format
-#: holds variables up to 4 GiB, and scipy writes it in a few ms (2 ms for a 9-variable
-#: sweep, where h5netcdf's netCDF-4 takes 40 ms, 5 ms a variable, on HDF5 dimension
-#: scales); larger datasets are written as netCDF-4 (HDF5, h5netcdf). xarray, netCDF-C
-#: (ncdump), MATLAB and R read both.
-NETCDF3_MAX_BYTES = 2**31
-
-
-def netcdf_engine(ds) -> str:
-    """The xarray engine a sweep's dataset *ds* is written with: ``"scipy"`` (netCDF-3,
-    64-bit offset) up to ``NETCDF3_MAX_BYTES``, ``"h5netcdf"`` (netCDF-4) beyond."""
-    return "scipy" if ds.nbytes <= NETCDF3_MAX_BYTES else "h5netcdf"
-
-
-def _local_dask_scheduler():
-    """dask's synchronous scheduler for the block (a context manager; none without dask)."""
-    try:
-        import dask
-    except ImportError:  # pragma: no cover - the sweep extra installs dask
-        return contextlib.nullcontext()
-    return dask.config.set(scheduler="synchronous")
-
-
-def _version() -> str:
-    from .. import __version__
-
-    return __version__
-
-
-def open_result(path: str | os.PathLike[str]):
-    """Open a sweep's netCDF file as an :class:`xarray.Dataset` (loaded into memory).
-
-    Fill values come back as NaN, exactly as :meth:`SweepRun.dataset` had them.
-    """
-    import xarray as xr
-
-    with xr.open_dataset(path) as ds:  # netCDF-3 or -4 (see netcdf_engine)
-        return ds.load()
+                self.parts.rmdir()
+            except FileNotFoundError:
+                pass
+            except OSError:
+                left = sorted(p.name for p in self.parts.iterdir())
+                warnings.warn(f"{self.parts} is kept: it holds {len(left)} file(s) the sweep "
+                              f"did not make ({', '.join(left[:3])})", SoftbondWarning,
+                              stacklevel=3)
+        finally:
+            self.release()
