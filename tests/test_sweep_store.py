@@ -230,3 +230,127 @@ def test_manifest_holds_every_saved_chunks_checksum_when_the_run_ends(tmp_path, 
     assert man["runs"][-1]["status"] == ("interrupted" if stop_after else "complete")
     assert man["chunks"] == {str(int(p.stem[6:])): hashlib.sha256(p.read_bytes()).hexdigest()
                              for p in files}
+
+
+# -- issue 27, items 1-3: a sweep deletes only what it made, holds its lock to the end,
+# -- and leaves no temporary file ---------------------------------------------------
+def _run_to_end(out: Path, **kw):
+    return sw.run_sweep(_spec(), out, **kw)
+
+
+def test_a_spec_inside_the_parts_directory_is_refused_before_any_work(tmp_path, capsys):
+    # `softbond sweep run.nc.parts/spec.toml --out run.nc` exited 0 and removed
+    # run.nc.parts/ with the spec in it
+    from softbond.cli import main
+
+    parts = tmp_path / "run.nc.parts"
+    parts.mkdir()
+    (parts / "spec.toml").write_text(SPEC)
+    status = main(["sweep", str(parts / "spec.toml"), "--out", str(tmp_path / "run.nc"),
+                   "--workers", "0", "--quiet"])
+    err = capsys.readouterr().err
+    assert status == 2 and "inside" in err and "parts directory" in err, err
+    assert sorted(p.name for p in parts.iterdir()) == ["spec.toml"]
+    assert not (tmp_path / "run.nc").exists()
+    spec = sw.load_spec(parts / "spec.toml")  # the library refuses it too
+    with pytest.raises(ConfigError, match="inside"):
+        sw.SweepRun(spec, tmp_path / "run.nc")
+
+
+@pytest.mark.parametrize("fresh", [False, True])
+def test_a_symlinked_parts_directory_is_refused_and_its_target_untouched(tmp_path, fresh):
+    # with --fresh, OUT.parts -> a user's folder: its files were deleted, the parts
+    # written there and never removed
+    user = tmp_path / "user"
+    user.mkdir()
+    (user / "thesis.tex").write_text("irreplaceable")
+    (user / "chunk-000000.npz").write_bytes(b"the user's own file of that name")
+    (tmp_path / "o.nc.parts").symlink_to(user)
+    with pytest.raises(ConfigError, match="symbolic link"):
+        for _ in sw.SweepRun(_spec(), tmp_path / "o.nc", fresh=fresh).iter_run():
+            pass
+    assert sorted(p.name for p in user.iterdir()) == ["chunk-000000.npz", "thesis.tex"]
+    assert (user / "chunk-000000.npz").read_bytes() == b"the user's own file of that name"
+
+
+def test_a_link_among_the_parts_is_refused(finished):
+    _, out = finished
+    victim = out.parent / "victim.txt"
+    victim.write_text("not a chunk")
+    chunk = _chunk(out, 1)
+    chunk.unlink()
+    chunk.symlink_to(victim)
+    with pytest.raises(ConfigError, match="symbolic link"):
+        next(sw.SweepRun(_spec(), out).iter_run(), None)
+    assert victim.read_text() == "not a chunk"
+
+
+def test_files_the_sweep_did_not_make_are_kept_with_their_directory(tmp_path):
+    out = tmp_path / "o.nc"
+    parts = tmp_path / "o.nc.parts"
+    parts.mkdir()
+    (parts / "notes.txt").write_text("mine")
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        _run_to_end(out)
+    assert out.is_file()
+    assert sorted(p.name for p in parts.iterdir()) == ["notes.txt"]  # only its own went
+    assert any("did not make" in str(w.message) for w in caught)
+    # --fresh discards an earlier run's chunks and keeps the rest
+    _run_to_end(out, fresh=True, keep_parts=True)
+    (parts / "chunk-999999.npz").write_bytes(b"a user's file")
+    with pytest.warns(SoftbondWarning, match="did not make"):
+        _run_to_end(out, fresh=True)
+    assert sorted(p.name for p in parts.iterdir()) == ["chunk-999999.npz", "notes.txt"]
+
+
+def test_the_lock_is_held_until_the_parts_are_removed(finished):
+    # iter_run's `finally` dropped the lock, then assemble() removed the parts unlocked:
+    # a second run started then failed on a chunk, or found chunks not computed
+    ref, out = finished
+    first = sw.SweepRun(_spec(), out)
+    for _ in first.iter_run():
+        pass
+    with pytest.raises(ConfigError, match="another sweep is running"):
+        next(sw.SweepRun(_spec(), out, fresh=True).iter_run(), None)
+    second = sw.SweepRun(_spec(), out)
+    with pytest.raises(ConfigError, match="another sweep is running"):
+        second.assemble()
+    _same(first.assemble(), ref)
+    assert not first.parts.exists() and not first.store.locked
+    # and then the next run is free to start
+    _same(sw.run_sweep(_spec(), out, fresh=True), ref)
+
+
+KILLED_WRITE = """
+import os, signal, sys
+import xarray as xr
+from softbond import sweep as sw
+
+real = xr.Dataset.to_netcdf
+
+def killed(self, path, *args, **kwargs):
+    real(self, path, *args, **kwargs)   # the temporary file is complete ...
+    os.kill(os.getpid(), signal.SIGKILL)  # ... and the process dies before the rename
+
+xr.Dataset.to_netcdf = killed
+sw.run_sweep(sw.parse_spec(sys.argv[2], "s.toml"), sys.argv[1])
+"""
+
+
+def test_a_kill_during_the_final_write_leaves_nothing_after_the_resume(tmp_path):
+    # a 32 MB .OUT.*.tmp.nc survived a successful resume
+    import os
+    import subprocess
+    import sys
+
+    out = tmp_path / "o.nc"
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(sys.path))
+    r = subprocess.run([sys.executable, "-c", KILLED_WRITE, str(out), SPEC], env=env,
+                       capture_output=True, text=True, timeout=300)
+    assert r.returncode == -9, r.stderr
+    left = sorted(p.name for p in tmp_path.iterdir())
+    assert "o.nc.parts" in left and any(n.startswith(".o.nc.") for n in left), left
+    ds = sw.run_sweep(_spec(), out)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["o.nc"]
+    _same(sw.open_result(out), ds)
