@@ -239,3 +239,103 @@ def test_app_is_a_panel_layout_for_notebooks():
     src = root.select_one({"name": "steady_curve"})
     p = sb.preset("weak")
     assert np.array_equal(src.data["sigma_hat"], sb.steady_stress(src.data["V_hat"], p))
+
+
+# -- issue 27, item 8: who may talk to the server, malformed requests, Ctrl-C ------------------
+def test_allowed_origins_are_the_served_hosts_with_its_port():
+    from softbond.explore._server import _origin_ok, allowed_hosts
+
+    for bind in ("127.0.0.1", "localhost"):
+        ok = allowed_hosts(bind, 5006, False)
+        for origin in ("http://127.0.0.1:5006", "http://localhost:5006",
+                       "http://LOCALHOST:5006"):
+            assert _origin_ok(origin, ok, 5006), (bind, origin)
+        # port 80 (no port), another port, another host, junk: refused
+        for origin in ("http://127.0.0.1", "http://localhost", "http://127.0.0.1:80",
+                       "http://localhost:5007", "http://evil.com:5006", "null", "",
+                       "http://127.0.0.1:99999", "file://", "http://[::1"):
+            assert not _origin_ok(origin, ok, 5006), (bind, origin)
+    assert _origin_ok("http://[::1]:5006", allowed_hosts("::1", 5006, False), 5006)
+    remote = allowed_hosts("0.0.0.0", 5006, True)
+    assert _origin_ok("http://lab-pc.example.org:5006", remote, 5006)
+    assert not _origin_ok("http://lab-pc.example.org:8080", remote, 5006)
+
+
+def _upgrade(port: int, origin: str | None, protocol: str | None = "bokeh, x",
+             key: str = "dGhlIHNhbXBsZSBub25jZQ==", path: str = "/explore/ws") -> int:
+    import http.client
+
+    c = http.client.HTTPConnection("127.0.0.1", port, timeout=30)
+    headers = {"Connection": "Upgrade", "Upgrade": "websocket", "Sec-WebSocket-Key": key,
+               "Sec-WebSocket-Version": "13"}
+    if origin is not None:
+        headers["Origin"] = origin
+    if protocol is not None:
+        headers["Sec-WebSocket-Protocol"] = protocol
+    c.request("GET", path, headers=headers)
+    status = c.getresponse().status
+    c.close()
+    return status
+
+
+@pytest.mark.slow
+def test_the_server_takes_both_loopback_origins_quietly_refuses_and_exits_130(tmp_path):
+    # on the default 127.0.0.1 bind http://localhost:PORT got 403 on its websocket, an
+    # Origin of port 80 was accepted, malformed upgrades and ?bokeh-session-id=%00
+    # dumped tracebacks (the latter answering 500), and SIGINT exited 0 with no word
+    pytest.importorskip("panel")
+    import signal
+    import socket
+    import time
+    import urllib.error
+    import urllib.request
+
+    from clitools import start_cli
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    proc = start_cli(["explore", "--port", str(port), "--no-browser"], tmp_path)
+    try:
+        deadline = time.monotonic() + 120
+        while True:
+            try:
+                with urllib.request.urlopen(f"http://127.0.0.1:{port}/explore", timeout=5):
+                    break
+            except OSError:
+                assert proc.poll() is None and time.monotonic() < deadline, "no server"
+                time.sleep(0.5)
+        base = f"http://127.0.0.1:{port}"
+        assert _upgrade(port, f"http://127.0.0.1:{port}") == 101
+        assert _upgrade(port, f"http://localhost:{port}") == 101
+        assert _upgrade(port, "http://127.0.0.1") == 403          # port 80
+        assert _upgrade(port, f"http://localhost:{port + 1}") == 403
+        assert _upgrade(port, f"http://evil.example:{port}") == 403
+        # malformed upgrades: accepted by the websocket handshake, then refused by Bokeh
+        # (no subprotocol; a token that is not base64; none at all)
+        assert _upgrade(port, base, protocol=None) in (101, 400)
+        assert _upgrade(port, base, protocol="bokeh, %%%") in (101, 400)
+        assert _upgrade(port, base, protocol="bokeh") in (101, 400)
+        for query in ("bokeh-session-id=%00", "bokeh-session-id=%00%00%00%00"):
+            with pytest.raises(urllib.error.HTTPError) as info:
+                urllib.request.urlopen(f"{base}/explore?{query}", timeout=30)
+            assert info.value.code == 400
+        req = urllib.request.Request(f"{base}/explore", headers={"Host": f"evil.example:{port}"})
+        with pytest.raises(urllib.error.HTTPError) as info:  # a DNS rebinding
+            urllib.request.urlopen(req, timeout=30)
+        assert info.value.code == 403
+        proc.send_signal(signal.SIGINT)
+        out, err = proc.communicate(timeout=120)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.communicate()
+    assert proc.returncode == 130, err
+    assert "Traceback" not in err, err
+    lines = err.splitlines()
+    assert lines[-1] == "softbond: interrupted"
+    refused = [s for s in lines if s.startswith("softbond explore: refused")]
+    # one line for each request but the first two (whose token "x" is then refused too)
+    assert len(refused) == 11, err
+    assert lines[0].startswith("softbond explore: http://127.0.0.1:")
+    assert set(lines) == {lines[0], *refused, lines[-1]}, err

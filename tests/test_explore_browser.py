@@ -187,3 +187,22 @@ def test_toml_written_reloads_to_the_same_parameters(page, tmp_path):
     shown = _data(page, "steady_curve", "sigma_hat")
     got = df[(df.view == "steady") & (df.y_name == "sigma_hat")].y.to_numpy()
     assert np.array_equal(got, shown)
+
+
+@pytest.mark.parametrize("name", ["127.0.0.1", "localhost"])
+def test_the_page_opens_by_both_loopback_names(server, browser, name):
+    # issue 27 item 8: on the default 127.0.0.1 bind, http://localhost:PORT/explore got
+    # its page but not its websocket (403), so no curve ever came
+    url = server.replace("127.0.0.1", name, 1)
+    pg = browser.new_page()
+    errors = []
+    pg.on("pageerror", lambda e: errors.append(str(e)))
+    try:
+        pg.goto(url)
+        pg.wait_for_function(READY, timeout=60_000)
+        v = _data(pg, "steady_curve", "V_hat")
+        assert np.array_equal(_data(pg, "steady_curve", "sigma_hat"),
+                              sb.steady_stress(v, sb.StrongBondParams()))
+    finally:
+        pg.close()
+    assert not errors, errors
