@@ -3,7 +3,8 @@
 Issue 13 asks for "20 sweeps killed with SIGKILL at random moments and
 resumed, plus truncated, zero-length and corrupted chunks, manifests and
 logs: every final dataset identical to an uninterrupted run, nothing valid
-recomputed, no traceback". This script does that through the installed
+recomputed, no traceback"; issue 27 adds the final write to the moments
+and "nothing left behind after the resume". This script does that through the installed
 console script (``softbond sweep ... --workers 2``, the command and its
 LocalCluster killed together, as a batch system kills a job):
 
@@ -13,13 +14,18 @@ LocalCluster killed together, as a batch system kills a job):
    delay, then damage the parts at random (a chunk truncated, emptied,
    overwritten by another, a byte flipped; the manifest truncated, made
    invalid UTF-8 or of the wrong JSON shape; the log torn or given bad
-   lines), until the given number of kills; then a run to the end.
+   lines), until the given number of kills; then a run to the end. About
+   one kill in four waits for the final netCDF file's temporary
+   (``.o.nc.*.tmp.nc``) to appear and strikes during that write or the
+   removal of the parts after it (issue 27).
 
 Checks, by routes independent of the code under test: a chunk file is
 *valid* if its arrays equal the reference run's chunk (read with numpy);
 a valid chunk is *recomputed* if its file was replaced (a new inode) by the
 next run; the final netCDF file must equal the reference dataset exactly
-(NaN where NaN); no run may print a traceback.
+(NaN where NaN); no run may print a traceback; and once a sweep has
+completed, its directory holds the spec, the reference files and ``o.nc``
+only (no ``o.nc.parts/``, no temporary file).
 
 Usage::
 
@@ -53,9 +59,12 @@ V0 = {{ log = [0.5, 8.0, {nv}] }}
 t_wsw = {{ linear = [1.5, 3.0, 10] }}
 
 [quantities.relaxation]
-times = [1.0, 5.0]
-fractions = [0.5]
+times = {times}
+fractions = [0.5, 0.2]
 """
+
+#: observation times of the spec: enough that the final write takes a few ms
+TIMES = [round(0.1 * 1.02 ** i, 6) for i in range(300)]
 
 CHUNK_DAMAGE = ("truncated", "zero-length", "flipped byte", "another chunk", "garbage")
 MANIFEST_DAMAGE = ("truncated", "not UTF-8", "wrong shape", "bad checksums")
@@ -142,10 +151,16 @@ def _damage(parts: Path, rng: random.Random, tally: dict[str, int]) -> None:
         tally[f"log {kind}"] = tally.get(f"log {kind}", 0) + 1
 
 
+def _final_write_started(cwd: Path) -> bool:
+    """True once the netCDF file's temporary (``.o.nc.*.tmp.nc``) exists."""
+    return any(n.startswith(".o.nc.") and n.endswith(".tmp.nc") for n in os.listdir(cwd))
+
+
 def _run(args: list[str], cwd: Path, parts: Path, kill_at: tuple[int, float] | None
          ) -> tuple[int, str]:
     """Run the command; with *kill_at* = (n, s), SIGKILL its group s seconds after the
-    parts directory holds n chunk files (n = 0: s seconds after the start)."""
+    parts directory holds n chunk files (n = 0: s seconds after the start; n = -1: s
+    seconds after the final write has started)."""
     env = dict(os.environ, MPLBACKEND="Agg", PYTHONUNBUFFERED="1")
     with tempfile.TemporaryFile("w+") as err:
         proc = subprocess.Popen(args, cwd=cwd, env=env, stdout=subprocess.DEVNULL, stderr=err,
@@ -156,10 +171,15 @@ def _run(args: list[str], cwd: Path, parts: Path, kill_at: tuple[int, float] | N
             else:
                 n, extra = kill_at
                 deadline = time.monotonic() + 900
-                while n and len(_chunks(parts)) < n and proc.poll() is None \
+                if n < 0:  # spin: the write takes a few ms
+                    while not _final_write_started(cwd) and proc.poll() is None \
+                            and time.monotonic() < deadline:
+                        pass
+                while n > 0 and len(_chunks(parts)) < n and proc.poll() is None \
                         and time.monotonic() < deadline:
                     time.sleep(0.02)
-                proc.wait(extra)
+                if extra > 0:
+                    proc.wait(extra)
         except subprocess.TimeoutExpired:
             os.killpg(proc.pid, signal.SIGKILL)
             proc.wait(60)
@@ -178,9 +198,15 @@ def _one_sweep(args, work, parts, ref_chunks, kills, delay, rng, figures) -> boo
         before = {k: _identity(p) for k, p in _chunks(parts).items()
                   if _is_valid(p, ref_chunks[k])}
         kill_at = None
+        final = False
         if figures["kills"] < kills:
-            n = 0 if rng.random() < 0.2 else len(_chunks(parts)) + rng.randint(1, 6)
-            kill_at = (n, rng.uniform(*delay) + (0 if n else rng.uniform(0.5, 6.0)))
+            u = rng.random()
+            if u < 0.25:  # during the final write, or the removal of the parts after it
+                final = True
+                kill_at = (-1, rng.choice([0.0, 0.0, rng.uniform(0.0, 0.05)]))
+            else:
+                n = 0 if u < 0.4 else len(_chunks(parts)) + rng.randint(1, 6)
+                kill_at = (n, rng.uniform(*delay) + (0 if n else rng.uniform(0.5, 6.0)))
         status, err = _run(args, work, parts, kill_at)
         figures["runs"] += 1
         if "Traceback" in err:
@@ -192,8 +218,16 @@ def _one_sweep(args, work, parts, ref_chunks, kills, delay, rng, figures) -> boo
         if status == -signal.SIGKILL:
             figures["kills"] += 1
             figures["chunks_at_kills"].append(len(after))
-            _damage(parts, rng, figures["damage"])
+            if final:
+                figures["final_write_kills"] += 1
+                figures["temporaries_at_kills"] += sum(
+                    1 for n in os.listdir(work) if n.startswith(".o.nc."))
+            if parts.is_dir():
+                _damage(parts, rng, figures["damage"])
         elif status == 0:
+            left = sorted(set(os.listdir(work)) - {"spec.toml", "reference.nc",
+                                                   "reference.nc.parts", "o.nc"})
+            figures["left_behind"].extend(left)
             return True
         else:
             figures["unexpected_status"].append((status, err[-500:]))
@@ -216,7 +250,7 @@ def run_campaign(kills: int = 20, seed: int = 1, workdir: Path | None = None, nv
     work = Path(workdir or tempfile.mkdtemp(prefix="kill-resume-"))
     work.mkdir(parents=True, exist_ok=True)
     spec_path = work / "spec.toml"
-    spec_path.write_text(SPEC.format(nv=nv))
+    spec_path.write_text(SPEC.format(nv=nv, times=TIMES))
     spec = sw.load_spec(spec_path)
     ref_out = work / "reference.nc"
     reference = sw.run_sweep(spec, ref_out, keep_parts=True)
@@ -224,10 +258,10 @@ def run_campaign(kills: int = 20, seed: int = 1, workdir: Path | None = None, nv
     out = work / "o.nc"
     parts = work / "o.nc.parts"
     args = [_script(), "sweep", str(spec_path), "--out", str(out), "--workers", "2",
-            "--keep-parts", "--no-progress"]
-    figures = {"kills": 0, "sweeps": 0, "runs": 0, "tracebacks": 0, "valid_recomputed": 0,
-               "chunks_at_kills": [], "damage": {}, "unexpected_status": [],
-               "identical": True}
+            "--no-progress"]
+    figures = {"kills": 0, "final_write_kills": 0, "temporaries_at_kills": 0, "sweeps": 0,
+               "runs": 0, "tracebacks": 0, "valid_recomputed": 0, "chunks_at_kills": [],
+               "damage": {}, "unexpected_status": [], "left_behind": [], "identical": True}
     while figures["kills"] < kills:  # sweeps, each from nothing, killed until it completes
         figures["sweeps"] += 1
         shutil.rmtree(parts, ignore_errors=True)
@@ -254,7 +288,7 @@ def main() -> int:
     f["seconds"] = round(time.monotonic() - t0, 1)
     print(json.dumps(f, indent=1))
     ok = (f["identical"] and f["tracebacks"] == 0 and f["valid_recomputed"] == 0
-          and not f["unexpected_status"] and f["kills"] == a.kills)
+          and not f["unexpected_status"] and f["kills"] == a.kills and not f["left_behind"])
     return 0 if ok else 1
 
 

@@ -1,5 +1,6 @@
-"""A reduced run of fuzz/kill_resume.py: a sweep SIGKILLed three times at random moments,
-its parts damaged after each kill, resumed to the end (issue 13).
+"""A reduced run of fuzz/kill_resume.py: a sweep SIGKILLed three times at random moments
+(the final write among them), its parts damaged after each kill, resumed to the end,
+nothing left behind (issues 13, 27).
 
 The full run (20 kills) and its figures are in fuzz/README.md.
 """
@@ -21,3 +22,4 @@ def test_killed_damaged_and_resumed_sweep_equals_the_uninterrupted_one(tmp_path)
     assert f["tracebacks"] == 0, f
     assert f["valid_recomputed"] == 0, f
     assert f["identical"], f
+    assert not f["left_behind"], f  # no parts, no temporary file after the resume
