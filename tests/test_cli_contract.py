@@ -620,3 +620,33 @@ def test_fit_without_mcmc_shows_progress_unless_quiet(tmp_path):
     assert "fit: " in r.stderr and "model evaluations" in r.stderr
     q = run_cli(*argv, "--quiet", cwd=tmp_path)
     assert q.returncode == 0 and q.stderr == "", q.stderr
+
+
+KILLED_IN_WRITE = """
+import os, signal, sys
+from softbond._io import atomic_write
+with atomic_write(sys.argv[1]) as fh:
+    fh.write("half a result")
+    fh.flush()
+    os.kill(os.getpid(), signal.SIGKILL)  # as a kill -9 in the middle of the write
+"""
+
+
+def test_the_temporary_file_of_a_killed_write_goes_with_the_next_run(tmp_path):
+    # issue 27: a kill -9 during a write left .OUT.*.tmp.* for ever (the sweep's
+    # final netCDF file among them); the next write of the same file removes it
+    import subprocess
+    import sys
+
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(sys.path))
+    r = subprocess.run([sys.executable, "-c", KILLED_IN_WRITE, str(tmp_path / "o.csv")],
+                       env=env, capture_output=True, timeout=120)
+    assert r.returncode == -9
+    (stale,) = tmp_path.iterdir()
+    assert stale.name.startswith(".o.csv.") and stale.name.endswith(".tmp.csv")
+    # another live process's temporary is never touched
+    host = stale.name.split(".")[3].split("-")[0]
+    live = tmp_path / f".o.csv.{host}-{os.getpid()}-00000000.tmp.csv"
+    live.write_text("being written")
+    assert main(["steady", "--v", "1", "--out", str(tmp_path / "o.csv")]) == 0
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted([live.name, "o.csv"])

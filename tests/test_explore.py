@@ -325,7 +325,7 @@ def test_the_server_takes_both_loopback_origins_quietly_refuses_and_exits_130(tm
             urllib.request.urlopen(req, timeout=30)
         assert info.value.code == 403
         proc.send_signal(signal.SIGINT)
-        out, err = proc.communicate(timeout=120)
+        _, err = proc.communicate(timeout=120)
     finally:
         if proc.poll() is None:
             proc.kill()

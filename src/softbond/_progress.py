@@ -15,7 +15,10 @@ import sys
 from collections.abc import Callable, Iterator
 from typing import Any
 
-__all__ = ["progress_bar", "progress_callback"]
+__all__ = ["counted_lines", "progress_bar", "progress_callback"]
+
+#: lines of a text file between two updates of its reading bar
+_LINES = 50_000
 
 
 def progress_bar(total: float, *, unit: str, desc: str | None = None, enabled: bool = True,
@@ -81,3 +84,16 @@ def progress_callback(total: float | None, *, unit: str, desc: str | None = None
 
         update.bar = bar  # type: ignore[attr-defined]
         yield update
+
+
+def counted_lines(text: str, desc: str, enabled: bool) -> Iterator[tuple[int, str]]:
+    """``enumerate(text.splitlines(), start=1)``, with a bar on stderr counting the
+    lines when *enabled* and the text is long (over 50 000 lines; shown after half a
+    second, as every bar)."""
+    lines = text.splitlines()
+    with progress_bar(len(lines), unit="line", desc=desc,
+                      enabled=enabled and len(lines) > _LINES) as bar:
+        for i, line in enumerate(lines, start=1):
+            if not i % _LINES:
+                bar.update(_LINES)
+            yield i, line

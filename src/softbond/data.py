@@ -45,6 +45,7 @@ from ._pint import (
     registry,
     to_si,
 )
+from ._progress import counted_lines
 from ._results import ResultRepr
 from .errors import DataFileError, ParameterError, SoftbondWarning
 
@@ -411,36 +412,17 @@ def _row(s: str, src: str, lineno: int, header: list[_Column], csv: bool) -> lis
     return vals
 
 
-#: lines of a data file between two updates of the reading progress bar
-_PROGRESS_LINES = 50_000
-
-
 def _scan(raw: str, src: str, role: str, delimiter: str | None,
           progress: bool = False) -> dict[str, Any]:
-    """The header, the rows (with their line numbers) and the ``# V0`` line of a file.
-
-    With *progress*, a bar on stderr counts the lines read (shown once the
-    reading has taken half a second: a file of a million lines takes seconds).
-    """
-    from ._progress import progress_bar
-
-    lines = raw.splitlines()
-    with progress_bar(len(lines), unit="line", desc=f"reading {Path(src).name}",
-                      enabled=progress and len(lines) > _PROGRESS_LINES) as bar:
-        return _scan_lines(lines, src, role, delimiter, bar)
-
-
-def _scan_lines(lines: list[str], src: str, role: str, delimiter: str | None,
-                bar) -> dict[str, Any]:
+    """The header, the rows (with their line numbers) and the ``# V0`` line of a file
+    (with *progress*, a bar on stderr counts the lines of a long one)."""
     header: list[_Column] | None = None
     header_line = v0_line = 0
     csv = False
     v0: str | None = None
     rows: list[list[float]] = []
     row_lines: list[int] = []
-    for lineno, line in enumerate(lines, start=1):
-        if not lineno % _PROGRESS_LINES:
-            bar.update(_PROGRESS_LINES)
+    for lineno, line in counted_lines(raw, f"reading {Path(src).name}", progress):
         s = line.strip()
         if not s:
             continue
