@@ -354,3 +354,17 @@ def test_a_kill_during_the_final_write_leaves_nothing_after_the_resume(tmp_path)
     ds = sw.run_sweep(_spec(), out)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["o.nc"]
     _same(sw.open_result(out), ds)
+
+
+def test_a_kill_while_the_parts_are_removed_is_finished_by_the_next_run(finished):
+    # the netCDF file is whole (it is renamed into place): the next run computes
+    # nothing and removes what is left of the parts
+    ref, out = finished
+    sw.run_sweep(_spec(), out, keep_parts=True)
+    parts = out.with_name(out.name + ".parts")
+    for k in (0, 2):  # a kill came in the middle of the removal
+        _chunk(out, k).unlink()
+    (parts / "manifest.json").unlink()
+    before = out.stat().st_mtime_ns
+    _same(sw.run_sweep(_spec(), out), ref)
+    assert out.stat().st_mtime_ns == before and not parts.exists()

@@ -97,6 +97,7 @@ def run(args: argparse.Namespace) -> int:
     if not args.fresh and job.is_up_to_date():
         print(f"softbond: {args.out} is up to date (spec hash {spec.hash[:12]})",
               file=sys.stderr)
+        job.tidy(keep_parts=args.keep_parts)
         ds = sw.open_result(args.out)
     else:
         ds = _compute(job, args)

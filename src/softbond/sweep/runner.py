@@ -118,9 +118,21 @@ class SweepRun:
         return self.store.done_chunks()
 
     def is_up_to_date(self) -> bool:
-        """True if *out* already holds this spec's complete result (and no parts
-        directory says a run is under way)."""
-        return not self.parts.exists() and assembly.is_result_of(self.out, self.spec)
+        """True if *out* already holds this spec's complete result (it is written
+        whole or not at all, so its spec hash says so)."""
+        return assembly.is_result_of(self.out, self.spec)
+
+    def tidy(self, *, keep_parts: bool = False) -> None:
+        """For an up-to-date *out*: finish removing the parts a run killed after its
+        final write left (only the files it made, under the lock); a parts directory
+        of another spec, or one in use, is left alone."""
+        if keep_parts or not self.parts.is_dir():
+            return
+        try:
+            self.store.open()
+        except ConfigError:
+            return
+        self.store.remove()
 
     # -- running ----------------------------------------------------------------
     def _save(self, result: dict[str, Any]) -> None:
@@ -341,6 +353,7 @@ class SweepRun:
             See :meth:`assemble`.
         """
         if not self.fresh and self.is_up_to_date():
+            self.tidy()
             return assembly.open_result(self.out)
         for ev in self.iter_run(client):
             if progress is not None:
@@ -555,6 +568,7 @@ def run_sweep(spec: SweepSpec | str | os.PathLike[str], out: str | os.PathLike[s
         spec = load_spec(spec)
     run = SweepRun(spec, out, fresh=fresh)
     if not fresh and run.is_up_to_date():
+        run.tidy(keep_parts=keep_parts)
         return assembly.open_result(out)
     for ev in run.iter_run(client):
         if progress is not None:
