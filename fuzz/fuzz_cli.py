@@ -110,6 +110,9 @@ class CliStats:
     statuses: Counter = field(default_factory=Counter)
     commands: Counter = field(default_factory=Counter)
     script_runs: int = 0
+    #: console-script runs sent SIGINT at a random moment, and how many it ended (130)
+    interrupted: int = 0
+    ended_by_sigint: int = 0
     slowest: float = 0.0
     slowest_argv: tuple[str, ...] = ()
     seconds: float = 0.0
@@ -121,7 +124,8 @@ class CliStats:
         cm = ", ".join(f"{k} {v}" for k, v in sorted(self.commands.items()))
         failed = f"; {len(self.failures)} FAILED" if self.failures else ""
         return (f"{self.total} inputs in {self.seconds:.0f} s ({st_}); by command: {cm}; "
-                f"{self.script_runs} also through the console script; slowest "
+                f"{self.script_runs} also through the console script, {self.interrupted} "
+                f"sent SIGINT ({self.ended_by_sigint} ended by it); slowest "
                 f"{self.slowest:.2f} s{failed}")
 
 
@@ -222,6 +226,56 @@ def _error_line(stderr: str) -> str | None:
 
 def _files_in(d: Path) -> set[str]:
     return {str(p.relative_to(d)) for p in d.rglob("*")}
+
+
+def check_interrupted(case: CliCase, after: float, hard_limit: float = HARD_LIMIT) -> int:
+    """Run *case* through the console script and send SIGINT *after* seconds.
+
+    The command must end with its own outcome (it finished first: 0, 2 or 3) or
+    with ``softbond: interrupted`` as its last line and status 130, no
+    traceback (softbond's or a library's), and leave no temporary file.
+
+    Raises
+    ------
+    CliFailure
+        Otherwise.
+    """
+    import signal
+
+    exe = shutil.which("softbond") or str(Path(sys.executable).with_name("softbond"))
+    e = Path(tempfile.mkdtemp(prefix="softbond-fuzz-sigint-"))
+    try:
+        _write_files(case, e)
+        before = _files_in(e)
+        env = dict(os.environ, MPLBACKEND="Agg")
+        proc = subprocess.Popen([exe, *case.argv], cwd=e, stdout=subprocess.PIPE,
+                                stderr=subprocess.PIPE, text=True, errors="replace", env=env,
+                                start_new_session=True)
+        try:
+            out, err = proc.communicate(timeout=after)
+        except subprocess.TimeoutExpired:
+            os.killpg(proc.pid, signal.SIGINT)  # a terminal's Ctrl-C: the whole group
+            try:
+                out, err = proc.communicate(timeout=hard_limit)
+            except subprocess.TimeoutExpired:
+                os.killpg(proc.pid, signal.SIGKILL)
+                proc.communicate()
+                raise CliFailure(f"no end {hard_limit} s after SIGINT") from None
+        temporaries = [f for f in _files_in(e) - before if ".tmp" in f]
+    finally:
+        shutil.rmtree(e, ignore_errors=True)
+    text = out + err
+    if "Traceback (most recent call last)" in text or "emcee: Exception" in text:
+        raise CliFailure(f"a traceback after SIGINT at {after:.2f} s:\n{text[-4000:]}")
+    if proc.returncode == 130:
+        if err.rstrip("\n").rsplit("\n", 1)[-1] != "softbond: interrupted":
+            raise CliFailure(f"exit 130 without 'softbond: interrupted' last: {err[-2000:]!r}")
+    elif proc.returncode not in (*RAN, 2):
+        raise CliFailure(f"SIGINT at {after:.2f} s: exit status {proc.returncode}\n"
+                         f"stderr: {err[-2000:]}")
+    if temporaries:
+        raise CliFailure(f"SIGINT at {after:.2f} s left {temporaries}")
+    return proc.returncode
 
 
 def check_cli_case(case: CliCase, stats: CliStats | None = None, *,
@@ -654,7 +708,8 @@ def _warm_up() -> None:
 
 def run_cli(examples: int, *, seed: int | None = None, deadline: float | None = DEADLINE,
             hard_limit: float = HARD_LIMIT, script_every: int = 500,
-            stats: CliStats | None = None, keep_going: bool = False) -> CliStats:
+            interrupt_every: int = 0, stats: CliStats | None = None,
+            keep_going: bool = False) -> CliStats:
     """Fuzz the command line with *examples* hypothesis examples.
 
     Raises
@@ -673,12 +728,15 @@ def run_cli(examples: int, *, seed: int | None = None, deadline: float | None = 
               else dt.timedelta(seconds=deadline),
               suppress_health_check=list(HealthCheck), derandomize=False,
               phases=[Phase.explicit, Phase.generate, Phase.shrink], print_blob=True)
-    @given(case=cli_cases())
-    def fuzz(case: CliCase) -> None:
+    @given(case=cli_cases(), after=st.floats(0.0, 4.0))
+    def fuzz(case: CliCase, after: float) -> None:
         counter[0] += 1
         script = script_every > 0 and counter[0] % script_every == 0
+        sigint = interrupt_every > 0 and counter[0] % interrupt_every == interrupt_every // 2
         if not keep_going:
             check_cli_case(case, stats, hard_limit=hard_limit, script=script)
+            if sigint and not case.streams:
+                _count_sigint(stats, check_interrupted(case, after, hard_limit))
             return
         def record(what: str) -> None:  # unshrunk, said at once; the run goes on
             stats.failures.append((what, repr(case)))
@@ -691,6 +749,11 @@ def run_cli(examples: int, *, seed: int | None = None, deadline: float | None = 
             stats.total += 1
             record(str(exc).split("\n", 1)[0][:300])
             return
+        if sigint and not case.streams:
+            try:
+                _count_sigint(stats, check_interrupted(case, after, hard_limit))
+            except CliFailure as exc:
+                record(f"SIGINT: {str(exc)[:300]}")
         if deadline is not None and time.perf_counter() - t0 > deadline:
             record(f"past the {deadline:g} s deadline")
 
@@ -704,6 +767,11 @@ def run_cli(examples: int, *, seed: int | None = None, deadline: float | None = 
     return stats
 
 
+def _count_sigint(stats: CliStats, status: int) -> None:
+    stats.interrupted += 1
+    stats.ended_by_sigint += status == 130
+
+
 def main(argv: list[str] | None = None) -> int:
     """Command line: ``fuzz_cli.py --examples N [--seed S]``."""
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
@@ -712,6 +780,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--deadline", type=float, default=DEADLINE, metavar="SECONDS")
     ap.add_argument("--script-every", type=int, default=500, metavar="K",
                     help="run every K-th input through the console script too (0: never)")
+    ap.add_argument("--interrupt-every", type=int, default=500, metavar="K",
+                    help="run every K-th input through the console script again, sent "
+                         "SIGINT at a random moment in its first 4 s (0: never)")
     ap.add_argument("--batch", type=int, default=5000, metavar="B",
                     help="hypothesis examples per batch (a progress line after each)")
     ap.add_argument("--keep-going", action="store_true",
@@ -726,7 +797,8 @@ def main(argv: list[str] | None = None) -> int:
         seed = None if args.seed is None else args.seed * 100_003 + batch_no
         try:
             run_cli(n, seed=seed, deadline=args.deadline, script_every=args.script_every,
-                    stats=stats, keep_going=args.keep_going)
+                    interrupt_every=args.interrupt_every, stats=stats,
+                    keep_going=args.keep_going)
         except Exception as exc:  # CliFailure, or hypothesis' DeadlineExceeded / Flaky
             print(f"\nFAILED after {stats.total} inputs: {type(exc).__name__}: {exc}",
                   file=sys.stderr)
