@@ -71,11 +71,11 @@ def configure(p: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     from .. import sweep as sw
 
+    _common.check_output_path(args.out)
+    _common.check_plot_path(args.plot)
     # the parts directory is the sweep's: an input or a plot in it would go with it
     sw.check_outside_parts(args.out, {"SPEC.toml": args.spec, "--plot": args.plot})
     spec = sw.load_spec(args.spec)
-    _common.check_output_path(args.out)
-    _common.check_plot_path(args.plot)
     # TODO(coordinator): the one output-vs-input checker of the cliguard branch
     sw.check_distinct_files({"SPEC.toml": args.spec}, {"--out": args.out, "--plot": args.plot})
     if args.scheduler is not None and args.workers is not None:

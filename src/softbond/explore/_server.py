@@ -150,12 +150,34 @@ def serve(app_module: Any, *, host: str, port: int, show: bool, preset: str, sta
         raise ParameterError(f"port must be an integer in [0, 65535] (0: a free port); "
                              f"got {port!r}")
     experiment(preset)  # an unknown preset fails here, naming the presets
+    _check_bindable(host, port)
     server = _panel_server(pn, app_module, host, port, preset)
     # the port is bound now (a free one if 0 was asked): the origins name it
     _guard(server, allowed_hosts(host, server.port, allow_remote))
     if start:
         run(server, show=show)
     return server
+
+
+def _check_bindable(host: str, port: int) -> None:
+    """Refuse an address this machine cannot serve on (not one of its own, a port in
+    use), with the reason; tornado's own attempt leaks its socket when it fails."""
+    import socket
+
+    try:
+        infos = socket.getaddrinfo(host, port, type=socket.SOCK_STREAM,
+                                   flags=socket.AI_PASSIVE)
+    except (OSError, UnicodeError) as exc:
+        raise ParameterError(f"host {host!r}: not an address or a known host name "
+                             f"({exc})") from None
+    for family, kind, proto, _, addr in infos:
+        try:
+            with socket.socket(family, kind, proto) as s:
+                s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+                s.bind(addr)
+        except OSError as exc:
+            raise ParameterError(f"cannot serve on {host} port {port}: "
+                                 f"{exc.strerror or exc}") from None
 
 
 def _panel_server(pn: Any, app_module: Any, host: str, port: int, preset: str) -> Any:
