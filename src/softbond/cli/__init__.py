@@ -18,6 +18,7 @@ exits.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import errno
 import importlib
 import sys
@@ -64,10 +65,38 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+class _Diagnostics:
+    """stderr for a command's messages, warnings and progress bars: once writing to it
+    fails (a closed or broken stream), they are dropped and the command goes on; its
+    result (stdout, files) and exit status do not depend on them."""
+
+    def __init__(self, stream) -> None:
+        self._stream = stream
+        self._broken = False
+
+    def write(self, text: str) -> int:
+        if not self._broken:
+            try:
+                return self._stream.write(text)
+            except (OSError, ValueError):
+                self._broken = True
+        return len(text)
+
+    def flush(self) -> None:
+        if not self._broken:
+            try:
+                self._stream.flush()
+            except (OSError, ValueError):
+                self._broken = True
+
+    def __getattr__(self, name: str):
+        return getattr(self._stream, name)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the exit status (0, 2 on an error, 3 for a
     relaxation that ended early)."""
-    with warnings.catch_warnings():
+    with warnings.catch_warnings(), contextlib.redirect_stderr(_Diagnostics(sys.stderr)):
         warnings.simplefilter("always", SoftbondWarning)  # each time, not once a place
         return _main(argv)
 
