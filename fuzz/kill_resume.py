@@ -188,6 +188,7 @@ def _run(args: list[str], cwd: Path, parts: Path, kill_at: tuple[int, float] | N
                 os.killpg(proc.pid, signal.SIGKILL)  # the LocalCluster's workers too
             except ProcessLookupError:
                 pass
+            proc.wait(60)
         err.seek(0)
         return proc.returncode, err.read()
 
