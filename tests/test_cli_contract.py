@@ -650,3 +650,25 @@ def test_the_temporary_file_of_a_killed_write_goes_with_the_next_run(tmp_path):
     live.write_text("being written")
     assert main(["steady", "--v", "1", "--out", str(tmp_path / "o.csv")]) == 0
     assert sorted(p.name for p in tmp_path.iterdir()) == sorted([live.name, "o.csv"])
+
+
+class _BrokenStderr:
+    def write(self, text):
+        raise BrokenPipeError(32, "Broken pipe")
+
+    def flush(self):
+        raise BrokenPipeError(32, "Broken pipe")
+
+
+def test_a_broken_stderr_does_not_fail_a_command_whose_result_is_written(tmp_path):
+    # found by the whole-command fuzzer: a sweep wrote its file, then its summary line
+    # to a broken stderr raised BrokenPipeError and the command exited 2
+    import contextlib
+
+    pytest.importorskip("xarray")
+    spec = tmp_path / "s.toml"
+    spec.write_text("[grid]\nu_w = [1.0, 2.0]\n[quantities.steady]\nV_hat = [1.0]\n")
+    with contextlib.redirect_stderr(_BrokenStderr()):
+        status = main(["sweep", str(spec), "--out", str(tmp_path / "o.nc"), "--workers", "0"])
+    assert status == 0
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["o.nc", "s.toml"]
