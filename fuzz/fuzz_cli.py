@@ -721,7 +721,9 @@ def run_cli(examples: int, *, seed: int | None = None, deadline: float | None = 
     """
     _warm_up()
     stats = stats or CliStats()
-    counter = [0]
+    # counted over the whole run (stats), not per batch: a batch smaller than
+    # script_every would otherwise never reach it
+    counter = [stats.total]
 
     @settings(max_examples=examples, database=None, report_multiple_bugs=False,
               deadline=None if deadline is None or keep_going
