@@ -233,7 +233,10 @@ def check_interrupted(case: CliCase, after: float, hard_limit: float = HARD_LIMI
 
     The command must end with its own outcome (it finished first: 0, 2 or 3) or
     with ``softbond: interrupted`` as its last line and status 130, no
-    traceback (softbond's or a library's), and leave no temporary file.
+    traceback (softbond's or a library's), and leave no temporary file. A
+    signal during the interpreter's own start, before the console script's
+    first line, ends it as SIGINT's default does (killed by the signal, which
+    a shell reports as 130), with nothing on stderr: that is accepted too.
 
     Raises
     ------
@@ -267,6 +270,8 @@ def check_interrupted(case: CliCase, after: float, hard_limit: float = HARD_LIMI
     text = out + err
     if "Traceback (most recent call last)" in text or "emcee: Exception" in text:
         raise CliFailure(f"a traceback after SIGINT at {after:.2f} s:\n{text[-4000:]}")
+    if proc.returncode == -signal.SIGINT and not err:
+        return 130  # before the program's first line ran: the interpreter's own start
     if proc.returncode == 130:
         if err.rstrip("\n").rsplit("\n", 1)[-1] != "softbond: interrupted":
             raise CliFailure(f"exit 130 without 'softbond: interrupted' last: {err[-2000:]!r}")

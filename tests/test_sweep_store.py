@@ -368,3 +368,18 @@ def test_a_kill_while_the_parts_are_removed_is_finished_by_the_next_run(finished
     before = out.stat().st_mtime_ns
     _same(sw.run_sweep(_spec(), out), ref)
     assert out.stat().st_mtime_ns == before and not parts.exists()
+
+
+def test_a_refused_run_leaves_the_parts_directory_as_it_was(finished):
+    # found by the whole-command fuzzer: refused for a manifest of another spec, the
+    # run left the lock file it had just created
+    _, out = finished
+    parts = out.with_name(out.name + ".parts")
+    (parts / "lock").unlink()
+    man = json.loads((parts / "manifest.json").read_text())
+    man["spec_hash"] = "f" * 64
+    (parts / "manifest.json").write_text(json.dumps(man))
+    before = sorted(p.name for p in parts.iterdir())
+    with pytest.raises(ConfigError, match="different spec"):
+        next(sw.SweepRun(_spec(), out).iter_run(), None)
+    assert sorted(p.name for p in parts.iterdir()) == before and "lock" not in before

@@ -255,6 +255,7 @@ class PartsStore:
         import fcntl
 
         self._check_parts_path()
+        self._made = [p for p in (self.parts, self.parts / "lock") if not os.path.lexists(p)]
         self.parts.mkdir(exist_ok=True)
         try:
             fd = os.open(self.parts / "lock", os.O_RDWR | os.O_CREAT | os.O_NOFOLLOW, 0o666)
@@ -268,8 +269,17 @@ class PartsStore:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except OSError:
             os.close(fd)
+            self._made = []  # the running sweep's, not ours
             raise ConfigError(f"another sweep is running into {self.parts}") from None
         self._lock_fd = fd
+
+    def _unmake(self) -> None:
+        """After a refusal: remove the lock file and directory :meth:`_lock` created
+        (a directory only if that leaves nothing behind)."""
+        for p in reversed(getattr(self, "_made", [])):
+            with contextlib.suppress(OSError):
+                p.rmdir() if p == self.parts else p.unlink()
+        self._made = []
 
     def release(self) -> None:
         """Give the lock up (a no-op if not held)."""
@@ -303,6 +313,8 @@ class PartsStore:
             self.write_manifest()
             self._repair_log()
         except BaseException:
+            if self._man_written == -np.inf:
+                self._unmake()  # refused before anything was written: as it was
             self.release()
             raise
 
