@@ -20,7 +20,10 @@ the stop in a comment ``# V0 = 0.37 mm/s``.
 
 Every problem raises :class:`~softbond.errors.DataFileError` whose message
 starts with ``FILE:LINE:`` and says what is wrong. Datasets are frozen and
-hold SI values (s, m/s, Pa).
+hold SI values (s, m/s, Pa). Given arrays must be real numbers (else a
+ParameterError naming the field); masked points are refused, neither unmasked
+(they would be fitted) nor dropped unasked: ``m = np.ma.getmaskarray(sigma);
+RelaxationData(t[~m], sigma[~m])`` drops them.
 """
 
 from __future__ import annotations
@@ -36,6 +39,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from ._checks import as_float_array
 from ._pint import (
     DIMENSIONS,
     MAX_QUANTITY_LENGTH,
@@ -86,9 +90,10 @@ class _Dataset(ResultRepr):
     name: str = ""
 
     def __post_init__(self) -> None:
-        role = KINDS[self.kind][0]
-        x = np.asarray(self.x, dtype=np.float64)
-        s = np.asarray(self.sigma, dtype=np.float64)
+        role, _, unit = KINDS[self.kind]
+        # real numbers only (ParameterError naming the field); masked points refused
+        x = as_float_array(self.x, f"{self.source}: x", f"{role}, {unit}")
+        s = as_float_array(self.sigma, f"{self.source}: sigma", "stress, Pa")
         if x.ndim != 1 or s.shape != x.shape:
             raise DataFileError(f"{self.source}: {role} and stress must be 1-D arrays of one "
                                 f"length; got shapes {x.shape} and {s.shape}")
@@ -101,7 +106,8 @@ class _Dataset(ResultRepr):
         object.__setattr__(self, "x", _frozen(x))
         object.__setattr__(self, "sigma", _frozen(s))
         if self.sigma_err is not None:
-            e = np.asarray(self.sigma_err, dtype=np.float64)
+            e = as_float_array(self.sigma_err, f"{self.source}: sigma_err",
+                               "stress uncertainty, Pa")
             if e.shape != x.shape:
                 raise DataFileError(f"{self.source}: uncertainty has shape {e.shape}, "
                                     f"expected {x.shape}")
@@ -412,10 +418,8 @@ def _row(s: str, src: str, lineno: int, header: list[_Column], csv: bool) -> lis
     return vals
 
 
-def _scan(raw: str, src: str, role: str, delimiter: str | None,
-          progress: bool = False) -> dict[str, Any]:
-    """The header, the rows (with their line numbers) and the ``# V0`` line of a file
-    (with *progress*, a bar on stderr counts the lines of a long one)."""
+def _scan(raw: str, src: str, role: str, delimiter: str | None, progress: bool) -> dict:
+    """The header, rows (with their line numbers) and ``# V0`` line of a file (a bar)."""
     header: list[_Column] | None = None
     header_line = v0_line = 0
     csv = False
@@ -450,8 +454,7 @@ def _scan(raw: str, src: str, role: str, delimiter: str | None,
 
 
 def _read(path: str | os.PathLike[str], kind: str, x_unit: str | None,
-          stress_unit: str | None, delimiter: str | None,
-          progress: bool = False) -> dict[str, Any]:
+          stress_unit: str | None, delimiter: str | None, progress: bool) -> dict[str, Any]:
     if kind not in KINDS:
         raise ParameterError(f"kind must be one of {', '.join(KINDS)}; got {kind!r}")
     role, x_dim, _ = KINDS[kind]
@@ -558,12 +561,10 @@ def read_steady(path: str | os.PathLike[str], *, velocity_unit: str | None = Non
 
 def read_data(path: str | os.PathLike[str], kind: str, *, x_unit: str | None = None,
               stress_unit: str | None = None, V0: Any = None,
-              delimiter: str | None = None,
-              progress: bool = False) -> RelaxationData | SteadyData:
+              delimiter: str | None = None, progress: bool = False) -> RelaxationData | SteadyData:
     """Read a data file of the given *kind* (``"relaxation"`` or ``"steady"``).
 
-    *x_unit* is the unit of the first column (time or velocity); *progress*
-    shows a bar on stderr while a long file is read.
+    *x_unit* is the unit of the first column (time or velocity); *progress*: a bar.
     """
     if kind == "relaxation":
         return read_relaxation(path, time_unit=x_unit, stress_unit=stress_unit, V0=V0,
