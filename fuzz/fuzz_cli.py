@@ -73,7 +73,7 @@ HARD_LIMIT = 60.0
 #: statuses of a command that ran (3: a relaxation that ended early, said why)
 RAN = (0, 3)
 _FOREIGN_WARNING = re.compile(r"^.*:\d+: \w*Warning: .*$", re.MULTILINE)
-_ERROR_LINE = re.compile(r"^softbond(?: [a-z]+)?: error: \s*\S", re.MULTILINE)
+_ERROR_LINE = re.compile(r"^softbond(?: [a-z-]+)?: error: \s*\S", re.MULTILINE)
 #: files a command may remove: a sweep's own files in its parts directory (chunks,
 #: manifest, log, lock; the directory itself) and the temporary file of a killed write
 _MAY_GO = re.compile(r"^(?:out\.nc\.parts(?:/(?:chunk-\d{6}\.npz|manifest\.json|log\.jsonl|lock))?"
@@ -586,6 +586,35 @@ def _design(draw) -> tuple[list[str], list[tuple[str, bytes]]]:
 
 
 @st.composite
+def _rate_state(draw) -> tuple[list[str], list[tuple[str, bytes]]]:
+    # velocity steps (or slide-hold-slide healing) of the full model, fitted by the
+    # rate-and-state laws: kept to a few short steps and no profiles, mostly
+    argv = ["rate-state", "--quiet"]
+    healing = draw(st.integers(0, 5)) == 0
+    if healing:
+        argv += ["--healing", *draw(st.lists(_num(1e-3, 1), min_size=1, max_size=2)),
+                 "--holds", *draw(st.lists(_num(1, 100), min_size=1, max_size=2)),
+                 "--no-threshold"]
+    elif draw(st.integers(0, 7)):
+        argv += ["--kappa", draw(_num(1e-3, 1))]
+    if draw(st.integers(0, 2)):
+        argv += ["--steps", *draw(st.lists(_num(0.1, 10), min_size=1, max_size=2))]
+    argv += ["--duration", draw(st.one_of(_num(1, 20), _num(1, 20), _nasty()))]
+    if draw(st.integers(0, 3)) == 0:
+        argv += ["--V-hat", draw(_num(0.05, 20))]
+    if draw(st.integers(0, 3)) == 0:
+        argv += ["--laws", draw(st.sampled_from(["aging", "slip", "both", ""]))]
+    if draw(st.integers(0, 5)) == 0:
+        argv += ["--kappa-c", draw(_num(1e-3, 1))]
+    if draw(st.integers(0, 8)) == 0:
+        argv.append("--joint")
+    if draw(st.integers(0, 15)):
+        argv.append("--no-profiles")
+    argv += draw(_param_flags()) + draw(_out_flags(["--out", "--out", "--plot"]))
+    return argv, []
+
+
+@st.composite
 def _explore(draw) -> tuple[list[str], list[tuple[str, bytes]]]:
     # the server is built, started on a free port and stopped (_use_stopped_explorer)
     argv = ["explore", "--no-browser"]
@@ -667,12 +696,13 @@ def cli_cases(draw) -> CliCase:
     """A whole command: subcommand, options, files and links among them."""
     which = draw(st.sampled_from(["steady"] * 6 + ["relax"] * 5 + ["simulate"] * 4
                                  + ["fit"] * 2 + ["presets"] * 2 + ["design"] * 2
-                                 + ["sweep"] * 2 + ["explore", "figures", "garbage",
-                                                    "garbage"]))
+                                 + ["sweep"] * 2 + ["rate-state", "explore", "figures",
+                                                    "garbage", "garbage"]))
     if which == "garbage":
         # (not figures: with no argument it computes the paper's figures, minutes of work)
         argv = [draw(st.sampled_from(["steady", "relax", "fit", "simulate", "presets",
-                                      "design", "sweep", "explore", "nope", "", "--help"]))]
+                                      "design", "sweep", "explore", "rate-state", "nope", "",
+                                      "--help"]))]
         if argv[0] == "explore":
             argv += ["--port", "0", "--no-browser"]
         argv += draw(_garbage_tokens())
@@ -681,6 +711,7 @@ def cli_cases(draw) -> CliCase:
         argv, files = draw({"steady": _steady(), "relax": _relax(), "simulate": _simulate(),
                             "fit": _fit(), "presets": _presets(), "design": _design(),
                             "sweep": _sweep(), "explore": _explore(),
+                            "rate-state": _rate_state(),
                             "figures": _figures()}[which])
     if "params.toml" in argv:
         files.append(("params.toml", draw(_toml_blob("config"))))
