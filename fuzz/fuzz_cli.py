@@ -268,6 +268,8 @@ def check_interrupted(case: CliCase, after: float, hard_limit: float = HARD_LIMI
     finally:
         shutil.rmtree(e, ignore_errors=True)
     text = out + err
+    if _before_the_program(text):
+        return 130  # the interpreter's own start, before the console script's first line
     if "Traceback (most recent call last)" in text or "emcee: Exception" in text:
         raise CliFailure(f"a traceback after SIGINT at {after:.2f} s:\n{text[-4000:]}")
     if proc.returncode == -signal.SIGINT and not err:
@@ -281,6 +283,16 @@ def check_interrupted(case: CliCase, after: float, hard_limit: float = HARD_LIMI
     if temporaries:
         raise CliFailure(f"SIGINT at {after:.2f} s left {temporaries}")
     return proc.returncode
+
+
+def _before_the_program(text: str) -> bool:
+    """True for the report of a SIGINT during the interpreter's start-up (its site
+    import, or the launcher importing ``_softbond_cli``), before any line of the
+    program ran and could install its handler: no frame of softbond's is in it."""
+    if "_softbond_cli.py" in text or "/softbond/" in text:
+        return False
+    return "init_import_site" in text or (
+        "from _softbond_cli import run" in text and text.rstrip().endswith("KeyboardInterrupt"))
 
 
 def check_cli_case(case: CliCase, stats: CliStats | None = None, *,
