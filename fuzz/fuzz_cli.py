@@ -598,6 +598,19 @@ def _design(draw) -> tuple[list[str], list[tuple[str, bytes]]]:
 
 
 @st.composite
+def _stability(draw) -> tuple[list[str], list[tuple[str, bytes]]]:
+    argv = ["stability"]
+    if draw(st.integers(0, 1)):
+        argv += ["--v", *draw(st.lists(_num(0, 1e3), min_size=1, max_size=4))]
+    else:
+        argv += ["--v-range", draw(_num(1e-4, 1)), draw(_num(1, 1e4)), draw(_int(2, 60))]
+    if draw(st.integers(0, 2)) == 0:
+        argv += ["--kappa", draw(_num(1e-4, 1))]
+    argv += draw(_param_flags()) + draw(_out_flags(["--out", "--out", "--plot"]))
+    return argv, []
+
+
+@st.composite
 def _rate_state(draw) -> tuple[list[str], list[tuple[str, bytes]]]:
     # velocity steps (or slide-hold-slide healing) of the full model, fitted by the
     # rate-and-state laws: kept to a few short steps and no profiles, mostly
@@ -708,13 +721,13 @@ def cli_cases(draw) -> CliCase:
     """A whole command: subcommand, options, files and links among them."""
     which = draw(st.sampled_from(["steady"] * 6 + ["relax"] * 5 + ["simulate"] * 4
                                  + ["fit"] * 2 + ["presets"] * 2 + ["design"] * 2
-                                 + ["sweep"] * 2 + ["rate-state", "explore", "figures",
-                                                    "garbage", "garbage"]))
+                                 + ["sweep"] * 2 + ["stability", "rate-state", "explore",
+                                                    "figures", "garbage", "garbage"]))
     if which == "garbage":
         # (not figures: with no argument it computes the paper's figures, minutes of work)
         argv = [draw(st.sampled_from(["steady", "relax", "fit", "simulate", "presets",
-                                      "design", "sweep", "explore", "rate-state", "nope", "",
-                                      "--help"]))]
+                                      "design", "sweep", "explore", "rate-state", "stability",
+                                      "nope", "", "--help"]))]
         if argv[0] == "explore":
             argv += ["--port", "0", "--no-browser"]
         argv += draw(_garbage_tokens())
@@ -723,7 +736,7 @@ def cli_cases(draw) -> CliCase:
         argv, files = draw({"steady": _steady(), "relax": _relax(), "simulate": _simulate(),
                             "fit": _fit(), "presets": _presets(), "design": _design(),
                             "sweep": _sweep(), "explore": _explore(),
-                            "rate-state": _rate_state(),
+                            "rate-state": _rate_state(), "stability": _stability(),
                             "figures": _figures()}[which])
     if "params.toml" in argv:
         files.append(("params.toml", draw(_toml_blob("config"))))

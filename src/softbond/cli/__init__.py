@@ -29,8 +29,8 @@ from .. import __version__
 from ..errors import SoftbondError, SoftbondWarning
 
 #: Subcommand modules, in the order ``--help`` lists them.
-SUBCOMMANDS = ("steady", "relax", "fit", "design", "simulate", "rate_state", "figures",
-               "presets", "sweep", "explore")
+SUBCOMMANDS = ("steady", "relax", "fit", "design", "simulate", "stability", "rate_state",
+               "figures", "presets", "sweep", "explore")
 
 
 def _say(text: str) -> None:
