@@ -15,8 +15,8 @@ from __future__ import annotations
 import numpy as np
 
 import softbond as sb
-from softbond.data import RelaxationData, SteadyData
 from softbond.fitting import fit, model_stress
+from softbond.inputs.data import RelaxationData, SteadyData
 
 from run import Case
 

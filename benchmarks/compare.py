@@ -47,7 +47,7 @@ WORKLOADS = {
         "sb.relax(5.0, p)"),
     "fit: 3 free, 300 points, 2 starts": (
         "import inspect, numpy as np, softbond as sb\n"
-        "from softbond.data import RelaxationData\n"
+        "from softbond import RelaxationData\n"
         "from softbond.fitting import fit, model_stress\n"
         "P = sb.preset('gelatin-5pct')\n"
         "T = {**P.to_dict(), 'sigma_star': 1770.0, 'V_star': 2.43e-4, 'K_b': 230e3}\n"

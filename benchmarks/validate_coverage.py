@@ -31,8 +31,8 @@ import time
 import numpy as np
 
 import softbond as sb
-from softbond.data import RelaxationData
 from softbond.fitting import fit, model_stress
+from softbond.inputs.data import RelaxationData
 
 P = sb.preset("gelatin-5pct")
 TRUTH = {**P.to_dict(), "sigma_star": 1770.0, "V_star": 2.43e-4, "K_b": 230e3}

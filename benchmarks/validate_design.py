@@ -31,9 +31,9 @@ import time
 import numpy as np
 
 import softbond as sb
-from softbond.data import RelaxationData, SteadyData
 from softbond.fitting import design as D
 from softbond.fitting import fit, model_stress
+from softbond.inputs.data import RelaxationData, SteadyData
 
 P = sb.preset("gelatin-5pct")
 SCALES = {"sigma_star": 1770.0, "V_star": 2.43e-4, "K_b": 230e3}

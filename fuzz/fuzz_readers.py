@@ -4,14 +4,14 @@ Four targets, each a public file-reading API called on a file written to a
 temporary directory:
 
 ``data``
-    :func:`softbond.data.read_data` / ``read_relaxation`` / ``read_steady``
+    :func:`softbond.inputs.data.read_data` / ``read_relaxation`` / ``read_steady``
     (CSV or whitespace data files) with fuzzed options (``x_unit``,
     ``stress_unit``, ``V0``, ``delimiter``).
 ``config``
-    :func:`softbond.config.load_config` (TOML parameter files, read and
+    :func:`softbond.inputs.config.load_config` (TOML parameter files, read and
     combined with their preset).
 ``protocol``
-    :func:`softbond.protocol.load_protocol` (TOML protocol files).
+    :func:`softbond.inputs.protocol.load_protocol` (TOML protocol files).
 ``sweep``
     :func:`softbond.sweep.load_spec` (TOML sweep specs; parsing and
     validation only, plus the spec's hash, nothing is run).
@@ -68,10 +68,10 @@ from hypothesis import HealthCheck, Phase, given, settings
 from hypothesis import seed as hypothesis_seed
 from hypothesis import strategies as st
 
-from softbond.config import load_config
-from softbond.data import read_data, read_relaxation, read_steady
 from softbond.errors import SoftbondError, SoftbondWarning
-from softbond.protocol import load_protocol
+from softbond.inputs.config import load_config
+from softbond.inputs.data import read_data, read_relaxation, read_steady
+from softbond.inputs.protocol import load_protocol
 from softbond.sweep import load_spec
 
 __all__ = [

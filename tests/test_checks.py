@@ -13,7 +13,7 @@ import pytest
 import softbond as sb
 from softbond._checks import as_real, as_real_array
 from softbond.errors import ParameterError
-from softbond.params import as_params
+from softbond.inputs.params import as_params
 
 BAD = {"str": "abc", "None": None, "complex": 3 + 0j, "object": object(), "nan": math.nan,
        "complex_array": np.array([1 + 1j]), "bool": True, "dict": {"a": 1}}

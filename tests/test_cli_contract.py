@@ -17,8 +17,8 @@ import pytest
 import softbond as sb
 from softbond._io import check_outputs_distinct
 from softbond.cli import main
-from softbond.data import read_relaxation
 from softbond.errors import DataFileError, ParameterError
+from softbond.inputs.data import read_relaxation
 
 from clitools import run_cli
 

@@ -1,4 +1,4 @@
-"""softbond.config: TOML parameter files with units."""
+"""softbond.inputs.config: TOML parameter files with units."""
 
 from __future__ import annotations
 
@@ -8,8 +8,8 @@ import pytest
 import scipy.constants as const
 
 import softbond as sb
-from softbond.config import dumps_config, load_config, loads_config
 from softbond.errors import ConfigError
+from softbond.inputs.config import dumps_config, load_config, loads_config
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from softbond.data import RelaxationData, SteadyData, read_data, read_relaxation, read_steady
 from softbond.errors import DataFileError
+from softbond.inputs.data import RelaxationData, SteadyData, read_data, read_relaxation, read_steady
 
 
 def write(tmp_path, text, name="d.csv"):

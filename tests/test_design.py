@@ -15,10 +15,10 @@ import numpy as np
 import pytest
 
 import softbond as sb
-from softbond.data import RelaxationData
 from softbond.errors import ParameterError
 from softbond.fitting import design as D
 from softbond.fitting import fit, model_stress
+from softbond.inputs.data import RelaxationData
 
 from clitools import run_cli
 

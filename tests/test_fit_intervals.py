@@ -18,9 +18,9 @@ import pytest
 from scipy.optimize import brentq
 
 import softbond as sb
-from softbond.data import RelaxationData
 from softbond.errors import SoftbondWarning
 from softbond.fitting import fit, model_stress
+from softbond.inputs.data import RelaxationData
 
 P = sb.preset("gelatin-5pct")
 SC = {"sigma_star": 1770.0, "V_star": 2.43e-4, "t_star": 1770.0 / (230e3 * 2.43e-4)}

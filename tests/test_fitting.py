@@ -14,9 +14,9 @@ import numpy as np
 import pytest
 
 import softbond as sb
-from softbond.data import RelaxationData, SteadyData
 from softbond.errors import DataFileError, ParameterError
 from softbond.fitting import _Objective, _Space, fit, model_stress
+from softbond.inputs.data import RelaxationData, SteadyData
 from softbond.relaxation import RelaxationEnded, relax, relaxation_stress
 
 P = sb.preset("gelatin-5pct")

@@ -305,8 +305,8 @@ def test_fit_across_a_fold_recovers_the_generating_values():
     # synthetic relaxation (exact engine) for u_s = 0.3 through its fold at t ≈ 2.5 s,
     # 1% noise, fitted with the grid engine (before the jump every trial ended in an
     # impasse and was rejected)
-    from softbond.data import RelaxationData
     from softbond.fitting import fit, model_stress
+    from softbond.inputs.data import RelaxationData
 
     p = FOLD_SETS["u_s=0.3"]
     truth = {**p.to_dict(), "sigma_star": 1770.0, "V_star": 2.43e-4, "K_b": 230e3}

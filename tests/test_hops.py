@@ -6,7 +6,7 @@ The way down has three legs, each a call stack from :func:`softbond.cli.main`
 not):
 
 1. the flag becomes parameters: the stack when the
-   :class:`~softbond.params.StrongBondParams` the kernel finally uses (the
+   :class:`~softbond.inputs.params.StrongBondParams` the kernel finally uses (the
    one with ``u_ws = 1.7``, held by the friction law) is validated, in its
    ``__post_init__``;
 2. the parameters become the kernel's arguments: the stack when
@@ -29,7 +29,7 @@ import pytest
 
 import softbond
 from softbond.cli import main
-from softbond.params import StrongBondParams
+from softbond.inputs.params import StrongBondParams
 
 #: the most softbond frames on a leg, cli.main and the leg's end included
 MOST_HOPS = 8

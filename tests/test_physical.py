@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 import softbond as sb
-from softbond import params as params_mod
-from softbond import units
+from softbond.inputs import params as params_mod
+from softbond.inputs import units
 
 from clitools import run_cli
 
@@ -146,7 +146,7 @@ def test_registry_gelatin_values_are_the_papers():
 
 
 def test_units_reexports_every_name():
-    from softbond import consistency, experiments, molecular, physical
+    from softbond.inputs import consistency, experiments, molecular, physical
 
     homes = (consistency, experiments, molecular, physical)
     for name in units.__all__:
@@ -156,7 +156,7 @@ def test_units_reexports_every_name():
 
 def test_t_star_one_home_used_by_fitting():
     from softbond.fitting.model import _scales
-    from softbond.physical import complete_scales, relaxation_time
+    from softbond.inputs.physical import complete_scales, relaxation_time
 
     s, V, K = 1.77e3, 2.43e-4, 230e3  # Pa, m/s, Pa/m
     t = s / (K * V)  # by hand

@@ -1,4 +1,4 @@
-"""Protocol files (softbond.protocol)."""
+"""Protocol files (softbond.inputs.protocol)."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 
 import softbond as sb
-from softbond.protocol import load_protocol, loads_protocol
+from softbond.inputs.protocol import load_protocol, loads_protocol
 
 EXAMPLES = Path(__file__).parent.parent / "examples"
 

@@ -1,4 +1,4 @@
-"""softbond._tables: the one checker of the TOML files, and one spelling of the
+"""softbond.inputs._tables: the one checker of the TOML files, and one spelling of the
 bond parameters across parameter files, protocol files and sweep specs."""
 
 from __future__ import annotations
@@ -9,11 +9,11 @@ import warnings
 import pytest
 
 import softbond as sb
-from softbond import _tables as tb
+from softbond.inputs import _tables as tb
 from softbond import sweep as sw
-from softbond.config import loads_config
 from softbond.errors import ConfigError, SoftbondWarning
-from softbond.protocol import loads_protocol
+from softbond.inputs.config import loads_config
+from softbond.inputs.protocol import loads_protocol
 
 KEYS = (tb.Key("rate", what="a rate, 1/s", required=True, ranges={"positive": True}),
         tb.Key("count", "integer", default=3, ranges={"lo": 1, "hi": 10}),

@@ -1,4 +1,4 @@
-"""softbond.units: physical scales, conversions, consistency report, experiments.
+"""softbond.inputs.units: physical scales, conversions, consistency report, experiments.
 
 Reference values are computed here by hand (scipy.constants for k_B), never
 taken from the code under test.
@@ -15,9 +15,9 @@ import pytest
 import scipy.constants as const
 
 import softbond as sb
-from softbond._pint import registry
 from softbond.errors import ParameterError, SoftbondWarning
-from softbond.units import Experiment, MolecularParameters, PhysicalSystem, experiment
+from softbond.inputs._pint import registry
+from softbond.inputs.units import Experiment, MolecularParameters, PhysicalSystem, experiment
 
 # The paper's Fig 7 numbers (docs/model.md), in SI, typed in by hand.
 SIGMA, VSTAR, KB, V0 = 1770.0, 2.43e-4, 230e3, 0.37e-3
@@ -293,7 +293,7 @@ def test_scales_whose_derived_time_is_not_a_double_are_an_error():
     ("10**400 s", "int too large"),  # used to raise OverflowError on conversion
 ])
 def test_malicious_quantity_strings_are_parameter_errors(text, reason):
-    from softbond._pint import to_si
+    from softbond.inputs._pint import to_si
 
     with pytest.raises(ParameterError, match=r"^V0: cannot (read|convert) ") as exc:
         to_si(text, "time", "V0")
@@ -302,7 +302,7 @@ def test_malicious_quantity_strings_are_parameter_errors(text, reason):
 
 
 def test_safe_parser_agrees_with_pint():
-    from softbond._pint import parse_quantity
+    from softbond.inputs._pint import parse_quantity
 
     ureg = registry()
     for text in ("0.37 mm/s", "1.77e3 N/m^2", "25 degC", "1e16 m^-2", "kg m / s**2", "1/s",

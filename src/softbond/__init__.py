@@ -8,8 +8,6 @@ for a tour; every quantity is dimensionless unless its name says otherwise.
 # (no "from __future__ import annotations" here: it would put the name
 # "annotations" into dir(softbond))
 from . import steady
-from .config import dumps_config, load_config, loads_config
-from .consistency import ConsistencyReport
 from .dynamics import (
     AgeSnapshot,
     HoldSlideSeries,
@@ -30,10 +28,12 @@ from .errors import (
     SoftbondWarning,
     SolverError,
 )
-from .experiments import Experiment, experiment, experiment_names, physical_preset_names
-from .molecular import MolecularParameters
-from .params import PRESETS, StrongBondParams, preset, preset_names
-from .physical import PhysicalSystem
+from .inputs.config import dumps_config, load_config, loads_config
+from .inputs.consistency import ConsistencyReport
+from .inputs.experiments import Experiment, experiment, experiment_names, physical_preset_names
+from .inputs.molecular import MolecularParameters
+from .inputs.params import PRESETS, StrongBondParams, preset, preset_names
+from .inputs.physical import PhysicalSystem
 from .relaxation import BondFrictionLaw, FoldJump, FrictionLaw, RelaxationResult, relax
 from .special import e1, e1_g1, e1_scaled, g1, g1_scaled, k_scaled
 
@@ -54,11 +54,11 @@ _LAZY = {
     "fit": "fitting",
     "FitResult": "fitting",
     "Posterior": "fitting",
-    "RelaxationData": "data",
-    "SteadyData": "data",
-    "read_data": "data",
-    "read_relaxation": "data",
-    "read_steady": "data",
+    "RelaxationData": "inputs.data",
+    "SteadyData": "inputs.data",
+    "read_data": "inputs.data",
+    "read_relaxation": "inputs.data",
+    "read_steady": "inputs.data",
 }
 
 

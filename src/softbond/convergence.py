@@ -21,7 +21,7 @@ import numpy as np
 
 from ._results import ResultRepr
 from .dynamics import Simulation, hold, simulate
-from .params import StrongBondParams
+from .inputs.params import StrongBondParams
 from .relaxation import RelaxationResult, relax
 
 __all__ = ["FIG8_KAPPAS", "FullModelComparison", "full_model_comparison"]

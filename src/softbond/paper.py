@@ -23,7 +23,7 @@ from typing import Any
 import numpy as np
 
 from ._results import ResultRepr
-from .params import PAPER_GAMMA_HAT, StrongBondParams
+from .inputs.params import PAPER_GAMMA_HAT, StrongBondParams
 from .relaxation import RelaxationResult, relax
 from .steady import stress_maximum
 
@@ -509,7 +509,7 @@ def gelatin_figure(t_end_s: float | None = None, n: int = 400) -> GelatinFigure:
     n : int
         Output times (t = 0 and n - 1 geometric up to t_end_s).
     """
-    from .experiments import experiment
+    from .inputs.experiments import experiment
 
     e = experiment("gelatin-5pct")
     t_end_hat = T_END if t_end_s is None else float(e.system.time_to_hat(t_end_s))

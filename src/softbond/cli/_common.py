@@ -8,8 +8,8 @@ import sys
 from pathlib import Path
 
 from ..errors import ParameterError
-from ..experiments import Experiment, experiment_names
-from ..params import StrongBondParams
+from ..inputs.experiments import Experiment, experiment_names
+from ..inputs.params import StrongBondParams
 
 #: flag name -> StrongBondParams field
 PARAM_FLAGS = {
@@ -120,13 +120,13 @@ def experiment_from_args(args: argparse.Namespace) -> Experiment:
     """The experiment the flags describe: --params file, then --preset (which
     replaces the file's preset), then the individual flags.
 
-    Returns an :class:`~softbond.units.Experiment` (params, system or None,
+    Returns an :class:`~softbond.inputs.experiments.Experiment` (params, system or None,
     V0_hat or None). When the file gives molecular values beside the scales,
     their consistency is checked and each mismatch warned about (a
     :class:`~softbond.errors.SoftbondWarning`, shown by the CLI on stderr).
     """
-    from .._pint import to_si
-    from ..config import ParameterSpec, read_spec
+    from ..inputs._pint import to_si
+    from ..inputs.config import ParameterSpec, read_spec
 
     path = getattr(args, "params", None)
     name = getattr(args, "preset", None)

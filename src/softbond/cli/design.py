@@ -45,9 +45,9 @@ def configure(p: argparse.ArgumentParser) -> None:
 
 
 def _plan(args: argparse.Namespace, V0_default: float | None):
-    from .._pint import to_si
-    from ..data import read_data
     from ..fitting import design as D
+    from ..inputs._pint import to_si
+    from ..inputs.data import read_data
 
     noise = to_si(args.noise, "stress", "--noise")
     t_end = to_si(args.t_end, "time", "--t-end")

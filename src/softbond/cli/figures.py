@@ -9,7 +9,7 @@ from pathlib import Path
 
 from .._results import format_csv
 from ..errors import ParameterError
-from ..params import PAPER_GAMMA_HAT, StrongBondParams
+from ..inputs.params import PAPER_GAMMA_HAT, StrongBondParams
 from . import _common
 
 EPILOG = """\

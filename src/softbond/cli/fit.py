@@ -104,7 +104,7 @@ def _bounds(items: list[str]) -> dict[str, tuple[float | None, float | None]]:
 
 
 def _read_all(args: argparse.Namespace):
-    from ..data import read_data
+    from ..inputs.data import read_data
 
     specs = []
     for item in args.data:

@@ -7,7 +7,7 @@ import json
 
 from .._results import jsonable
 from ..errors import ParameterError
-from ..experiments import EXPERIMENTS, Experiment, experiment
+from ..inputs.experiments import EXPERIMENTS, Experiment, experiment
 from . import _common
 
 HELP = "list the built-in parameter sets (dimensionless and physical)"
@@ -73,7 +73,7 @@ def run(args: argparse.Namespace) -> int:
         if args.name is None:
             raise ParameterError("--format toml needs a preset NAME "
                                  f"({', '.join(EXPERIMENTS)})")
-        from ..config import dumps_config
+        from ..inputs.config import dumps_config
 
         text = dumps_config(exps[args.name])
     elif args.format == "json":

@@ -43,8 +43,8 @@ def configure(p: argparse.ArgumentParser) -> None:
 
 
 def _v0_hat(text: str | None, system, default: float | None) -> float:
-    from .._pint import to_si
     from ..errors import ParameterError
+    from ..inputs._pint import to_si
 
     if text is None:
         if default is None:
@@ -62,8 +62,8 @@ def _v0_hat(text: str | None, system, default: float | None) -> float:
 
 
 def _t_end_hat(text: str | None, system) -> float | None:
-    from .._pint import to_si
     from ..errors import ParameterError
+    from ..inputs._pint import to_si
 
     if text is None:
         return None

@@ -9,7 +9,7 @@ import sys
 from .._budget import check_budget, format_seconds, limit_callback, protocol_seconds, series_seconds
 from ..dynamics import DEFAULT_DT, simulate, slide_hold_slide
 from ..errors import ParameterError
-from ..protocol import load_protocol
+from ..inputs.protocol import load_protocol
 from . import _common
 
 HELP = ("time-dependent bond population (no quasi-steady approximation) through a "
@@ -85,8 +85,8 @@ def _load(args: argparse.Namespace):
     """The protocol spec, with the bond parameters and kappa of --params/--preset."""
     if args.params is None and args.preset is None:
         return load_protocol(args.protocol)
-    from .. import _toml
-    from ..protocol import parse_protocol
+    from ..inputs import _toml
+    from ..inputs.protocol import parse_protocol
 
     exp = _common.experiment_from_args(args)
     source = str(args.protocol)

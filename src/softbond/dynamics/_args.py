@@ -5,7 +5,7 @@ from __future__ import annotations
 from typing import Any
 
 from .._checks import as_real, check_range
-from ..params import StrongBondParams, as_params
+from ..inputs.params import StrongBondParams, as_params
 
 #: the stiffest block the model is run with, κ = K_b/(M N0) (dimensionless): a
 #: block 1e6 times stiffer than the bond layer is rigid to every digit; beyond

@@ -12,7 +12,7 @@ from numpy.typing import ArrayLike, NDArray
 from .._checks import as_real_array
 from .._results import BoolArray, FloatArray, TableResult
 from ..errors import ParameterError
-from ..params import StrongBondParams
+from ..inputs.params import StrongBondParams
 from ..steady import steady_state
 from ._args import _check_params, _positive
 from .integrator import DEFAULT_DT

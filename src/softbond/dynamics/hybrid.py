@@ -49,7 +49,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import ParameterError, SolverError
-from ..params import StrongBondParams
+from ..inputs.params import StrongBondParams
 from ..steady import (
     closed_form_slope,
     closed_form_stress,

@@ -9,7 +9,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..errors import ParameterError, SolverError
-from ..params import StrongBondParams
+from ..inputs.params import StrongBondParams
 from ..steady import survival_log
 from . import _cohorts
 from .results import AgeSnapshot

@@ -10,7 +10,7 @@ from numpy.typing import NDArray
 
 from .._results import BoolArray, FloatArray, IntArray, ResultRepr, TableResult
 from ..errors import ParameterError
-from ..params import StrongBondParams
+from ..inputs.params import StrongBondParams
 from .segments import Segment
 from .validity import _node_derivative, quasi_steady_validity
 

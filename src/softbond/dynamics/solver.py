@@ -8,7 +8,7 @@ import numpy as np
 
 from .. import _budget
 from ..errors import ParameterError
-from ..params import StrongBondParams
+from ..inputs.params import StrongBondParams
 from ._args import _check_params, _positive, _real, check_kappa
 from .hybrid import run_hybrid
 from .integrator import (

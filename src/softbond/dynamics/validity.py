@@ -8,7 +8,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .._checks import as_real_array
-from ..params import StrongBondParams
+from ..inputs.params import StrongBondParams
 from ..steady import steady_state, survival_log
 from ._args import _check_params, _positive
 

@@ -23,7 +23,7 @@ from bokeh.plotting import figure
 
 from ..dynamics import hold, simulate, slide_hold_slide
 from ..errors import SoftbondError
-from ..experiments import experiment, experiment_names
+from ..inputs.experiments import experiment, experiment_names
 from . import _model as m
 
 _COLORS = {"sigma": "#1f4e79", "weak": "#d9822b", "strong": "#2b8a3e", "all": "#444444",

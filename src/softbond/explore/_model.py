@@ -25,11 +25,11 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ..config import dumps_config
 from ..errors import ParameterError, SoftbondError
-from ..experiments import Experiment
-from ..params import StrongBondParams
-from ..physical import PhysicalSystem
+from ..inputs.config import dumps_config
+from ..inputs.experiments import Experiment
+from ..inputs.params import StrongBondParams
+from ..inputs.physical import PhysicalSystem
 from ..relaxation import RelaxationResult, relax
 from ..steady import StressExtremum, steady_extrema, steady_state, steady_stress, survival_log
 

@@ -26,7 +26,7 @@ def serve(app_module: Any, *, host: str, port: int, show: bool, preset: str, sta
     :func:`softbond.explore.serve`."""
     import panel as pn
 
-    from ..experiments import experiment
+    from ..inputs.experiments import experiment
 
     if not isinstance(host, str) or not host:
         raise ParameterError(f"host must be an address or host name; got {host!r}")

@@ -16,8 +16,8 @@ from typing import Any
 
 import numpy as np
 
-from .._pint import to_si
 from ..errors import DataFileError, ParameterError, SoftbondError
+from ..inputs._pint import to_si
 from .mcmc import sample_posterior
 from .model import ENGINES, PARAMETER_NAMES, SCALES, _scales
 from .objective import _Objective, as_datasets, fill_V0
@@ -62,7 +62,7 @@ def _check_data(datasets, n_free: int) -> bool:
 
 def _from_experiment(params: Any, values: Mapping[str, Any] | None, free):
     """(params, values, V0) with an Experiment's scales as defaults of *values*."""
-    from ..experiments import Experiment
+    from ..inputs.experiments import Experiment
 
     if not isinstance(params, Experiment):
         return params, values, None
@@ -171,7 +171,7 @@ def fit(data: Any, free: Sequence[str] | str, *, params: Any = None,
     Parameters
     ----------
     data : RelaxationData, SteadyData, sequence of them, arrays or DataFrame
-        From :mod:`softbond.data`. Several datasets are fitted jointly with
+        From :mod:`softbond.inputs.data`. Several datasets are fitted jointly with
         shared parameters (relaxation curves at several V0, a steady curve).
         Each relaxation dataset needs its V0 (m/s). Also accepted: a tuple
         of arrays ``(x, sigma)`` or ``(x, sigma, sigma_err)`` in SI (s or

@@ -32,8 +32,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .._results import ResultRepr, jsonable
-from ..data import RelaxationData, SteadyData
 from ..errors import ParameterError, SoftbondError
+from ..inputs.data import RelaxationData, SteadyData
 from .core import fit
 from .model import _UNITS, model_stress
 from .objective import _Objective

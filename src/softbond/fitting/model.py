@@ -18,8 +18,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..errors import ParameterError, SoftbondError
-from ..params import StrongBondParams
-from ..physical import complete_scales
+from ..inputs.params import StrongBondParams
+from ..inputs.physical import complete_scales
 from ..relaxation import RelaxationEnded, relaxation_stresses
 from ..steady import steady_stress
 
@@ -48,7 +48,7 @@ class _Rejected(Exception):
 
 def _scales(v: Mapping[str, float], need_time: bool) -> tuple[float, float, float, float]:
     """(σ*, V*, t*, K_b) from the given ones, using t* = σ*/(K_b V*)
-    (:func:`softbond.physical.complete_scales`, the one home of t*)."""
+    (:func:`softbond.inputs.physical.complete_scales`, the one home of t*)."""
     s = v.get("sigma_star")
     if s is None:
         raise ParameterError("sigma_star (stress scale, Pa) needs a value")

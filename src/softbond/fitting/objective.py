@@ -16,9 +16,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ..data import RelaxationData, SteadyData
 from ..errors import DataFileError, ParameterError, SoftbondError, SoftbondWarning
-from ..params import StrongBondParams
+from ..inputs.data import RelaxationData, SteadyData
+from ..inputs.params import StrongBondParams
 from ..steady import steady_stress
 from .model import DIMENSIONLESS, _Rejected, _relaxation_stress_hat, _scales
 from .parameters import Parameters, _Space
@@ -77,8 +77,8 @@ def as_datasets(data: Any, kind: str | None = None, V0: float | None = None) -> 
         raise ParameterError("data: no datasets given")
     for d in items:
         if not isinstance(d, (RelaxationData, SteadyData)):
-            raise ParameterError("data must be RelaxationData/SteadyData objects (softbond.data); "
-                                 f"got {type(d).__name__}")
+            raise ParameterError("data must be RelaxationData/SteadyData objects "
+                                 f"(softbond.inputs.data); got {type(d).__name__}")
     return items
 
 

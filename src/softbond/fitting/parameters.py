@@ -17,9 +17,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .._checks import as_real
-from .._pint import to_si
 from ..errors import ParameterError
-from ..params import StrongBondParams
+from ..inputs._pint import to_si
+from ..inputs.params import StrongBondParams
 from .model import _DESCRIPTIONS, _POSITIVE, _UNITS, DIMENSIONLESS, PARAMETER_NAMES, SCALES
 
 

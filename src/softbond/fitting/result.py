@@ -10,7 +10,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .._results import FloatArray, ResultRepr, TableResult, jsonable
-from ..params import StrongBondParams
+from ..inputs.params import StrongBondParams
 from .model import _UNITS, DIMENSIONLESS, model_stress
 
 

@@ -12,7 +12,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from .._checks import as_int, as_real, as_real_array
 from ..errors import ParameterError, SolverError
-from ..params import StrongBondParams
+from ..inputs.params import StrongBondParams
 from ._path import t_at
 from .events import COMPLETED, IMPASSE, RUNAWAY, RelaxationEnded, check_at_fold
 from .exact import _build_path, _extend, _invert, _slope_of_x, _t_of_x

@@ -11,7 +11,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from .._checks import as_real_array
 from ..errors import ParameterError, SoftbondError, SolverError
-from ..params import StrongBondParams
+from ..inputs.params import StrongBondParams
 from ..steady import closed_form_stress, steady_state, zero_velocity_slope
 from ..steady._closed import _kernel_args as closed_form_args
 

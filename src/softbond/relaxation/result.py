@@ -15,7 +15,7 @@ from numpy.typing import ArrayLike, NDArray
 from .._checks import as_real, as_real_array
 from .._results import FloatArray, IntArray, TableResult
 from ..errors import ParameterError, SoftbondWarning, SolverError
-from ..params import StrongBondParams
+from ..inputs.params import StrongBondParams
 from . import _path as _pk
 from .events import COMPLETED, RUNAWAY, FoldJump
 from .exact import _continue, _invert, _Path, _t_of_x, _tail_amplitude

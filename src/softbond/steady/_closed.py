@@ -15,7 +15,7 @@ from numpy.typing import ArrayLike, NDArray
 from .._checks import as_real_array
 from .._numba import jit
 from ..errors import ParameterError
-from ..params import StrongBondParams
+from ..inputs.params import StrongBondParams
 from ..special import scaled_log_scalar
 from ._common import _check_finite, _Integrals, _ln_us_over_beta, log_expm1, rest_integrals
 

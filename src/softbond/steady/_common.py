@@ -16,7 +16,7 @@ from numpy.typing import ArrayLike, NDArray
 from .._checks import as_real_array
 from .._numba import jit
 from ..errors import ParameterError
-from ..params import StrongBondParams
+from ..inputs.params import StrongBondParams
 
 _METHODS = ("closed", "quadrature")
 

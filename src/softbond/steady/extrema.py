@@ -11,7 +11,7 @@ import numpy as np
 from .._checks import as_int, as_real_array
 from .._results import ResultRepr
 from ..errors import ParameterError
-from ..params import StrongBondParams, as_params
+from ..inputs.params import StrongBondParams, as_params
 from .state import steady_stress
 
 

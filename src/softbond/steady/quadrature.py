@@ -10,7 +10,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..errors import ParameterError, SoftbondWarning
-from ..params import StrongBondParams
+from ..inputs.params import StrongBondParams
 from ._common import _Integrals, _ln_us_over_beta, _log1p_exp, log_expm1
 
 _NORMAL_MIN = np.finfo(float).tiny  # 2.2e-308, the smallest normal double

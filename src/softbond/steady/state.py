@@ -12,7 +12,7 @@ from numpy.typing import ArrayLike, NDArray
 from .._checks import as_real, as_real_array
 from .._results import FloatArray, TableResult
 from ..errors import ParameterError
-from ..params import StrongBondParams, as_params
+from ..inputs.params import StrongBondParams, as_params
 from ._closed import _closed_integrals, _closed_stress, closed_form_stress
 from ._common import (
     _METHODS,

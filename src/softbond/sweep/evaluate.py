@@ -10,7 +10,7 @@ from numpy.typing import NDArray
 
 from ..dynamics import slide_hold_slide
 from ..errors import ParameterError, SolverError
-from ..params import StrongBondParams
+from ..inputs.params import StrongBondParams
 from ..relaxation import relax
 from ..relaxation.events import COMPLETED
 from ..steady import steady_state, steady_stress, zero_velocity_slope

@@ -17,8 +17,10 @@ from typing import Any
 
 import numpy as np
 
-from .. import _toml
-from .._tables import (
+from ..dynamics import DEFAULT_DT, KAPPA_MAX
+from ..errors import ParameterError, SoftbondError
+from ..inputs import _toml
+from ..inputs._tables import (
     Key,
     check_keys,
     deprecated,
@@ -30,10 +32,8 @@ from .._tables import (
     table,
     time_key,
 )
-from ..dynamics import DEFAULT_DT, KAPPA_MAX
-from ..errors import ParameterError, SoftbondError
-from ..experiments import experiment
-from ..params import StrongBondParams, preset, preset_names
+from ..inputs.experiments import experiment
+from ..inputs.params import StrongBondParams, preset, preset_names
 from ..steady import steady_state
 from .types import (
     _CHUNK_SECONDS,

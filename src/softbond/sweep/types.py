@@ -20,7 +20,7 @@ from numpy.typing import NDArray
 from .._results import ResultRepr
 from ..dynamics import DEFAULT_DT
 from ..errors import ParameterError
-from ..params import StrongBondParams
+from ..inputs.params import StrongBondParams
 from ..relaxation.events import COMPLETED, EVENTS
 
 #: Format of the parts directory and of the spec hash; bump on any change

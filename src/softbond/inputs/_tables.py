@@ -26,8 +26,8 @@ from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
-from ._checks import as_int, as_real, check_range
-from .errors import ConfigError, ParameterError, warn
+from .._checks import as_int, as_real, check_range
+from ..errors import ConfigError, ParameterError, warn
 
 __all__ = ["Key", "check_keys", "deprecated", "did_you_mean", "fail", "join", "number",
            "numbers_list", "read_table", "table"]
@@ -226,7 +226,7 @@ def deprecated(source: str, old: str, new: str) -> None:
 
 def bond_keys() -> tuple[Key, ...]:
     """The keys of a ``[bonds]`` table: the six dimensionless parameters of
-    :class:`~softbond.params.StrongBondParams` and ``u_s`` (= u_w/u_ws, in
+    :class:`~softbond.inputs.params.StrongBondParams` and ``u_s`` (= u_w/u_ws, in
     place of u_ws); their ranges are the parameters' own."""
     from .params import StrongBondParams
 

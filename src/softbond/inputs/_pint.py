@@ -12,7 +12,7 @@ import numbers
 import operator
 from typing import Any
 
-from .errors import ParameterError
+from ..errors import ParameterError
 
 __all__ = [
     "DIMENSIONS",

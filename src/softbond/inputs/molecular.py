@@ -1,11 +1,11 @@
 """Molecular (dimensional) parameters of an interface and the quantity parsing
-shared by :mod:`softbond.physical`.
+shared by :mod:`softbond.inputs.physical`.
 
 :class:`MolecularParameters` holds τ_w, λ_w, M, N0, k_BT and the optional
 strong-bond values, all in SI; from them follow the scales σ* = k_BT N0/λ_w
 and V* = k_BT/(τ_w λ_w M) (Eq 35) and γ̂ = γ/(τ_w M) (Eq 41).
 
-This module imports only :mod:`softbond._checks`, :mod:`softbond._pint` and
+This module imports only :mod:`softbond._checks`, :mod:`softbond.inputs._pint` and
 :mod:`softbond.errors`.
 """
 
@@ -18,9 +18,9 @@ from typing import Any
 
 import numpy as np
 
-from ._checks import as_real_array
+from .._checks import as_real_array
+from ..errors import ParameterError
 from ._pint import DIMENSIONS, registry, to_si
-from .errors import ParameterError
 
 __all__ = ["BOLTZMANN", "ROOM_TEMPERATURE", "MolecularParameters"]
 

@@ -1,12 +1,12 @@
 """Physical units (compatibility module): the names now live in
-:mod:`softbond.molecular` (quantity parsing, :class:`MolecularParameters`),
-:mod:`softbond.physical` (:class:`PhysicalSystem`; the one home of t* and κ),
-:mod:`softbond.consistency` (:class:`ConsistencyCheck`,
-:class:`ConsistencyReport`) and :mod:`softbond.experiments`
+:mod:`softbond.inputs.molecular` (quantity parsing, :class:`MolecularParameters`),
+:mod:`softbond.inputs.physical` (:class:`PhysicalSystem`; the one home of t* and κ),
+:mod:`softbond.inputs.consistency` (:class:`ConsistencyCheck`,
+:class:`ConsistencyReport`) and :mod:`softbond.inputs.experiments`
 (:class:`Experiment` and the named experiments of the one registry
-:data:`softbond.params.REGISTRY`).
+:data:`softbond.inputs.params.REGISTRY`).
 
-``from softbond.units import X`` keeps working for every name it had.
+``from softbond.inputs.units import X`` keeps working for every name it had.
 """
 
 from __future__ import annotations

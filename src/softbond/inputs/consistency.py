@@ -1,6 +1,6 @@
 """Molecular estimates against fitted scales: :func:`check_consistency`.
 
-When a :class:`~softbond.physical.PhysicalSystem` carries molecular values
+When a :class:`~softbond.inputs.physical.PhysicalSystem` carries molecular values
 beside its scales, :func:`check_consistency` (also
 :meth:`PhysicalSystem.consistency`) compares each scale with the value the
 molecular parameters imply and warns (:class:`~softbond.errors.SoftbondWarning`)
@@ -14,10 +14,10 @@ import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
-from ._checks import as_real
-from ._results import ResultRepr
-from .errors import ParameterError
-from .errors import warn as warn_at_caller
+from .._checks import as_real
+from .._results import ResultRepr
+from ..errors import ParameterError
+from ..errors import warn as warn_at_caller
 from .molecular import MolecularParameters
 from .params import StrongBondParams
 from .physical import kappa_from_stiffness, kappa_from_times
@@ -31,7 +31,7 @@ __all__ = ["ConsistencyCheck", "ConsistencyReport", "check_consistency"]
 def check_consistency(system: PhysicalSystem, params: StrongBondParams | None = None, *,
                       rtol: float = 0.1, warn: bool = True) -> ConsistencyReport:
     """Compare *system*'s scales with what its molecular values imply
-    (see :meth:`softbond.physical.PhysicalSystem.consistency` for the checks
+    (see :meth:`softbond.inputs.physical.PhysicalSystem.consistency` for the checks
     and the arguments)."""
     rtol = as_real(rtol, "rtol", "relative tolerance", positive=True, finite=True)
     m = system.molecular or MolecularParameters()

@@ -26,9 +26,9 @@ Every physical input may be a string with a unit (``"0.37 mm/s"``), a
 in SI. Outputs are floats or numpy arrays in SI (or pint Quantities with
 ``as_quantity=True``).
 
-This module imports only :mod:`softbond.molecular`, :mod:`softbond.params`
+This module imports only :mod:`softbond.inputs.molecular`, :mod:`softbond.inputs.params`
 and :mod:`softbond.errors` (and
-:mod:`softbond.consistency` when :meth:`PhysicalSystem.consistency` is called).
+:mod:`softbond.inputs.consistency` when :meth:`PhysicalSystem.consistency` is called).
 """
 
 from __future__ import annotations
@@ -39,7 +39,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from .errors import ParameterError
+from ..errors import ParameterError
 from .molecular import (
     BOLTZMANN,
     ROOM_TEMPERATURE,
@@ -413,7 +413,7 @@ class PhysicalSystem:
     def consistency(self, params: StrongBondParams | None = None, *, rtol: float = 0.1,
                     warn: bool = True) -> ConsistencyReport:
         """Compare the scales with what the molecular values imply
-        (:func:`softbond.consistency.check_consistency`).
+        (:func:`softbond.inputs.consistency.check_consistency`).
 
         Checks, where the values are known: σ* against k_BT N0/λ_w; V*
         against k_BT/(τ_w λ_w M); κ = τ_w/t* against K_b/(M N0); and, with

@@ -1,12 +1,12 @@
 """Named experiments: model parameters, physical scales (if known) and V̂0.
 
 An :class:`Experiment` bundles what a run needs: the dimensionless
-:class:`~softbond.params.StrongBondParams`, an optional
-:class:`~softbond.physical.PhysicalSystem` and the pulling velocity V̂0,
+:class:`~softbond.inputs.params.StrongBondParams`, an optional
+:class:`~softbond.inputs.physical.PhysicalSystem` and the pulling velocity V̂0,
 with :attr:`Experiment.kappa` (κ = τ_w/t* = K_b/(M N0), from the one home in
-:mod:`softbond.physical`) where the system has the molecular values. The
+:mod:`softbond.inputs.physical`) where the system has the molecular values. The
 built-in experiments are the entries of the one preset registry
-:data:`softbond.params.REGISTRY`.
+:data:`softbond.inputs.params.REGISTRY`.
 """
 
 from __future__ import annotations
@@ -16,9 +16,9 @@ from dataclasses import dataclass, field
 from types import MappingProxyType
 from typing import Any
 
+from ..errors import ParameterError
 from ._pint import to_si
 from .consistency import ConsistencyReport
-from .errors import ParameterError
 from .molecular import MolecularParameters, _positive
 from .params import REGISTRY, NamedSet, StrongBondParams, named_set
 from .physical import PhysicalSystem
@@ -148,7 +148,7 @@ def _from_entry(name: str, entry: NamedSet) -> Experiment:
                              name=name, note=entry.note)
 
 
-#: The named experiments of :data:`softbond.params.REGISTRY` (read-only):
+#: The named experiments of :data:`softbond.inputs.params.REGISTRY` (read-only):
 #: dimensionless sets with the paper's V̂0, and the physical gelatin set of Fig 7.
 EXPERIMENTS: Mapping[str, Experiment] = MappingProxyType(
     {name: _from_entry(name, entry) for name, entry in REGISTRY.items()})

@@ -16,8 +16,8 @@ from dataclasses import dataclass
 from types import MappingProxyType
 from typing import Any
 
-from ._checks import as_real
-from .errors import ParameterError
+from .._checks import as_real
+from ..errors import ParameterError
 
 __all__ = [
     "PRESETS",
@@ -221,15 +221,15 @@ class NamedSet:
         [Pa/m] (``None``: a dimensionless set).
     molecular : mapping or None
         Molecular values in SI (the fields of
-        :class:`~softbond.molecular.MolecularParameters`) kept beside the
+        :class:`~softbond.inputs.molecular.MolecularParameters`) kept beside the
         scales; they give κ = K_b/(M N0).
 
     Notes
     -----
     Plain data, so that this module needs nothing above it;
     :func:`softbond.experiment` turns an entry into an
-    :class:`~softbond.experiments.Experiment` with a
-    :class:`~softbond.physical.PhysicalSystem`.
+    :class:`~softbond.inputs.experiments.Experiment` with a
+    :class:`~softbond.inputs.physical.PhysicalSystem`.
     """
 
     params: StrongBondParams
@@ -257,7 +257,7 @@ REGISTRY: Mapping[str, NamedSet] = MappingProxyType({
         V0=0.37e-3,  # m/s
         scales={"sigma_star": 1.77e3, "V_star": 2.43e-4, "K_b": 230e3},  # Pa, m/s, Pa/m
         molecular={"tau_w": 1e-6, "lambda_w": 1e-9, "M": 1e-4, "N0": 1e16,
-                   "temperature": 298.15,  # K, softbond.molecular.ROOM_TEMPERATURE
+                   "temperature": 298.15,  # K, softbond.inputs.molecular.ROOM_TEMPERATURE
                    "tau_s": 1e-6, "lambda_s": 0.4e-9, "t_ws": 2.85e-6},
         note="paper's Fig 7: gelatin 5% on glass (Baumberger et al. 2003), fitted scales "
              "with the paper's molecular estimates"),

@@ -46,6 +46,8 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
+from ..dynamics import KAPPA_MAX, Segment
+from ..errors import ParameterError
 from . import _toml
 from ._tables import (
     Key,
@@ -59,8 +61,6 @@ from ._tables import (
     table,
     time_key,
 )
-from .dynamics import KAPPA_MAX, Segment
-from .errors import ParameterError
 from .params import StrongBondParams, preset
 
 __all__ = ["HoldSlideSpec", "ProtocolSpec", "load_protocol", "loads_protocol"]

@@ -1,6 +1,6 @@
 """Parameter files: TOML with units.
 
-A parameter file describes an :class:`~softbond.units.Experiment`: the
+A parameter file describes an :class:`~softbond.inputs.experiments.Experiment`: the
 dimensionless bond parameters, the physical scales (fitted, or from
 molecular values) and the pulling velocity. Every physical value is a
 string with a unit; dimensionless values are plain numbers::
@@ -49,10 +49,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from ..errors import ParameterError
 from . import _toml
 from ._pint import DIMENSIONS, to_si
 from ._tables import Key, check_keys, fail, number, read_bonds, read_table
-from .errors import ParameterError
 from .experiments import Experiment, experiment
 from .molecular import MolecularParameters
 from .params import StrongBondParams
@@ -124,7 +124,7 @@ class ParameterSpec:
                              description=self.description, tables=merged)
 
     def build(self) -> Experiment:
-        """Combine with the preset into an :class:`~softbond.units.Experiment`."""
+        """Combine with the preset into an :class:`~softbond.inputs.experiments.Experiment`."""
         src = self.source
         base = experiment(self.preset) if self.preset else None
 
@@ -309,7 +309,7 @@ def read_spec(path: str | os.PathLike[str]) -> ParameterSpec:
 
 def load_config(path: str | os.PathLike[str]) -> Experiment:
     """Read a parameter file (TOML with units) into an
-    :class:`~softbond.units.Experiment`.
+    :class:`~softbond.inputs.experiments.Experiment`.
 
     Raises
     ------

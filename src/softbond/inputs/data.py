@@ -36,6 +36,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from .._results import ResultRepr
+from ..errors import DataFileError, ParameterError, SoftbondWarning
 from ._pint import (
     DIMENSIONS,
     MAX_QUANTITY_LENGTH,
@@ -45,8 +47,6 @@ from ._pint import (
     registry,
     to_si,
 )
-from ._results import ResultRepr
-from .errors import DataFileError, ParameterError, SoftbondWarning
 
 __all__ = [
     "KINDS",
@@ -140,7 +140,7 @@ class _Dataset(ResultRepr):
 
     def to_dataframe(self):
         """The points as a :class:`pandas.DataFrame` in SI units."""
-        from ._results import require_pandas
+        from .._results import require_pandas
 
         pd = require_pandas()
 
