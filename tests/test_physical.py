@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 import softbond as sb
+from softbond.inputs import molecular
 from softbond.inputs import params as params_mod
-from softbond.inputs import units
 
 from clitools import run_cli
 
@@ -141,17 +141,16 @@ def test_registry_gelatin_values_are_the_papers():
     e = sb.experiment("gelatin-5pct")
     assert e.V0 == pytest.approx(0.37e-3, rel=1e-12)  # m/s
     assert e.V0_hat == pytest.approx(0.37e-3 / 2.43e-4, rel=1e-12)
-    assert e.system.molecular.temperature == units.ROOM_TEMPERATURE
+    assert e.system.molecular.temperature == molecular.ROOM_TEMPERATURE
     assert e.system.molecular.kT == pytest.approx(1.380649e-23 * 298.15, rel=1e-15)
 
 
-def test_units_reexports_every_name():
-    from softbond.inputs import consistency, experiments, molecular, physical
-
-    homes = (consistency, experiments, molecular, physical)
-    for name in units.__all__:
-        obj = getattr(units, name)
-        assert any(getattr(h, name, None) is obj for h in homes), name
+def test_the_units_shim_is_gone():
+    # its names live in softbond.inputs.{molecular, physical, consistency, experiments}
+    with pytest.raises(ModuleNotFoundError):
+        __import__("softbond.units")
+    with pytest.raises(ModuleNotFoundError):
+        __import__("softbond.inputs.units")
 
 
 def test_t_star_one_home_used_by_fitting():

@@ -9,9 +9,9 @@ import warnings
 import pytest
 
 import softbond as sb
-from softbond.inputs import _tables as tb
 from softbond import sweep as sw
 from softbond.errors import ConfigError, SoftbondWarning
+from softbond.inputs import _tables as tb
 from softbond.inputs.config import loads_config
 from softbond.inputs.protocol import loads_protocol
 

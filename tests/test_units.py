@@ -1,4 +1,5 @@
-"""softbond.inputs.units: physical scales, conversions, consistency report, experiments.
+"""Physical units (softbond.inputs.molecular, physical, experiments): scales,
+conversions, consistency report, experiments.
 
 Reference values are computed here by hand (scipy.constants for k_B), never
 taken from the code under test.
@@ -17,7 +18,9 @@ import scipy.constants as const
 import softbond as sb
 from softbond.errors import ParameterError, SoftbondWarning
 from softbond.inputs._pint import registry
-from softbond.inputs.units import Experiment, MolecularParameters, PhysicalSystem, experiment
+from softbond.inputs.experiments import Experiment, experiment
+from softbond.inputs.molecular import MolecularParameters
+from softbond.inputs.physical import PhysicalSystem
 
 # The paper's Fig 7 numbers (docs/model.md), in SI, typed in by hand.
 SIGMA, VSTAR, KB, V0 = 1770.0, 2.43e-4, 230e3, 0.37e-3

@@ -35,14 +35,12 @@ from .._results import ResultRepr, jsonable
 from ..errors import ParameterError, SoftbondError
 from ..inputs.data import RelaxationData, SteadyData
 from .core import fit
-from .model import _UNITS, model_stress
+from .design_report import UNDETERMINED, design_report
+from .model import model_stress
 from .objective import _Objective
 from .parameters import build_parameters
 from .result import Profile
 from .uncertainty import _jacobian
-
-#: predicted relative standard error above which a parameter is undetermined
-UNDETERMINED = 1.0
 
 
 @dataclass(frozen=True)
@@ -210,8 +208,6 @@ class Design(ResultRepr):
                           for q in self.proposals]})
 
     def report(self) -> str:
-        from .design_report import design_report
-
         return design_report(self)
 
     def __str__(self) -> str:
@@ -326,8 +322,3 @@ def design(plan: Sequence[Planned], free: Sequence[str] | str, *, values: Mappin
     props = _propose(plan, names, guess, params, F, obj, th) if propose else ()
     return Design(plan, names, {n: float(v) for n, v in guess.items()}, stderr, rel, corr, w,
                   combos, undetermined, profs, props)
-
-
-def unit(name: str) -> str:
-    """The SI unit of a parameter, "" for a dimensionless one."""
-    return _UNITS.get(name, ("", ""))[1]

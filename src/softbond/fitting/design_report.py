@@ -1,11 +1,23 @@
-"""The text report of a :class:`~softbond.fitting.design.Design`."""
+"""The text report of a :class:`~softbond.fitting.design.Design`, and the two
+things it shares with the design (the "undetermined" threshold, the units):
+the report is a printer below the design, so that the design imports it
+and not the other way round."""
 
 from __future__ import annotations
 
 import math
 
-from .design import UNDETERMINED, unit
+from .model import _UNITS
 from .report import _g
+
+#: A free parameter whose predicted relative standard error exceeds this is
+#: undetermined (100%: not even its order of magnitude).
+UNDETERMINED = 1.0
+
+
+def unit(name: str) -> str:
+    """The SI unit of a parameter, "" for a dimensionless one."""
+    return _UNITS.get(name, ("", ""))[1]
 
 
 def _pct(x: float) -> str:

@@ -20,7 +20,7 @@ from ..errors import ParameterError
 from ..errors import warn as warn_at_caller
 from .molecular import MolecularParameters
 from .params import StrongBondParams
-from .physical import kappa_from_stiffness, kappa_from_times
+from .scales import kappa_from_stiffness, kappa_from_times
 
 if TYPE_CHECKING:
     from .physical import PhysicalSystem

@@ -14,10 +14,10 @@ fitted scales (:meth:`PhysicalSystem.from_scales`, as the paper's Fig 7) or
 from molecular parameters (:meth:`PhysicalSystem.from_molecular`), and
 converts velocities, stresses, times, lengths and bond ages both ways.
 
-This module is the one home of the two derived numbers that other layers
-need: :func:`relaxation_time` (t* = σ*/(K_b V*), with its two inversions in
-:func:`complete_scales`) and κ = τ_w/t* = K_b/(M N0)
-(:func:`kappa_from_times`, :func:`kappa_from_stiffness`,
+The two derived numbers that other layers need live in
+:mod:`softbond.inputs.scales` (re-exported here): :func:`relaxation_time`
+(t* = σ*/(K_b V*), with its two inversions in :func:`complete_scales`) and
+κ = τ_w/t* = K_b/(M N0) (:func:`kappa_from_times`, :func:`kappa_from_stiffness`,
 :attr:`PhysicalSystem.kappa`), the kinetics-to-relaxation ratio that
 ``softbond simulate`` and :func:`softbond.simulate` take.
 
@@ -26,20 +26,20 @@ Every physical input may be a string with a unit (``"0.37 mm/s"``), a
 in SI. Outputs are floats or numpy arrays in SI (or pint Quantities with
 ``as_quantity=True``).
 
-This module imports only :mod:`softbond.inputs.molecular`, :mod:`softbond.inputs.params`
-and :mod:`softbond.errors` (and
-:mod:`softbond.inputs.consistency` when :meth:`PhysicalSystem.consistency` is called).
+This module imports only :mod:`softbond.inputs.molecular`, :mod:`softbond.inputs.scales`,
+:mod:`softbond.inputs.consistency`, :mod:`softbond.inputs.params` and :mod:`softbond.errors`.
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 
 from ..errors import ParameterError
+from .consistency import ConsistencyReport, check_consistency
 from .molecular import (
     BOLTZMANN,
     ROOM_TEMPERATURE,
@@ -52,9 +52,7 @@ from .molecular import (
     _to_si_array,
 )
 from .params import StrongBondParams
-
-if TYPE_CHECKING:
-    from .consistency import ConsistencyReport
+from .scales import complete_scales, kappa_from_stiffness, kappa_from_times, relaxation_time
 
 __all__ = [
     "BOLTZMANN",
@@ -67,54 +65,6 @@ __all__ = [
     "kappa_from_times",
     "relaxation_time",
 ]
-
-#: dimensionless column -> (SI column, PhysicalSystem method), used by
-
-# -- the one home of t* and kappa ------------------------------------------
-
-def relaxation_time(sigma_star: float, V_star: float, K_b: float) -> float:
-    """Relaxation time scale t* = σ*/(K_b V*) [s] (Eq 41).
-
-    *sigma_star* in Pa, *V_star* in m/s, *K_b* in Pa/m (SI floats).
-
-    Raises
-    ------
-    ParameterError
-        If t* is not a positive finite double (the scales too far apart).
-    """
-    return _derived_scale(sigma_star, K_b * V_star, "t_star = sigma*/(K_b V*)")
-
-
-def complete_scales(sigma_star: float, V_star: float | None = None,
-                    t_star: float | None = None, K_b: float | None = None
-                    ) -> tuple[float | None, float | None, float | None]:
-    """(V*, t*, K_b) with a missing one derived from σ* = K_b V* t* (Eq 41).
-
-    Give at least two of *V_star* [m/s], *t_star* [s], *K_b* [Pa/m] to get
-    all three; with fewer, the missing ones stay ``None``. Given values are
-    returned as they are (not checked against each other).
-    """
-    if V_star is None and t_star is not None and K_b is not None:
-        V_star = _derived_scale(sigma_star, K_b * t_star, "V_star = sigma*/(K_b t*)")
-    elif t_star is None and V_star is not None and K_b is not None:
-        t_star = relaxation_time(sigma_star, V_star, K_b)
-    elif K_b is None and V_star is not None and t_star is not None:
-        K_b = _derived_scale(sigma_star, t_star * V_star, "K_b = sigma*/(t* V*)")
-    return V_star, t_star, K_b
-
-
-def kappa_from_times(tau_w: float, t_star: float) -> float:
-    """κ = τ_w/t*, dimensionless: bond kinetics time over relaxation time
-    (*tau_w*, *t_star* in s)."""
-    return tau_w / t_star
-
-
-def kappa_from_stiffness(K_b: float, M: float, N0: float) -> float:
-    """κ = K_b/(M N0), dimensionless: block stiffness per area (Pa/m) over
-    the chains' stiffness per area (chain stiffness *M* in N/m times chains
-    per area *N0* in 1/m²). Equals τ_w/t* when σ*, V* come from the same
-    molecular values."""
-    return K_b / (M * N0)
 
 #: dimensionless column -> (SI column, PhysicalSystem method), used by
 #: :meth:`PhysicalSystem.with_si_columns`; the names say the unit.
@@ -436,6 +386,4 @@ class PhysicalSystem:
         ConsistencyReport
             Every check made, with the numbers.
         """
-        from .consistency import check_consistency
-
         return check_consistency(self, params, rtol=rtol, warn=warn)
