@@ -30,6 +30,14 @@ __all__ = ["as_int", "as_real", "as_real_array", "check_range", "describe",
            "is_real_scalar"]
 
 
+def _error(label: str, reason: str, *more: str) -> ParameterError:
+    """ParameterError "*label* *reason*", the reason (what is wrong and what is
+    allowed, without the name) kept as data for readers that name the value
+    their own way (a file's key path)."""
+    reason = reason + "".join(more)
+    return ParameterError(f"{label} {reason}", key=label, reason=reason)
+
+
 def describe(name: str, what: str | None = None) -> str:
     """``name (what)`` for a message, or just the name."""
     return f"{name} ({what})" if what else name
@@ -58,10 +66,10 @@ def _refuse_kind(value: Any, label: str, plural: bool) -> ParameterError:
     if isinstance(value, (complex, np.complexfloating)) or (
             isinstance(value, np.ndarray) and value.dtype.kind == "c"):
         why = "complex values are not accepted (no silent cast to real)"
-        return ParameterError(f"{label} must be {kind}; got {_short(value)}: {why}")
+        return _error(label, f"must be {kind}; got {_short(value)}: {why}")
     if value is None:
-        return ParameterError(f"{label} must be {kind} and is required; got None")
-    return ParameterError(f"{label} must be {kind}; got {type(value).__name__} "
+        return _error(label, f"must be {kind} and is required; got None")
+    return _error(label, f"must be {kind}; got {type(value).__name__} "
                           f"{_short(value)}")
 
 
@@ -81,7 +89,7 @@ def _float_array(value: Any, label: str) -> NDArray[np.float64]:
     if value is None or isinstance(value, (str, bytes, bool, np.bool_, dict, set)):
         raise _refuse_kind(value, label, True)
     if isinstance(value, (list, tuple)) and _holds_bool(value):  # numpy would make it 0/1
-        raise ParameterError(f"{label} must be real numbers; got a boolean in {_short(value)}")
+        raise _error(label, f"must be real numbers; got a boolean in {_short(value)}")
     try:
         arr = np.asarray(value)
     except Exception:  # ragged lists, objects whose __array__ fails, ...
@@ -95,7 +103,7 @@ def _float_array(value: Any, label: str) -> NDArray[np.float64]:
         try:
             return np.array([float(x) for x in flat], dtype=np.float64).reshape(arr.shape)
         except OverflowError:
-            raise ParameterError(f"{label} must be a real number; got an integer too large "
+            raise _error(label, "must be a real number; got an integer too large "
                                  "for a float") from None
     if kind not in "iuf":
         raise _refuse_kind(value, label, True)
@@ -108,7 +116,7 @@ def check_range(arr: NDArray[np.float64] | float, label: str, *, lo: float | Non
     """Raise ParameterError naming *label* for the first value of *arr* out of range."""
     a = np.asarray(arr, dtype=np.float64)
     if np.isnan(a).any():
-        raise ParameterError(f"{label} must be a number; got NaN")
+        raise _error(label, "must be a number; got NaN")
     bad = np.zeros(a.shape, dtype=bool)
     if finite:
         bad |= ~np.isfinite(a)
@@ -121,7 +129,9 @@ def check_range(arr: NDArray[np.float64] | float, label: str, *, lo: float | Non
         allowed = _range_text(lo, hi, lo_open, hi_open, finite)
         where = "" if a.ndim == 0 else " (first at flat index " \
             f"{int(np.flatnonzero(bad.ravel())[0])})"
-        raise ParameterError(f"{label} must be {allowed}{reason}; got {first!r}{where}")
+        err = _error(label, f"must be {allowed}{reason}; got {first!r}{where}")
+        err.value = first
+        raise err
 
 
 def as_real(value: Any, name: str, what: str | None = None, *, positive: bool = False,
@@ -147,13 +157,13 @@ def as_real(value: Any, name: str, what: str | None = None, *, positive: bool = 
         try:
             v = float(value)
         except OverflowError:
-            raise ParameterError(f"{label} must be a real number; got an integer too large "
+            raise _error(label, "must be a real number; got an integer too large "
                                  "for a float") from None
     else:
         arr = _float_array(value, label) if isinstance(value, np.ndarray) else None
         if arr is None or arr.ndim != 0:
             if arr is not None:
-                raise ParameterError(f"{label} must be a single real number; got an array "
+                raise _error(label, f"must be a single real number; got an array "
                                      f"of shape {arr.shape}")
             raise _refuse_kind(value, label, False)
         v = float(arr)
@@ -193,11 +203,11 @@ def as_int(value: Any, name: str, what: str | None = None, *, lo: int | None = N
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, (numbers.Integral,
                                                                      np.integer)):
         got = "None" if value is None else f"{type(value).__name__} {_short(value)}"
-        raise ParameterError(f"{label} must be an integer; got {got}")
+        raise _error(label, f"must be an integer; got {got}")
     v = int(value)
     if (lo is not None and v < lo) or (hi is not None and v > hi):
         allowed = " and ".join(t for t in (None if lo is None else f">= {lo}",
                                            None if hi is None else f"<= {hi}") if t)
         shown = str(v) if len(str(v)) <= 30 else f"an integer of {len(str(v))} digits"
-        raise ParameterError(f"{label} must be an integer {allowed}; got {shown}")
+        raise _error(label, f"must be an integer {allowed}; got {shown}")
     return v

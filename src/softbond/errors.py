@@ -21,7 +21,31 @@ __all__ = [
 
 
 class SoftbondError(Exception):
-    """Base class of every error raised by softbond on purpose."""
+    """Base class of every error raised by softbond on purpose.
+
+    Besides its message, an error about one value carries it as data:
+
+    Attributes
+    ----------
+    key : str or None
+        What was refused: a parameter name (``"u_ws"``), or a file's dotted
+        key path (``"bonds.u_ws"``, ``"segment[0].kind"``).
+    value : object
+        The value refused (None when there is none, or it is not known).
+    reason : str
+        What is wrong and what is allowed, without the name (``"must be
+        finite and > 0; got -1.0"``); the message itself when not given.
+    source : str or None
+        The file (or "command line") the value came from, if any.
+    """
+
+    def __init__(self, message: str = "", *, key: str | None = None, value: object = None,
+                 reason: str | None = None, source: str | None = None) -> None:
+        super().__init__(message)
+        self.key = key
+        self.value = value
+        self.reason = message if reason is None else reason
+        self.source = source
 
 
 class ParameterError(SoftbondError, ValueError):

@@ -4,7 +4,10 @@ Names follow docs/model.md §2 ("Scales and dimensionless numbers"): the weak-bo
 ``u_w`` (the paper's :math:`u_w = e^{-W_w/k_BT}`), the ratios
 ``u_ws = u_w/u_s``, ``tau_ws = τ_w/τ_s``, ``lambda_ws = λ_w/λ_s``, the
 weak-to-strong transition age ``t_wsw = t_ws/τ_w`` and the chain friction
-``gamma_hat = γ/(τ_w M)`` (Eq 41). All are dimensionless.
+``gamma_hat = γ/(τ_w M)`` (Eq 41), and the form of the kinetics: the chain
+force law ``force_law`` with its maximal stretch ``x_max``, and the
+transition's form ``transition`` with its Erlang ``shape``. All are
+dimensionless; each is a row of :data:`softbond.inputs.catalog.CATALOG`.
 """
 
 from __future__ import annotations
@@ -16,8 +19,8 @@ from dataclasses import dataclass
 from types import MappingProxyType
 from typing import Any
 
-from .._checks import as_real
 from ..errors import ParameterError
+from .catalog import CATALOG, PAPER_GAMMA_HAT
 
 __all__ = [
     "PRESETS",
@@ -29,24 +32,10 @@ __all__ = [
     "preset_names",
 ]
 
-#: The paper's only printed value of γ̂ (Fig 7); used for Figs 1-6 too.
-PAPER_GAMMA_HAT = 0.1895
-
+#: the six bond parameters (the paper's; :meth:`StrongBondParams.to_dict`)
 _FIELDS = ("u_w", "u_ws", "t_wsw", "tau_ws", "lambda_ws", "gamma_hat")
-_POSITIVE = ("u_w", "u_ws", "tau_ws", "lambda_ws")
-_DESCRIPTIONS = {
-    "u_w": "weak-bond rupture factor u_w = exp(-W_w/k_BT)",
-    "u_ws": "ratio u_w/u_s of weak to strong rupture factors",
-    "t_wsw": "weak-to-strong transition age t_ws/tau_w",
-    "tau_ws": "ratio tau_w/tau_s of bond formation times",
-    "lambda_ws": "ratio lambda_w/lambda_s of activation lengths",
-    "gamma_hat": "chain friction gamma/(tau_w M)",
-    "u_s": "strong-bond rupture factor u_s = u_w/u_ws",
-}
-
-
-def _check_number(name: str, value: Any) -> float:
-    return as_real(value, name, _DESCRIPTIONS[name])
+#: the chain force law and the transition's form (:meth:`StrongBondParams.kinetics`)
+_KINETICS = ("force_law", "x_max", "transition", "shape")
 
 
 @dataclass(frozen=True, slots=True)
@@ -72,39 +61,50 @@ class StrongBondParams:
     gamma_hat : float
         Chain friction :math:`\\hat γ = γ/(τ_w M)` (Eq 41), dimensionless,
         >= 0. A bond's force is :math:`\\hat f = \\hat V(\\hat a - \\hat γ)`.
+    force_law : {"hookean", "fene", "wlc"}
+        The chains' force law; ``"hookean"`` (the paper's linear chains) by
+        default. FENE and worm-like chains stiffen towards the maximal
+        stretch *x_max*.
+    x_max : float
+        Maximal chain stretch :math:`x_{max} = λ_w M L_{max}/k_BT`,
+        dimensionless, > 0; ``inf`` (the default) is the Hookean limit, so
+        ``"fene"`` and ``"wlc"`` with ``x_max = inf`` are Hookean chains.
+    transition : {"sharp", "erlang"}
+        The weak-to-strong transition: ``"sharp"`` (the default: every bond
+        turns strong at age t_ws) or ``"erlang"`` (an Erlang-distributed
+        transition age of mean t_ws and shape *shape*).
+    shape : int
+        Erlang shape m >= 1 of the transition age (1 by default).
 
     Notes
     -----
     Defaults are the paper's base set for Figs 1-6 with γ̂ = 0.1895, the
-    only value the paper prints (for Fig 7). Construction validates every
-    field; the message names the field and the allowed range.
+    only value the paper prints (for Fig 7), Hookean chains and a sharp
+    transition. Every field is validated on construction against its row of
+    the catalog :data:`softbond.inputs.catalog.CATALOG` (its range, kind and
+    description); the message names the field and the allowed range.
     """
 
-    u_w: float = 1.0
-    u_ws: float = 1.5
-    t_wsw: float = 2.0
-    tau_ws: float = 0.5
-    lambda_ws: float = 3.0
-    gamma_hat: float = PAPER_GAMMA_HAT
+    u_w: float = CATALOG["u_w"].default
+    u_ws: float = CATALOG["u_ws"].default
+    t_wsw: float = CATALOG["t_wsw"].default
+    tau_ws: float = CATALOG["tau_ws"].default
+    lambda_ws: float = CATALOG["lambda_ws"].default
+    gamma_hat: float = CATALOG["gamma_hat"].default
+    force_law: str = CATALOG["force_law"].default
+    x_max: float = CATALOG["x_max"].default
+    transition: str = CATALOG["transition"].default
+    shape: int = CATALOG["shape"].default
 
     def __post_init__(self) -> None:
-        for name in _FIELDS:
-            v = _check_number(name, getattr(self, name))
-            if name in _POSITIVE:
-                if not (v > 0 and math.isfinite(v)):
-                    raise ParameterError(
-                        f"{name} ({_DESCRIPTIONS[name]}) must be finite and > 0; got {v!r}"
-                    )
-            elif name == "t_wsw":
-                if not v >= 0:
-                    raise ParameterError(
-                        f"t_wsw ({_DESCRIPTIONS['t_wsw']}) must be >= 0 (inf allowed); got {v!r}"
-                    )
-            elif not (v >= 0 and math.isfinite(v)):
-                raise ParameterError(
-                    f"gamma_hat ({_DESCRIPTIONS['gamma_hat']}) must be finite and >= 0; got {v!r}"
-                )
-            object.__setattr__(self, name, v)
+        for name in _FIELDS + _KINETICS:
+            object.__setattr__(self, name, CATALOG[name].check(getattr(self, name)))
+
+    def __repr__(self) -> str:
+        """The six bond parameters, and the kinetics fields that differ from
+        their defaults (the paper's model shows none)."""
+        shown = {**self.to_dict(), **self.changed_kinetics()}
+        return f"StrongBondParams({', '.join(f'{k}={v!r}' for k, v in shown.items())})"
 
     # -- derived quantities -------------------------------------------------
     @property
@@ -168,38 +168,48 @@ class StrongBondParams:
 
     def replace(self, _source: str = "parameter", **changes: Any) -> StrongBondParams:
         """A copy with some fields changed (validated); ``u_s`` sets ``u_ws = u_w/u_s``."""
-        unknown = sorted(set(changes) - set(_FIELDS) - {"u_s"})
+        unknown = sorted(set(changes) - set(_FIELDS) - set(_KINETICS) - {"u_s"})
         if unknown:
             raise ParameterError(
                 f"unknown {_source} name(s) {', '.join(unknown)}; "
-                f"allowed: {', '.join(_FIELDS)}, u_s"
-            )
+                f"allowed: {', '.join(_FIELDS)}, u_s, {', '.join(_KINETICS)}",
+                key=unknown[0], value=changes[unknown[0]])
         u_s = changes.pop("u_s", None)
-        new = dataclasses.replace(self, **changes)
+        if u_s is not None and "u_ws" in changes:
+            raise ParameterError("give u_ws or u_s, not both", key="u_s", value=u_s)
         if u_s is not None:
-            u_s = _check_number("u_s", u_s)
-            if not (u_s > 0 and math.isfinite(u_s)):
-                raise ParameterError(
-                    f"u_s ({_DESCRIPTIONS['u_s']}) must be finite and > 0; got {u_s!r}"
-                )
-            if "u_ws" in changes:
-                raise ParameterError("give u_ws or u_s, not both")
-            new = dataclasses.replace(new, u_ws=new.u_w / u_s)
-        return new
+            u_w = CATALOG["u_w"].check(changes["u_w"]) if "u_w" in changes else self.u_w
+            changes["u_ws"] = u_w / CATALOG["u_s"].check(u_s)
+        return dataclasses.replace(self, **changes)
 
     def to_dict(self) -> dict[str, float]:
-        """The six fields as a plain dict."""
+        """The six bond parameters (floats) as a plain dict."""
         return {name: getattr(self, name) for name in _FIELDS}
+
+    def kinetics(self) -> dict[str, Any]:
+        """The chain force law and the transition's form: force_law, x_max,
+        transition, shape."""
+        return {name: getattr(self, name) for name in _KINETICS}
+
+    def changed_kinetics(self) -> dict[str, Any]:
+        """The kinetics fields that differ from their defaults (a file written
+        for the paper's model holds none of them)."""
+        return {k: v for k, v in self.kinetics().items() if v != CATALOG[k].default}
 
     @staticmethod
     def field_names() -> tuple[str, ...]:
-        """Names of the six fields, in order."""
+        """Names of the six bond parameters, in order."""
         return _FIELDS
 
     @staticmethod
+    def kinetics_names() -> tuple[str, ...]:
+        """Names of the four kinetics fields (force law, stretch, transition)."""
+        return _KINETICS
+
+    @staticmethod
     def describe(name: str) -> str:
-        """One-line description of a field."""
-        return _DESCRIPTIONS[name]
+        """One-line description of a field (its catalog row's)."""
+        return CATALOG[name].description
 
 
 @dataclass(frozen=True, slots=True)
