@@ -43,9 +43,11 @@ def describe(name: str, what: str | None = None) -> str:
     return f"{name} ({what})" if what else name
 
 
-def _short(value: Any) -> str:
+def _short(value: Any, limit: int = 60) -> str:
+    """repr of *value* for a message, cut to about *limit* characters (the one
+    home of this cut: the TOML checker and the unit parser use it too)."""
     text = repr(value)
-    return text if len(text) <= 60 else text[:57] + "..."
+    return text if len(text) <= limit else f"{text[:limit - 3]}... ({len(text)} characters)"
 
 
 def _range_text(lo: float | None, hi: float | None, lo_open: bool, hi_open: bool,

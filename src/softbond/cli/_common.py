@@ -8,25 +8,8 @@ import sys
 from pathlib import Path
 
 from ..errors import ParameterError
+from ..inputs.catalog import quantities
 from ..inputs.experiments import Experiment, experiment_names
-from ..inputs.params import StrongBondParams
-
-#: flag name -> StrongBondParams field
-PARAM_FLAGS = {
-    "u_w": "--u-w",
-    "u_ws": "--u-ws",
-    "t_wsw": "--t-wsw",
-    "tau_ws": "--tau-ws",
-    "lambda_ws": "--lambda-ws",
-    "gamma_hat": "--gamma-hat",
-}
-
-#: [system] key -> (flag, dimension, description) of the physical-scale flags
-SCALE_FLAGS = {
-    "sigma_star": ("--sigma-star", "stress", "stress scale sigma*, e.g. '1.77 kPa'"),
-    "V_star": ("--v-star", "velocity", "velocity scale V*, e.g. '2.43e-4 m/s'"),
-    "K_b": ("--k-b", "stiffness", "block stiffness per area K_b = G/h, e.g. '230 kPa/m'"),
-}
 
 
 def real(text: str) -> float:
@@ -92,18 +75,61 @@ def as_option(value, option: str, **ranges) -> float:
     return as_real(value, option, **ranges)
 
 
-def add_param_flags(parser: argparse.ArgumentParser) -> None:
-    """--params FILE, --preset NAME, one flag per dimensionless parameter and
-    the physical-scale flags (--sigma-star, --v-star, --k-b)."""
+def _flag_type(q):
+    """argparse type of a catalog row's flag: the syntax only (a number, an
+    integer, a value with a unit); the range is checked once, by the row,
+    where the experiment is built."""
+    if q.group == "system":
+        def physical(text: str) -> float:
+            from ..inputs._pint import to_si
+
+            text = text.strip()
+            try:
+                v = float(text)  # a bare number is taken to be SI
+            except ValueError:
+                v = text
+            try:
+                return to_si(v, q.dimension, q.flag)
+            except ParameterError as exc:
+                raise argparse.ArgumentTypeError(exc.reason) from None
+        return physical
+
+    def parse(text: str):
+        try:
+            return q.parse(text)
+        except ValueError:
+            what = {"integer": "an integer", "real": "a number"}.get(q.kind, "a value")
+            raise argparse.ArgumentTypeError(f"not {what}: {text!r}") from None
+    parse.__name__ = q.kind  # argparse's "invalid <type> value" message
+    return parse
+
+
+def _add_catalog_flags(group, rows) -> None:
+    for q in rows:
+        group.add_argument(q.flag, dest=q.name, type=_flag_type(q), default=None,
+                           metavar="Q" if q.group == "system" else (
+                               "{" + ",".join(q.choices) + "}" if q.choices else "X"),
+                           help=q.help)
+
+
+#: the catalog groups each kind of command takes flags for (κ matters only for
+#: the time-dependent model; V0 has its own flag, --v0, which takes a unit)
+FLAG_GROUPS = ("bonds", "system")
+
+
+def add_param_flags(parser: argparse.ArgumentParser, *, kappa: bool = False) -> None:
+    """--params FILE, --preset NAME and a flag per catalog quantity: the bond
+    parameters, the physical scales (--sigma-star, --v-star, --k-b) and, with
+    *kappa* (commands that run the time-dependent model), the run's
+    quantities but V̂0 (--kappa)."""
     g = parser.add_argument_group("model parameters (dimensionless)")
     add_experiment_flags(g, params_help="read parameters from a TOML file with units (see "
                                         "README); the flags below override it")
-    for field, flag in PARAM_FLAGS.items():
-        g.add_argument(flag, dest=field, type=real, default=None, metavar="X",
-                       help=StrongBondParams.describe(field))
+    _add_catalog_flags(g, quantities("bonds"))
+    if kappa:
+        _add_catalog_flags(g, [q for q in quantities("experiment") if q.name != "V0_hat"])
     ph = parser.add_argument_group("physical scales (a value with a unit; SI if none)")
-    for key, (flag, _dim, desc) in SCALE_FLAGS.items():
-        ph.add_argument(flag, dest=f"scale_{key}", default=None, metavar="Q", help=desc)
+    _add_catalog_flags(ph, quantities("system"))
 
 
 def add_experiment_flags(group, *, params_help: str,
@@ -116,16 +142,22 @@ def add_experiment_flags(group, *, params_help: str,
                             f"physical scales); default: {default}")
 
 
+def catalog_flags(args: argparse.Namespace) -> dict[str, tuple[object, str]]:
+    """The catalog quantities given on the command line: name -> (value, flag)."""
+    return {q.name: (getattr(args, q.name), q.flag) for q in quantities()
+            if getattr(args, q.name, None) is not None}
+
+
 def experiment_from_args(args: argparse.Namespace) -> Experiment:
     """The experiment the flags describe: --params file, then --preset (which
-    replaces the file's preset), then the individual flags.
+    replaces the file's preset), then the individual flags, parsed once
+    (:meth:`softbond.inputs.config.ParameterSpec.build`; the experiment's
+    ``provenance(name)`` says where each value came from).
 
-    Returns an :class:`~softbond.inputs.experiments.Experiment` (params, system or None,
-    V0_hat or None). When the file gives molecular values beside the scales,
-    their consistency is checked and each mismatch warned about (a
+    When the file gives molecular values beside the scales, their
+    consistency is checked and each mismatch warned about (a
     :class:`~softbond.errors.SoftbondWarning`, shown by the CLI on stderr).
     """
-    from ..inputs._pint import to_si
     from ..inputs.config import ParameterSpec, read_spec
 
     path = getattr(args, "params", None)
@@ -134,29 +166,7 @@ def experiment_from_args(args: argparse.Namespace) -> Experiment:
         raise ParameterError("--params: empty file name")
     spec = read_spec(path) if path else ParameterSpec(source="command line",
                                                       preset=None if name else "base")
-    bonds = {f: getattr(args, f) for f in PARAM_FLAGS if getattr(args, f, None) is not None}
-    if bonds:  # check the flags themselves, so a message names the flag
-        try:
-            StrongBondParams().replace(**bonds)
-        except ParameterError as exc:
-            raise ParameterError(f"{exc} (from the command line)") from None
-    scales = {}
-    for key, (flag, dim, _desc) in SCALE_FLAGS.items():
-        text = getattr(args, f"scale_{key}", None)
-        if text is None:
-            continue
-        text = text.strip()
-        try:
-            v = float(text)  # a bare number is taken to be SI
-        except ValueError:
-            v = to_si(text, dim, flag)
-        else:
-            v = to_si(v, dim, flag)
-        if not v > 0:
-            raise ParameterError(f"{flag} must be > 0; got {text!r}")
-        scales[key] = v
-    spec = spec.updated(preset=name, bonds=bonds, system=scales)
-    exp = spec.build()
+    exp = spec.with_preset(name).build(catalog_flags(args))
     if path and spec.get("molecular") and exp.system is not None \
             and exp.system.origin == "scales":
         exp.consistency(warn=True)

@@ -12,6 +12,7 @@ import numbers
 import operator
 from typing import Any
 
+from .._checks import _short
 from ..errors import ParameterError
 
 __all__ = [
@@ -167,12 +168,12 @@ def to_si(value: Any, dimension: str, name: str) -> float:
     """
     dims, si = DIMENSIONS[dimension]
     if isinstance(value, bool):
-        raise ParameterError(f"{name} must be a {dimension} (in {si or 'no unit'}); got {value!r}")
+        raise _refused(name, f"must be a {dimension} (in {si or 'no unit'}); got {value!r}")
     if isinstance(value, numbers.Real):  # SI already: no need to load pint
         try:
             out = float(value)
         except OverflowError:
-            raise ParameterError(f"{name} must be finite; got an integer beyond the "
+            raise _refused(name, "must be finite; got an integer beyond the "
                                  "floating-point range") from None
     else:
         import pint
@@ -181,51 +182,52 @@ def to_si(value: Any, dimension: str, name: str) -> float:
         if isinstance(value, str):
             text = value.strip()
             if not text:
-                raise ParameterError(f"{name}: empty value; expected a {dimension}")
+                raise _refused(name, f"empty value; expected a {dimension}")
             try:
                 q = parse_quantity(text)
             except QuantitySyntaxError as exc:
-                raise ParameterError(
-                    f"{name}: cannot read {_short(value)} as a {dimension} ({exc})"
+                raise _refused(name,
+                    f"cannot read {_short(value)} as a {dimension} ({exc})"
                 ) from None
         elif isinstance(value, pint.Quantity):
             q = value
             if q._REGISTRY is not ureg:
                 q = ureg.Quantity(q.magnitude, str(q.units))
         else:
-            raise ParameterError(
-                f"{name} must be a number or a quantity with a unit; got {type(value).__name__}"
+            raise _refused(name,
+                f"must be a number or a quantity with a unit; got {type(value).__name__}"
             )
         if not isinstance(q, pint.Quantity):  # a bare number in a string: "3.2"
             try:
                 q = ureg.Quantity(float(q), "")
             except (TypeError, ValueError, OverflowError):
-                raise ParameterError(f"{name}: cannot read {_short(value)} as a "
+                raise _refused(name, f"cannot read {_short(value)} as a "
                                      f"{dimension}") from None
         if dims and q.dimensionless and q.unitless:
-            raise ParameterError(
-                f"{name}: {_short(value)} has no unit; expected a {dimension} such as '1 {si}'"
+            raise _refused(name,
+                f"{_short(value)} has no unit; expected a {dimension} such as '1 {si}'"
             )
         expected = ureg.get_dimensionality(dims) if dims else ureg.get_dimensionality("")
         if q.dimensionality != expected:
-            raise ParameterError(
-                f"{name}: {_short(value)} is a {describe(q)}, not a {dimension} (expected "
+            raise _refused(name,
+                f"{_short(value)} is a {describe(q)}, not a {dimension} (expected "
                 f"units of {si or 'nothing (dimensionless)'})"
             )
         try:
             out = float(q.to(si).magnitude) if si else float(q.to("").magnitude)
         except (pint.errors.PintError, ArithmeticError, TypeError, ValueError) as exc:
-            raise ParameterError(f"{name}: cannot convert {_short(value)} to "
+            raise _refused(name, f"cannot convert {_short(value)} to "
                                  f"{si or 'a plain number'} ({exc})") from None
     if not math.isfinite(out):
-        raise ParameterError(f"{name} must be finite; got {_short(value)}")
+        raise _refused(name, f"must be finite; got {_short(value)}")
     return out
 
 
-def _short(value: Any, limit: int = 60) -> str:
-    """repr of *value* for a message, cut to about *limit* characters."""
-    r = repr(value)
-    return r if len(r) <= limit else f"{r[:limit]}... ({len(r)} characters)"
+def _refused(name: str, reason: str) -> ParameterError:
+    """ParameterError naming *name*, the *reason* kept as data (a file's reader
+    names the value by its key path instead)."""
+    message = f"{name} {reason}" if reason.startswith("must") else f"{name}: {reason}"
+    return ParameterError(message, key=name, reason=reason)
 
 
 def describe(q) -> str:

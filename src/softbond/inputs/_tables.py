@@ -26,18 +26,18 @@ from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
-from .._checks import as_int, as_real, check_range
+from .._checks import _short, as_int, as_real, check_range
 from ..errors import ConfigError, ParameterError, warn
+from .catalog import quantities
 
 __all__ = ["Key", "check_keys", "deprecated", "did_you_mean", "fail", "join", "number",
            "numbers_list", "read_table", "table"]
 
-_LABEL = "\x00"  # placeholder name for _checks' messages, cut off again
-
-
-def fail(source: str, where: str, reason: str) -> ConfigError:
-    """The error for *where* (a dotted key, or "" for the whole file) in *source*."""
-    return ConfigError(f"{source}: {where}: {reason}" if where else f"{source}: {reason}")
+def fail(source: str, where: str, reason: str, value: Any = None) -> ConfigError:
+    """The error for *where* (a dotted key, or "" for the whole file) in *source*;
+    the key path, the value and the reason travel as the error's attributes."""
+    return ConfigError(f"{source}: {where}: {reason}" if where else f"{source}: {reason}",
+                       key=where or None, value=value, reason=reason, source=source)
 
 
 def join(where: str, key: str | int) -> str:
@@ -71,16 +71,6 @@ def table(source: str, where: str, value: Any) -> dict[str, Any]:
     return dict(value)
 
 
-def _short(value: Any) -> str:
-    text = repr(value)
-    return text if len(text) <= 60 else text[:57] + "..."
-
-
-def _reason(exc: ParameterError) -> str:
-    msg = str(exc)
-    return msg[len(_LABEL) + 1:] if msg.startswith(_LABEL + " ") else msg
-
-
 def number(source: str, where: str, value: Any, *, positive: bool = False,
            nonneg: bool = False, lo: float | None = None, hi: float | None = None,
            lo_open: bool = False, hi_open: bool = False, finite: bool = True) -> float:
@@ -95,9 +85,9 @@ def number(source: str, where: str, value: Any, *, positive: bool = False,
     if isinstance(value, int) and abs(value) > 2 ** 1024:
         raise fail(source, where, "must be finite; got an integer too large for a float")
     try:
-        v = as_real(value, _LABEL)
+        v = as_real(value, where)
     except ParameterError as exc:
-        raise fail(source, where, _reason(exc)) from None
+        raise fail(source, where, exc.reason, value) from None
     if finite and not math.isfinite(v):
         raise fail(source, where, f"must be finite; got {value!r}")
     if positive:
@@ -105,9 +95,9 @@ def number(source: str, where: str, value: Any, *, positive: bool = False,
     elif nonneg:
         lo, lo_open = 0.0, False
     try:
-        check_range(v, _LABEL, lo=lo, hi=hi, lo_open=lo_open, hi_open=hi_open, finite=False)
+        check_range(v, where, lo=lo, hi=hi, lo_open=lo_open, hi_open=hi_open, finite=False)
     except ParameterError as exc:
-        raise fail(source, where, _reason(exc)) from None
+        raise fail(source, where, exc.reason, value) from None
     return v
 
 
@@ -115,9 +105,9 @@ def integer(source: str, where: str, value: Any, *, lo: int | None = None,
             hi: int | None = None) -> int:
     """A TOML integer in [lo, hi], or ConfigError (through _checks.as_int)."""
     try:
-        return as_int(value, _LABEL, lo=lo, hi=hi)
+        return as_int(value, where, lo=lo, hi=hi)
     except ParameterError as exc:
-        raise fail(source, where, _reason(exc)) from None
+        raise fail(source, where, exc.reason, value) from None
 
 
 def numbers_list(source: str, where: str, value: Any, *, allow_empty: bool = False,
@@ -224,14 +214,21 @@ def deprecated(source: str, old: str, new: str) -> None:
     warn(f"{source}: {old} is deprecated; write {new} (read as {new} this time)")
 
 
-def bond_keys() -> tuple[Key, ...]:
-    """The keys of a ``[bonds]`` table: the six dimensionless parameters of
-    :class:`~softbond.inputs.params.StrongBondParams` and ``u_s`` (= u_w/u_ws, in
-    place of u_ws); their ranges are the parameters' own."""
-    from .params import StrongBondParams
+def catalog_key(q) -> Key:
+    """The key of a catalog row in a file: its kind's TOML type (numbers read
+    here, their ranges checked once, where the value is used)."""
+    if q.kind == "choice":
+        return Key(q.name, "string", what=q.description)
+    if q.kind == "integer":
+        return Key(q.name, "integer", what=q.description)
+    return Key(q.name, ranges={"finite": False}, what=q.description)
 
-    names = (*StrongBondParams.field_names(), "u_s")
-    return tuple(Key(n, ranges={"finite": False}) for n in names)
+
+def bond_keys() -> tuple[Key, ...]:
+    """The keys of a ``[bonds]`` table: the catalog's ``bonds`` rows (the
+    fields of :class:`~softbond.inputs.params.StrongBondParams` and ``u_s``,
+    which sets u_ws = u_w/u_s); their ranges are the rows' own."""
+    return tuple(catalog_key(q) for q in quantities("bonds"))
 
 
 def read_bonds(source: str, where: str, data: Any, base):
@@ -240,15 +237,15 @@ def read_bonds(source: str, where: str, data: Any, base):
     Returns
     -------
     values : dict
-        The numbers given (key -> float).
+        The values given (key -> float, int or str).
     params : StrongBondParams
         *base* with them replaced (u_s sets u_ws = u_w/u_s).
 
     Raises
     ------
     ConfigError
-        An unknown key, a value that is not a number, or parameters out of
-        their ranges (the message names the key when it can).
+        An unknown key, a value of the wrong type, or a parameter out of its
+        range (the error's key path names it).
     """
     values = read_table(source, where, data, bond_keys())
     if not values:
@@ -256,10 +253,9 @@ def read_bonds(source: str, where: str, data: Any, base):
     try:
         return values, base.replace(_source=f"[{where}]", **values)
     except ParameterError as exc:
-        msg = str(exc)
-        first = next((k for k in values if msg.startswith(f"{k} ") or msg.startswith(f"{k}:")),
-                     None)
-        raise fail(source, join(where, first) if first else where, msg) from None
+        if exc.key in values:
+            raise fail(source, join(where, exc.key), str(exc), exc.value) from None
+        raise fail(source, where, str(exc), exc.value) from None
 
 
 def time_key(source: str, where: str, data: Mapping[str, Any], key: str, *,

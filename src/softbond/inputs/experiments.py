@@ -18,6 +18,7 @@ from typing import Any
 
 from ..errors import ParameterError
 from ._pint import to_si
+from .catalog import CATALOG, quantity
 from .consistency import ConsistencyReport
 from .molecular import MolecularParameters, _positive
 from .params import REGISTRY, NamedSet, StrongBondParams, named_set
@@ -48,6 +49,13 @@ class Experiment:
         Preset or file name ("" if none).
     note : str
         One-line description.
+    kappa : float or None
+        κ = K_b/(M N0) = τ_w/t*, dimensionless, in (0, KAPPA_MAX]: the
+        stiffness ratio of the time-dependent model. None: the system's
+        (:attr:`PhysicalSystem.kappa`, when it has K_b and the molecular
+        values), else unknown.
+    sources : mapping
+        Where each value came from, by catalog name (see :meth:`provenance`).
     """
 
     params: StrongBondParams = field(default_factory=StrongBondParams)
@@ -55,6 +63,8 @@ class Experiment:
     V0_hat: float | None = None
     name: str = ""
     note: str = ""
+    kappa: float | None = None
+    sources: Mapping[str, str] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         if not isinstance(self.params, StrongBondParams):
@@ -69,11 +79,34 @@ class Experiment:
                 raise ParameterError(f"V0_hat (dimensionless pulling velocity) must be > 0; "
                                      f"got {self.V0_hat!r}")
             object.__setattr__(self, "V0_hat", v)
+        if self.kappa is not None:
+            object.__setattr__(self, "kappa", CATALOG["kappa"].check(self.kappa))
+        elif self.system is not None and self.system.has_kappa:
+            object.__setattr__(self, "kappa", CATALOG["kappa"].check(self.system.kappa))
+        object.__setattr__(self, "sources", MappingProxyType(dict(self.sources)))
+
+    def provenance(self, name: str) -> str:
+        """Where the value of the catalog quantity *name* came from: ``"flag
+        --u-ws"``, ``"file p.toml [bonds]"``, ``"preset gelatin-5pct"``,
+        ``"system (tau_w/t*)"`` or ``"default"``.
+
+        Raises
+        ------
+        ParameterError
+            If *name* is not in the catalog (the message lists the names).
+        """
+        quantity(name)
+        if name in self.sources:
+            return self.sources[name]
+        if name == "kappa" and self.kappa is not None:
+            return "system (tau_w/t* of the physical scales)"
+        return "default"
 
     @classmethod
     def create(cls, params: StrongBondParams | None = None,
                system: PhysicalSystem | None = None, *, V0: Any = None,
-               V0_hat: Any = None, name: str = "", note: str = "") -> Experiment:
+               V0_hat: Any = None, name: str = "", note: str = "", kappa: Any = None,
+               sources: Mapping[str, str] | None = None) -> Experiment:
         """Build with the pulling velocity given as *V0* (a velocity with a
         unit, or SI m/s; needs *system*) or as *V0_hat* (dimensionless)."""
         if V0 is not None and V0_hat is not None:
@@ -84,7 +117,7 @@ class Experiment:
                                      "(sigma_star, V_star); give V0_hat instead")
             V0_hat = system.velocity_to_hat(_positive(V0, "velocity", "V0 (pulling velocity)"))
         return cls(params=StrongBondParams() if params is None else params, system=system,
-                   V0_hat=V0_hat, name=name, note=note)
+                   V0_hat=V0_hat, name=name, note=note, kappa=kappa, sources=sources or {})
 
     @property
     def V0(self) -> float | None:
@@ -94,27 +127,27 @@ class Experiment:
         return self.system.velocity_from_hat(self.V0_hat)
 
     @property
-    def kappa(self) -> float | None:
-        """κ = τ_w/t* = K_b/(M N0), dimensionless (:attr:`PhysicalSystem.kappa`),
-        or None when the system lacks K_b or the molecular values. This is the
-        κ that ``softbond simulate --params/--preset`` runs with."""
-        if self.system is None or not self.system.has_kappa:
-            return None
-        return self.system.kappa
-
-    @property
     def is_physical(self) -> bool:
         """True when physical scales are known."""
         return self.system is not None
 
     def as_tuple(self) -> tuple[StrongBondParams, PhysicalSystem | None, float | None]:
-        """(params, system or None, V0_hat or None)."""
+        """(params, system or None, V0_hat or None).
+
+        .. deprecated:: 0.2
+            Read the attributes; removed in 0.3.
+        """
+        import warnings
+
+        warnings.warn("Experiment.as_tuple() is deprecated (removed in 0.3): read "
+                      ".params, .system and .V0_hat", DeprecationWarning, stacklevel=2)
         return self.params, self.system, self.V0_hat
 
     def replace(self, **changes: Any) -> Experiment:
         """A copy with some fields changed."""
         values = {"params": self.params, "system": self.system, "V0_hat": self.V0_hat,
-                  "name": self.name, "note": self.note}
+                  "name": self.name, "note": self.note, "kappa": self.kappa,
+                  "sources": self.sources}
         unknown = sorted(set(changes) - set(values))
         if unknown:
             raise ParameterError(f"unknown experiment field(s) {', '.join(unknown)}; "
@@ -131,7 +164,8 @@ class Experiment:
 
     def to_dict(self) -> dict[str, Any]:
         d: dict[str, Any] = {"name": self.name, "note": self.note,
-                             "params": self.params.to_dict(), "V0_hat": self.V0_hat}
+                             "params": self.params.to_dict(), "V0_hat": self.V0_hat,
+                             "kappa": self.kappa}
         if self.system is not None:
             d["system"] = self.system.to_dict()
             d["V0"] = self.V0
