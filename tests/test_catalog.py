@@ -100,3 +100,62 @@ def test_a_bad_row_is_refused():
         catalog.Quantity("q", "q", "a test", kind="complex")
     with pytest.raises(ParameterError, match="default 'c' is not one of its choices"):
         catalog.Quantity("q", "q", "a test", kind="choice", choices=("a", "b"), default="c")
+
+
+# -- a quantity added to the catalog (here only) appears everywhere ------------------
+@pytest.fixture
+def drag(monkeypatch):
+    """A test-only quantity of the run, in (0, 10], log-scaled, with a slider box."""
+    q = catalog.Quantity("drag_hat", "d̂", "test-only drag ratio d/d*", lo=0.0, lo_open=True,
+                         hi=10.0, log=True, group="experiment", axis="drag_hat",
+                         soft=(0.1, 10.0), example=1.0)
+    monkeypatch.setitem(catalog.CATALOG, q.name, q)
+    return q
+
+
+def test_an_added_quantity_is_a_cli_flag(drag, capsys):
+    from softbond.cli import main
+
+    with pytest.raises(SystemExit) as info:
+        main(["simulate", "--help"])
+    assert info.value.code == 0
+    out = " ".join(capsys.readouterr().out.split())
+    assert "--drag-hat X test-only drag ratio d/d*; finite and > 0 and <= 10" in out
+
+
+def test_an_added_quantity_is_a_toml_key_with_its_range(drag):
+    from softbond.errors import ConfigError
+    from softbond.inputs.config import loads_config
+
+    e = loads_config('preset = "base"\n[experiment]\ndrag_hat = 2.5\n', "p.toml")
+    assert e.extra == {"drag_hat": 2.5}
+    assert e.provenance("drag_hat") == "file p.toml [experiment]"
+    with pytest.raises(ConfigError, match=r"^p\.toml: experiment\.drag_hat: must be finite "
+                                          r"and > 0 and <= 10; got 11") as info:
+        loads_config('preset = "base"\n[experiment]\ndrag_hat = 11\n', "p.toml")
+    assert info.value.key == "experiment.drag_hat" and info.value.value == 11
+    with pytest.raises(ConfigError, match="must be a number"):
+        loads_config('preset = "base"\n[experiment]\ndrag_hat = "x"\n', "p.toml")
+
+
+def test_an_added_quantity_is_an_explorer_control(drag):
+    from softbond.explore import _model
+
+    field = {f.name: f for f in _model.FIELDS}["drag_hat"]
+    assert (field.low, field.high, field.log, field.default) == (0.1, 10.0, True, 1.0)
+    assert "d̂" in field.label
+
+
+def test_an_added_quantity_is_a_sweep_axis(drag):
+    from softbond import sweep as sw
+    from softbond.errors import ConfigError
+
+    text = "[grid]\nu_w = [1.0, 2.0]\ndrag_hat = {{ log = [0.5, {hi}, 3] }}\n" \
+           "[quantities.steady]\nV_hat = [1.0]\n"
+    spec = sw.parse_spec(text.format(hi=5.0), "s.toml")
+    axis = {a.name: a for a in spec.axes}["drag_hat"]
+    assert axis.values == pytest.approx((0.5, 0.5 * 10 ** 0.5, 5.0), rel=1e-15)
+    assert "drag_hat" in sw.types.axis_names()
+    with pytest.raises(ConfigError, match=r"grid\.drag_hat: values must be finite and > 0 "
+                                          r"and <= 10; got 20"):
+        sw.parse_spec(text.format(hi=20.0), "s.toml")

@@ -75,30 +75,35 @@ def test_simulate_preset_gelatin_kappa_and_mismatch_warning(tmp_path):
     data = np.genfromtxt(out, delimiter=",", names=True)
     assert np.allclose(data["t_relax"][1:] / data["t_hat"][1:], kappa, rtol=1e-9)
     assert sb.experiment("gelatin-5pct").kappa == pytest.approx(kappa, rel=1e-12)
-    # the paper's molecular estimates give K_b/(M N0) = 230e3/(1e-4 * 1e16) instead
-    assert "2.3e-07" in r.stderr and "warning" in r.stderr
+    # the paper's molecular estimates give K_b/(M N0) = 230e3/(1e-4 * 1e16) instead: the
+    # preset says once, in its description, which kappa it uses, and no run warns
+    assert "warning" not in r.stderr
+    note = sb.experiment("gelatin-5pct").note
+    assert "kappa = tau_w/t* = 3.16e-8" in note and "2.3e-7" in note
 
 
 def test_simulate_params_bonds_from_protocol_win(tmp_path):
-    from softbond.cli import simulate as cli_sim
+    from softbond.inputs.protocol import load_protocol
 
     prot = tmp_path / "p.toml"
     prot.write_text("kappa = 0.1\n[bonds]\ngamma_hat = 0.3\nu_s = 2.0\n" + HOLD)
-    args = argparse.Namespace(protocol=str(prot), params=None, preset="gelatin-5pct")
-    with pytest.raises(sb.ParameterError, match=r"kappa = 0.1.*K_b/\(M N0\)"), \
-            pytest.warns(sb.SoftbondWarning, match="2.3e-07"):
-        cli_sim._load(args)
+    gel = sb.experiment("gelatin-5pct")
+    with pytest.raises(sb.ConfigError, match=r"kappa = 0.1, but --preset gelatin-5pct gives"):
+        load_protocol(prot, gel, origin="--preset gelatin-5pct")
     prot.write_text("[bonds]\ngamma_hat = 0.3\nu_s = 2.0\n" + HOLD)
-    args = argparse.Namespace(protocol=str(prot), params=None, preset="weak")
-    with pytest.raises(sb.ParameterError, match="kappa missing"):
-        cli_sim._load(args)
+    weak = sb.experiment("weak")
+    with pytest.raises(sb.ConfigError, match="kappa: missing, and --preset weak has no"):
+        load_protocol(prot, weak, origin="--preset weak")
     prot.write_text("kappa = 0.1\n[bonds]\ngamma_hat = 0.3\nu_s = 2.0\n" + HOLD)
-    spec = cli_sim._load(args)
-    weak = sb.preset("weak")
+    spec = load_protocol(prot, weak, origin="--preset weak")
     assert spec.kappa == 0.1
     assert spec.params.gamma_hat == 0.3  # the protocol's value
-    assert spec.params.u_ws == pytest.approx(weak.u_w / 2.0)  # u_s = u_w/u_ws
-    assert spec.params.t_wsw == weak.t_wsw and spec.params.lambda_ws == weak.lambda_ws
+    assert spec.params.u_ws == pytest.approx(weak.params.u_w / 2.0)  # u_s = u_w/u_ws
+    assert spec.params.t_wsw == weak.params.t_wsw
+    assert spec.params.lambda_ws == weak.params.lambda_ws
+    assert spec.experiment.provenance("gamma_hat") == f"file {prot} [bonds]"
+    assert spec.experiment.provenance("u_ws") == f"file {prot} [bonds]"
+    assert spec.experiment.provenance("t_wsw") == "preset weak"
 
 
 @pytest.mark.parametrize("body, needle", [
@@ -118,7 +123,7 @@ def test_simulate_preset_without_kappa_exit_2(tmp_path):
     (tmp_path / "p.toml").write_text(HOLD)
     r = run_cli("simulate", tmp_path / "p.toml", "--preset", "base")
     assert r.returncode == 2
-    assert "kappa missing" in r.stderr and "Traceback" not in r.stderr
+    assert "kappa: missing" in r.stderr and "Traceback" not in r.stderr
 
 
 def test_one_registry_listers():

@@ -57,6 +57,37 @@ reslide_duration = 30
     assert spec.params == sb.preset("base") and spec.initial == "steady"
 
 
+def test_a_preset_is_a_whole_experiment_its_kappa_included():
+    # the protocol's preset gives what --preset gives: gelatin-5pct's kappa is
+    # tau_w/t* = 1 us / (1.77 kPa / (230 kPa/m * 0.243 mm/s)) of its scales
+    spec = loads_protocol(GOOD.replace("kappa = 1e-3\n", ""), "p.toml")
+    assert spec.kappa == pytest.approx(1e-6 * 230e3 * 2.43e-4 / 1770.0, rel=1e-12)
+    assert spec.experiment.provenance("kappa").startswith("system")
+    # the file's own kappa is more specific than its own preset's
+    spec = loads_protocol(GOOD, "p.toml")
+    assert spec.kappa == 1e-3 and spec.experiment.provenance("kappa") == "file p.toml"
+    assert spec.experiment.provenance("gamma_hat") == "file p.toml [bonds]"
+    assert spec.experiment.provenance("u_w") == "preset gelatin-5pct"
+
+
+def test_flags_override_the_protocol_and_a_command_line_experiment_must_agree():
+    flags = {"kappa": (2e-3, "--kappa"), "gamma_hat": (0.5, "--gamma-hat")}
+    spec = loads_protocol(GOOD, "p.toml", flags=flags)
+    assert spec.kappa == 2e-3 and spec.params.gamma_hat == 0.5
+    assert spec.experiment.provenance("kappa") == "flag --kappa"
+    assert spec.experiment.provenance("gamma_hat") == "flag --gamma-hat"
+    text = GOOD.replace('preset = "gelatin-5pct"\n', "")
+    with pytest.raises(sb.ConfigError, match=r"kappa = 0\.001, but --preset gelatin-5pct gives "
+                                             r"kappa = 3\.1576") as info:
+        loads_protocol(text, "p.toml", sb.experiment("gelatin-5pct"),
+                       origin="--preset gelatin-5pct")
+    assert info.value.key == "kappa" and info.value.value == 1e-3
+    with pytest.raises(sb.ConfigError, match="both give the base parameter set"):
+        loads_protocol(GOOD, "p.toml", sb.experiment("base"), origin="--preset base")
+    with pytest.raises(sb.ParameterError, match=r"--kappa: kappa .* must be finite and > 0"):
+        loads_protocol(GOOD, "p.toml", flags={"kappa": (-1.0, "--kappa")})
+
+
 @pytest.mark.parametrize("name", ["stop-and-relax.toml", "slide-hold-slide.toml",
                                   "load-from-rest.toml"])
 def test_examples_parse(name):
@@ -70,7 +101,8 @@ def _edit(text, old, new):
 
 
 @pytest.mark.parametrize("text,needle", [
-    (GOOD.replace("kappa = 1e-3\n", ""), "kappa: missing"),
+    (GOOD.replace("kappa = 1e-3\n", "").replace('"gelatin-5pct"', '"base"'),
+     "kappa: missing"),
     (_edit(GOOD, "kappa = 1e-3", "kappa = -1"), "kappa: must be > 0"),
     (_edit(GOOD, "kappa = 1e-3", "kappa = 'x'"), "kappa: must be a number"),
     (_edit(GOOD, 'preset = "gelatin-5pct"', 'preset = "nope"'), "unknown preset"),

@@ -112,19 +112,18 @@ def _add_catalog_flags(group, rows) -> None:
                            help=q.help)
 
 
-#: the catalog groups each kind of command takes flags for (κ matters only for
-#: the time-dependent model; V0 has its own flag, --v0, which takes a unit)
-FLAG_GROUPS = ("bonds", "system")
-
-
-def add_param_flags(parser: argparse.ArgumentParser, *, kappa: bool = False) -> None:
+def add_param_flags(parser: argparse.ArgumentParser, *, kappa: bool = False,
+                    title: str = "model parameters (dimensionless)",
+                    description: str | None = None,
+                    params_help: str = "read parameters from a TOML file with units (see "
+                                       "README); the flags below override it",
+                    default: str = "the file's preset, else base") -> None:
     """--params FILE, --preset NAME and a flag per catalog quantity: the bond
     parameters, the physical scales (--sigma-star, --v-star, --k-b) and, with
     *kappa* (commands that run the time-dependent model), the run's
-    quantities but V̂0 (--kappa)."""
-    g = parser.add_argument_group("model parameters (dimensionless)")
-    add_experiment_flags(g, params_help="read parameters from a TOML file with units (see "
-                                        "README); the flags below override it")
+    quantities but V̂0 (--kappa; V0 has its own flags, which take a unit)."""
+    g = parser.add_argument_group(title, description)
+    add_experiment_flags(g, params_help=params_help, default=default)
     _add_catalog_flags(g, quantities("bonds"))
     if kappa:
         _add_catalog_flags(g, [q for q in quantities("experiment") if q.name != "V0_hat"])
@@ -148,7 +147,17 @@ def catalog_flags(args: argparse.Namespace) -> dict[str, tuple[object, str]]:
             if getattr(args, q.name, None) is not None}
 
 
-def experiment_from_args(args: argparse.Namespace) -> Experiment:
+def base_experiment(args: argparse.Namespace) -> tuple[Experiment | None, str]:
+    """(the --params/--preset experiment without the flags, and how messages
+    name it), or (None, "") when neither is given: what a protocol file is
+    read over (:func:`softbond.inputs.protocol.parse_protocol`)."""
+    if args.params is None and args.preset is None:
+        return None, ""
+    origin = f"--params {args.params}" if args.params else f"--preset {args.preset}"
+    return experiment_from_args(args, flags=False), origin
+
+
+def experiment_from_args(args: argparse.Namespace, *, flags: bool = True) -> Experiment:
     """The experiment the flags describe: --params file, then --preset (which
     replaces the file's preset), then the individual flags, parsed once
     (:meth:`softbond.inputs.config.ParameterSpec.build`; the experiment's
@@ -157,6 +166,8 @@ def experiment_from_args(args: argparse.Namespace) -> Experiment:
     When the file gives molecular values beside the scales, their
     consistency is checked and each mismatch warned about (a
     :class:`~softbond.errors.SoftbondWarning`, shown by the CLI on stderr).
+    ``flags=False``: the file and preset only (a protocol file comes between
+    them and the flags).
     """
     from ..inputs.config import ParameterSpec, read_spec
 
@@ -166,7 +177,7 @@ def experiment_from_args(args: argparse.Namespace) -> Experiment:
         raise ParameterError("--params: empty file name")
     spec = read_spec(path) if path else ParameterSpec(source="command line",
                                                       preset=None if name else "base")
-    exp = spec.with_preset(name).build(catalog_flags(args))
+    exp = spec.with_preset(name).build(catalog_flags(args) if flags else None)
     if path and spec.get("molecular") and exp.system is not None \
             and exp.system.origin == "scales":
         exp.consistency(warn=True)

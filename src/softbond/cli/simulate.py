@@ -8,6 +8,7 @@ import sys
 
 from .._budget import check_budget, format_seconds, limit_callback, protocol_seconds, series_seconds
 from ..dynamics import DEFAULT_DT, simulate, slide_hold_slide
+from ..dynamics.holdslide import default_reslide_duration
 from ..errors import ParameterError
 from ..inputs.protocol import load_protocol
 from . import _common
@@ -50,72 +51,18 @@ def configure(p: argparse.ArgumentParser) -> None:
     p.add_argument("--max-hours", type=_common.positive_real, default=1.0, metavar="H",
                    help="refuse a protocol whose estimated run time is longer (default 1; "
                         "'inf' allows any)")
-    g = p.add_argument_group(
-        "model parameters from a parameter file or preset",
-        "With --params or --preset the bond parameters come from there instead of the "
-        "protocol's 'preset' key (a protocol that also names a preset is an error); the "
-        "protocol's [bonds] keys still override single values (the protocol file is the "
-        "more specific). kappa = K_b/(M N0) = tau_w/t* comes from the experiment's physical "
-        "system when it has K_b and molecular values (tau_w, or M and N0; gelatin-5pct "
-        "does): the protocol may then leave 'kappa' out; if it gives one too, the two "
-        "must agree (to 1e-9 relative), otherwise this is an error naming both values.")
-    _common.add_experiment_flags(
-        g, params_help="parameter file (TOML with units, as for relax and steady)",
+    _common.add_param_flags(
+        p, kappa=True, title="model parameters from a parameter file, preset or flags",
+        description="With --params or --preset the experiment (bonds, scales, kappa) comes "
+        "from there instead of the protocol's 'preset' key (a protocol that also names a "
+        "preset is an error); the protocol's [bonds] keys override single values, and the "
+        "flags below override both. kappa = K_b/(M N0) = tau_w/t*: --kappa, else the "
+        "protocol's 'kappa', else the experiment's physical system's tau_w/t* (gelatin-5pct "
+        "has one); a protocol kappa and a --params/--preset kappa must agree (to 1e-9 "
+        "relative), otherwise this is an error naming both values.",
+        params_help="parameter file (TOML with units, as for relax and steady)",
         default="the protocol's preset key, else base")
     _common.add_output_flags(p)
-
-
-#: relative difference allowed between the protocol's kappa and the experiment's
-KAPPA_RTOL = 1e-9
-
-
-def _warn_kappa_mismatch(exp, origin: str) -> None:
-    """Warn when the system's kappa = tau_w/t* (what the run uses, the kappa that goes
-    with the scales sigma*, V*) and its molecular K_b/(M N0) disagree."""
-    from ..errors import warn
-
-    checks = exp.system.consistency(warn=False).checks
-    for c in checks:
-        if c.quantity == "kappa" and not c.ok:
-            warn(f"{origin}: the run uses kappa = tau_w/t* = {c.given:.6g} (with the scales "
-                 f"sigma*, V*); the molecular values give K_b/(M N0) = {c.implied:.6g}")
-
-
-def _load(args: argparse.Namespace):
-    """The protocol spec, with the bond parameters and kappa of --params/--preset."""
-    if args.params is None and args.preset is None:
-        return load_protocol(args.protocol)
-    from ..inputs import _toml
-    from ..inputs.protocol import parse_protocol
-
-    exp = _common.experiment_from_args(args)
-    source = str(args.protocol)
-    data = _toml.loads(_toml.read_text(args.protocol, "protocol file"), source)
-    origin = f"--params {args.params}" if args.params else f"--preset {args.preset}"
-    if "preset" in data:
-        raise ParameterError(f"{source}: preset = {data['preset']!r} and {origin} both give "
-                             "the base parameter set; give one of them")
-    bonds = data.get("bonds", {})
-    if isinstance(bonds, dict):  # else parse_protocol says what is wrong with it
-        data["bonds"] = {**exp.params.to_dict(), **bonds}
-        if "u_s" in bonds:
-            data["bonds"].pop("u_ws")
-    kappa = exp.kappa  # PhysicalSystem.kappa: the one home of kappa
-    if kappa is not None:
-        _warn_kappa_mismatch(exp, origin)
-    if "kappa" not in data:
-        if kappa is None:
-            raise ParameterError(f"{source}: kappa missing, and {origin} has no physical "
-                                 "system with K_b and molecular values (tau_w, or M and N0) "
-                                 "to give kappa = K_b/(M N0); add kappa to the protocol")
-        data["kappa"] = kappa
-    elif kappa is not None:
-        given = data["kappa"]
-        if isinstance(given, (int, float)) and not isinstance(given, bool) \
-                and not math.isclose(given, kappa, rel_tol=KAPPA_RTOL):
-            raise ParameterError(f"{source}: kappa = {given!r}, but {origin} gives kappa = "
-                                 f"K_b/(M N0) = {kappa!r}; remove one, or make them agree")
-    return parse_protocol(data, source)
 
 
 def _estimate(spec, dt: float) -> float:
@@ -129,7 +76,7 @@ def _estimate(spec, dt: float) -> float:
     re = s.reslide_duration
     if re is None:  # slide_hold_slide's default
         sigma0 = float(steady_state(s.V_hat, spec.params).sigma_hat)
-        re = max(20.0, 3.0 * sigma0 / (spec.kappa * s.V_hat))
+        re = default_reslide_duration(sigma0, s.V_hat, spec.kappa)
     return series_seconds(s.V_hat, s.hold_times, re, spec.params, dt)
 
 
@@ -145,7 +92,8 @@ def run(args: argparse.Namespace) -> int:
     wants = args.snapshots is not None or args.snapshot_plot is not None
     if wants and not args.snapshot_times:
         raise ParameterError("--snapshots and --snapshot-plot need --snapshot-times T [T ...]")
-    spec = _load(args)
+    exp, origin = _common.base_experiment(args)  # the protocol file, then the flags, over it
+    spec = load_protocol(args.protocol, exp, origin=origin, flags=_common.catalog_flags(args))
     if args.snapshot_times and spec.slide_hold_slide is not None:
         raise ParameterError("--snapshot-times: a [slide_hold_slide] file runs many "
                              "simulations; snapshots are for a protocol of legs")

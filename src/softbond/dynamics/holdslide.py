@@ -14,7 +14,7 @@ from .._results import BoolArray, FloatArray, TableResult
 from ..errors import ParameterError
 from ..inputs.params import StrongBondParams
 from ..steady import steady_state
-from ._args import _check_params, _positive
+from ._args import _check_params, _positive, check_kappa
 from .integrator import DEFAULT_DT
 from .results import Simulation
 from .segments import hold, slide
@@ -90,6 +90,16 @@ class HoldSlideSeries(TableResult):
                 "kappa": self.kappa, "params": self.params.to_dict()}
 
 
+def default_reslide_duration(sigma0_hat: float, V_hat: float, kappa: float) -> float:
+    """The re-slide's default length, τ_w: ``max(20, 3 σ̂0/(κ V̂))``, long
+    enough for the block to load to the steady stress σ̂0 (at the loading
+    rate κ V̂) three times over, and at least 20 τ_w (dimensionless; inf when
+    κ V̂ rounds to 0). The one home of this default (the protocol reader,
+    the CLI's cost estimate and the sweep's use it)."""
+    rate = kappa * V_hat
+    return max(20.0, 3.0 * sigma0_hat / rate) if rate > 0 else float("inf")
+
+
 def slide_hold_slide(V_hat: float, hold_times: ArrayLike,
                      params: StrongBondParams | None = None, *, kappa: float,
                      reslide_duration: float | None = None, dt: float = DEFAULT_DT,
@@ -141,7 +151,7 @@ def slide_hold_slide(V_hat: float, hold_times: ArrayLike,
                                     keep_runs=keep_runs, callback=cb, **solver_options)
     p = _check_params(params)
     V = _positive(V_hat, "V_hat (sliding velocity)")
-    kappa = _positive(kappa, "kappa (block-to-bond stiffness ratio K_b/(M N0))")
+    kappa = check_kappa(kappa)
     holds = np.atleast_1d(as_real_array(hold_times, "hold_times", "durations in tau_w",
                                         positive=True, finite=True))
     if holds.ndim != 1 or holds.size == 0:
@@ -149,7 +159,7 @@ def slide_hold_slide(V_hat: float, hold_times: ArrayLike,
                              "(tau_w)")
     sigma0 = float(steady_state(V, p).sigma_hat)
     if reslide_duration is None:
-        reslide_duration = max(20.0, 3.0 * sigma0 / (kappa * V))
+        reslide_duration = default_reslide_duration(sigma0, V, kappa)
     reslide_duration = _positive(reslide_duration, "reslide_duration (tau_w)")
     total = float(np.sum(holds) + holds.size * reslide_duration)
     done = 0.0

@@ -26,6 +26,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..errors import ParameterError, SoftbondError
+from ..inputs.catalog import quantities
 from ..inputs.config import dumps_config
 from ..inputs.experiments import Experiment
 from ..inputs.params import StrongBondParams
@@ -33,12 +34,13 @@ from ..inputs.physical import PhysicalSystem
 from ..relaxation import RelaxationResult, relax
 from ..steady import StressExtremum, steady_extrema, steady_state, steady_stress, survival_log
 
-__all__ = [
-    "FIELDS",
+__all__ = [  # FIELDS too, made from the catalog when read
+    "Field",
     "Fold",
     "Inputs",
     "Views",
     "compute_views",
+    "fields",
     "inputs_toml",
     "relaxation_with_folds",
     "views_csv",
@@ -63,21 +65,41 @@ class Field:
     step: float = 0.01
 
 
-#: The page's inputs, in the order shown. Bond-parameter ranges are the
-#: tested box of the README ("Tested ranges").
-FIELDS: tuple[Field, ...] = (
-    Field("u_w", "u_w (weak rupture factor)", 0.01, 100.0, True, 1.0),
-    Field("u_ws", "u_ws = u_w/u_s", 1.0, 1000.0, True, 1.5),
-    Field("t_wsw", "t_wsw = t_ws/τ_w", 0.0, 10.0, False, 2.0),
-    Field("tau_ws", "τ_ws = τ_w/τ_s", 0.01, 100.0, True, 0.5),
-    Field("lambda_ws", "λ_ws = λ_w/λ_s", 0.1, 20.0, True, 3.0),
-    Field("gamma_hat", "γ̂ (chain friction)", 0.0, 2.0, False, 0.1895, 0.001),
-    Field("V0_hat", "V̂0 (pulling velocity before the stop)", 1e-3, 1e3, True, 5.0),
-    Field("V_bonds", "V̂ of the bond view", 1e-3, 1e3, True, 5.0),
-    Field("kappa", "κ = K_b/(M N0) (full model)", 1e-4, 1.0, True, 1e-2),
-)
-FIELD_BY_NAME = {f.name: f for f in FIELDS}
-BOND_FIELDS = ("u_w", "u_ws", "t_wsw", "tau_ws", "lambda_ws", "gamma_hat")
+#: The one input of the page that is no model quantity: the bond view's velocity.
+V_BONDS = Field("V_bonds", "V̂ of the bond view", 1e-3, 1e3, True, 5.0)
+
+
+def _field(q) -> Field:
+    """The slider of a catalog row: its box (``soft``, the tested range), scale and start."""
+    low, high = q.soft
+    return Field(q.name, f"{q.symbol} ({q.description})", low, high, q.log,
+                 q.default if q.default is not None else q.example, q.step)
+
+
+def fields() -> tuple[Field, ...]:
+    """The page's inputs, in the order shown: the catalog's rows with a slider
+    box (the bond parameters, V̂0, κ; their boxes are the README's tested
+    ranges) and the bond view's velocity after V̂0."""
+    rows = [q for q in quantities() if q.soft is not None and q.kind == "real"]
+    bonds = [_field(q) for q in rows if q.group == "bonds"]
+    rest = [_field(q) for q in rows if q.group != "bonds"]
+    return (*bonds, *rest[:1], V_BONDS, *rest[1:])
+
+
+def bond_fields() -> tuple[str, ...]:
+    """The bond parameters among the page's inputs."""
+    return tuple(q.name for q in quantities("bonds") if q.soft is not None)
+
+
+def __getattr__(name: str):  # made from the catalog when read
+    if name == "FIELDS":
+        return fields()
+    if name == "FIELD_BY_NAME":
+        return {f.name: f for f in fields()}
+    if name == "BOND_FIELDS":
+        return bond_fields()
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
 
 #: Velocities of the steady view (dimensionless): 1e-3 to 100, or to 3 V̂0 beyond.
 V_MIN, V_MAX, V_POINTS = 1e-3, 100.0, 301
@@ -139,13 +161,14 @@ def build_inputs(values: Mapping[str, float], *, times: Sequence[float] = (1.0, 
         Naming the field and its allowed range (the library's own checks for
         the bond parameters and velocities).
     """
-    params = StrongBondParams(**{k: values[k] for k in BOND_FIELDS})
+    params = StrongBondParams(**{k: values[k] for k in bond_fields()})
+    labels = {f.name: f.label for f in fields()}
     out = {}
     for k in ("V0_hat", "V_bonds", "kappa"):
         v = values[k]
         if isinstance(v, bool) or not isinstance(v, (int, float)) or not (
                 math.isfinite(v) and v > 0):
-            raise ParameterError(f"{k} ({FIELD_BY_NAME[k].label}) must be finite and > 0; "
+            raise ParameterError(f"{k} ({labels[k]}) must be finite and > 0; "
                                  f"got {v!r}")
         out[k] = float(v)
     ts = tuple(float(t) for t in times)

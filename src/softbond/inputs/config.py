@@ -176,7 +176,7 @@ class ParameterSpec:
 
         system = self._system(base, flagged("system"))
         given("system", self.get("system"))
-        V0, V0_hat, kappa = self._experiment(base, system, flagged("experiment"))
+        V0, V0_hat, kappa, extra = self._experiment(base, system, flagged("experiment"))
         given("experiment", self.get("experiment"))
         for name in (*StrongBondParams.field_names(), *StrongBondParams.kinetics_names(),
                      "V0_hat", *(q.name for q in quantities("system"))):
@@ -190,7 +190,7 @@ class ParameterSpec:
                                     (base.note if base is not None else ""))
         try:
             return Experiment.create(params, system, V0=V0, V0_hat=V0_hat, name=name, note=note,
-                                     kappa=kappa, sources=sources)
+                                     kappa=kappa, sources=sources, extra=extra)
         except ParameterError as exc:
             raise fail(src, "", str(exc)) from None
 
@@ -252,8 +252,9 @@ class ParameterSpec:
         return None
 
     def _experiment(self, base: Experiment | None, system, flags: Mapping[str, Any]):
-        """(V0 [m/s] or None, V0_hat or None, kappa or None) of the [experiment]
-        table (each value checked by its catalog row), the flags over it."""
+        """(V0 [m/s] or None, V0_hat or None, kappa or None, the other values)
+        of the [experiment] table (each value checked by its catalog row), the
+        flags over it."""
         src = self.source
         expv = self.get("experiment")
         for k, v in expv.items():
@@ -275,7 +276,8 @@ class ParameterSpec:
                 V0 = base.V0
             else:
                 V0_hat = base.V0_hat
-        return V0, V0_hat, kappa
+        extra = {k: v for k, v in expv.items() if k not in ("V0", "V0_hat", "kappa")}
+        return V0, V0_hat, kappa, extra
 
 
 def _replace(source: str, table: str, params: StrongBondParams, values: Mapping[str, Any]

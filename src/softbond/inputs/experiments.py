@@ -56,6 +56,11 @@ class Experiment:
         values), else unknown.
     sources : mapping
         Where each value came from, by catalog name (see :meth:`provenance`).
+    extra : mapping
+        Values of further catalog quantities of the run (group
+        ``"experiment"``) that no field above holds, by name, checked by
+        their rows: a quantity added to the catalog is read, checked and
+        kept before an engine uses it.
     """
 
     params: StrongBondParams = field(default_factory=StrongBondParams)
@@ -64,26 +69,38 @@ class Experiment:
     name: str = ""
     note: str = ""
     kappa: float | None = None
-    sources: Mapping[str, str] = field(default_factory=dict)
+    sources: Mapping[str, str] = field(default_factory=dict, compare=False)
+    extra: Mapping[str, Any] = field(default_factory=dict, hash=False)
 
     def __post_init__(self) -> None:
-        if not isinstance(self.params, StrongBondParams):
+        self._check(("params", "system", "V0_hat", "kappa", "sources", "extra"))
+
+    def _check(self, names) -> None:
+        """Check (and normalise) the fields *names*: each value is checked once,
+        where it is set (a :meth:`replace` checks only what it changes)."""
+        if "params" in names and not isinstance(self.params, StrongBondParams):
             raise ParameterError(f"params must be a StrongBondParams; got "
                                  f"{type(self.params).__name__}")
-        if self.system is not None and not isinstance(self.system, PhysicalSystem):
+        if "system" in names and self.system is not None \
+                and not isinstance(self.system, PhysicalSystem):
             raise ParameterError(f"system must be a PhysicalSystem or None; got "
                                  f"{type(self.system).__name__}")
-        if self.V0_hat is not None:
+        if "V0_hat" in names and self.V0_hat is not None:
             v = to_si(self.V0_hat, "dimensionless", "V0_hat (dimensionless pulling velocity)")
             if not v > 0:
                 raise ParameterError(f"V0_hat (dimensionless pulling velocity) must be > 0; "
                                      f"got {self.V0_hat!r}")
             object.__setattr__(self, "V0_hat", v)
-        if self.kappa is not None:
+        if "kappa" in names and self.kappa is not None:
             object.__setattr__(self, "kappa", CATALOG["kappa"].check(self.kappa))
-        elif self.system is not None and self.system.has_kappa:
+        elif ("kappa" in names or "system" in names) and self.kappa is None \
+                and self.system is not None and self.system.has_kappa:
             object.__setattr__(self, "kappa", CATALOG["kappa"].check(self.system.kappa))
-        object.__setattr__(self, "sources", MappingProxyType(dict(self.sources)))
+        if "sources" in names:
+            object.__setattr__(self, "sources", MappingProxyType(dict(self.sources)))
+        if "extra" in names:
+            object.__setattr__(self, "extra", MappingProxyType(
+                {k: quantity(k).check(v) for k, v in dict(self.extra).items()}))
 
     def provenance(self, name: str) -> str:
         """Where the value of the catalog quantity *name* came from: ``"flag
@@ -106,7 +123,8 @@ class Experiment:
     def create(cls, params: StrongBondParams | None = None,
                system: PhysicalSystem | None = None, *, V0: Any = None,
                V0_hat: Any = None, name: str = "", note: str = "", kappa: Any = None,
-               sources: Mapping[str, str] | None = None) -> Experiment:
+               sources: Mapping[str, str] | None = None,
+               extra: Mapping[str, Any] | None = None) -> Experiment:
         """Build with the pulling velocity given as *V0* (a velocity with a
         unit, or SI m/s; needs *system*) or as *V0_hat* (dimensionless)."""
         if V0 is not None and V0_hat is not None:
@@ -117,7 +135,8 @@ class Experiment:
                                      "(sigma_star, V_star); give V0_hat instead")
             V0_hat = system.velocity_to_hat(_positive(V0, "velocity", "V0 (pulling velocity)"))
         return cls(params=StrongBondParams() if params is None else params, system=system,
-                   V0_hat=V0_hat, name=name, note=note, kappa=kappa, sources=sources or {})
+                   V0_hat=V0_hat, name=name, note=note, kappa=kappa, sources=sources or {},
+                   extra=extra or {})
 
     @property
     def V0(self) -> float | None:
@@ -144,16 +163,19 @@ class Experiment:
         return self.params, self.system, self.V0_hat
 
     def replace(self, **changes: Any) -> Experiment:
-        """A copy with some fields changed."""
+        """A copy with some fields changed (those checked; the others were)."""
         values = {"params": self.params, "system": self.system, "V0_hat": self.V0_hat,
                   "name": self.name, "note": self.note, "kappa": self.kappa,
-                  "sources": self.sources}
+                  "sources": self.sources, "extra": self.extra}
         unknown = sorted(set(changes) - set(values))
         if unknown:
             raise ParameterError(f"unknown experiment field(s) {', '.join(unknown)}; "
                                  f"allowed: {', '.join(values)}")
-        values.update(changes)
-        return Experiment(**values)
+        new = object.__new__(Experiment)
+        for k, v in {**values, **changes}.items():
+            object.__setattr__(new, k, v)
+        new._check({k for k, v in changes.items() if v is not values[k]})
+        return new
 
     def consistency(self, *, rtol: float = 0.1, warn: bool = True) -> ConsistencyReport:
         """:meth:`PhysicalSystem.consistency` with this experiment's params
@@ -178,8 +200,12 @@ def _from_entry(name: str, entry: NamedSet) -> Experiment:
         molecular = (None if entry.molecular is None
                      else MolecularParameters(**dict(entry.molecular)))
         system = PhysicalSystem.from_scales(molecular=molecular, **dict(entry.scales))
+    given = [*StrongBondParams.field_names(), *entry.params.changed_kinetics(),
+             *(["V0_hat"] if entry.V0 is not None or entry.V0_hat is not None else []),
+             *(entry.scales or {})]
     return Experiment.create(entry.params, system, V0=entry.V0, V0_hat=entry.V0_hat,
-                             name=name, note=entry.note)
+                             name=name, note=entry.note,
+                             sources={k: f"preset {name}" for k in given})
 
 
 #: The named experiments of :data:`softbond.inputs.params.REGISTRY` (read-only):

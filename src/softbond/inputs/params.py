@@ -270,7 +270,9 @@ REGISTRY: Mapping[str, NamedSet] = MappingProxyType({
                    "temperature": 298.15,  # K, softbond.inputs.molecular.ROOM_TEMPERATURE
                    "tau_s": 1e-6, "lambda_s": 0.4e-9, "t_ws": 2.85e-6},
         note="paper's Fig 7: gelatin 5% on glass (Baumberger et al. 2003), fitted scales "
-             "with the paper's molecular estimates"),
+             "with the paper's molecular estimates; kappa = tau_w/t* = 3.16e-8 (tau_w = 1 us "
+             "over t* = sigma*/(K_b V*) = 31.7 s), the kappa of the fitted scales: the "
+             "order-of-magnitude estimates M, N0 give K_b/(M N0) = 2.3e-7 instead"),
     "weak": NamedSet(
         StrongBondParams.weak_bond(u_w=1.0, gamma_hat=PAPER_GAMMA_HAT), V0_hat=5.0,
         note="weak-bond limit, the paper's Fig 6, dimensionless (V0_hat = 5)"),

@@ -3,8 +3,9 @@
 A protocol file is TOML; every value is dimensionless, times are in τ_w
 (t̂) unless the key ends in ``_relax`` (relaxation time κ t̂ = t/t*)::
 
-    kappa = 1e-3                 # K_b/(M N0) = tau_w/t*, required
-    preset = "base"              # optional base parameter set (default: base)
+    kappa = 1e-3                 # K_b/(M N0) = tau_w/t* (required unless the preset's
+                                 # physical system gives it, as gelatin-5pct's does)
+    preset = "base"              # optional base experiment (default: base)
 
     [bonds]                      # optional overrides of the preset
     gamma_hat = 0.1895
@@ -46,7 +47,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
-from ..dynamics import KAPPA_MAX, Segment
+from ..dynamics import Segment
 from ..errors import ParameterError
 from . import _toml
 from ._tables import (
@@ -61,16 +62,24 @@ from ._tables import (
     table,
     time_key,
 )
-from .params import StrongBondParams, preset
+from .catalog import CATALOG, KAPPA_MAX
+from .config import _replace_flags
+from .experiments import Experiment
+from .experiments import experiment as named_experiment
+from .params import StrongBondParams
+from .scales import relax_to_tau_w
 
-__all__ = ["HoldSlideSpec", "ProtocolSpec", "load_protocol", "loads_protocol"]
+__all__ = ["KAPPA_RTOL", "HoldSlideSpec", "ProtocolSpec", "load_protocol", "loads_protocol",
+           "parse_protocol"]
+
+#: relative difference allowed between a protocol's kappa and the experiment's
+KAPPA_RTOL = 1e-9
 
 _TOP = ("kappa", "preset", "bonds", "initial", "solver", "segment", "slide_hold_slide")
 _POSITIVE = {"positive": True}
 #: the tables of a protocol file, key by key (the _relax twins are read by _duration)
-KAPPA = Key("kappa", required=True,
-            what=f"the stiffness ratio K_b/(M N0), > 0 and <= {KAPPA_MAX:g}",
-            ranges={"positive": True, "hi": KAPPA_MAX})
+KAPPA = Key("kappa", what=f"the stiffness ratio K_b/(M N0), > 0 and <= {KAPPA_MAX:g}",
+            ranges={"positive": True, "hi": CATALOG["kappa"].hi})
 PRESET = Key("preset", "string", default="base")
 INITIAL = (Key("state", "string", default="rest", choices=("rest", "empty", "steady")),
            Key("V_hat", what="needed for state = 'steady'", ranges=_POSITIVE))
@@ -115,6 +124,8 @@ class ProtocolSpec:
     slide_hold_slide : HoldSlideSpec or None
     solver : dict
         Keyword options for :func:`softbond.simulate`.
+    experiment : Experiment or None
+        What the run uses (bonds, system, κ), with the provenance of each value.
     """
 
     source: str
@@ -125,6 +136,7 @@ class ProtocolSpec:
     segments: tuple[Segment, ...] = ()
     slide_hold_slide: HoldSlideSpec | None = None
     solver: dict[str, Any] = field(default_factory=dict)
+    experiment: Experiment | None = None
 
     @property
     def total_time(self) -> float:
@@ -137,12 +149,11 @@ class ProtocolSpec:
 
 
 def _relax_to_tau_w(source: str, where: str, value: float, kappa: float) -> float:
-    """*value* (kappa t_hat) in tau_w, which must stay a finite number."""
-    t = value / kappa
-    if not math.isfinite(t):
-        raise fail(source, where, f"{value!r} / kappa = {t!r} tau_w; the time in tau_w must "
-                                   "be finite (kappa is too small for it)")
-    return t
+    """*value* (kappa t_hat) in tau_w (:func:`softbond.inputs.scales.relax_to_tau_w`)."""
+    try:
+        return relax_to_tau_w(value, kappa, where)
+    except ParameterError as exc:
+        raise fail(source, where, exc.reason, value) from None
 
 
 def _duration(source: str, where: str, data: Mapping[str, Any], key: str, kappa: float,
@@ -156,17 +167,94 @@ def _duration(source: str, where: str, data: Mapping[str, Any], key: str, kappa:
     return _relax_to_tau_w(source, w, t, kappa) if given != key else t
 
 
-def parse_protocol(data: Mapping[str, Any], source: str = "<protocol>") -> ProtocolSpec:
-    """Build a :class:`ProtocolSpec` from a parsed TOML mapping."""
-    check_keys(source, "", data, _TOP)
+def _base(source: str, data: Mapping[str, Any], given: Experiment | None, origin: str
+          ) -> tuple[Experiment, float | None]:
+    """The experiment the protocol starts from and the protocol's own kappa:
+    *given* (from ``--params``/``--preset``, named by *origin*) or the
+    protocol's ``preset`` key (default ``"base"``), never both."""
     top = read_table(source, "", {k: data[k] for k in ("kappa", "preset") if k in data},
                      (KAPPA, PRESET))
-    kappa = top["kappa"]
+    if given is not None:
+        if "preset" in data:
+            raise fail(source, "preset", f"preset = {data['preset']!r} and {origin} both give "
+                                         "the base parameter set; give one of them",
+                       data["preset"])
+        return given, top.get("kappa")
     try:
-        base = preset(top["preset"])
+        return named_experiment(top["preset"]), top.get("kappa")
     except ParameterError as exc:
-        raise fail(source, "preset", str(exc)) from None
-    _, params = read_bonds(source, "bonds", data.get("bonds", {}), base)
+        raise fail(source, "preset", str(exc), top["preset"]) from None
+
+
+def _kappa(source: str, own: float | None, base: Experiment, given: bool, origin: str
+           ) -> float:
+    """The run's kappa: a command-line --kappa; else the protocol's, which
+    must agree with the one a --params/--preset experiment gives (to
+    KAPPA_RTOL: two sources, neither more specific) and overrides its own
+    preset's; else the experiment's (its system's τ_w/t*)."""
+    if base.provenance("kappa").startswith("flag "):
+        return base.kappa
+    other = base.kappa
+    if own is not None:
+        if given and other is not None and not math.isclose(own, other, rel_tol=KAPPA_RTOL):
+            raise fail(source, "kappa", f"kappa = {own!r}, but {origin} gives kappa = "
+                                        f"{other!r}; remove one, or make them agree", own)
+        return own  # the file's own kappa over its own preset's
+    if other is not None:
+        return other
+    if given:
+        raise fail(source, "kappa", f"missing, and {origin} has no physical system with K_b "
+                                    "and molecular values (tau_w, or M and N0) to give kappa "
+                                    "= K_b/(M N0); add kappa to the protocol")
+    raise fail(source, "kappa", f"missing ({KAPPA.what})")
+
+
+def parse_protocol(data: Mapping[str, Any], source: str = "<protocol>",
+                   experiment: Experiment | None = None, *, origin: str = "",
+                   flags: Mapping[str, tuple[Any, str]] | None = None) -> ProtocolSpec:
+    """Build a :class:`ProtocolSpec` from a parsed TOML mapping.
+
+    Parameters
+    ----------
+    data : mapping
+        The protocol file's TOML.
+    source : str
+        Its name, for messages.
+    experiment : Experiment, optional
+        The experiment the run starts from (``--params``/``--preset``;
+        *origin* names it in messages); the protocol may then not name a
+        preset, and its ``kappa``, if any, must agree with the experiment's.
+        Without it, the protocol's ``preset`` (default ``"base"``).
+    flags : mapping, optional
+        Command-line values (catalog name -> (value, flag)): the most
+        specific, over the protocol's ``[bonds]`` and ``kappa``.
+    """
+    check_keys(source, "", data, _TOP)
+    flags = dict(flags or {})
+    base, own_kappa = _base(source, data, experiment, origin)
+    bonds = data.get("bonds", {})
+    if isinstance(bonds, Mapping):  # a command-line value is the more specific
+        bonds = {k: v for k, v in bonds.items() if k not in flags
+                 and not (k in ("u_ws", "u_s") and ({"u_ws", "u_s"} & set(flags)))}
+    _, params = read_bonds(source, "bonds", bonds, base.params)
+    sources = dict(base.sources)
+    sources.update({CATALOG[k].sets or k: f"file {source} [bonds]" for k in bonds
+                    if k in CATALOG})
+    params = _replace_flags(params, {k: v for k, (v, _f) in flags.items()
+                                     if CATALOG[k].group == "bonds"}, flags)
+    for k, (_v, f) in flags.items():
+        sources[CATALOG[k].sets or k] = f"flag {f}"
+    if "kappa" in flags:  # checked once, here, by the catalog's row
+        value, flag = flags["kappa"]
+        try:
+            base = base.replace(kappa=value, sources={**base.sources, "kappa": f"flag {flag}"})
+        except ParameterError as exc:
+            raise ParameterError(f"{flag}: {exc}", key="kappa", value=value,
+                                 reason=exc.reason, source="command line") from None
+    kappa = _kappa(source, own_kappa, base, experiment is not None, origin)
+    if kappa == own_kappa and not base.provenance("kappa").startswith("flag "):
+        sources["kappa"] = f"file {source}"
+    exp = base.replace(params=params, kappa=kappa, sources=sources)
 
     init = read_table(source, "initial", data.get("initial", {}), INITIAL)
     state = init["state"]
@@ -181,7 +269,7 @@ def parse_protocol(data: Mapping[str, Any], source: str = "<protocol>") -> Proto
         raise fail(source, "", "give either [[segment]] legs or one [slide_hold_slide] table"
                    + (", not both" if has_seg else ""))
     if has_shs:
-        return _slide_hold_slide(source, data["slide_hold_slide"], kappa, params, opts)
+        return _slide_hold_slide(source, data["slide_hold_slide"], exp, opts)
     legs = data["segment"]
     if not isinstance(legs, list) or not legs or not all(isinstance(s, Mapping) for s in legs):
         raise fail(source, "segment", "must be one or more [[segment]] tables")
@@ -199,11 +287,12 @@ def parse_protocol(data: Mapping[str, Any], source: str = "<protocol>") -> Proto
         except ParameterError as exc:
             raise fail(source, w, str(exc)) from None
     return _finite_total(ProtocolSpec(source, kappa, params, state, init.get("V_hat"),
-                                      tuple(segs), None, opts), "segment")
+                                      tuple(segs), None, opts, exp), "segment")
 
 
-def _slide_hold_slide(source: str, value: Any, kappa: float, params, opts) -> ProtocolSpec:
+def _slide_hold_slide(source: str, value: Any, exp: Experiment, opts) -> ProtocolSpec:
     """The ``[slide_hold_slide]`` table of a protocol file."""
+    kappa = exp.kappa
     w = "slide_hold_slide"
     shs = table(source, w, value)
     V = read_table(source, w, shs, SLIDE_HOLD_SLIDE)["V_hat"]
@@ -214,8 +303,8 @@ def _slide_hold_slide(source: str, value: Any, kappa: float, params, opts) -> Pr
         holds = tuple(_relax_to_tau_w(source, join(where, i), h, kappa)
                       for i, h in enumerate(holds))
     re = _duration(source, w, shs, "reslide_duration", kappa, required=False)
-    spec = ProtocolSpec(source, kappa, params, "steady", V, (), HoldSlideSpec(V, holds, re),
-                        opts)
+    spec = ProtocolSpec(source, kappa, exp.params, "steady", V, (),
+                        HoldSlideSpec(V, holds, re), opts, exp)
     return _finite_total(spec, where)
 
 
@@ -227,17 +316,21 @@ def _finite_total(spec: ProtocolSpec, where: str) -> ProtocolSpec:
     return spec
 
 
-def loads_protocol(text: str, source: str = "<string>") -> ProtocolSpec:
-    """Parse protocol TOML text (see the module docstring)."""
-    return parse_protocol(_toml.loads(text, source), source)
+def loads_protocol(text: str, source: str = "<string>", experiment: Experiment | None = None,
+                   **options: Any) -> ProtocolSpec:
+    """Parse protocol TOML text (see the module docstring and :func:`parse_protocol`)."""
+    return parse_protocol(_toml.loads(text, source), source, experiment, **options)
 
 
-def load_protocol(path: str | os.PathLike[str]) -> ProtocolSpec:
-    """Read and parse a protocol file.
+def load_protocol(path: str | os.PathLike[str], experiment: Experiment | None = None,
+                  **options: Any) -> ProtocolSpec:
+    """Read and parse a protocol file (the arguments of :func:`parse_protocol`).
 
     Raises
     ------
     ConfigError
         Naming the file, the key and the reason.
     """
-    return loads_protocol(_toml.read_text(path, "protocol file"), str(path))
+    source = str(path)
+    data = _toml.loads(_toml.read_text(path, "protocol file"), source)
+    return parse_protocol(data, source, experiment, **options)

@@ -8,14 +8,20 @@ and :mod:`~softbond.inputs.consistency`, which both use them
   :func:`complete_scales`;
 * :func:`kappa_from_times`, :func:`kappa_from_stiffness`: κ = τ_w/t* =
   K_b/(M N0), dimensionless, the kinetics-to-relaxation ratio that
-  ``softbond simulate`` and :func:`softbond.simulate` take.
+  ``softbond simulate`` and :func:`softbond.simulate` take;
+* :func:`relax_to_tau_w`: a time in relaxation units κ t̂ = t/t* in τ_w
+  (the ``*_relax`` keys of protocol files and sweep specs).
 """
 
 from __future__ import annotations
 
+import numpy as np
+
+from ..errors import ParameterError
 from .molecular import _derived_scale
 
-__all__ = ["complete_scales", "kappa_from_stiffness", "kappa_from_times", "relaxation_time"]
+__all__ = ["complete_scales", "kappa_from_stiffness", "kappa_from_times", "relax_to_tau_w",
+           "relaxation_time"]
 
 
 def relaxation_time(sigma_star: float, V_star: float, K_b: float) -> float:
@@ -61,3 +67,26 @@ def kappa_from_stiffness(K_b: float, M: float, N0: float) -> float:
     per area *N0* in 1/m²). Equals τ_w/t* when σ*, V* come from the same
     molecular values."""
     return K_b / (M * N0)
+
+
+def relax_to_tau_w(t_relax, kappa: float, name: str = "time"):
+    """A time in relaxation units, κ t̂ = t/t*, in τ_w: t̂ = (κ t̂)/κ
+    (dimensionless; a float or an array).
+
+    Raises
+    ------
+    ParameterError
+        If a time in τ_w is not a finite number (κ too small for it); the
+        message names *name*.
+    """
+    with np.errstate(over="ignore"):  # an overflow is refused just below
+        t = np.asarray(t_relax, dtype=np.float64) / kappa
+    if not np.all(np.isfinite(t)):
+        bad = float(np.asarray(t_relax, dtype=np.float64).flat[
+            int(np.flatnonzero(~np.isfinite(t).ravel())[0])])
+        raise ParameterError(f"{name}: {bad!r} / kappa = {bad / kappa!r} tau_w; the time in "
+                             "tau_w must be finite (kappa is too small for it)",
+                             key=name, value=bad,
+                             reason=f"{bad!r} / kappa = {bad / kappa!r} tau_w; the time in "
+                                    "tau_w must be finite (kappa is too small for it)")
+    return float(t) if t.ndim == 0 else t

@@ -123,14 +123,14 @@ def _join(*messages: str) -> str:
 def _evaluate_reslide(q: ReslideQuery, params: StrongBondParams, kappa: float | None,
                       out: dict[str, Any]) -> dict[str, Any]:
     assert kappa is not None  # parse_spec requires it
-    holds, re = q.inputs(kappa)
-    n = holds.size
+    n = len(q.hold_times)
     res: dict[str, Any] = {name: np.full(n, np.nan) for name in _RESLIDE_OUTPUTS}
     res["interior_peak"] = np.full(n, INTERIOR_PEAK_CODES["not_computed"], dtype=np.int8)
     res["reslide_event"] = RESLIDE_EVENT_CODES[COMPLETED]
     message = ""
     code = RESLIDE_EVENT_CODES["solver_error"]
     try:
+        holds, re = q.inputs(kappa)  # a time beyond the float range in tau_w: out of range
         r = slide_hold_slide(q.V_hat, holds, params, kappa=kappa, reslide_duration=re, dt=q.dt)
     except (SolverError, ParameterError) as exc:
         r = None

@@ -17,7 +17,8 @@ from typing import Any
 
 import numpy as np
 
-from ..dynamics import DEFAULT_DT, KAPPA_MAX
+from ..dynamics import DEFAULT_DT
+from ..dynamics.holdslide import default_reslide_duration
 from ..errors import ParameterError, SoftbondError
 from ..inputs import _toml
 from ..inputs._tables import (
@@ -32,6 +33,7 @@ from ..inputs._tables import (
     table,
     time_key,
 )
+from ..inputs.catalog import KAPPA_MAX, sweep_axes
 from ..inputs.experiments import experiment
 from ..inputs.params import StrongBondParams, preset, preset_names
 from ..steady import steady_state
@@ -46,26 +48,33 @@ from .types import (
     _MIN_CHUNK_SECONDS,
     _MIN_CHUNKS,
     _NEEDS_PATH,
-    _PARAM_AXES,
     _RELAX_OUTPUTS,
     _RESLIDE_DEFAULT,
     _RESLIDE_OUTPUTS,
     _STEADY_OUTPUTS,
-    AXIS_NAMES,
     MAX_AXIS_POINTS,
     Axis,
     RelaxationQuery,
     ReslideQuery,
     SteadyQuery,
     SweepSpec,
+    axis_names,
+    param_axes,
 )
 
 _POSITIVE = {"positive": True}
 _TOP = ("preset", "sweep", "bonds", "fixed", "grid", "quantities", "plot")
 SWEEP = (Key("title", "string", default=""), Key("chunk_size", "integer", ranges={"lo": 1}))
-FIXED = (Key("V0", what="pulling velocity V0/V*, dimensionless", ranges=_POSITIVE),
-         Key("kappa", what="stiffness ratio K_b/(M N0), dimensionless",
-             ranges={"positive": True, "hi": KAPPA_MAX}))
+def fixed_keys() -> tuple[Key, ...]:
+    """The ``[fixed]`` keys that are not bond parameters: V0 = V0/V* and kappa
+    (and any other sweepable catalog quantity), with the catalog's ranges."""
+    return tuple(_range_key(a, q) for a, q in sweep_axes().items() if q.group != "bonds")
+
+
+def _range_key(axis: str, q) -> Key:
+    ranges = {"lo": q.lo, "hi": q.hi, "lo_open": q.lo_open, "hi_open": q.hi_open,
+              "finite": q.finite}
+    return Key(axis, what=f"{q.description}, dimensionless", ranges=ranges)
 STEADY = (Key("V_hat", "numbers", required=True,
               what="the sliding velocities V/V* to evaluate at", ranges=_POSITIVE),
           Key("outputs", "any"))
@@ -220,13 +229,13 @@ def _fixed_values(source: str, doc: Mapping[str, Any]
     a deprecation warning."""
     fixed_in = table(source, "fixed", doc.get("fixed", {}))
     bonds_in = table(source, "bonds", doc.get("bonds", {}))
-    check_keys(source, "bonds", bonds_in, _PARAM_AXES)
-    check_keys(source, "fixed", fixed_in, ("preset", *AXIS_NAMES))
+    check_keys(source, "bonds", bonds_in, param_axes())
+    check_keys(source, "fixed", fixed_in, ("preset", *axis_names()))
     out: dict[str, Any] = {}
     if "preset" in doc:
         out["preset"] = doc["preset"]
     for key, value in fixed_in.items():
-        new = "preset" if key == "preset" else f"bonds.{key}" if key in _PARAM_AXES else None
+        new = "preset" if key == "preset" else f"bonds.{key}" if key in param_axes() else None
         if new is None:
             out[key] = value
             continue
@@ -242,15 +251,17 @@ def _fixed_values(source: str, doc: Mapping[str, Any]
 
 def _where(key: str) -> str:
     """The dotted path of a fixed value: preset, bonds.u_w or fixed.V0."""
-    return key if key == "preset" else f"bonds.{key}" if key in _PARAM_AXES else f"fixed.{key}"
+    return key if key == "preset" else f"bonds.{key}" if key in param_axes() \
+        else f"fixed.{key}"
 
 
 def _parse_fixed(source: str, fixed_in: dict[str, Any], grid_in: dict[str, Any],
                  written: Mapping[str, str]) -> tuple[StrongBondParams, dict[str, Any]]:
     """The base parameters and the fixed values, checked against ``[grid]``."""
-    check_keys(source, "grid", grid_in, AXIS_NAMES)
+    names = axis_names()
+    check_keys(source, "grid", grid_in, names)
     if not grid_in:
-        raise fail(source, "grid", f"give at least one axis ({', '.join(AXIS_NAMES)})")
+        raise fail(source, "grid", f"give at least one axis ({', '.join(names)})")
     for name in grid_in:
         if name in fixed_in:
             raise fail(source, f"grid.{name}", f"is also given as {written[name]}; give it "
@@ -264,10 +275,12 @@ def _parse_fixed(source: str, fixed_in: dict[str, Any], grid_in: dict[str, Any],
     if name is not None and (not isinstance(name, str) or name not in preset_names()):
         raise fail(source, written["preset"],
                    f"unknown preset {name!r}; available: {', '.join(preset_names())}")
+    bond_axes = param_axes()
     others = read_table(source, "fixed", {k: v for k, v in fixed_in.items()
-                                          if k in ("V0", "kappa")}, FIXED)
+                                          if k not in bond_axes and k != "preset"},
+                        fixed_keys())
     values, base = read_bonds(source, "bonds", {k: v for k, v in fixed_in.items()
-                                                if k in _PARAM_AXES},
+                                                if k in bond_axes},
                               preset(name) if name else StrongBondParams())
     fixed = {**({"preset": name} if name else {}), **values, **others}
     return base, {k: fixed[k] for k in fixed_in if k in fixed}
@@ -277,14 +290,18 @@ def _parse_grid(source: str, grid_in: dict[str, Any], base: StrongBondParams
                 ) -> tuple[Axis, ...]:
     """The grid axes, each value checked on its own against *base*."""
     axes = tuple(_parse_axis(source, n, v) for n, v in grid_in.items())
+    bond_axes = param_axes()
     for axis in axes:  # each value must be valid on its own (the ranges are independent)
         for v in axis.values:
-            if axis.name in ("V0", "kappa"):
-                if not v > 0:
-                    raise fail(source, f"grid.{axis.name}", f"values must be > 0; got {v!r}")
-                if axis.name == "kappa" and v > KAPPA_MAX:
-                    raise fail(source, "grid.kappa", f"values must be <= {KAPPA_MAX:g} (a "
-                                                     f"stiffer block is rigid); got {v!r}")
+            if axis.name not in bond_axes:  # V0, kappa: their catalog rows' ranges
+                q = sweep_axes()[axis.name]
+                try:
+                    q.check(v)
+                except ParameterError as exc:
+                    extra = " (a stiffer block is rigid)" if q.name == "kappa" \
+                        and v > KAPPA_MAX else ""
+                    raise fail(source, f"grid.{axis.name}", f"values {exc.reason}{extra}",
+                               v) from None
                 continue
             try:
                 if axis.name == "u_s" and "u_w" in grid_in:
@@ -445,10 +462,13 @@ def _reslide_cost(q: ReslideQuery | None, axes: Sequence[Axis], base: StrongBond
                 sigma0 = float(steady_state(q.V_hat, p).sigma_hat)
             except (SoftbondError, ArithmeticError):
                 continue
-            holds, re = q.inputs(kappa)
+            try:
+                holds, re = q.inputs(kappa)
+            except SoftbondError:  # a hold time beyond the float range in tau_w
+                worst = math.inf
+                continue
             if re is None:
-                rate = kappa * q.V_hat
-                re = max(20.0, 3.0 * sigma0 / rate) if rate > 0 else math.inf
+                re = default_reslide_duration(sigma0, q.V_hat, kappa)
             rate = p.strong_rest_rate
             lifetime = (1.0 / rate if rate > 0 else math.inf) if math.isfinite(p.t_wsw) \
                 else 1.0

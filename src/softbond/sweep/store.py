@@ -24,7 +24,6 @@ from .._io import atomic_path, atomic_write
 from ..errors import ConfigError, SoftbondWarning, SolverError
 from . import _verify
 from .types import (
-    _AXIS_LONG_NAMES,
     _FLAG_VARIABLES,
     _RELAX_OUTPUTS,
     _RESLIDE_OUTPUTS,
@@ -35,6 +34,7 @@ from .types import (
     FORMAT_VERSION,
     RESLIDE_EVENT_CODES,
     SweepSpec,
+    axis_long_name,
 )
 
 #: least seconds between two rewrites of the manifest while chunks come in, s
@@ -389,7 +389,7 @@ class PartsStore:
         coords = {}
         for a in spec.axes:
             coords[a.name] = xr.Variable(a.name, np.asarray(a.values),
-                                         {"long_name": _AXIS_LONG_NAMES[a.name], "units": "1",
+                                         {"long_name": axis_long_name(a.name), "units": "1",
                                           "spacing": a.spacing})
         long_extra = {"V_hat": "steady sliding velocity V/V*",
                       "t_hat": "time since the stop t/t*",

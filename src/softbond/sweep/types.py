@@ -20,7 +20,9 @@ from numpy.typing import NDArray
 from .._results import ResultRepr
 from ..dynamics import DEFAULT_DT
 from ..errors import ParameterError
+from ..inputs.catalog import sweep_axes
 from ..inputs.params import StrongBondParams
+from ..inputs.scales import relax_to_tau_w
 from ..relaxation.events import COMPLETED, EVENTS
 
 #: Format of the parts directory and of the spec hash; bump on any change
@@ -45,15 +47,35 @@ RESLIDE_EVENT_CODES = {COMPLETED: EVENT_CODES[COMPLETED], "solver_error": 3, "ou
 #: Codes of the ``interior_peak`` variable (-1 where the simulation failed).
 INTERIOR_PEAK_CODES = {"not_computed": -1, "rising_at_end": 0, "interior_peak": 1}
 
-_PARAM_AXES = ("u_w", "u_ws", "u_s", "t_wsw", "tau_ws", "lambda_ws", "gamma_hat")
-_OTHER_AXES = ("V0", "kappa")
-AXIS_NAMES = _PARAM_AXES + _OTHER_AXES
+def param_axes() -> tuple[str, ...]:
+    """The sweepable bond parameters (the catalog's ``bonds`` rows with an axis)."""
+    return tuple(a for a, q in sweep_axes().items() if q.group == "bonds")
 
-_AXIS_LONG_NAMES = {
-    **{name: StrongBondParams.describe(name) for name in _PARAM_AXES},
-    "V0": "pulling velocity before the stop V0/V*",
-    "kappa": "kinetics-to-relaxation ratio tau_w/t* = K_b/(M N0)",
-}
+
+def other_axes() -> tuple[str, ...]:
+    """The other sweepable quantities (V0 = V0/V*, kappa, ...)."""
+    return tuple(a for a, q in sweep_axes().items() if q.group != "bonds")
+
+
+def axis_names() -> tuple[str, ...]:
+    """Every axis a sweep spec's ``[grid]`` may have, read from the catalog."""
+    return tuple(sweep_axes())
+
+
+def axis_long_name(name: str) -> str:
+    """The ``long_name`` attribute of the axis *name* (its catalog description)."""
+    return sweep_axes()[name].description
+
+
+def __getattr__(name: str):  # the tables as the catalog has them now
+    if name == "AXIS_NAMES":
+        return axis_names()
+    if name == "_PARAM_AXES":
+        return param_axes()
+    if name == "_AXIS_LONG_NAMES":
+        return {a: q.description for a, q in sweep_axes().items()}
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
 
 _STEADY_OUTPUTS = {
     # spec name: (variable, long name)
@@ -199,13 +221,14 @@ class ReslideQuery:
     dt: float = DEFAULT_DT
 
     def inputs(self, kappa: float) -> tuple[NDArray[np.float64], float | None]:
-        """Hold times and re-slide duration in τ_w at stiffness ratio *kappa*."""
+        """Hold times and re-slide duration in τ_w at stiffness ratio *kappa*
+        (ParameterError where one is not a finite number of τ_w)."""
         holds = np.asarray(self.hold_times, dtype=np.float64)
         if self.relax_units:
-            holds = holds / kappa
+            holds = np.atleast_1d(relax_to_tau_w(holds, kappa, "hold_times_relax"))
         re = self.reslide_duration
         if re is not None and self.reslide_relax_units:
-            re = re / kappa
+            re = relax_to_tau_w(re, kappa, "reslide_duration_relax")
         return holds, re
 
 
