@@ -41,6 +41,7 @@ extensions = [
 
 source_suffix = {".rst": "restructuredtext", ".md": "markdown"}
 exclude_patterns = ["_build", "sg_execution_times.rst", "generated/*.rst.inc",
+                    "generated/*.md.inc",
                     "generated/README.md", "_api_names.rst"]
 html_static_path = ["_static"]
 html_css_files = ["softbond.css"]
@@ -120,9 +121,22 @@ def _write_guide() -> None:
         out.write_text(text, encoding="utf-8")
 
 
+def _write_parameter_table() -> None:
+    """docs/generated/parameters.md.inc: the table of model quantities, made from
+    the one catalog (softbond.inputs.catalog), so it cannot fall behind the code."""
+    from softbond.inputs.catalog import markdown_table
+
+    out = HERE / "generated" / "parameters.md.inc"
+    out.parent.mkdir(exist_ok=True)
+    text = markdown_table()
+    if not out.exists() or out.read_text(encoding="utf-8") != text:
+        out.write_text(text, encoding="utf-8")
+
+
 _write_api_list()
 _write_optional_pages()
 _write_guide()
+_write_parameter_table()
 
 # -- gallery -------------------------------------------------------------------
 sphinx_gallery_conf = {

@@ -202,3 +202,40 @@ def test_byte_order_mark_is_accepted(tmp_path):
     path = tmp_path / "bom.toml"  # as Notepad writes it; used to be "not valid TOML"
     path.write_bytes(GOOD.encode("utf-8-sig"))
     assert load_config(path).V0 == pytest.approx(3.7e-4)
+
+
+@pytest.mark.parametrize("call", [lambda: loads_config(None), lambda: dumps_config(None),
+                                  lambda: loads_config(b"preset = 'base'")])
+def test_none_and_wrong_types_are_parameter_errors(call):
+    # issue 27 item 11: a TypeError/AttributeError before
+    with pytest.raises(sb.ParameterError, match="takes"):
+        call()
+
+
+def test_provenance_of_every_value():
+    e = loads_config('preset = "gelatin-5pct"\n[bonds]\nu_ws = 1.7\n[experiment]\n'
+                     'kappa = 1e-3\n', "p.toml")
+    assert e.provenance("u_ws") == "file p.toml [bonds]"
+    assert e.provenance("u_w") == "preset gelatin-5pct"
+    assert e.provenance("kappa") == "file p.toml [experiment]" and e.kappa == 1e-3
+    assert e.provenance("x_max") == "default"
+    with pytest.raises(sb.ParameterError, match="unknown quantity"):
+        e.provenance("nope")
+    with pytest.raises(sb.ConfigError, match=r"experiment\.kappa: must be finite and > 0"):
+        loads_config('preset = "base"\n[experiment]\nkappa = 0\n', "p.toml")
+    back = loads_config(dumps_config(e))
+    assert back.kappa == 1e-3 and back.params == e.params
+
+
+def test_kinetics_keys_read_and_written_back():
+    e = loads_config('preset = "base"\n[bonds]\nforce_law = "fene"\nx_max = 40\n'
+                     'transition = "erlang"\nshape = 3\n')
+    assert e.params.kinetics() == {"force_law": "fene", "x_max": 40.0,
+                                   "transition": "erlang", "shape": 3}
+    assert loads_config(dumps_config(e)).params == e.params
+    with pytest.raises(sb.ConfigError, match=r"bonds\.force_law: .*must be one of"):
+        loads_config('preset = "base"\n[bonds]\nforce_law = "hooke"\n')
+    with pytest.raises(sb.ConfigError, match=r"bonds\.shape: must be an integer"):
+        loads_config('preset = "base"\n[bonds]\nshape = 1.5\n')
+    # the paper's model writes no kinetics key (files of 0.1 stay as they were)
+    assert "force_law" not in dumps_config(sb.experiment("base"))

@@ -141,7 +141,6 @@ class ParameterSpec:
         flags = dict(flags or {})
         src = self.source
         base = experiment(self.preset) if self.preset else None
-        below = f"preset {self.preset}" if base is not None else "default"
         sources: dict[str, str] = {}
 
         def given(table: str, values: Mapping[str, Any]) -> None:
@@ -178,9 +177,8 @@ class ParameterSpec:
         given("system", self.get("system"))
         V0, V0_hat, kappa, extra = self._experiment(base, system, flagged("experiment"))
         given("experiment", self.get("experiment"))
-        for name in (*StrongBondParams.field_names(), *StrongBondParams.kinetics_names(),
-                     "V0_hat", *(q.name for q in quantities("system"))):
-            sources.setdefault(name, below)
+        for name, where in (base.sources.items() if base is not None else ()):
+            sources.setdefault(name, where)  # the preset's values that stayed
         if "V0" in sources:
             sources["V0_hat"] = sources.pop("V0")
         name = Path(src).stem if src and not src.startswith("<") and src != "command line" \
@@ -484,7 +482,9 @@ def dumps_config(exp: Experiment) -> str:
     for k, v in exp.params.to_dict().items():
         lines.append(f"{k} = {_toml_float(v)}")
     for k, v in exp.params.changed_kinetics().items():  # the paper's model writes none
-        lines.append(f"{k} = {_toml_str(v) if isinstance(v, str) else _toml_float(v)}")
+        text = _toml_str(v) if isinstance(v, str) else str(v) if isinstance(v, int) \
+            else _toml_float(v)
+        lines.append(f"{k} = {text}")
     table = []
     if exp.V0_hat is not None:
         if exp.V0 is not None:
