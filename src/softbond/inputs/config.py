@@ -154,7 +154,7 @@ class ParameterSpec:
             for k in out:
                 sources[CATALOG[k].sets or k] = f"flag {flags[k][1]}"
                 if group != "bonds":
-                    out[k] = _check_flag(CATALOG[k], out[k], flags[k][1])
+                    out[k] = check_flag(CATALOG[k], out[k], flags[k][1])
             return out
 
         # bonds: the preset's, then the file's, then the flags'
@@ -171,7 +171,7 @@ class ParameterSpec:
         params = base.params if base is not None else StrongBondParams()
         params = _replace(src, "bonds", params, bonds)
         given("bonds", bonds)
-        params = _replace_flags(params, bond_flags, flags)
+        params = apply_flags(params, bond_flags, flags)
 
         system = self._system(base, flagged("system"))
         given("system", self.get("system"))
@@ -291,7 +291,7 @@ def _replace(source: str, table: str, params: StrongBondParams, values: Mapping[
         raise fail(source, where, str(exc), exc.value) from None
 
 
-def _check_flag(q, value: Any, flag: str) -> Any:
+def check_flag(q, value: Any, flag: str) -> Any:
     """*value* of the flag *flag* checked by its catalog row *q* (once)."""
     try:
         return q.check(value)
@@ -300,7 +300,7 @@ def _check_flag(q, value: Any, flag: str) -> Any:
                              source="command line") from None
 
 
-def _replace_flags(params: StrongBondParams, values: Mapping[str, Any],
+def apply_flags(params: StrongBondParams, values: Mapping[str, Any],
                    flags: Mapping[str, tuple[Any, str]]) -> StrongBondParams:
     """*params* with the command line's values (checked once; a refusal names the flag)."""
     if not values:

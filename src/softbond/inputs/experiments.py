@@ -96,11 +96,12 @@ class Experiment:
         elif ("kappa" in names or "system" in names) and self.kappa is None \
                 and self.system is not None and self.system.has_kappa:
             object.__setattr__(self, "kappa", CATALOG["kappa"].check(self.system.kappa))
+        # own copies (plain dicts, so an experiment pickles: a sweep's workers get it)
         if "sources" in names:
-            object.__setattr__(self, "sources", MappingProxyType(dict(self.sources)))
+            object.__setattr__(self, "sources", dict(self.sources))
         if "extra" in names:
-            object.__setattr__(self, "extra", MappingProxyType(
-                {k: quantity(k).check(v) for k, v in dict(self.extra).items()}))
+            object.__setattr__(self, "extra",
+                               {k: quantity(k).check(v) for k, v in dict(self.extra).items()})
 
     def provenance(self, name: str) -> str:
         """Where the value of the catalog quantity *name* came from: ``"flag

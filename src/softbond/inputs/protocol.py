@@ -63,7 +63,7 @@ from ._tables import (
     time_key,
 )
 from .catalog import CATALOG, KAPPA_MAX
-from .config import _replace_flags
+from .config import apply_flags
 from .experiments import Experiment
 from .experiments import experiment as named_experiment
 from .params import StrongBondParams
@@ -240,7 +240,7 @@ def parse_protocol(data: Mapping[str, Any], source: str = "<protocol>",
     sources = dict(base.sources)
     sources.update({CATALOG[k].sets or k: f"file {source} [bonds]" for k in bonds
                     if k in CATALOG})
-    params = _replace_flags(params, {k: v for k, (v, _f) in flags.items()
+    params = apply_flags(params, {k: v for k, (v, _f) in flags.items()
                                      if CATALOG[k].group == "bonds"}, flags)
     for k, (_v, f) in flags.items():
         sources[CATALOG[k].sets or k] = f"flag {f}"
