@@ -249,7 +249,8 @@ def test_experiments():
         Experiment.create(V0_hat=1.0, V0=1.0)
     e = Experiment.create(sb.preset("base"), PhysicalSystem.from_scales(1.0, 2.0), V0="4 m/s")
     assert e.V0_hat == 2.0 and e.V0 == 4.0
-    p, s, v = e.as_tuple()
+    with pytest.warns(DeprecationWarning, match="as_tuple"):
+        p, s, v = e.as_tuple()
     assert p == sb.preset("base") and s.V_star == 2.0 and v == 2.0
 
 
