@@ -84,7 +84,7 @@ def test_unknown_quantity_lists_the_names():
 def test_flags_help_and_range_text():
     assert quantity("u_ws").flag == "--u-ws"
     assert quantity("V0_hat").flag == "--v0-hat"
-    assert quantity("kappa").range_text == "finite and > 0 and <= 1e+06"
+    assert quantity("kappa").range_text == "> 0 and <= 1e+06"
     assert quantity("t_wsw").range_text == ">= 0 (inf allowed)"
     assert quantity("sigma_star").help.startswith("stress scale sigma* = k_BT N0/lambda_w [Pa]")
 
@@ -120,7 +120,7 @@ def test_an_added_quantity_is_a_cli_flag(drag, capsys):
         main(["simulate", "--help"])
     assert info.value.code == 0
     out = " ".join(capsys.readouterr().out.split())
-    assert "--drag-hat X test-only drag ratio d/d*; finite and > 0 and <= 10" in out
+    assert "--drag-hat X test-only drag ratio d/d*; > 0 and <= 10" in out
 
 
 def test_an_added_quantity_is_a_toml_key_with_its_range(drag):
@@ -130,8 +130,8 @@ def test_an_added_quantity_is_a_toml_key_with_its_range(drag):
     e = loads_config('preset = "base"\n[experiment]\ndrag_hat = 2.5\n', "p.toml")
     assert e.extra == {"drag_hat": 2.5}
     assert e.provenance("drag_hat") == "file p.toml [experiment]"
-    with pytest.raises(ConfigError, match=r"^p\.toml: experiment\.drag_hat: must be finite "
-                                          r"and > 0 and <= 10; got 11") as info:
+    with pytest.raises(ConfigError, match=r"^p\.toml: experiment\.drag_hat: must be > 0 and "
+                                          r"<= 10; got 11") as info:
         loads_config('preset = "base"\n[experiment]\ndrag_hat = 11\n', "p.toml")
     assert info.value.key == "experiment.drag_hat" and info.value.value == 11
     with pytest.raises(ConfigError, match="must be a number"):
@@ -156,6 +156,6 @@ def test_an_added_quantity_is_a_sweep_axis(drag):
     axis = {a.name: a for a in spec.axes}["drag_hat"]
     assert axis.values == pytest.approx((0.5, 0.5 * 10 ** 0.5, 5.0), rel=1e-15)
     assert "drag_hat" in sw.types.axis_names()
-    with pytest.raises(ConfigError, match=r"grid\.drag_hat: values must be finite and > 0 "
-                                          r"and <= 10; got 20"):
+    with pytest.raises(ConfigError, match=r"grid\.drag_hat: values must be > 0 and <= 10; "
+                                          r"got 20"):
         sw.parse_spec(text.format(hi=20.0), "s.toml")

@@ -221,7 +221,7 @@ def test_provenance_of_every_value():
     assert e.provenance("x_max") == "default"
     with pytest.raises(sb.ParameterError, match="unknown quantity"):
         e.provenance("nope")
-    with pytest.raises(sb.ConfigError, match=r"experiment\.kappa: must be finite and > 0"):
+    with pytest.raises(sb.ConfigError, match=r"experiment\.kappa: must be > 0 and <= 1e\+06"):
         loads_config('preset = "base"\n[experiment]\nkappa = 0\n', "p.toml")
     back = loads_config(dumps_config(e))
     assert back.kappa == 1e-3 and back.params == e.params

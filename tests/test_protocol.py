@@ -84,7 +84,7 @@ def test_flags_override_the_protocol_and_a_command_line_experiment_must_agree():
     assert info.value.key == "kappa" and info.value.value == 1e-3
     with pytest.raises(sb.ConfigError, match="both give the base parameter set"):
         loads_protocol(GOOD, "p.toml", sb.experiment("base"), origin="--preset base")
-    with pytest.raises(sb.ParameterError, match=r"--kappa: kappa .* must be finite and > 0"):
+    with pytest.raises(sb.ParameterError, match=r"--kappa: kappa .* must be > 0 and <= 1e\+06"):
         loads_protocol(GOOD, "p.toml", flags={"kappa": (-1.0, "--kappa")})
 
 

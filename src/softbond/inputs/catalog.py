@@ -155,9 +155,14 @@ class Quantity:
         text = " and ".join(parts) or "any number"
         if self.kind == "integer":
             return f"an integer {text}" if parts else "an integer"
-        if self.finite:
+        if self.finite and not self._bounded:
             return f"finite and {text}" if parts else "finite"
-        return f"{text} (inf allowed)"
+        return text if self.finite else f"{text} (inf allowed)"
+
+    @property
+    def _bounded(self) -> bool:
+        """Both ends finite numbers: the range itself excludes ±inf."""
+        return self.lo is not None and self.hi is not None
 
     @property
     def help(self) -> str:
@@ -188,7 +193,7 @@ class Quantity:
                               math.ceil(self.hi) - (1 if self.hi_open else 0))
             reason = "" if self.finite else " (inf allowed)"
             return as_real(value, label, lo=self.lo, hi=self.hi, lo_open=self.lo_open,
-                           hi_open=self.hi_open, finite=self.finite,
+                           hi_open=self.hi_open, finite=self.finite and not self._bounded,
                            reason=reason if self.hi is None else "")
         except ParameterError as exc:
             exc.key, exc.value = self.name, value

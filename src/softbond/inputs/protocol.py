@@ -78,8 +78,9 @@ KAPPA_RTOL = 1e-9
 _TOP = ("kappa", "preset", "bonds", "initial", "solver", "segment", "slide_hold_slide")
 _POSITIVE = {"positive": True}
 #: the tables of a protocol file, key by key (the _relax twins are read by _duration)
+#: kappa: a number here, its range checked once, by the catalog's row, where it is used
 KAPPA = Key("kappa", what=f"the stiffness ratio K_b/(M N0), > 0 and <= {KAPPA_MAX:g}",
-            ranges={"positive": True, "hi": CATALOG["kappa"].hi})
+            ranges={"finite": False})
 PRESET = Key("preset", "string", default="base")
 INITIAL = (Key("state", "string", default="rest", choices=("rest", "empty", "steady")),
            Key("V_hat", what="needed for state = 'steady'", ranges=_POSITIVE))
@@ -252,9 +253,12 @@ def parse_protocol(data: Mapping[str, Any], source: str = "<protocol>",
             raise ParameterError(f"{flag}: {exc}", key="kappa", value=value,
                                  reason=exc.reason, source="command line") from None
     kappa = _kappa(source, own_kappa, base, experiment is not None, origin)
-    if kappa == own_kappa and not base.provenance("kappa").startswith("flag "):
+    if kappa is own_kappa:
         sources["kappa"] = f"file {source}"
-    exp = base.replace(params=params, kappa=kappa, sources=sources)
+    try:
+        exp = base.replace(params=params, kappa=kappa, sources=sources)
+    except ParameterError as exc:  # the file's kappa out of its range
+        raise fail(source, "kappa", exc.reason, kappa) from None
 
     init = read_table(source, "initial", data.get("initial", {}), INITIAL)
     state = init["state"]
