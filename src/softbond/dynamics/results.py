@@ -6,11 +6,13 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
+from .._checks import as_real_array
 from .._results import BoolArray, FloatArray, IntArray, ResultRepr, TableResult
 from ..errors import ParameterError
 from ..inputs.params import StrongBondParams
+from ..steady import steady_state
 from .segments import Segment
 from .validity import _node_derivative, quasi_steady_validity
 
@@ -104,6 +106,10 @@ class Simulation(TableResult):
         (the direct method at the same ``dt``), dimensionless.
     quasi_steady : ndarray of bool or None
         Hybrid only: rows computed from the quasi-steady law.
+    dense_phases : tuple
+        Hybrid only: each quasi-steady phase's V̂(t̂) from its integrator's
+        dense output, read by :meth:`sigma_at` and :meth:`V_at`, which
+        evaluate the run between its rows (there far apart at small κ).
     """
 
     t_hat: FloatArray
@@ -140,6 +146,9 @@ class Simulation(TableResult):
     method: str = "direct"
     error_sigma_hat: FloatArray | None = None
     quasi_steady: BoolArray | None = None
+    #: the hybrid's quasi-steady phases, each V̂(t̂) from its integrator's dense
+    #: output (:class:`~softbond.dynamics.hybrid.QSDense`): what sigma_at reads there
+    dense_phases: tuple[Any, ...] = field(default=(), repr=False, compare=False)
 
     @property
     def t_relax(self) -> NDArray[np.float64]:
@@ -164,6 +173,73 @@ class Simulation(TableResult):
             i = int(before[-1]) if before.size else 0
             return slice(i, i + 1)
         return slice(max(int(rows[0]) - 1, 0), int(rows[-1]) + 1)
+
+    def sigma_at(self, t_hat: ArrayLike):
+        """Stress σ̂ at any times *t_hat* of the run (τ_w), between the rows too.
+
+        On the hybrid's quasi-steady phases (``quasi_steady`` rows) σ̂ = σ̂0(V̂)
+        at the V̂ of the integrator's dense output (7th order, rtol 1e-10: the
+        rows there can be far apart, up to 0.8 t* at κ = 3e-8, where linear
+        interpolation of the rows is off by 1e-3 σ̂0). Between the cohort
+        solver's rows, a cubic Hermite interpolant with the exact rates
+        dσ̂/dt̂ = κ(V̂_p - V̂) at both ends (error O(h⁴) in the step h, far below
+        the solver's own O(dt²)). So the stated accuracy holds between rows:
+        ``error_sigma_hat`` (hybrid) or the resolution *dt* (direct).
+
+        Parameters
+        ----------
+        t_hat : float or array_like
+            Times, τ_w, within ``[t_hat[0], t_hat[-1]]``.
+
+        Returns
+        -------
+        float or ndarray
+            σ̂, dimensionless, the shape of *t_hat*.
+        """
+        return self.evaluate(t_hat)["sigma_hat"]
+
+    def V_at(self, t_hat: ArrayLike):
+        """Base velocity V̂c at times *t_hat* (τ_w), dimensionless: the dense
+        output on quasi-steady phases, linear between the cohort solver's rows
+        (second order, as the rows' ``V_hat`` itself)."""
+        return self.evaluate(t_hat)["V_hat"]
+
+    def evaluate(self, t_hat: ArrayLike) -> dict[str, Any]:
+        """σ̂, V̂c, N/N0 and N_s/N0 at times *t_hat* (τ_w), between rows too.
+
+        σ̂ as :meth:`sigma_at`, V̂c as :meth:`V_at`; the bond fractions are
+        the steady state's at V̂c on quasi-steady phases (as their rows are)
+        and linear between the cohort solver's rows.
+
+        Returns
+        -------
+        dict
+            ``t_hat``, ``sigma_hat``, ``V_hat``, ``bonds``, ``strong_bonds``
+            (dimensionless), each a float or an array of the shape of *t_hat*.
+        """
+        t_all = self.t_hat
+        t = as_real_array(t_hat, "t_hat", "time / tau_w", lo=float(t_all[0]),
+                          hi=float(t_all[-1]), finite=True)
+        tt = np.atleast_1d(t).ravel()
+        out = {k: np.empty(tt.size) for k in ("sigma_hat", "V_hat", "bonds", "strong_bonds")}
+        done = np.zeros(tt.size, dtype=bool)
+        for ph in self.dense_phases:
+            on = ~done & (tt >= ph.t0) & (tt <= ph.t1)
+            if on.any():
+                v = ph.V(tt[on])
+                st = steady_state(v, self.params)
+                for k, x in (("V_hat", v), ("sigma_hat", st.sigma_hat), ("bonds", st.bonds),
+                             ("strong_bonds", st.strong_bonds)):
+                    out[k][on] = x
+                done |= on
+        rest = np.flatnonzero(~done)
+        if rest.size:
+            for k, x in _between_rows(self, tt[rest]).items():
+                out[k][rest] = x
+        out["t_hat"] = tt
+        if t.ndim == 0:
+            return {k: float(x[0]) for k, x in out.items()}
+        return {k: x.reshape(t.shape) for k, x in out.items()}
 
     def eq5_ratio(self) -> NDArray[np.float64]:
         """The validity measure of the quasi-steady approximation (Eq 5)
@@ -216,3 +292,26 @@ class Simulation(TableResult):
                 "initial": self.initial, "initial_V_hat": self.initial_V_hat,
                 "dt": self.dt, "stats": dict(self.stats), "method": self.method,
                 "snapshot_times": [s.t_hat for s in self.snapshots]}
+
+
+def _between_rows(sim: Simulation, t: NDArray[np.float64]) -> dict[str, NDArray[np.float64]]:
+    """σ̂, V̂, N, N_s at times *t* between rows: σ̂ by cubic Hermite with dσ̂/dt̂ =
+    κ(V̂_p - V̂) at both ends (V̂_p of the leg ending at the later row), the rest linear."""
+    rows = sim.t_hat
+    i = np.clip(np.searchsorted(rows, t, side="right") - 1, 0, max(rows.size - 2, 0))
+    j = np.minimum(i + 1, rows.size - 1)
+    h = rows[j] - rows[i]
+    safe = np.where(h > 0, h, 1.0)
+    x = np.where(h > 0, (t - rows[i]) / safe, 0.0)
+    vp = sim.puller_V_hat[j]
+    d0 = sim.kappa * (vp - sim.V_hat[i]) * h
+    d1 = sim.kappa * (vp - sim.V_hat[j]) * h
+    s0, s1 = sim.sigma_hat[i], sim.sigma_hat[j]
+    x2, x3 = x * x, x * x * x
+    sig = (2 * x3 - 3 * x2 + 1) * s0 + (x3 - 2 * x2 + x) * d0 + (-2 * x3 + 3 * x2) * s1 \
+        + (x3 - x2) * d1
+    out = {"sigma_hat": sig}
+    for k in ("V_hat", "bonds", "strong_bonds"):
+        y = getattr(sim, k)
+        out[k] = y[i] + x * (y[j] - y[i])
+    return out
