@@ -50,10 +50,11 @@ def test_report_has_a_verdict_for_every_figure_and_the_console_says_the_same(def
     report = (out / "report.md").read_text()
     assert report.startswith("# The paper's Figs 1-7")
     assert "cannot be judged" not in report and "ended" not in report
-    verdicts = dict(re.findall(r"^\| (\d) \| [^|]+ \| \*\*([a-z ]+)\*\* \|", report, re.M))
+    verdicts = dict(re.findall(r"^\| (\d) \| [^|]+ \| \*\*([a-z ()]+)\*\* \|", report, re.M))
     assert sorted(verdicts) == [str(k) for k in range(1, 9)]
     console = re.findall(r"^softbond figures: Fig (\d) \([^)]*(?:\([^)]*\)[^)]*)*\): "
-                         r"(holds in part|holds|does not hold): (.*)$", r.stderr, re.M)
+                         r"(holds in part|holds|does not hold|fit not checkable \(data not "
+                         r"tabulated\)): (.*)$", r.stderr, re.M)
     assert [n for n, _, _ in console] == [str(k) for k in range(1, 9)]
     for n, verdict, headline in console:
         assert verdicts[n] == verdict
@@ -97,3 +98,15 @@ def test_gamma_zero_names_the_runaways_and_draws_no_empty_figure(tmp_path):
     report = (out / "report.md").read_text()
     assert report.count("**not shown**") == 12  # six table rows, six sections
     assert "4.503" in report  # the maximum of the base law, which V0_hat = 5 lies past
+
+
+def test_n_has_a_cost_guard(tmp_path):
+    # issue 27 item 13: --n 10000000 ran for minutes (after 200 s only fig1.png existed);
+    # it is refused before any work, naming --n and the allowed size, nothing written
+    from softbond.cli.figures import MAX_N
+
+    out = tmp_path / "figs"
+    r = run_cli("figures", "--out", out, "--n", "10000000", "--no-full-model", timeout=60)
+    assert r.returncode == 2, r.stderr
+    assert r.stderr.startswith("softbond: error: --n: 10000000") and f"at most {MAX_N}" in r.stderr
+    assert "Traceback" not in r.stderr and not out.exists()
