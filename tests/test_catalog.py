@@ -159,3 +159,19 @@ def test_an_added_quantity_is_a_sweep_axis(drag):
     with pytest.raises(ConfigError, match=r"grid\.drag_hat: values must be > 0 and <= 10; "
                                           r"got 20"):
         sw.parse_spec(text.format(hi=20.0), "s.toml")
+
+
+@pytest.mark.parametrize("name, value", [
+    ("u_w", math.nan), ("u_w", 0), ("u_w", -0.0), ("u_w", math.inf), ("u_w", 10**400),
+    ("t_wsw", -math.inf), ("kappa", math.inf), ("kappa", KAPPA_MAX * 2), ("gamma_hat", -1),
+])
+def test_the_fast_path_refuses_what_the_checker_refuses(name, value):
+    # plain numbers take a path without numpy; out of range they still get the message
+    with pytest.raises(ParameterError, match=f"^{name} "):
+        quantity(name).check(value)
+
+
+def test_the_fast_path_keeps_what_the_checker_keeps():
+    assert quantity("t_wsw").check(math.inf) == math.inf
+    assert quantity("kappa").check(KAPPA_MAX) == KAPPA_MAX
+    assert quantity("gamma_hat").check(0) == 0.0 and type(quantity("u_w").check(2)) is float

@@ -179,6 +179,8 @@ class Quantity:
         :class:`~softbond.errors.ParameterError` with ``key`` = the
         quantity's name, ``value`` = *value* and ``reason`` = what is wrong.
         """
+        if self.kind == "real" and type(value) in (float, int) and self._inside(value):
+            return float(value)  # the common case, without numpy: every field of every set
         label = self.label if name is None else name
         try:
             if self.kind == "choice":
@@ -198,6 +200,19 @@ class Quantity:
         except ParameterError as exc:
             exc.key, exc.value = self.name, value
             raise
+
+    def _inside(self, value: float | int) -> bool:
+        """Whether the plain number *value* is allowed (False: let the checker
+        say why, NaN included)."""
+        try:
+            v = float(value)
+        except OverflowError:
+            return False
+        if v != v or ((self.finite or self._bounded) and v in (math.inf, -math.inf)):
+            return False
+        if self.lo is not None and (v <= self.lo if self.lo_open else v < self.lo):
+            return False
+        return self.hi is None or (v < self.hi if self.hi_open else v <= self.hi)
 
     def parse(self, text: str) -> Any:
         """The value of a command-line word: syntax only (a number, an integer,
