@@ -72,8 +72,9 @@ def test_kinetics_fields_are_validated_and_kept():
         sb.StrongBondParams(x_max=0.0)
     with pytest.raises(ParameterError, match="transition"):
         sb.StrongBondParams().replace(transition="smooth")
-    # the six bond parameters stay what to_dict gives (files, fits and sweeps read them)
-    assert set(p.to_dict()) == set(sb.StrongBondParams.field_names())
+    # to_dict: the six bond parameters and the kinetics fields that are not the paper's
+    assert set(p.to_dict()) == {*sb.StrongBondParams.field_names(), *p.changed_kinetics()}
+    assert set(sb.StrongBondParams().to_dict()) == set(sb.StrongBondParams.field_names())
 
 
 def test_unknown_quantity_lists_the_names():

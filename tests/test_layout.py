@@ -36,7 +36,7 @@ LAYERS = {
     "inputs.params": 2, "inputs.molecular": 3, "inputs.scales": 3, "inputs.consistency": 3,
     "inputs.physical": 3, "inputs.experiments": 3,
     "inputs._tables": 4, "inputs.config": 4, "inputs.data": 4,
-    "steady": 5, "relaxation": 6, "dynamics": 6,
+    "steady": 5, "relaxation": 6, "dynamics": 6, "linear_stability": 6,
     "inputs.protocol": 7, "convergence": 7, "paper": 8, "fitting": 8, "rsf": 8.5,
     "sweep": 9,
     "plotting": 10, "explore": 11, "cli": 11, "__init__": 12, "__main__": 12,

@@ -34,6 +34,7 @@ from .inputs.experiments import Experiment, experiment, experiment_names, physic
 from .inputs.molecular import MolecularParameters
 from .inputs.params import PRESETS, StrongBondParams, preset, preset_names
 from .inputs.physical import PhysicalSystem
+from .linear_stability import StabilityResult, stability
 from .relaxation import BondFrictionLaw, FoldJump, FrictionLaw, RelaxationResult, relax
 from .special import e1, e1_g1, e1_scaled, g1, g1_scaled, k_scaled
 
@@ -96,6 +97,7 @@ __all__ = [  # noqa: RUF022 - the lazy names are listed after the eager ones
     "SoftbondError",
     "SoftbondWarning",
     "SolverError",
+    "StabilityResult",
     "StrongBondParams",
     "__version__",
     "dumps_config",
@@ -119,6 +121,7 @@ __all__ = [  # noqa: RUF022 - the lazy names are listed after the eager ones
     "simulate",
     "slide",
     "slide_hold_slide",
+    "stability",
     "FitResult",
     "Posterior",
     "RelaxationData",

@@ -270,7 +270,7 @@ _ROWS = (
              "(an Erlang-distributed age of shape m)", kind="choice", default="sharp",
              choices=("sharp", "erlang")),
     Quantity("shape", "m", "Erlang shape m of the weak-to-strong transition age",
-             kind="integer", default=1, lo=1),
+             kind="integer", default=1, lo=1, hi=10**6),
     # the run
     Quantity("V0_hat", "V̂0", "pulling velocity before the stop V0/V*", lo=0.0,
              lo_open=True, log=True, group="experiment", axis="V0", soft=(1e-3, 1e3),

@@ -479,9 +479,7 @@ def dumps_config(exp: Experiment) -> str:
             for k, v in mol.items():
                 lines.append(f"{k} = {_q(v, DIMENSIONS[molecular_dims[k]][1])}")
     lines += ["", "[bonds]"]
-    for k, v in exp.params.to_dict().items():
-        lines.append(f"{k} = {_toml_float(v)}")
-    for k, v in exp.params.changed_kinetics().items():  # the paper's model writes none
+    for k, v in exp.params.to_dict().items():  # the kinetics keys only where not the paper's
         text = _toml_str(v) if isinstance(v, str) else str(v) if isinstance(v, int) \
             else _toml_float(v)
         lines.append(f"{k} = {text}")

@@ -36,6 +36,11 @@ __all__ = [
 _FIELDS = ("u_w", "u_ws", "t_wsw", "tau_ws", "lambda_ws", "gamma_hat")
 #: the chain force law and the transition's form (:meth:`StrongBondParams.kinetics`)
 _KINETICS = ("force_law", "x_max", "transition", "shape")
+#: the allowed force laws and transitions, and the kinetics defaults (the paper's
+#: model), as the catalog has them
+FORCE_LAWS = CATALOG["force_law"].choices
+TRANSITIONS = CATALOG["transition"].choices
+_KINETICS_DEFAULTS = {name: CATALOG[name].default for name in _KINETICS}
 
 
 @dataclass(frozen=True, slots=True)
@@ -62,19 +67,17 @@ class StrongBondParams:
         Chain friction :math:`\\hat γ = γ/(τ_w M)` (Eq 41), dimensionless,
         >= 0. A bond's force is :math:`\\hat f = \\hat V(\\hat a - \\hat γ)`.
     force_law : {"hookean", "fene", "wlc"}
-        The chains' force law; ``"hookean"`` (the paper's linear chains) by
-        default. FENE and worm-like chains stiffen towards the maximal
-        stretch *x_max*.
+        Elastic force of a chain at stretch x̂ (in k_BT/λ_w): ``"hookean"``
+        f̂_e = x̂ (the paper); ``"fene"`` x̂/(1 - (x̂/x̂_max)²); ``"wlc"`` the
+        Marko-Siggia interpolation with the same small-stretch stiffness.
     x_max : float
-        Maximal chain stretch :math:`x_{max} = λ_w M L_{max}/k_BT`,
-        dimensionless, > 0; ``inf`` (the default) is the Hookean limit, so
-        ``"fene"`` and ``"wlc"`` with ``x_max = inf`` are Hookean chains.
+        Maximal stretch x̂_max = λ_w M L_max/k_BT, dimensionless, > 0; ``inf``
+        (the default) is the Hookean limit of every law.
     transition : {"sharp", "erlang"}
-        The weak-to-strong transition: ``"sharp"`` (the default: every bond
-        turns strong at age t_ws) or ``"erlang"`` (an Erlang-distributed
-        transition age of mean t_ws and shape *shape*).
+        Weak-to-strong transition: at age t_wsw (the paper), or gradual
+        through ``shape`` weak stages of mean total age t_wsw.
     shape : int
-        Erlang shape m >= 1 of the transition age (1 by default).
+        Erlang shape m >= 1 (1: first order; m → ∞: sharp).
 
     Notes
     -----
@@ -103,8 +106,14 @@ class StrongBondParams:
     def __repr__(self) -> str:
         """The six bond parameters, and the kinetics fields that differ from
         their defaults (the paper's model shows none)."""
-        shown = {**self.to_dict(), **self.changed_kinetics()}
-        return f"StrongBondParams({', '.join(f'{k}={v!r}' for k, v in shown.items())})"
+        return f"StrongBondParams({', '.join(f'{k}={v!r}' for k, v in self.to_dict().items())})"
+
+    @property
+    def is_hookean_sharp(self) -> bool:
+        """True for the paper's model: Hookean chains (or x_max = inf) and a sharp
+        transition, which the closed form computes."""
+        return (self.force_law == "hookean" or math.isinf(self.x_max)) and \
+            self.transition == "sharp"
 
     # -- derived quantities -------------------------------------------------
     @property
@@ -182,9 +191,14 @@ class StrongBondParams:
             changes["u_ws"] = u_w / CATALOG["u_s"].check(u_s)
         return dataclasses.replace(self, **changes)
 
-    def to_dict(self) -> dict[str, float]:
-        """The six bond parameters (floats) as a plain dict."""
-        return {name: getattr(self, name) for name in _FIELDS}
+    def to_dict(self) -> dict[str, Any]:
+        """The six fields as a plain dict, and those of force_law, x_max,
+        transition, shape that differ from their defaults (the paper's model)."""
+        out: dict[str, Any] = {name: getattr(self, name) for name in _FIELDS}
+        for name in _KINETICS:
+            if getattr(self, name) != _KINETICS_DEFAULTS[name]:
+                out[name] = getattr(self, name)
+        return out
 
     def kinetics(self) -> dict[str, Any]:
         """The chain force law and the transition's form: force_law, x_max,
