@@ -17,8 +17,8 @@ import pytest
 import softbond as sb
 from softbond._io import check_outputs_distinct
 from softbond.cli import main
-from softbond.data import read_relaxation
 from softbond.errors import DataFileError, ParameterError
+from softbond.inputs.data import read_relaxation
 
 from clitools import run_cli
 
@@ -599,7 +599,7 @@ def _long_steady_file(path: Path, n: int) -> Path:
 @pytest.mark.slow
 def test_reading_a_long_file_shows_progress_unless_quiet(tmp_path, capsys):
     # a 2-million-row file took 11 s to read, with nothing on stderr
-    from softbond.data import read_data
+    from softbond.inputs.data import read_data
 
     f = _long_steady_file(tmp_path / "long.csv", 600_000)
     d = read_data(f, "steady", progress=True)

@@ -35,14 +35,24 @@ __all__ = ["as_float_array", "as_int", "as_real", "as_real_array", "check_range"
            "is_real_scalar"]
 
 
+def _error(label: str, reason: str, *more: str) -> ParameterError:
+    """ParameterError "*label* *reason*", the reason (what is wrong and what is
+    allowed, without the name) kept as data for readers that name the value
+    their own way (a file's key path)."""
+    reason = reason + "".join(more)
+    return ParameterError(f"{label} {reason}", key=label, reason=reason)
+
+
 def describe(name: str, what: str | None = None) -> str:
     """``name (what)`` for a message, or just the name."""
     return f"{name} ({what})" if what else name
 
 
-def _short(value: Any) -> str:
+def _short(value: Any, limit: int = 60) -> str:
+    """repr of *value* for a message, cut to about *limit* characters (the one
+    home of this cut: the TOML checker and the unit parser use it too)."""
     text = repr(value)
-    return text if len(text) <= 60 else text[:57] + "..."
+    return text if len(text) <= limit else f"{text[:limit - 3]}... ({len(text)} characters)"
 
 
 def _range_text(lo: float | None, hi: float | None, lo_open: bool, hi_open: bool,
@@ -63,10 +73,10 @@ def _refuse_kind(value: Any, label: str, plural: bool) -> ParameterError:
     if isinstance(value, (complex, np.complexfloating)) or (
             isinstance(value, np.ndarray) and value.dtype.kind == "c"):
         why = "complex values are not accepted (no silent cast to real)"
-        return ParameterError(f"{label} must be {kind}; got {_short(value)}: {why}")
+        return _error(label, f"must be {kind}; got {_short(value)}: {why}")
     if value is None:
-        return ParameterError(f"{label} must be {kind} and is required; got None")
-    return ParameterError(f"{label} must be {kind}; got {type(value).__name__} "
+        return _error(label, f"must be {kind} and is required; got None")
+    return _error(label, f"must be {kind}; got {type(value).__name__} "
                           f"{_short(value)}")
 
 
@@ -106,11 +116,10 @@ def _float_array(value: Any, label: str) -> NDArray[np.float64]:
         value = value.data
     if isinstance(value, (list, tuple)):
         if _holds(value, (bool, np.bool_)):  # numpy would make it 0/1
-            raise ParameterError(f"{label} must be real numbers; got a boolean in "
-                                 f"{_short(value)}")
+            raise _error(label, "must be real numbers; got a boolean in ", _short(value))
         if _holds(value, (np.ma.MaskedArray,)):  # numpy would make a masked element NaN
-            raise ParameterError(f"{label} must be real numbers; got a masked value in "
-                                 f"{_short(value)} (softbond does not unmask it)")
+            raise _error(label, "must be real numbers; got a masked value in ", _short(value),
+                         " (softbond does not unmask it)")
     try:
         arr = np.asarray(value)
     except Exception:  # ragged lists, objects whose __array__ fails, ...
@@ -124,7 +133,7 @@ def _float_array(value: Any, label: str) -> NDArray[np.float64]:
         try:
             return np.array([float(x) for x in flat], dtype=np.float64).reshape(arr.shape)
         except OverflowError:
-            raise ParameterError(f"{label} must be a real number; got an integer too large "
+            raise _error(label, "must be a real number; got an integer too large "
                                  "for a float") from None
     if kind not in "iuf":
         raise _refuse_kind(value, label, True)
@@ -137,7 +146,7 @@ def check_range(arr: NDArray[np.float64] | float, label: str, *, lo: float | Non
     """Raise ParameterError naming *label* for the first value of *arr* out of range."""
     a = np.asarray(arr, dtype=np.float64)
     if np.isnan(a).any():
-        raise ParameterError(f"{label} must be a number; got NaN")
+        raise _error(label, "must be a number; got NaN")
     bad = np.zeros(a.shape, dtype=bool)
     if finite:
         bad |= ~np.isfinite(a)
@@ -150,7 +159,9 @@ def check_range(arr: NDArray[np.float64] | float, label: str, *, lo: float | Non
         allowed = _range_text(lo, hi, lo_open, hi_open, finite)
         where = "" if a.ndim == 0 else " (first at flat index " \
             f"{int(np.flatnonzero(bad.ravel())[0])})"
-        raise ParameterError(f"{label} must be {allowed}{reason}; got {first!r}{where}")
+        err = _error(label, f"must be {allowed}{reason}; got {first!r}{where}")
+        err.value = first
+        raise err
 
 
 def as_real(value: Any, name: str, what: str | None = None, *, positive: bool = False,
@@ -176,13 +187,13 @@ def as_real(value: Any, name: str, what: str | None = None, *, positive: bool = 
         try:
             v = float(value)
         except OverflowError:
-            raise ParameterError(f"{label} must be a real number; got an integer too large "
+            raise _error(label, "must be a real number; got an integer too large "
                                  "for a float") from None
     else:
         arr = _float_array(value, label) if isinstance(value, np.ndarray) else None
         if arr is None or arr.ndim != 0:
             if arr is not None:
-                raise ParameterError(f"{label} must be a single real number; got an array "
+                raise _error(label, f"must be a single real number; got an array "
                                      f"of shape {arr.shape}")
             raise _refuse_kind(value, label, False)
         v = float(arr)
@@ -231,11 +242,11 @@ def as_int(value: Any, name: str, what: str | None = None, *, lo: int | None = N
     if isinstance(value, (bool, np.bool_, np.timedelta64)) or not isinstance(
             value, (numbers.Integral, np.integer)):
         got = "None" if value is None else f"{type(value).__name__} {_short(value)}"
-        raise ParameterError(f"{label} must be an integer; got {got}")
+        raise _error(label, f"must be an integer; got {got}")
     v = int(value)
     if (lo is not None and v < lo) or (hi is not None and v > hi):
         allowed = " and ".join(t for t in (None if lo is None else f">= {lo}",
                                            None if hi is None else f"<= {hi}") if t)
         shown = str(v) if len(str(v)) <= 30 else f"an integer of {len(str(v))} digits"
-        raise ParameterError(f"{label} must be an integer {allowed}; got {shown}")
+        raise _error(label, f"must be an integer {allowed}; got {shown}")
     return v

@@ -11,7 +11,7 @@ from numpy.typing import ArrayLike, NDArray
 from .._checks import as_real_array
 from .._results import BoolArray, FloatArray, IntArray, ResultRepr, TableResult
 from ..errors import ParameterError
-from ..params import StrongBondParams
+from ..inputs.params import StrongBondParams
 from ..steady import steady_state
 from .segments import Segment
 from .validity import _node_derivative, quasi_steady_validity

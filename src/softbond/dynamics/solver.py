@@ -9,7 +9,7 @@ import numpy as np
 from .. import _budget
 from .._checks import as_int, as_real_array
 from ..errors import ParameterError
-from ..params import StrongBondParams
+from ..inputs.params import StrongBondParams
 from ._args import _check_params, _positive, check_kappa
 from .hybrid import run_hybrid
 from .integrator import (

@@ -18,9 +18,9 @@ from typing import Any
 import numpy as np
 
 from .._checks import as_int, as_real
-from .._pint import to_si
 from .._progress import progress_bar
 from ..errors import DataFileError, ParameterError, SoftbondError
+from ..inputs._pint import to_si
 from .mcmc import sample_posterior
 from .model import PARAMETER_NAMES, SCALES, _scales, check_engine
 from .objective import _Objective, as_datasets, fill_V0
@@ -86,7 +86,7 @@ def _check_options(values, bounds, spread, seed, **counts) -> None:
 
 def _from_experiment(params: Any, values: Mapping[str, Any] | None, free):
     """(params, values, V0) with an Experiment's scales as defaults of *values*."""
-    from ..experiments import Experiment
+    from ..inputs.experiments import Experiment
 
     if not isinstance(params, Experiment):
         return params, values, None
@@ -208,7 +208,7 @@ def fit(data: Any, free: Sequence[str] | str, *, params: Any = None,
     Parameters
     ----------
     data : RelaxationData, SteadyData, sequence of them, arrays or DataFrame
-        From :mod:`softbond.data`. Several datasets are fitted jointly with
+        From :mod:`softbond.inputs.data`. Several datasets are fitted jointly with
         shared parameters (relaxation curves at several V0, a steady curve).
         Each relaxation dataset needs its V0 (m/s). Also accepted: a tuple
         of arrays ``(x, sigma)`` or ``(x, sigma, sigma_err)`` in SI (s or
@@ -299,7 +299,7 @@ def fit(data: Any, free: Sequence[str] | str, *, params: Any = None,
 
     >>> import numpy as np
     >>> import softbond as sb
-    >>> from softbond.data import RelaxationData
+    >>> from softbond.inputs.data import RelaxationData
     >>> from softbond.fitting import model_stress
     >>> p = sb.preset("gelatin-5pct")                     # the paper's Fig 7 bond set
     >>> truth = {**p.to_dict(), "sigma_star": 1770.0, "V_star": 2.43e-4, "K_b": 230e3}

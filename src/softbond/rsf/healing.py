@@ -16,7 +16,7 @@ from .._results import BoolArray, FloatArray, TableResult
 from ..dynamics import DEFAULT_DT, HoldSlideSeries, slide_hold_slide
 from ..dynamics._args import KAPPA_MAX, _check_params, check_kappa
 from ..errors import ParameterError
-from ..params import StrongBondParams
+from ..inputs.params import StrongBondParams
 from .result import check_system
 
 #: Default holds, τ_w (10 to 1000, as the independent check).

@@ -13,7 +13,7 @@ from .._checks import as_real, as_real_array
 from .._results import FloatArray, ResultRepr
 from ..dynamics import DEFAULT_DT, simulate, slide
 from ..errors import ParameterError, warn
-from ..params import StrongBondParams
+from ..inputs.params import StrongBondParams
 from ..steady import steady_stress
 
 #: The issue's steps: up and down by a factor e and a factor 10.

@@ -20,7 +20,6 @@ import numpy as np
 from .._io import atomic_path
 from ..errors import SolverError
 from .types import (
-    _AXIS_LONG_NAMES,
     _FLAG_VARIABLES,
     _RELAX_OUTPUTS,
     _RESLIDE_OUTPUTS,
@@ -30,6 +29,7 @@ from .types import (
     FILL_VALUE,
     RESLIDE_EVENT_CODES,
     SweepSpec,
+    axis_long_name,
 )
 
 #: the largest dataset written as netCDF-3 (64-bit offset, CDF-2), bytes: that format
@@ -101,7 +101,7 @@ def _coords(spec: SweepSpec) -> dict[str, Any]:
     coords = {}
     for a in spec.axes:
         coords[a.name] = xr.Variable(a.name, np.asarray(a.values),
-                                     {"long_name": _AXIS_LONG_NAMES[a.name], "units": "1",
+                                     {"long_name": axis_long_name(a.name), "units": "1",
                                       "spacing": a.spacing})
     long_extra = {"V_hat": "steady sliding velocity V/V*",
                   "t_hat": "time since the stop t/t*",

@@ -4,7 +4,10 @@ Names follow docs/model.md §2 ("Scales and dimensionless numbers"): the weak-bo
 ``u_w`` (the paper's :math:`u_w = e^{-W_w/k_BT}`), the ratios
 ``u_ws = u_w/u_s``, ``tau_ws = τ_w/τ_s``, ``lambda_ws = λ_w/λ_s``, the
 weak-to-strong transition age ``t_wsw = t_ws/τ_w`` and the chain friction
-``gamma_hat = γ/(τ_w M)`` (Eq 41). All are dimensionless.
+``gamma_hat = γ/(τ_w M)`` (Eq 41), and the form of the kinetics: the chain
+force law ``force_law`` with its maximal stretch ``x_max``, and the
+transition's form ``transition`` with its Erlang ``shape``. All are
+dimensionless; each is a row of :data:`softbond.inputs.catalog.CATALOG`.
 """
 
 from __future__ import annotations
@@ -16,8 +19,8 @@ from dataclasses import dataclass
 from types import MappingProxyType
 from typing import Any
 
-from ._checks import as_real
-from .errors import ParameterError
+from ..errors import ParameterError
+from .catalog import CATALOG, PAPER_GAMMA_HAT
 
 __all__ = [
     "PRESETS",
@@ -29,35 +32,15 @@ __all__ = [
     "preset_names",
 ]
 
-#: The paper's only printed value of γ̂ (Fig 7); used for Figs 1-6 too.
-PAPER_GAMMA_HAT = 0.1895
-
+#: the six bond parameters (the paper's; :meth:`StrongBondParams.to_dict`)
 _FIELDS = ("u_w", "u_ws", "t_wsw", "tau_ws", "lambda_ws", "gamma_hat")
-#: the model's choice of chain force law and transition (provisional: the catalog of
-#: model quantities will own them); their defaults are the paper's model
+#: the chain force law and the transition's form (:meth:`StrongBondParams.kinetics`)
 _KINETICS = ("force_law", "x_max", "transition", "shape")
-_KINETICS_DEFAULTS = {"force_law": "hookean", "x_max": math.inf, "transition": "sharp",
-                      "shape": 1}
-FORCE_LAWS = ("hookean", "fene", "wlc")
-TRANSITIONS = ("sharp", "erlang")
-_POSITIVE = ("u_w", "u_ws", "tau_ws", "lambda_ws")
-_DESCRIPTIONS = {
-    "u_w": "weak-bond rupture factor u_w = exp(-W_w/k_BT)",
-    "u_ws": "ratio u_w/u_s of weak to strong rupture factors",
-    "t_wsw": "weak-to-strong transition age t_ws/tau_w",
-    "tau_ws": "ratio tau_w/tau_s of bond formation times",
-    "lambda_ws": "ratio lambda_w/lambda_s of activation lengths",
-    "gamma_hat": "chain friction gamma/(tau_w M)",
-    "u_s": "strong-bond rupture factor u_s = u_w/u_ws",
-    "force_law": "chain force law: hookean, fene or wlc",
-    "x_max": "maximal chain stretch lambda_w M L_max/k_BT",
-    "transition": "weak-to-strong transition: sharp or erlang",
-    "shape": "shape m of the Erlang transition (number of weak stages)",
-}
-
-
-def _check_number(name: str, value: Any) -> float:
-    return as_real(value, name, _DESCRIPTIONS[name])
+#: the allowed force laws and transitions, and the kinetics defaults (the paper's
+#: model), as the catalog has them
+FORCE_LAWS = CATALOG["force_law"].choices
+TRANSITIONS = CATALOG["transition"].choices
+_KINETICS_DEFAULTS = {name: CATALOG[name].default for name in _KINETICS}
 
 
 @dataclass(frozen=True, slots=True)
@@ -99,61 +82,31 @@ class StrongBondParams:
     Notes
     -----
     Defaults are the paper's base set for Figs 1-6 with γ̂ = 0.1895, the
-    only value the paper prints (for Fig 7). Construction validates every
-    field; the message names the field and the allowed range.
+    only value the paper prints (for Fig 7), Hookean chains and a sharp
+    transition. Every field is validated on construction against its row of
+    the catalog :data:`softbond.inputs.catalog.CATALOG` (its range, kind and
+    description); the message names the field and the allowed range.
     """
 
-    u_w: float = 1.0
-    u_ws: float = 1.5
-    t_wsw: float = 2.0
-    tau_ws: float = 0.5
-    lambda_ws: float = 3.0
-    gamma_hat: float = PAPER_GAMMA_HAT
-    force_law: str = "hookean"
-    x_max: float = math.inf
-    transition: str = "sharp"
-    shape: int = 1
+    u_w: float = CATALOG["u_w"].default
+    u_ws: float = CATALOG["u_ws"].default
+    t_wsw: float = CATALOG["t_wsw"].default
+    tau_ws: float = CATALOG["tau_ws"].default
+    lambda_ws: float = CATALOG["lambda_ws"].default
+    gamma_hat: float = CATALOG["gamma_hat"].default
+    force_law: str = CATALOG["force_law"].default
+    x_max: float = CATALOG["x_max"].default
+    transition: str = CATALOG["transition"].default
+    shape: int = CATALOG["shape"].default
 
     def __post_init__(self) -> None:
-        self._check_kinetics()
-        for name in _FIELDS:
-            v = _check_number(name, getattr(self, name))
-            if name in _POSITIVE:
-                if not (v > 0 and math.isfinite(v)):
-                    raise ParameterError(
-                        f"{name} ({_DESCRIPTIONS[name]}) must be finite and > 0; got {v!r}"
-                    )
-            elif name == "t_wsw":
-                if not v >= 0:
-                    raise ParameterError(
-                        f"t_wsw ({_DESCRIPTIONS['t_wsw']}) must be >= 0 (inf allowed); got {v!r}"
-                    )
-            elif not (v >= 0 and math.isfinite(v)):
-                raise ParameterError(
-                    f"gamma_hat ({_DESCRIPTIONS['gamma_hat']}) must be finite and >= 0; got {v!r}"
-                )
-            object.__setattr__(self, name, v)
+        for name in _FIELDS + _KINETICS:
+            object.__setattr__(self, name, CATALOG[name].check(getattr(self, name)))
 
-    def _check_kinetics(self) -> None:
-        law = self.force_law
-        if not isinstance(law, str) or law not in FORCE_LAWS:
-            raise ParameterError(f"force_law ({_DESCRIPTIONS['force_law']}) must be one of "
-                                 f"{', '.join(FORCE_LAWS)}; got {law!r}")
-        x_max = as_real(self.x_max, "x_max", _DESCRIPTIONS["x_max"])
-        if not x_max > 0:
-            raise ParameterError(f"x_max ({_DESCRIPTIONS['x_max']}) must be > 0 (inf allowed: "
-                                 f"the Hookean limit); got {x_max!r}")
-        object.__setattr__(self, "x_max", x_max)
-        tr = self.transition
-        if not isinstance(tr, str) or tr not in TRANSITIONS:
-            raise ParameterError(f"transition ({_DESCRIPTIONS['transition']}) must be one of "
-                                 f"{', '.join(TRANSITIONS)}; got {tr!r}")
-        m = self.shape
-        if isinstance(m, bool) or not isinstance(m, (int, float)) or m != int(m) \
-                or not 1 <= m <= 10**6:
-            raise ParameterError(f"shape ({_DESCRIPTIONS['shape']}) must be an integer from 1 "
-                                 f"to 1e6; got {m!r}")
-        object.__setattr__(self, "shape", int(m))
+    def __repr__(self) -> str:
+        """The six bond parameters, and the kinetics fields that differ from
+        their defaults (the paper's model shows none)."""
+        return f"StrongBondParams({', '.join(f'{k}={v!r}' for k, v in self.to_dict().items())})"
 
     @property
     def is_hookean_sharp(self) -> bool:
@@ -228,20 +181,15 @@ class StrongBondParams:
         if unknown:
             raise ParameterError(
                 f"unknown {_source} name(s) {', '.join(unknown)}; "
-                f"allowed: {', '.join(_FIELDS)}, u_s, {', '.join(_KINETICS)}"
-            )
+                f"allowed: {', '.join(_FIELDS)}, u_s, {', '.join(_KINETICS)}",
+                key=unknown[0], value=changes[unknown[0]])
         u_s = changes.pop("u_s", None)
-        new = dataclasses.replace(self, **changes)
+        if u_s is not None and "u_ws" in changes:
+            raise ParameterError("give u_ws or u_s, not both", key="u_s", value=u_s)
         if u_s is not None:
-            u_s = _check_number("u_s", u_s)
-            if not (u_s > 0 and math.isfinite(u_s)):
-                raise ParameterError(
-                    f"u_s ({_DESCRIPTIONS['u_s']}) must be finite and > 0; got {u_s!r}"
-                )
-            if "u_ws" in changes:
-                raise ParameterError("give u_ws or u_s, not both")
-            new = dataclasses.replace(new, u_ws=new.u_w / u_s)
-        return new
+            u_w = CATALOG["u_w"].check(changes["u_w"]) if "u_w" in changes else self.u_w
+            changes["u_ws"] = u_w / CATALOG["u_s"].check(u_s)
+        return dataclasses.replace(self, **changes)
 
     def to_dict(self) -> dict[str, Any]:
         """The six fields as a plain dict, and those of force_law, x_max,
@@ -252,15 +200,30 @@ class StrongBondParams:
                 out[name] = getattr(self, name)
         return out
 
+    def kinetics(self) -> dict[str, Any]:
+        """The chain force law and the transition's form: force_law, x_max,
+        transition, shape."""
+        return {name: getattr(self, name) for name in _KINETICS}
+
+    def changed_kinetics(self) -> dict[str, Any]:
+        """The kinetics fields that differ from their defaults (a file written
+        for the paper's model holds none of them)."""
+        return {k: v for k, v in self.kinetics().items() if v != CATALOG[k].default}
+
     @staticmethod
     def field_names() -> tuple[str, ...]:
-        """Names of the six fields, in order."""
+        """Names of the six bond parameters, in order."""
         return _FIELDS
 
     @staticmethod
+    def kinetics_names() -> tuple[str, ...]:
+        """Names of the four kinetics fields (force law, stretch, transition)."""
+        return _KINETICS
+
+    @staticmethod
     def describe(name: str) -> str:
-        """One-line description of a field."""
-        return _DESCRIPTIONS[name]
+        """One-line description of a field (its catalog row's)."""
+        return CATALOG[name].description
 
 
 @dataclass(frozen=True, slots=True)
@@ -282,15 +245,15 @@ class NamedSet:
         [Pa/m] (``None``: a dimensionless set).
     molecular : mapping or None
         Molecular values in SI (the fields of
-        :class:`~softbond.molecular.MolecularParameters`) kept beside the
+        :class:`~softbond.inputs.molecular.MolecularParameters`) kept beside the
         scales; they give κ = K_b/(M N0).
 
     Notes
     -----
     Plain data, so that this module needs nothing above it;
     :func:`softbond.experiment` turns an entry into an
-    :class:`~softbond.experiments.Experiment` with a
-    :class:`~softbond.physical.PhysicalSystem`.
+    :class:`~softbond.inputs.experiments.Experiment` with a
+    :class:`~softbond.inputs.physical.PhysicalSystem`.
     """
 
     params: StrongBondParams
@@ -318,10 +281,12 @@ REGISTRY: Mapping[str, NamedSet] = MappingProxyType({
         V0=0.37e-3,  # m/s
         scales={"sigma_star": 1.77e3, "V_star": 2.43e-4, "K_b": 230e3},  # Pa, m/s, Pa/m
         molecular={"tau_w": 1e-6, "lambda_w": 1e-9, "M": 1e-4, "N0": 1e16,
-                   "temperature": 298.15,  # K, softbond.molecular.ROOM_TEMPERATURE
+                   "temperature": 298.15,  # K, softbond.inputs.molecular.ROOM_TEMPERATURE
                    "tau_s": 1e-6, "lambda_s": 0.4e-9, "t_ws": 2.85e-6},
         note="paper's Fig 7: gelatin 5% on glass (Baumberger et al. 2003), fitted scales "
-             "with the paper's molecular estimates"),
+             "with the paper's molecular estimates; kappa = tau_w/t* = 3.16e-8 (tau_w = 1 us "
+             "over t* = sigma*/(K_b V*) = 31.7 s), the kappa of the fitted scales: the "
+             "order-of-magnitude estimates M, N0 give K_b/(M N0) = 2.3e-7 instead"),
     "weak": NamedSet(
         StrongBondParams.weak_bond(u_w=1.0, gamma_hat=PAPER_GAMMA_HAT), V0_hat=5.0,
         note="weak-bond limit, the paper's Fig 6, dimensionless (V0_hat = 5)"),
