@@ -14,11 +14,11 @@ import numpy as np
 import pytest
 
 import softbond as sb
-from softbond.data import RelaxationData, SteadyData
 from softbond.errors import DataFileError, ParameterError
 from softbond.fitting import fit, model_stress
 from softbond.fitting.objective import _Objective
 from softbond.fitting.parameters import _Space
+from softbond.inputs.data import RelaxationData, SteadyData
 from softbond.relaxation import RelaxationEnded, relax, relaxation_stress
 
 P = sb.preset("gelatin-5pct")

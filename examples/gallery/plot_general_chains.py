@@ -13,7 +13,6 @@ its fold (x̂_max = 3, 10, 40, ∞); how a gradual transition changes them
 (Erlang m = 1, 3, 30, ∞); and the relaxation after a stop from V̂0 = 5.
 """
 
-import math
 
 import matplotlib.pyplot as plt
 import numpy as np
@@ -56,7 +55,7 @@ for row, family in enumerate((chains, stages)):
     ax_s.legend(fontsize=8)
 axes[0, 0].set_title("finite extensibility")
 axes[1, 0].set_title("gradual transition")
-fig  # noqa: B018
+fig
 
 # %%
 # What it shows (the printed lines above). Finite extensibility cuts the age

@@ -22,7 +22,7 @@ import numpy as np
 from ._results import ResultRepr
 from .dynamics import Simulation, hold, simulate
 from .errors import ParameterError
-from .params import StrongBondParams
+from .inputs.params import StrongBondParams
 from .relaxation import RelaxationResult, relax
 
 __all__ = ["FIG8_KAPPAS", "FullModelComparison", "full_model_comparison", "full_model_stop"]

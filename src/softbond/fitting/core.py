@@ -8,6 +8,7 @@ from several starting points, in log coordinates for positive parameters.
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import math
 import time
@@ -17,8 +18,9 @@ from typing import Any
 import numpy as np
 
 from .._checks import as_int, as_real
-from .._pint import to_si
+from .._progress import progress_bar
 from ..errors import DataFileError, ParameterError, SoftbondError
+from ..inputs._pint import to_si
 from .mcmc import sample_posterior
 from .model import PARAMETER_NAMES, SCALES, _scales, check_engine
 from .objective import _Objective, as_datasets, fill_V0
@@ -84,7 +86,7 @@ def _check_options(values, bounds, spread, seed, **counts) -> None:
 
 def _from_experiment(params: Any, values: Mapping[str, Any] | None, free):
     """(params, values, V0) with an Experiment's scales as defaults of *values*."""
-    from ..experiments import Experiment
+    from ..inputs.experiments import Experiment
 
     if not isinstance(params, Experiment):
         return params, values, None
@@ -178,6 +180,20 @@ def _result(datasets, pars: Parameters, obj: _Objective, best, costs, resid,
         notes=_notes(obj, costs, n_best))
 
 
+@contextlib.contextmanager
+def _evaluation_bar(obj: _Objective, enabled: bool):
+    """A bar on stderr counting the model evaluations of a fit (the local fits,
+    standard errors and profiles; their number is not known in advance), shown
+    once the fit has taken two seconds."""
+    with progress_bar(None, unit=" model evaluations", desc="fit", enabled=enabled,
+                      delay=2.0, postfix="local fits") as bar:
+        obj.on_evaluation = bar.update if enabled else None
+        try:
+            yield bar
+        finally:
+            obj.on_evaluation = None
+
+
 def fit(data: Any, free: Sequence[str] | str, *, params: Any = None,
         values: Mapping[str, Any] | None = None,
         bounds: Mapping[str, tuple[Any, Any]] | None = None,
@@ -192,7 +208,7 @@ def fit(data: Any, free: Sequence[str] | str, *, params: Any = None,
     Parameters
     ----------
     data : RelaxationData, SteadyData, sequence of them, arrays or DataFrame
-        From :mod:`softbond.data`. Several datasets are fitted jointly with
+        From :mod:`softbond.inputs.data`. Several datasets are fitted jointly with
         shared parameters (relaxation curves at several V0, a steady curve).
         Each relaxation dataset needs its V0 (m/s). Also accepted: a tuple
         of arrays ``(x, sigma)`` or ``(x, sigma, sigma_err)`` in SI (s or
@@ -250,7 +266,8 @@ def fit(data: Any, free: Sequence[str] | str, *, params: Any = None,
     max_steps : int
         Cap of the adaptive chain length (default 20000 steps).
     progress : bool
-        Show progress bars on stderr: the local fits, and the sampler's.
+        Show progress bars on stderr: the model evaluations of the fit (its
+        local fits, standard errors and profiles), and the sampler's steps.
     profile : bool
         Also compute the profile likelihood of every free parameter and its
         1σ and 2σ intervals (:class:`Profile`, in ``result.profiles``).
@@ -282,7 +299,7 @@ def fit(data: Any, free: Sequence[str] | str, *, params: Any = None,
 
     >>> import numpy as np
     >>> import softbond as sb
-    >>> from softbond.data import RelaxationData
+    >>> from softbond.inputs.data import RelaxationData
     >>> from softbond.fitting import model_stress
     >>> p = sb.preset("gelatin-5pct")                     # the paper's Fig 7 bond set
     >>> truth = {**p.to_dict(), "sigma_star": 1770.0, "V_star": 2.43e-4, "K_b": 230e3}
@@ -309,23 +326,27 @@ def fit(data: Any, free: Sequence[str] | str, *, params: Any = None,
     k = x0.size
     # search: multi-start local fits
     per_fit = max_nfev if max_nfev is not None else 100 * (k + 1)
-    best, costs = _search(obj, x0, lo, hi, space, n_starts, n_screen, spread,
-                          np.random.default_rng(seed), per_fit, progress)
-    th = best.x
-    resid = obj(th)
-    if np.all(resid == obj.penalty):
-        raise SoftbondError("the fit found no parameter set for which the model gives a valid "
-                            f"curve ({obj.last_rejection}); change the initial values or bounds")
-    # errors: Jacobian, then profiles
-    chisqr = float(resid @ resid)
-    nfree = obj.n - k
-    redchi = chisqr / nfree if nfree > 0 else math.nan
-    scale = redchi if scale_covar and math.isfinite(redchi) else 1.0
-    err = jacobian_errors(obj, th, lo, hi, best.active_mask, scale)
-    result = _result(datasets, pars, obj, best, costs, resid, err, scale_covar)
-    if profile:
-        prof = profiles(obj, th, lo, hi, chisqr, scale, err.cov_int)
-        result = dataclasses.replace(result, profiles=prof, nfev=obj.nfev)
+    with _evaluation_bar(obj, progress) as bar:
+        best, costs = _search(obj, x0, lo, hi, space, n_starts, n_screen, spread,
+                              np.random.default_rng(seed), per_fit)
+        th = best.x
+        resid = obj(th)
+        if np.all(resid == obj.penalty):
+            raise SoftbondError("the fit found no parameter set for which the model gives a "
+                                f"valid curve ({obj.last_rejection}); change the initial "
+                                "values or bounds")
+        # errors: Jacobian, then profiles
+        bar.set_postfix_str("standard errors", refresh=False)
+        chisqr = float(resid @ resid)
+        nfree = obj.n - k
+        redchi = chisqr / nfree if nfree > 0 else math.nan
+        scale = redchi if scale_covar and math.isfinite(redchi) else 1.0
+        err = jacobian_errors(obj, th, lo, hi, best.active_mask, scale)
+        result = _result(datasets, pars, obj, best, costs, resid, err, scale_covar)
+        if profile:
+            bar.set_postfix_str("profiles", refresh=False)
+            prof = profiles(obj, th, lo, hi, chisqr, scale, err.cov_int)
+            result = dataclasses.replace(result, profiles=prof, nfev=obj.nfev)
     if sample:
         post = sample_posterior(obj, th, lo, hi, err.cov_int / scale,
                                 redchi if not has_err else 1.0, n_walkers, n_steps, burn,

@@ -11,8 +11,8 @@ from numpy.typing import NDArray
 
 from .._results import TableResult
 from ..errors import ParameterError
-from ..params import StrongBondParams
-from ..physical import PhysicalSystem
+from ..inputs.params import StrongBondParams
+from ..inputs.physical import PhysicalSystem
 from .fit import NAMES, RSFFit
 from .steps import VelocityStep
 

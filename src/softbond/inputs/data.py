@@ -32,7 +32,10 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ._checks import as_float_array
+from .._checks import as_float_array
+from .._progress import counted_lines
+from .._results import ResultRepr
+from ..errors import DataFileError, ParameterError, SoftbondWarning
 from ._pint import (
     DIMENSIONS,
     MAX_QUANTITY_LENGTH,
@@ -42,8 +45,6 @@ from ._pint import (
     registry,
     to_si,
 )
-from ._results import ResultRepr
-from .errors import DataFileError, ParameterError, SoftbondWarning
 
 __all__ = [
     "KINDS",
@@ -139,7 +140,7 @@ class _Dataset(ResultRepr):
 
     def to_dataframe(self):
         """The points as a :class:`pandas.DataFrame` in SI units."""
-        from ._results import require_pandas
+        from .._results import require_pandas
 
         pd = require_pandas()
 
@@ -410,15 +411,15 @@ def _row(s: str, src: str, lineno: int, header: list[_Column], csv: bool) -> lis
     return vals
 
 
-def _scan(raw: str, src: str, role: str, delimiter: str | None) -> dict[str, Any]:
-    """The header, the rows (with their line numbers) and the ``# V0`` line of a file."""
+def _scan(raw: str, src: str, role: str, delimiter: str | None, progress: bool) -> dict:
+    """The header, rows (with their line numbers) and ``# V0`` line of a file (a bar)."""
     header: list[_Column] | None = None
     header_line = v0_line = 0
     csv = False
     v0: str | None = None
     rows: list[list[float]] = []
     row_lines: list[int] = []
-    for lineno, line in enumerate(raw.splitlines(), start=1):
+    for lineno, line in counted_lines(raw, f"reading {Path(src).name}", progress):
         s = line.strip()
         if not s:
             continue
@@ -446,12 +447,12 @@ def _scan(raw: str, src: str, role: str, delimiter: str | None) -> dict[str, Any
 
 
 def _read(path: str | os.PathLike[str], kind: str, x_unit: str | None,
-          stress_unit: str | None, delimiter: str | None) -> dict[str, Any]:
+          stress_unit: str | None, delimiter: str | None, progress: bool) -> dict[str, Any]:
     if kind not in KINDS:
         raise ParameterError(f"kind must be one of {', '.join(KINDS)}; got {kind!r}")
     role, x_dim, _ = KINDS[kind]
     src = str(path)
-    f = _scan(_read_text(path), src, role, delimiter)
+    f = _scan(_read_text(path), src, role, delimiter, progress)
     header, rows, lines_arr = f["header"], f["rows"], f["row_lines"]
     where = f"{src}:{f['header_line']}"
     units = [x_unit, stress_unit, stress_unit]
@@ -498,7 +499,7 @@ def _read(path: str | os.PathLike[str], kind: str, x_unit: str | None,
 
 def read_relaxation(path: str | os.PathLike[str], *, time_unit: str | None = None,
                     stress_unit: str | None = None, V0: Any = None,
-                    delimiter: str | None = None) -> RelaxationData:
+                    delimiter: str | None = None, progress: bool = False) -> RelaxationData:
     """Read a stress-relaxation file: time since the stop, stress, [uncertainty].
 
     Parameters
@@ -513,6 +514,8 @@ def read_relaxation(path: str | os.PathLike[str], *, time_unit: str | None = Non
         (``"0.37 mm/s"``). Overrides a ``# V0 = ...`` comment in the file.
     delimiter : {None, ",", " "}
         Force CSV (``","``) or whitespace; default: CSV if the header has a comma.
+    progress : bool
+        Show a bar on stderr while a long file (over 50 000 lines) is read.
 
     Returns
     -------
@@ -533,7 +536,7 @@ def read_relaxation(path: str | os.PathLike[str], *, time_unit: str | None = Non
     >>> d.t, d.sigma, d.V0   # in SI: s, Pa, m/s
     (array([ 0., 10.]), array([430., 140.]), 0.00037)
     """
-    d = _read(path, "relaxation", time_unit, stress_unit, delimiter)
+    d = _read(path, "relaxation", time_unit, stress_unit, delimiter, progress)
     if V0 is not None:
         try:
             d["V0"] = to_si(V0, "velocity", "V0")
@@ -543,7 +546,8 @@ def read_relaxation(path: str | os.PathLike[str], *, time_unit: str | None = Non
 
 
 def read_steady(path: str | os.PathLike[str], *, velocity_unit: str | None = None,
-                stress_unit: str | None = None, delimiter: str | None = None) -> SteadyData:
+                stress_unit: str | None = None, delimiter: str | None = None,
+                progress: bool = False) -> SteadyData:
     """Read a steady friction file: sliding velocity, stress, [uncertainty].
 
     Parameters are as for :func:`read_relaxation` (``velocity_unit`` for the
@@ -554,24 +558,22 @@ def read_steady(path: str | os.PathLike[str], *, velocity_unit: str | None = Non
     SteadyData
         In SI units (m/s, Pa).
     """
-    return SteadyData(**_read(path, "steady", velocity_unit, stress_unit, delimiter))
+    return SteadyData(**_read(path, "steady", velocity_unit, stress_unit, delimiter, progress))
 
 
 def read_data(path: str | os.PathLike[str], kind: str, *, x_unit: str | None = None,
               stress_unit: str | None = None, V0: Any = None,
-              delimiter: str | None = None) -> RelaxationData | SteadyData:
-    """Read a data file of the given *kind* (``"relaxation"`` or ``"steady"``).
-
-    *x_unit* is the unit of the first column (time or velocity).
-    """
+              delimiter: str | None = None, progress: bool = False) -> RelaxationData | SteadyData:
+    """Read a data file of *kind* ``"relaxation"`` or ``"steady"`` (*x_unit*: the unit of
+    the first column, time or velocity; *progress*: a bar on stderr for a long file)."""
     if kind == "relaxation":
         return read_relaxation(path, time_unit=x_unit, stress_unit=stress_unit, V0=V0,
-                               delimiter=delimiter)
+                               delimiter=delimiter, progress=progress)
     if kind == "steady":
         if V0 is not None:
             raise ParameterError("V0 applies to relaxation data only")
         return read_steady(path, velocity_unit=x_unit, stress_unit=stress_unit,
-                           delimiter=delimiter)
+                           delimiter=delimiter, progress=progress)
     raise ParameterError(f"kind must be one of {', '.join(KINDS)}; got {kind!r}")
 
 
