@@ -260,6 +260,8 @@ def solve_step(D0, nc, C, strong, kind, f0, mnew, nb, t, x, Xp_new, h, nsub, N_o
     lo = -np.inf
     hi = np.inf
     D = D0
+    width = np.inf
+    stalled = 0
     R, dR, N_new, sig = _evaluate(D, nc, C, kind, f0, mnew, nb, t, x, Xp_new, h, nsub, N_old,
                                   kappa, t_wsw, ln_cw, ln_cs, inv_lam, g, law, xm, table)
     for it in range(80):
@@ -276,6 +278,20 @@ def solve_step(D0, nc, C, strong, kind, f0, mnew, nb, t, x, Xp_new, h, nsub, N_o
             D_new = D - R / dR
         else:
             D_new = np.nan
+        bracketed = math.isfinite(lo) and math.isfinite(hi)
+        if bracketed and hi - lo > 0.5 * width:
+            stalled += 1
+        else:
+            stalled = 0
+        if bracketed:
+            width = hi - lo
+        if not bracketed and it >= 2 and (lo < 0.0 or hi > 0.0):
+            # cohorts reaching x̂_max make R(D) a sawtooth whose local slope can
+            # walk Newton away for ever: bracket with no motion, D = 0
+            D_new = 0.0
+        elif stalled >= 2:
+            D_new = 0.5 * (lo + hi)  # Newton shrinks the bracket too slowly
+            stalled = 0
         if not (D_new > lo and D_new < hi):
             if math.isfinite(lo) and math.isfinite(hi):
                 D_new = 0.5 * (lo + hi)
