@@ -16,9 +16,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ..data import RelaxationData, SteadyData
 from ..errors import DataFileError, ParameterError, SoftbondError, SoftbondWarning
-from ..params import StrongBondParams
+from ..inputs.data import RelaxationData, SteadyData
+from ..inputs.params import StrongBondParams
 from ..steady import steady_stress
 from .model import DIMENSIONLESS, _Rejected, _relaxation_stress_hat, _scales
 from .parameters import Parameters, _Space
@@ -77,8 +77,8 @@ def as_datasets(data: Any, kind: str | None = None, V0: float | None = None) -> 
         raise ParameterError("data: no datasets given")
     for d in items:
         if not isinstance(d, (RelaxationData, SteadyData)):
-            raise ParameterError("data must be RelaxationData/SteadyData objects (softbond.data); "
-                                 f"got {type(d).__name__}")
+            raise ParameterError("data must be RelaxationData/SteadyData objects "
+                                 f"(softbond.inputs.data); got {type(d).__name__}")
     return items
 
 
@@ -113,6 +113,8 @@ class _Objective:
         self.w = np.concatenate(w)
         self.n = self.y.size
         self.nfev = 0
+        #: called (no arguments) at each evaluation: a progress bar's update, or None
+        self.on_evaluation = None
         self.rejections = 0
         self.last_rejection = ""
         rms = float(np.sqrt(np.mean((self.y / self.w) ** 2)))
@@ -152,6 +154,8 @@ class _Objective:
 
     def __call__(self, th: NDArray[np.float64]) -> NDArray[np.float64]:
         self.nfev += 1
+        if self.on_evaluation is not None:
+            self.on_evaluation()
         try:
             with np.errstate(all="ignore"):
                 m = self.model(self.values(th))

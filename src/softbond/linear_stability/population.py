@@ -16,7 +16,7 @@ and how weak bonds turn strong: at one age (the paper's sharp transition,
 Eq 6) or with a given flux density (a gradual transition such as Erlang(m)).
 Every force law and transition the model has fits this form;
 :func:`hookean_sharp_population` builds it for the paper's Hookean chain and
-sharp transition (:class:`~softbond.params.StrongBondParams`).
+sharp transition (:class:`~softbond.inputs.params.StrongBondParams`).
 
 All quantities are dimensionless.
 """
@@ -32,7 +32,7 @@ from numpy.polynomial import chebyshev as _cheb
 
 from .._results import FloatArray
 from ..errors import ParameterError
-from ..params import StrongBondParams
+from ..inputs.params import StrongBondParams
 from ..steady import log_expm1, survival_log
 
 #: Chebyshev-Lobatto nodes per panel.

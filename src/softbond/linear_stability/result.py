@@ -12,8 +12,8 @@ from numpy.typing import ArrayLike
 from .._checks import as_real_array
 from .._results import BoolArray, FloatArray, IntArray, TableResult
 from ..errors import ParameterError
-from ..params import StrongBondParams, as_params
-from ..physical import PhysicalSystem
+from ..inputs.params import StrongBondParams, as_params
+from ..inputs.physical import PhysicalSystem
 from ..steady import StressExtremum, steady_extrema, steady_state, steady_stress_slope
 from ..steady.general import needs_general
 from .critical import PopulationBuilder, critical_stiffness

@@ -11,7 +11,7 @@ from .._checks import as_int, as_real
 from ..dynamics import DEFAULT_DT
 from ..dynamics._args import _check_params, check_kappa
 from ..errors import ParameterError
-from ..params import StrongBondParams
+from ..inputs.params import StrongBondParams
 from ..steady import steady_stress_slope
 from .fit import fit_steps
 from .integrator import STATE_LAWS, check_law

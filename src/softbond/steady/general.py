@@ -16,7 +16,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..errors import ParameterError, SolverError
-from ..params import StrongBondParams
+from ..inputs.params import StrongBondParams
 from . import _general as _g
 from ._common import _Integrals
 
