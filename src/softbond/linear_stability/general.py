@@ -18,7 +18,7 @@ import math
 import numpy as np
 
 from ..errors import ParameterError
-from ..params import StrongBondParams
+from ..inputs.params import StrongBondParams
 from ..steady import _general as _g
 from ..steady.general import general_args, general_survivals
 from .population import (
@@ -204,7 +204,7 @@ def general_population(V_hat: float, params: StrongBondParams, *,
     args = general_args(p)
     edges = general_edges(V, p, None if omega_max is None else float(omega_max), args)
     a = age_nodes(edges)
-    code, xm, table, ln_uw, ln_k2, lam, g, t, erl, m, lg_m = args
+    code, xm, table, ln_uw, ln_k2, lam, g, t, erl, m, _ = args
     f, fp = _forces(V * a, args)
     gradual = bool(erl) and 0.0 < t < math.inf
     P_w, P_s = general_survivals(V, a, p, args)
