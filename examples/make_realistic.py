@@ -29,6 +29,8 @@ import softbond as sb
 from softbond.fitting import model_stress
 
 HERE = Path(__file__).parent
+#: the package's copy (softbond.example_path), kept identical (tests/test_examples.py)
+PACKAGE_COPY = HERE.parent / "src" / "softbond" / "example_data"
 SEED = 2027
 PARAMS = sb.preset("gelatin-5pct")
 SCALES = {"sigma_star": 1770.0, "V_star": 2.43e-4, "K_b": 230e3}  # Pa, m/s, Pa/m
@@ -52,7 +54,8 @@ def _header(kind: str, noise: str, extra: str = "") -> str:
 def _write(name: str, header: str, cols: str, x, s, e) -> None:
     lines = [header + cols]
     lines += [f"{a:.6g}, {b:.6g}, {c:.4g}" for a, b, c in zip(x, s, e, strict=True)]
-    (HERE / name).write_text("\n".join(lines) + "\n")
+    for folder in (HERE, PACKAGE_COPY):
+        (folder / name).write_text("\n".join(lines) + "\n")
 
 
 def main() -> None:

@@ -18,6 +18,8 @@ import softbond as sb
 from softbond.fitting import model_stress
 
 HERE = Path(__file__).parent
+#: the package's copy (softbond.example_path), kept identical (tests/test_examples.py)
+PACKAGE_COPY = HERE.parent / "src" / "softbond" / "example_data"
 SEED = 2026
 PARAMS = sb.preset("gelatin-5pct")
 SCALES = {"sigma_star": 1770.0, "V_star": 2.43e-4, "K_b": 230e3}  # Pa, m/s, Pa/m
@@ -51,7 +53,8 @@ def main() -> None:
              "sigma_err [kPa]"]
     lines += [f"{ti:.6g}, {si / 1e3:.6g}, {ei / 1e3:.4g}" for ti, si, ei in
               zip(t, s, NOISE * s0, strict=True)]
-    (HERE / "relaxation_synthetic.csv").write_text("\n".join(lines) + "\n")
+    for folder in (HERE, PACKAGE_COPY):
+        (folder / "relaxation_synthetic.csv").write_text("\n".join(lines) + "\n")
 
     v = np.geomspace(1e-6, 3e-3, 40)  # m/s
     f0 = model_stress("steady", v, values)
@@ -59,7 +62,8 @@ def main() -> None:
     lines = [_header("steady friction", "") + "V [mm/s]  sigma [kPa]  sigma_err [kPa]"]
     lines += [f"{vi * 1e3:.6g}  {fi / 1e3:.6g}  {ei / 1e3:.4g}" for vi, fi, ei in
               zip(v, f, NOISE * f0, strict=True)]
-    (HERE / "steady_synthetic.txt").write_text("\n".join(lines) + "\n")
+    for folder in (HERE, PACKAGE_COPY):
+        (folder / "steady_synthetic.txt").write_text("\n".join(lines) + "\n")
 
 
 if __name__ == "__main__":

@@ -31,6 +31,7 @@ MARK = "# layout: unrolled kernel"
 #: protocol files above the time-dependent model); every part listed exists.
 LAYERS = {
     "errors": 0, "_checks": 0, "_numba": 0, "_io": 0, "_results": 0, "_progress": 0,
+    "example_data": 0,
     "inputs": 0, "inputs._pint": 0, "inputs._toml": 0, "_budget": 1, "special": 1,
     "inputs.catalog": 1,
     "inputs.params": 2, "inputs.molecular": 3, "inputs.scales": 3, "inputs.consistency": 3,

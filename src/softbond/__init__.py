@@ -28,6 +28,7 @@ from .errors import (
     SoftbondWarning,
     SolverError,
 )
+from .example_data import copy_example, example_names, example_path
 from .inputs.config import dumps_config, load_config, loads_config
 from .inputs.consistency import ConsistencyReport
 from .inputs.experiments import Experiment, experiment, experiment_names, physical_preset_names
@@ -104,6 +105,9 @@ __all__ = [  # noqa: RUF022 - the lazy names are listed after the eager ones
     "e1",
     "e1_g1",
     "e1_scaled",
+    "copy_example",
+    "example_names",
+    "example_path",
     "experiment",
     "experiment_names",
     "g1",

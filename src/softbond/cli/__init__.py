@@ -30,7 +30,7 @@ from ..errors import SoftbondError, SoftbondWarning
 
 #: Subcommand modules, in the order ``--help`` lists them.
 SUBCOMMANDS = ("steady", "relax", "fit", "design", "simulate", "stability", "rate_state",
-               "figures", "presets", "sweep", "explore")
+               "figures", "presets", "examples", "sweep", "explore")
 
 
 def _say(text: str) -> None:
