@@ -254,8 +254,8 @@ def test_only_plotting_imports_matplotlib_and_only_the_cli_prints(path):
 
 
 def _readme_map() -> str:
-    """The tree in the README's "Where things are" section."""
-    text = (SRC.parent / "README.md").read_text(encoding="utf-8")
+    """The tree in the tour's "Where things are" section (docs/tour.md)."""
+    text = (SRC.parent / "docs" / "tour.md").read_text(encoding="utf-8")
     section = text.split("\n## Where things are\n", 1)[1].split("\n## ", 1)[0]
     return section.split("```text\n", 1)[1].split("```", 1)[0]
 
@@ -266,9 +266,9 @@ def test_readme_map_matches_the_tree():
     top = {p.name + "/" if p.is_dir() else p.name for p in PACKAGE.iterdir()
            if p.suffix == ".py" or (p / "__init__.py").exists()}
     unmapped = sorted(top - named - {"__init__.py", "__main__.py"})
-    assert not unmapped, f"README 'Where things are' does not say where these are: {unmapped}"
+    assert not unmapped, f"docs/tour.md 'Where things are' does not say where these are: {unmapped}"
     # ... and every file or folder the map names exists in the package
     tree = {p.name + "/" if p.is_dir() else p.name for p in PACKAGE.rglob("*")
             if "__pycache__" not in p.parts}
     stale = sorted(named - tree - {"src/", "softbond/"})
-    assert not stale, f"README 'Where things are' names what is not in the tree: {stale}"
+    assert not stale, f"docs/tour.md 'Where things are' names what is not in the tree: {stale}"

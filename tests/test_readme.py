@@ -1,6 +1,8 @@
 """Every ```python and ```bash block of README.md and docs/*.md|rst runs as
-pasted, in a fresh temporary directory holding a copy of ``examples/``
-(what a fresh clone has next to the README).
+pasted, in a fresh temporary directory: an empty one for README.md (a user's
+own directory: its commands get their files by name, ``softbond examples NAME
+--copy .``), one holding a copy of ``examples/`` for the docs pages (whose
+blocks name ``examples/...`` files, as a clone has them).
 
 Per file, the shell blocks run first, each through ``bash -e -o pipefail``,
 in order; then the Python blocks, in order, in one interpreter session (a
@@ -25,7 +27,8 @@ import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
 SKIP = re.compile(r"^\s*#\s*\(not run by tests/test_readme\.py: [^)]+\)")
-FILES = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md")),
+README = ROOT / "README.md"
+FILES = [README, *sorted((ROOT / "docs").glob("*.md")),
          *sorted((ROOT / "docs").glob("*.rst"))]
 
 pytestmark = pytest.mark.slow
@@ -101,7 +104,8 @@ def _env() -> dict[str, str]:
 @pytest.mark.parametrize("path", [f for f in FILES if blocks(f)],
                          ids=lambda p: str(p.relative_to(ROOT)))
 def test_blocks_run_as_pasted(path, tmp_path):
-    shutil.copytree(ROOT / "examples", tmp_path / "examples")
+    if path != README:  # README.md's blocks run in an empty directory
+        shutil.copytree(ROOT / "examples", tmp_path / "examples")
     name = str(path.relative_to(ROOT))
     found = blocks(path)
     for line, lang, code in found:
@@ -128,6 +132,12 @@ def test_extraction_and_skip_convention():
     assert SKIP.match(found[1][2]) and not SKIP.match(found[2][2])
     rst = "T\n=\n\n.. code-block:: python\n   :caption: c\n\n   a = 1\n   b = 2\n\nafter\n"
     assert rst_blocks(rst) == [(7, "python", "a = 1\nb = 2\n")]
+
+
+def test_readme_blocks_need_no_examples_folder():
+    # the README's commands run from any directory: no path into the repository
+    code = "".join(c for _, _, c in blocks(README))
+    assert "examples/" not in code and "softbond examples " in code
 
 
 def test_readme_test_command_is_what_ci_runs():

@@ -1,7 +1,7 @@
 """softbond: friction and stress relaxation of soft solids on hard surfaces.
 
 The strong bond model of Singh & Juvekar: a population balance of
-interfacial bonds that form weak and turn strong with age. See the README
+interfacial bonds that form weak and turn strong with age. See docs/tour.md
 for a tour; every quantity is dimensionless unless its name says otherwise.
 """
 

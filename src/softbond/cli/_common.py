@@ -116,7 +116,7 @@ def add_param_flags(parser: argparse.ArgumentParser, *, kappa: bool = False,
                     title: str = "model parameters (dimensionless)",
                     description: str | None = None,
                     params_help: str = "read parameters from a TOML file with units (see "
-                                       "README); the flags below override it",
+                                       "docs/tour.md); the flags below override it",
                     default: str = "the file's preset, else base") -> None:
     """--params FILE, --preset NAME and a flag per catalog quantity: the bond
     parameters, the physical scales (--sigma-star, --v-star, --k-b) and, with

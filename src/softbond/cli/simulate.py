@@ -17,7 +17,7 @@ HELP = ("time-dependent bond population (no quasi-steady approximation) through 
         "protocol of slides and holds")
 DESCRIPTION = """\
 Integrate the strong bond model's population balance (Eq 3) coupled to the block through
-the legs of PROTOCOL.toml (format: README, section 'Protocol files'). Writes a CSV with
+the legs of PROTOCOL.toml (format: docs/tour.md, section 'Protocol files'). Writes a CSV with
 columns
 t_hat,t_relax,sigma_hat,V_hat,puller_V_hat,x_hat,bonds,weak_bonds,strong_bonds,births,ruptures,segment
 (t_hat in tau_w, t_relax = kappa t_hat), and with the default hybrid solver

@@ -78,7 +78,7 @@ def _field(q) -> Field:
 
 def fields() -> tuple[Field, ...]:
     """The page's inputs, in the order shown: the catalog's rows with a slider
-    box (the bond parameters, V̂0, κ; their boxes are the README's tested
+    box (the bond parameters, V̂0, κ; their boxes are docs/tour.md's tested
     ranges) and the bond view's velocity after V̂0."""
     rows = [q for q in quantities() if q.soft is not None and q.kind == "real"]
     bonds = [_field(q) for q in rows if q.group == "bonds"]

@@ -44,7 +44,7 @@ def _check_finite(sigma: NDArray[np.float64], v: NDArray[np.float64],
         raise ParameterError(
             f"the steady stress at V_hat = {vb:.6g} (gamma_hat = {p.gamma_hat:g}) exceeds the "
             "largest double (1.8e308); velocities up to 1e300 are supported with "
-            "gamma_hat <= 5 (see the README's table of tested ranges)"
+            "gamma_hat <= 5 (see the table of tested ranges in docs/tour.md)"
         )
     return sigma
 

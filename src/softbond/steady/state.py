@@ -116,7 +116,7 @@ def _denominator(r, v, p: StrongBondParams):
         raise ParameterError(
             f"the bond population at V_hat = {vb:.6g} (u_w = {p.u_w:g}) is beyond the "
             "largest double: such bonds almost never rupture (their mean age in tau_w "
-            "overflows); raise u_w or V_hat (see the README's table of tested ranges)")
+            "overflows); raise u_w or V_hat (see the table of tested ranges in docs/tour.md)")
     return denom
 
 
