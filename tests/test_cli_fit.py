@@ -29,7 +29,8 @@ def test_fit_example_writes_report_json_and_plot(tmp_path):
     params = d["parameters"]
     assert {"u_w", "u_ws", "t_wsw", "tau_ws", "lambda_ws", "gamma_hat", "sigma_star",
             "V_star", "K_b", "t_star"} <= set(params)
-    assert params["K_b"] == {"value": 230e3, "role": "fixed", "unit": "Pa/m"}
+    assert params["K_b"] == {"value": 230e3, "role": "fixed", "unit": "Pa/m",
+                              "source": "flag --fix"}
     for n, true in TRUTH.items():
         p = params[n]
         assert p["role"] == "free" and p["identifiable"]

@@ -219,7 +219,7 @@ class TestResult:
     def test_report_has_lmfit_sections(self, result):
         text = result.report()
         for s in ("[[Fit Statistics]]", "[[Variables]]", "chi-square", "reduced chi-square",
-                  "Akaike info crit", "Bayesian info crit", "(init = ", "(fixed)"):
+                  "Akaike info crit", "Bayesian info crit", "(init = ", "(fixed: "):
             assert s in text
         line = next(ln for ln in text.splitlines() if ln.strip().startswith("u_ws:"))
         assert "+/-" in line and "%" in line

@@ -30,6 +30,8 @@ from softbond.linear_stability.population import age_nodes
 
 BASE0 = sb.StrongBondParams(gamma_hat=0.0)  # base set, gamma = 0: sigma0 peaks near V = 4.5
 FOLD = sb.StrongBondParams(u_ws=1 / 0.3)  # u_s = 0.3, gamma = 0.1895: N-shaped (a fold)
+#: the fold set with FENE chains (x̂_max = 10; issue 25): the cohort solver's general law
+FENE_FOLD = sb.StrongBondParams(u_ws=1 / 0.3, force_law="fene", x_max=10.0)
 
 
 # -- an independent evaluation of Z(s): the linearised balance as ODEs in age --------
@@ -189,7 +191,7 @@ def _oscillation(p, V, kappa, periods, period, dt=None):
 
 
 @pytest.mark.parametrize("p, V", [(BASE0, 7.0), (BASE0, 8.0), (BASE0, 10.0), (FOLD, 0.45),
-                                  (FOLD, 0.6), (FOLD, 0.8)])
+                                  (FOLD, 0.6), (FOLD, 0.8), (FENE_FOLD, 0.6)])
 def test_simulation_grows_below_and_decays_above_kappa_c(p, V):
     r = sb.stability(V, p)
     kc, period = float(r.kappa_c), float(r.period)
@@ -200,7 +202,7 @@ def test_simulation_grows_below_and_decays_above_kappa_c(p, V):
 
 
 @pytest.mark.parametrize("p, V", [(BASE0, 7.0), (BASE0, 8.0), (BASE0, 10.0), (FOLD, 0.45),
-                                  (FOLD, 0.6), (FOLD, 0.8)])
+                                  (FOLD, 0.6), (FOLD, 0.8), (FENE_FOLD, 0.6)])
 def test_simulated_period_at_onset_is_two_pi_over_omega_c(p, V):
     r = sb.stability(V, p)
     first, last, measured = _oscillation(p, V, float(r.kappa_c), 12, float(r.period), dt=2.5e-3)

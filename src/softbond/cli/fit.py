@@ -181,12 +181,16 @@ def run(args: argparse.Namespace) -> int:
         raise ParameterError(f"--init: {', '.join(not_free)} not named in --free (use --fix)")
     datasets = _read_all(args)
     from ..fitting import fit
-    from ..fitting.objective import fill_V0
-
-    if exp.V0 is not None:  # files without V0 take the experiment's, with a warning
-        datasets = fill_V0(datasets, exp.V0, f"the experiment{_origin(args)}")
-
+    # where each value came from, for the reports: flags, then the experiment's record
+    sources = {n: f"the experiment{_origin(args)}" for n in defaults}
+    for n in params.to_dict():
+        src = exp.provenance(n)
+        sources[n] = src if src != "default" else "default: the paper's base set"
+    sources.update({n: "flag --fix" for n in fixed})
+    sources.update({n: "flag --init" for n in init})
+    sources["V0"] = f"the experiment{_origin(args)}"
     result = fit(datasets, free, params=params, values={**defaults, **fixed, **init},
+                 V0=exp.V0, sources=sources,
                  bounds=_bounds(args.bounds), n_starts=args.starts, seed=args.seed,
                  sample=args.mcmc, n_steps=args.steps, max_steps=args.max_steps,
                  n_walkers=args.walkers, progress=not args.no_progress,

@@ -21,6 +21,7 @@ from .._checks import as_int, as_real
 from .._progress import progress_bar
 from ..errors import DataFileError, ParameterError, SoftbondError
 from ..inputs._pint import to_si
+from ..inputs.data import RelaxationData, SteadyData
 from .mcmc import sample_posterior
 from .model import PARAMETER_NAMES, SCALES, _scales, check_engine
 from .objective import _Objective, as_datasets, fill_V0
@@ -103,15 +104,62 @@ def _from_experiment(params: Any, values: Mapping[str, Any] | None, free):
     return exp.params, values, exp.V0
 
 
-def _prepare(data, free, params, values, bounds, kind, V0, engine):
-    """Datasets, parameters and objective, every argument checked."""
+def _provenance(params: Any, values: Mapping[str, Any] | None,
+                sources: Mapping[str, str]) -> dict[str, str]:
+    """Where each parameter's value came from, by name: *sources* first, then
+    the values argument, the experiment (its own record, :meth:`Experiment.provenance`),
+    the params argument, or the paper's base set."""
+    from ..inputs.experiments import Experiment
+
+    out: dict[str, str] = {}
+    for n in PARAMETER_NAMES:
+        if n in sources:
+            out[n] = str(sources[n])
+        elif values is not None and n in values:
+            out[n] = "the values argument"
+        elif isinstance(params, Experiment):
+            label = f"experiment {params.name!r}" if params.name else "the experiment"
+            if n in SCALES:
+                out[n] = f"{label} (its physical scales)"
+            else:
+                src = params.provenance(n)
+                out[n] = label if src == "default" else f"{label}: {src}"
+        elif params is not None:
+            out[n] = "the params argument"
+        elif n not in SCALES:
+            out[n] = "default: the paper's base set (StrongBondParams())"
+    return out
+
+
+def _prepare(data, free, params, values, bounds, kind, V0, engine, sources):
+    """Datasets, parameters, objective and provenance, every argument checked."""
     check_engine(engine)
+    if sources is not None and not isinstance(sources, Mapping):
+        raise ParameterError(f"sources must be a mapping of names to text (a dict); got "
+                             f"{type(sources).__name__}")
+    sources = dict(sources or {})
+    origin = _provenance(params, values, sources)
+    exp_label = "the experiment (preset)"
+    if getattr(params, "name", ""):
+        exp_label = f"experiment {params.name!r}"
     params, values, exp_V0 = _from_experiment(params, values, free)
     V0 = None if V0 is None else to_si(V0, "velocity", "V0")
     datasets = as_datasets(data, kind, V0)
+    # arrays and frames take V0 from the argument; data objects carry their own
+    raw = not isinstance(data, (RelaxationData, SteadyData, list))
+    v0_from: list[str | None] = []
+    for d in datasets:
+        if d.kind != "relaxation":
+            v0_from.append(None)
+        elif d.V0 is not None and not raw:
+            v0_from.append(f"the data ({d.source})")
+        elif V0 is not None:
+            v0_from.append(sources.get("V0", "the V0 argument"))
+        else:
+            v0_from.append(sources.get("V0", exp_label))
     if V0 is not None:
-        datasets = fill_V0(datasets, V0, "the V0 argument")
-    datasets = fill_V0(datasets, exp_V0, "the experiment (preset)")
+        datasets = fill_V0(datasets, V0, sources.get("V0", "the V0 argument"))
+    datasets = fill_V0(datasets, exp_V0, sources.get("V0", exp_label))
     pars, auto_sigma = build_parameters(free, params, values, bounds)
     need_time = any(d.kind == "relaxation" for d in datasets)
     has_err = _check_data(datasets, len(pars.free))
@@ -121,7 +169,7 @@ def _prepare(data, free, params, values, bounds, kind, V0, engine):
         pars = pars.with_values({"sigma_star": _guess_sigma(obj, pars)})
         obj = _Objective.from_parameters(datasets, pars)
     check_initial(pars)
-    return datasets, pars, obj, has_err
+    return datasets, pars, obj, has_err, (origin, tuple(v0_from))
 
 
 def _guess_sigma(obj: _Objective, pars: Parameters) -> float:
@@ -146,21 +194,23 @@ def _notes(obj: _Objective, costs, n_best: int) -> tuple[str, ...]:
     return tuple(notes)
 
 
-def _dataset_records(datasets, obj: _Objective, resid) -> tuple[dict[str, Any], ...]:
+def _dataset_records(datasets, obj: _Objective, resid,
+                     v0_from: tuple) -> tuple[dict[str, Any], ...]:
     model_all = resid * obj.w + obj.y
     out, off = [], 0
-    for d in datasets:
+    for d, v0_src in zip(datasets, v0_from, strict=True):
         sl = slice(off, off + d.n)
         off += d.n
         out.append({"kind": d.kind, "source": d.source, "name": d.name,
-                    "V0": getattr(d, "V0", None), "x": d.x, "sigma": d.sigma,
+                    "V0": getattr(d, "V0", None), "V0_source": v0_src,
+                    "x": d.x, "sigma": d.sigma,
                     "sigma_err": d.sigma_err, "model": model_all[sl],
                     "residual": d.sigma - model_all[sl]})
     return tuple(out)
 
 
 def _result(datasets, pars: Parameters, obj: _Objective, best, costs, resid,
-            err: JacobianErrors, scale_covar: bool) -> FitResult:
+            err: JacobianErrors, scale_covar: bool, origin) -> FitResult:
     free, k, ndata = pars.free, len(pars.free), obj.n
     chisqr = float(resid @ resid)
     n_best = int(np.sum(costs <= costs.min() * (1 + 1e-3) + 1e-300))
@@ -176,8 +226,24 @@ def _result(datasets, pars: Parameters, obj: _Objective, best, costs, resid,
         redchi=redchi, aic=neg2 + 2 * k, bic=neg2 + math.log(ndata) * k, ndata=ndata,
         nvarys=k, nfree=nfree, errors_scaled=bool(scale_covar), success=bool(best.success),
         message=str(best.message), nfev=obj.nfev, n_starts=len(costs), n_best=n_best,
-        flags=err.flags, datasets=_dataset_records(datasets, obj, resid),
-        notes=_notes(obj, costs, n_best))
+        flags=err.flags, datasets=_dataset_records(datasets, obj, resid, origin[1]),
+        notes=_notes(obj, costs, n_best), provenance=_fixed_sources(pars, err, origin[0]))
+
+
+def _fixed_sources(pars: Parameters, err: JacobianErrors, origin: dict[str, str]
+                   ) -> dict[str, str]:
+    """Provenance of every value the result holds: fixed and initial values
+    as given, the derived scale's formula."""
+    out = {}
+    for n in PARAMETER_NAMES:
+        if n in err.derived:
+            out[n] = "derived: t_star = sigma_star/(K_b V_star)" if n == "t_star" else \
+                f"derived from t_star = sigma_star/(K_b V_star) ({n})"
+        elif n in origin:
+            out[n] = origin[n]
+        elif n == "sigma_star" and n in pars.free:
+            out[n] = "initial value: the least-squares amplitude for the other values"
+    return out
 
 
 @contextlib.contextmanager
@@ -202,7 +268,8 @@ def fit(data: Any, free: Sequence[str] | str, *, params: Any = None,
         sample: bool = False, n_walkers: int | None = None, n_steps: int | None = None,
         max_steps: int = 20000, burn: int | None = None, thin: int = 1,
         progress: bool = False, engine: str | None = None, profile: bool = True,
-        kind: str | None = None, V0: Any = None) -> FitResult:
+        kind: str | None = None, V0: Any = None,
+        sources: Mapping[str, str] | None = None) -> FitResult:
     """Fit the strong bond model to relaxation and/or steady friction data.
 
     Parameters
@@ -277,6 +344,12 @@ def fit(data: Any, free: Sequence[str] | str, *, params: Any = None,
     V0 : float or str, optional
         Pull velocity before the stop, m/s (or with a unit), for relaxation
         data that have none.
+    sources : mapping, optional
+        Where given values came from, by parameter name (and ``"V0"``), as the
+        report should say it (``{"K_b": "flag --fix"}``); by default the
+        values argument, the experiment's own record, the params argument or
+        the paper's base set. ``result.provenance`` and every report give it
+        for each fixed value, and each dataset's ``V0_source``.
     engine : {"exact"}, optional
         The one relaxation engine (see :func:`model_stress`); ``"fast"`` is a
         deprecated alias of it.
@@ -316,8 +389,8 @@ def fit(data: Any, free: Sequence[str] | str, *, params: Any = None,
     _check_options(values, bounds, spread, seed, n_screen=n_screen, max_nfev=max_nfev,
                    n_walkers=n_walkers, n_steps=n_steps, max_steps=max_steps, burn=burn,
                    thin=thin)
-    datasets, pars, obj, has_err = _prepare(data, free, params, values, bounds, kind, V0,
-                                            engine)
+    datasets, pars, obj, has_err, origin = _prepare(data, free, params, values, bounds, kind,
+                                                    V0, engine, sources)
     if scale_covar is None:
         scale_covar = not has_err
     space = obj.space
@@ -342,7 +415,7 @@ def fit(data: Any, free: Sequence[str] | str, *, params: Any = None,
         redchi = chisqr / nfree if nfree > 0 else math.nan
         scale = redchi if scale_covar and math.isfinite(redchi) else 1.0
         err = jacobian_errors(obj, th, lo, hi, best.active_mask, scale)
-        result = _result(datasets, pars, obj, best, costs, resid, err, scale_covar)
+        result = _result(datasets, pars, obj, best, costs, resid, err, scale_covar, origin)
         if profile:
             bar.set_postfix_str("profiles", refresh=False)
             prof = profiles(obj, th, lo, hi, chisqr, scale, err.cov_int)

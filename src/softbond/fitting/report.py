@@ -44,6 +44,8 @@ def _statistics(r) -> list[str]:
              f"curve(s), {kinds.count('steady')} steady friction curve(s)"]
     for d in r.datasets:
         v0 = f", V0 = {d['V0']:.4g} m/s" if d.get("V0") else ""
+        if v0 and d.get("V0_source"):
+            v0 += f" from {d['V0_source']}"
         lines.append(f"    {d['kind']:10s} {d['source']} ({len(d['x'])} points{v0})")
     return [
         *lines,
@@ -81,7 +83,8 @@ def _variables(r, width: int) -> list[str]:
         u, v = _unit(n), r.values[n]
         head = f"    {n + ':':{width}s} "
         if n in r.fixed:
-            lines.append(f"{head}{_g(v, 6)}{u} (fixed)")
+            src = r.provenance.get(n)
+            lines.append(f"{head}{_g(v, 6)}{u} (fixed{': ' + src if src else ''})")
             continue
         err = r.stderr.get(n, math.nan)
         if _bounded(r, n):

@@ -155,6 +155,10 @@ class FitResult(TableResult):
         Wall time, s.
     notes : tuple of str
         Warnings of the fit (rejected trials, starts at a higher χ²).
+    provenance : dict
+        Where each value the fit did not find came from, by name: every fixed
+        value, the initial values, the derived scale's formula (each dataset's
+        V0: ``datasets[i]["V0_source"]``).
     profiles : tuple of Profile
         Profile likelihood of each free parameter (``profile=True``, the
         default), with its 1σ and 2σ intervals beside the Jacobian errors.
@@ -206,6 +210,12 @@ class FitResult(TableResult):
             elif n in self.derived:
                 text += " (derived)"
             items.append((n, text))
+        by_source: dict[str, list[str]] = {}
+        for n in self.fixed:
+            by_source.setdefault(self.provenance.get(n, "not recorded"), []).append(n)
+        for src, names in by_source.items():
+            items.append((f"fixed ({src})", ", ".join(
+                f"{n}={self.values[n]:.4g}" for n in names)))
         items += [("redchi", self.redchi), ("starts", f"{self.n_best} of {self.n_starts} "
                                                       "reached the best chi-square"),
                   ("message", self.message)]
@@ -213,6 +223,7 @@ class FitResult(TableResult):
             items.append(("posterior", "emcee sample (.posterior)"))
         return items
     profiles: tuple[Profile, ...] = field(default=())
+    provenance: dict[str, str] = field(default_factory=dict)
 
     # -- convenience ---------------------------------------------------------
     @property
@@ -249,6 +260,8 @@ class FitResult(TableResult):
             role = "free" if n in self.free else ("fixed" if n in self.fixed else "derived")
             entry: dict[str, Any] = {"value": self.values[n], "role": role,
                                      "unit": _UNITS.get(n, ("", ""))[1] or "dimensionless"}
+            if n in self.provenance:
+                entry["source"] = self.provenance[n]
             if n in self.stderr:
                 entry["stderr"] = self.stderr[n]
             if n in self.free:
@@ -299,6 +312,7 @@ class FitResult(TableResult):
             "upper": [self.bounds.get(n, nan2)[1] for n in names],
             "unit": [_UNITS.get(n, ("", ""))[1] for n in names],
             "flag": [self.flags.get(n, "") for n in names],
+            "source": [self.provenance.get(n, "") for n in names],
         }
         for k in (1, 2):
             for j, side in enumerate(("lo", "hi")):
