@@ -63,10 +63,11 @@ def test_relax_decay_constant_is_the_general_slope():
     assert sb.zero_velocity_slope(p) != sb.zero_velocity_slope(FOLD)
 
 
-@pytest.mark.parametrize("kw", [{"force_law": "fene", "x_max": 10.0},
-                                {"transition": "erlang", "shape": 3}])
-def test_time_dependent_model_refuses_general_models(kw):
+def test_time_dependent_model_refuses_the_erlang_transition():
+    """The cohort solver takes FENE and WLC chains (tests/test_dynamics_general.py);
+    the Erlang stages it does not have yet, and says so."""
     from softbond.errors import ParameterError
 
     with pytest.raises(ParameterError, match="time-dependent model"):
-        sb.simulate(sb.slide(1.0, 1.0), FOLD.replace(**kw), kappa=1e-2)
+        sb.simulate(sb.slide(1.0, 1.0), FOLD.replace(transition="erlang", shape=3),
+                    kappa=1e-2)

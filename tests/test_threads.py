@@ -140,7 +140,12 @@ _GLOBAL_STATE = ("catch_warnings", "simplefilter(", "filterwarnings(", "resetwar
 #: and signals show) and the sweep runner's ignoring of signals while it starts worker
 #: processes (main thread only: tested there)
 _OWNERS = {"cli/__init__.py": ("catch_warnings", "simplefilter(", "warnings.showwarning ="),
-           "sweep/runner.py": ("signal.signal(",)}
+           "sweep/runner.py": ("signal.signal(",),
+           # the program's own handlers: the explorer command keeps the CLI's SIGINT
+           # handler against Panel's (main thread only), and figures' second process
+           # (a process of its own) ignores Ctrl-C that the first answers
+           "cli/explore.py": ("signal.signal(",),
+           "cli/figures.py": ("signal.signal(",)}
 
 
 def test_no_library_module_touches_process_global_state():
