@@ -250,6 +250,7 @@ def test_library_api_examples_of_the_issue():
     assert math.isfinite(r.time_to_fraction(np.float32(0.5)))
 
 
+@pytest.mark.slow
 def test_validity_of_a_stick_slip_run_has_no_overflow(capsys, tmp_path):
     # found by fuzz_cli: 'simulate load-from-rest.toml --validity' warned "overflow
     # encountered in exp" (the weak-bond hazard at large V_hat * age)
@@ -548,6 +549,7 @@ def test_closed_stdout_and_stderr_exit_2_in_silence(tmp_path):
     assert r.returncode == 2
 
 
+@pytest.mark.slow
 def test_a_broken_pipe_is_one_error_line(tmp_path):
     import subprocess
 

@@ -197,6 +197,7 @@ CASES = [
 
 
 @pytest.mark.parametrize("args, needle", CASES)
+@pytest.mark.slow
 def test_bad_invocation_exits_2_and_writes_nothing(tmp_path, args, needle):
     _workspace(tmp_path)
     before = _snapshot(tmp_path)
@@ -277,6 +278,7 @@ BIG_STEADY = ["steady", "--v-range", "1e-3", "1e3", "2000000", "--out", "o.csv"]
 
 
 @LINUX_PROC
+@pytest.mark.slow
 def test_ctrl_c_mid_computation_keeps_the_old_output(tmp_path):
     old = tmp_path / "o.csv"
     old.write_bytes(SENTINEL)
@@ -324,6 +326,7 @@ except KeyboardInterrupt:
 """
 
 
+@pytest.mark.slow
 def test_ctrl_c_inside_compiled_code_is_delivered_after_it():
     """A SIGINT during a numba kernel that returns arrays: without the CLI's
     handler the KeyboardInterrupt is raised inside numba's boxing callback
@@ -349,6 +352,7 @@ def _complete(path: Path) -> bool:
 
 
 @LINUX_PROC
+@pytest.mark.slow
 def test_ctrl_c_while_figures_are_written(tmp_path):
     """Each output is either complete or as it was, and no temporary file is left."""
     out = tmp_path / "figs"

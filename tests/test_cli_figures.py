@@ -31,6 +31,7 @@ def default_run(tmp_path_factory):
     return out, r
 
 
+@pytest.mark.slow
 def test_seventeen_complete_curves(default_run):
     out, r = default_run
     assert r.returncode == 0, r.stderr
@@ -74,6 +75,7 @@ def test_fig8_table(default_run):
 
 
 @pytest.mark.parametrize("fmt, magic", [("pdf", b"%PDF"), ("svg", b"<?xml")])
+@pytest.mark.slow
 def test_format(tmp_path, fmt, magic):
     out = tmp_path / "figs"
     r = run_cli("figures", "--out", out, "--format", fmt, "--no-full-model", "--n", "20")
@@ -83,6 +85,7 @@ def test_format(tmp_path, fmt, magic):
     assert not list(out.glob("*.png")) and not (out / f"fig8.{fmt}").exists()
 
 
+@pytest.mark.slow
 def test_gamma_zero_names_the_runaways_and_draws_no_empty_figure(tmp_path):
     out = tmp_path / "figs"
     r = run_cli("figures", "--out", out, "--gamma-hat", "0", "--no-full-model", "--n", "20")

@@ -16,6 +16,7 @@ STEADY = Path(__file__).resolve().parents[1] / "examples" / "steady_synthetic.tx
 TRUTH = {"sigma_star": 1770.0, "V_star": 2.43e-4, "t_wsw": 2.85}
 
 
+@pytest.mark.slow
 def test_fit_example_writes_report_json_and_plot(tmp_path):
     out, png = tmp_path / "fit.json", tmp_path / "fit.png"
     r = run_cli("fit", EXAMPLE, "--preset", "gelatin-5pct", "--free", "sigma_star,V_star,t_wsw",
@@ -40,6 +41,7 @@ def test_fit_example_writes_report_json_and_plot(tmp_path):
     assert png.stat().st_size > 10_000
 
 
+@pytest.mark.slow
 def test_joint_fit_with_kind_prefix(tmp_path):
     r = run_cli("fit", EXAMPLE, f"steady:{STEADY}", "--preset", "gelatin-5pct",
                 "--free", "sigma_star,V_star,t_wsw", "--fix", "K_b=230e3",
@@ -48,6 +50,7 @@ def test_joint_fit_with_kind_prefix(tmp_path):
     assert "1 relaxation curve(s), 1 steady friction curve(s)" in r.stdout
 
 
+@pytest.mark.slow
 def test_mcmc_with_corner_plot(tmp_path):
     pytest.importorskip("emcee")
     pytest.importorskip("corner")
@@ -83,6 +86,7 @@ MALFORMED = {
 
 
 @pytest.mark.parametrize("case", list(MALFORMED))
+@pytest.mark.slow
 def test_malformed_data_exit_2_with_message_and_no_output(tmp_path, case):
     text, message = MALFORMED[case]
     data = tmp_path / f"{case}.csv"
@@ -106,12 +110,14 @@ def test_malformed_data_exit_2_with_message_and_no_output(tmp_path, case):
     (["--free", "u_ws", "--init", "t_wsw=2"], "not named in --free"),
     (["--free", "u_ws", "--fix", "K_b=230 kPa"], "K_b"),
 ])
+@pytest.mark.slow
 def test_bad_arguments_exit_2(tmp_path, args, message):
     r = run_cli("fit", EXAMPLE, "--fix", "V_star=2.43e-4", *args)
     assert r.returncode == 2
     assert message in r.stderr and "Traceback" not in r.stderr
 
 
+@pytest.mark.slow
 def test_scales_and_V0_from_a_parameter_file(tmp_path):
     # the file has no '# V0' comment: V0 and the scales come from examples/gelatin.toml
     lines = [ln for ln in EXAMPLE.read_text().splitlines() if not ln.startswith("# V0")]
@@ -133,6 +139,7 @@ def test_scales_and_V0_from_a_parameter_file(tmp_path):
         assert abs(p["value"] - true) < 3 * p["stderr"]
 
 
+@pytest.mark.slow
 def test_profiles_plot_and_intervals_in_json(tmp_path):
     png, out = tmp_path / "profiles.png", tmp_path / "fit.json"
     r = run_cli("fit", EXAMPLE, "--preset", "gelatin-5pct", "--free", "sigma_star,t_wsw",

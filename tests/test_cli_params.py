@@ -29,6 +29,7 @@ def _table(text):
                                  ["--preset", "gelatin-5pct", "--sigma-star", "1.77 kPa"],
                                  ["--sigma-star", "1770", "--v-star", "0.243 mm/s",
                                   "--t-wsw", "2.85", "--tau-ws", "1", "--lambda-ws", "2.5"]])
+@pytest.mark.slow
 def test_steady_si_columns(how):
     r = run_cli("steady", "--v", "0.5", "1.5226", "14", *how)
     assert r.returncode == 0, r.stderr
@@ -45,6 +46,7 @@ def test_steady_without_scales_has_no_si_columns():
     assert r.returncode == 0 and r.stdout.splitlines()[0] == DIMLESS_COLS
 
 
+@pytest.mark.slow
 def test_flags_override_file(tmp_path):
     r = run_cli("steady", "--v", "2", "--params", EXAMPLES / "gelatin.toml", "--u-ws", "3",
                 "--v-star", "1 mm/s")
@@ -65,6 +67,7 @@ def test_flags_override_file(tmp_path):
     assert data[0, 1] == pytest.approx(ref, rel=1e-10, abs=0)
 
 
+@pytest.mark.slow
 def test_molecular_file_scales_and_warning(tmp_path):
     r = run_cli("steady", "--v", "1", "--params", EXAMPLES / "molecular.toml")
     assert r.returncode == 0, r.stderr

@@ -26,6 +26,7 @@ def test_quiet_is_spelled_one_way_everywhere(argv, flag):
     assert (getattr(args, "quiet", None) or getattr(args, "no_progress", None)) is True
 
 
+@pytest.mark.slow
 def test_relax_t_end_with_a_unit():
     # gelatin-5pct: t* = 1770 Pa / (230 kPa/m * 0.243 mm/s) = 31.67 s, so 60 s is t_hat 1.894...
     r = run_cli("relax", "--preset", "gelatin-5pct", "--t-end", "1 min", "--n", "5")

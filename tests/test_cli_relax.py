@@ -10,6 +10,7 @@ import softbond as sb
 from clitools import run_cli
 
 
+@pytest.mark.slow
 def test_relax_csv_matches_library(tmp_path):
     out = tmp_path / "r.csv"
     r = run_cli("relax", "--v0", "5", "--t-end", "10", "--n", "50", "--out", out,
@@ -74,6 +75,7 @@ def test_relax_bad_input_exit_2(args, needle, tmp_path):
     assert not list(tmp_path.iterdir())
 
 
+@pytest.mark.slow
 def test_figures_command(tmp_path):
     out = tmp_path / "figs"
     r = run_cli("figures", "--out", out, "--n", "60")

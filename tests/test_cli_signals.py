@@ -42,6 +42,7 @@ def _signal(proc: subprocess.Popen, sig: int, group: bool = False) -> tuple[str,
 
 
 @pytest.mark.parametrize("sig, status, line", SIGNALS)
+@pytest.mark.slow
 def test_signal_mid_computation_keeps_the_old_output(tmp_path, sig, status, line):
     old = tmp_path / "o.csv"
     old.write_bytes(SENTINEL)
@@ -54,6 +55,7 @@ def test_signal_mid_computation_keeps_the_old_output(tmp_path, sig, status, line
     assert sorted(p.name for p in tmp_path.iterdir()) == ["o.csv"]  # no temporary file
 
 
+@pytest.mark.slow
 def test_an_ignored_sighup_stays_ignored(tmp_path):
     # under nohup SIGHUP is ignored; the program must not turn it into an interrupt
     # (found when the suite itself ran under nohup: the 129 tests above got 0)
@@ -93,6 +95,7 @@ times = [1.0, 5.0]
 
 
 @pytest.mark.parametrize("sig, status, line", SIGNALS)
+@pytest.mark.slow
 def test_signal_to_a_sweeps_process_group(tmp_path, sig, status, line):
     """As a batch scheduler does: the signal to the command and its LocalCluster."""
     (tmp_path / "s.toml").write_text(SWEEP)

@@ -25,6 +25,7 @@ duration = 5.0
 """
 
 
+@pytest.mark.slow
 def test_simulate_csv_and_plot(tmp_path):
     prot = tmp_path / "p.toml"
     prot.write_text(SHORT)
@@ -85,6 +86,7 @@ def test_simulate_missing_file(tmp_path):
     assert r.returncode == 2 and "nope.toml" in r.stderr and "Traceback" not in r.stderr
 
 
+@pytest.mark.slow
 def test_simulate_writes_age_snapshots(tmp_path):
     prot = tmp_path / "p.toml"
     prot.write_text(SHORT)
@@ -127,6 +129,7 @@ def test_simulate_snapshot_options_checked(tmp_path, args, needle):
     assert not (tmp_path / "s.csv").exists()
 
 
+@pytest.mark.slow
 def test_simulate_method_flag(tmp_path):
     # the default (hybrid) adds its error estimate; --method direct gives the
     # cohort solver's columns only, and both agree within that estimate

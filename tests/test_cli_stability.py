@@ -34,6 +34,7 @@ def test_table_to_stdout_against_the_independent_characteristic_function():
     assert d["stable"].tolist() == [1, 0]  # 0.01 < kappa_c(8) = 0.0242
 
 
+@pytest.mark.slow
 def test_quasi_steady_criterion_and_si_columns_with_a_physical_preset(tmp_path):
     out, png = tmp_path / "st.csv", tmp_path / "map.png"
     r = run_cli("stability", "--v-range", "0.2", "2", "9", "--preset", "gelatin-5pct",
@@ -70,6 +71,7 @@ def test_bad_input_exits_2_without_traceback(args, needle, tmp_path):
     assert not list(tmp_path.iterdir())  # no partial file
 
 
+@pytest.mark.slow
 def test_table_columns_are_as_documented(tmp_path):
     always, other = documented_columns("stability")
     r = run_cli("stability", "--v", "1", "8", cwd=tmp_path)

@@ -32,6 +32,7 @@ def test_steady_csv_stdout_matches_library():
     assert np.allclose(data[:, 3] + data[:, 4], data[:, 2], rtol=0, atol=1e-15)
 
 
+@pytest.mark.slow
 def test_steady_range_out_and_plot(tmp_path):
     out, png = tmp_path / "s.csv", tmp_path / "s.png"
     r = run_cli("steady", "--v-range", "1e-3", "1e2", "20", "--out", out, "--plot", png)

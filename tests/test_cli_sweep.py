@@ -152,6 +152,7 @@ def _wait_for_chunks(parts: Path, n: int, proc: subprocess.Popen, timeout: float
 
 
 # -- the command -----------------------------------------------------------------
+@pytest.mark.slow
 def test_local_cluster_sweep_with_plot(tmp_path):
     spec = tmp_path / "s.toml"
     spec.write_text("""
@@ -180,6 +181,7 @@ select = { V_hat = 0.5 }
     _assert_same(ds, _reference(spec, tmp_path))
 
 
+@pytest.mark.slow
 def test_reslide_sweep_on_one_worker(tmp_path):
     spec = tmp_path / "r.toml"
     spec.write_text("""
@@ -230,6 +232,7 @@ def test_bad_input_exits_2_without_output(tmp_path, spec_text, extra, message):
     assert sorted(p.name for p in tmp_path.iterdir()) == (["bad.toml"] if spec_text else [])
 
 
+@pytest.mark.slow
 def test_unreachable_scheduler_exits_2(tmp_path):
     spec = tmp_path / "s.toml"
     spec.write_text("[grid]\nu_w = [1.0, 2.0]\n[quantities.steady]\nV_hat = [1.0]\n")
@@ -240,6 +243,7 @@ def test_unreachable_scheduler_exits_2(tmp_path):
 
 
 # -- a real cluster ----------------------------------------------------------------
+@pytest.mark.slow
 def test_sweep_through_external_scheduler_survives_killing_a_worker(tmp_path):
     """`dask scheduler` + two `dask worker` processes; one is SIGKILLed mid-sweep.
 
@@ -276,6 +280,7 @@ def test_sweep_through_external_scheduler_survives_killing_a_worker(tmp_path):
     _assert_same(ds, _reference(spec, tmp_path))  # every point present, once, correct
 
 
+@pytest.mark.slow
 def test_interrupted_sweep_recomputes_at_most_the_chunks_in_flight(tmp_path):
     # 100 chunks: enough that the sweep is still running when Ctrl-C arrives
     # (with 30 it once finished first on a loaded machine)
@@ -321,6 +326,7 @@ def test_interrupted_sweep_recomputes_at_most_the_chunks_in_flight(tmp_path):
     _assert_same(sw.open_result(out), _reference(spec, tmp_path))
 
 
+@pytest.mark.slow
 def test_hard_killed_sweep_resumes_without_recomputing_saved_chunks(tmp_path):
     """SIGKILL to the command and its LocalCluster (a killed batch job), then rerun."""
     spec = _write_spec(tmp_path, nv=8)

@@ -61,6 +61,7 @@ def test_plot_onto_the_output_is_refused(tmp_path):
     ("u_w = { log = [0.1, 10.0, 10000] }\nt_wsw = { linear = [1.5, 3.0, 100000] }",
      "1e+09 points"),
 ])
+@pytest.mark.slow
 def test_huge_sweeps_are_refused_naming_the_estimate_and_the_option(tmp_path, grid, words):
     (tmp_path / "s.toml").write_text(f"[grid]\n{grid}\n[quantities.steady]\nV_hat = [1.0]\n")
     t0 = time.monotonic()
@@ -99,6 +100,7 @@ def test_bad_cluster_options_are_refused_at_once(tmp_path, extra, words):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["s.toml"]
 
 
+@pytest.mark.slow
 def test_every_worker_of_an_external_cluster_gone(tmp_path):
     """Kill both workers mid-sweep: the sweep stops after --worker-wait, chunks kept."""
     spec = _write_spec(tmp_path, nv=12)

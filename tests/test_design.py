@@ -115,6 +115,7 @@ def test_bad_plan():
         D.design([], "sigma_star", values=SCALES)
 
 
+@pytest.mark.slow
 def test_cli_design(tmp_path):
     out = tmp_path / "d.json"
     r = run_cli("design", "--preset", "gelatin-5pct", "--free", "sigma_star,V_star,t_wsw",
@@ -126,6 +127,7 @@ def test_cli_design(tmp_path):
     assert d["free"] == ["sigma_star", "V_star", "t_wsw"] and d["proposals"]
 
 
+@pytest.mark.slow
 def test_cli_design_bad_input():
     r = run_cli("design", "--preset", "gelatin-5pct", "--free", "sigma_star",
                 "--steady", "fast:slow")

@@ -391,6 +391,7 @@ def _written(tmp_path: Path, name: str, *args: str) -> list[str]:
     return _header(out)
 
 
+@pytest.mark.slow
 def test_relax_and_steady_tables_are_as_documented(tmp_path):
     relax, relax_si = documented_columns("relax")
     assert _written(tmp_path, "r", "relax", "--v0", "5", "--n", "5") == relax

@@ -33,6 +33,7 @@ def _steady_errors(p, V, dt, duration=60.0):
 
 @pytest.mark.parametrize("law,x_max,V", [("fene", 10.0, 1.0), ("fene", 4.0, 5.0),
                                          ("wlc", 6.0, 2.0)])
+@pytest.mark.slow
 def test_steady_sliding_from_rest_reaches_the_general_steady_route(law, x_max, V):
     d_sigma, d_N, d_Ns = _steady_errors(_chain(law, x_max), V, dt=0.02)
     assert abs(d_sigma) < 5e-5
@@ -48,6 +49,7 @@ def test_steady_error_is_second_order_in_dt(law, x_max, V):
 
 
 @pytest.mark.parametrize("law", ["fene", "wlc"])
+@pytest.mark.slow
 def test_a_long_chain_is_the_hookean_model(law):
     """x̂_max = 1e6: the general kernels agree with the Hookean ones (another
     code path: closed-form hazards) to the chain's correction ~ (x̂/x̂_max)²."""
@@ -60,6 +62,7 @@ def test_a_long_chain_is_the_hookean_model(law):
     assert np.max(np.abs(d)) < (1e-4 if law == "wlc" else 1e-6) * np.max(ref.sigma_hat)
 
 
+@pytest.mark.slow
 def test_bonds_conserved_when_cohorts_reach_x_max():
     """x̂_max = 2 at V̂ = 5: a cohort reaches x̂_max at age 0.4, where its FENE
     force diverges; it breaks there and counts among the ruptures."""

@@ -221,6 +221,7 @@ def test_moving_a_slider_cancels_the_full_model(page):
 @pytest.mark.parametrize(("args", "word"), [
     (("--host", "0.0.0.0"), "--allow-remote"), (("--port", "70000"), "port"),
     (("--preset", "nope"), "nope")])
+@pytest.mark.slow
 def test_cli_refuses(args, word):
     pytest.importorskip("panel")
     r = run_cli("explore", "--no-browser", *args, timeout=60)

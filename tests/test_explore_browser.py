@@ -112,6 +112,7 @@ def _params(pg) -> sb.StrongBondParams:
     return sb.StrongBondParams(**vals)
 
 
+@pytest.mark.slow
 def test_page_loads_with_the_library_curves(page):
     p = _params(page)
     assert p == sb.StrongBondParams()
@@ -124,6 +125,7 @@ def test_page_loads_with_the_library_curves(page):
     assert "σ̂0(V̂0)" in page.locator(".sb-numbers table").inner_text()  # in a shadow root
 
 
+@pytest.mark.slow
 def test_moving_a_slider_changes_the_plotted_curve(page):
     before = _data(page, "steady_curve", "sigma_hat")
     handle = page.locator(".sb-slider-u_ws .noUi-handle")
@@ -146,6 +148,7 @@ def test_moving_a_slider_changes_the_plotted_curve(page):
     assert np.allclose(_data(page, "age_density", "n_strong"), n_s[0], rtol=1e-12, atol=1e-300)
 
 
+@pytest.mark.slow
 def test_invalid_value_shows_the_message(page):
     before = _data(page, "steady_curve", "sigma_hat")
     box = page.locator(".sb-value-gamma_hat input")
@@ -169,6 +172,7 @@ def _type(pg, field, text, watch=("steady_curve", "sigma_hat")):
                          f".data['{watch[1]}'][150] !== {old!r}", timeout=20_000)
 
 
+@pytest.mark.slow
 def test_toml_written_reloads_to_the_same_parameters(page, tmp_path):
     _type(page, "t_wsw", "1.25")
     _type(page, "V0_hat", "3.5", watch=("relax_curve", "sigma_hat"))
@@ -190,6 +194,7 @@ def test_toml_written_reloads_to_the_same_parameters(page, tmp_path):
 
 
 @pytest.mark.parametrize("name", ["127.0.0.1", "localhost"])
+@pytest.mark.slow
 def test_the_page_opens_by_both_loopback_names(server, browser, name):
     # issue 27 item 8: on the default 127.0.0.1 bind, http://localhost:PORT/explore got
     # its page but not its websocket (403), so no curve ever came

@@ -107,6 +107,7 @@ class TestRecovery:
         # chi-square of a correct model with correct errors: N - n within ~4 sigma
         assert abs(r.chisqr - r.nfree) < 4 * math.sqrt(2 * r.nfree)
 
+    @pytest.mark.slow
     def test_standard_errors_match_scatter_over_20_realisations(self, clean_relaxation):
         vals, ses = [], []
         for seed in range(20):

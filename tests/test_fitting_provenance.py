@@ -70,6 +70,7 @@ def test_no_V0_anywhere_is_refused_with_a_message():
         _fit(RelaxationData(T, SIGMA, source="c.csv"), params=P)
 
 
+@pytest.mark.slow
 def test_cli_json_report_names_a_source_for_every_fixed_value(tmp_path):
     data = tmp_path / "r.csv"
     np.savetxt(data, np.column_stack([T, SIGMA]), delimiter=",", header="t_s,sigma_Pa",

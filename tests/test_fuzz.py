@@ -23,6 +23,7 @@ DEADLINE = 10.0
 
 
 @pytest.mark.parametrize("target", list(fr.TARGETS))
+@pytest.mark.slow
 def test_reader_survives_fuzzing(target):
     stats = fr.run_target(target, EXAMPLES, seed=2026, deadline=DEADLINE)
     # counted at each call of the reader; hypothesis may stop a few short
@@ -112,6 +113,7 @@ import fuzz_cli as fc  # noqa: E402
 CLI_EXAMPLES = 300
 
 
+@pytest.mark.slow
 def test_commands_survive_fuzzing():
     stats = fc.run_cli(CLI_EXAMPLES, seed=2026, deadline=DEADLINE * 3, script_every=150)
     assert stats.total >= 0.9 * CLI_EXAMPLES

@@ -46,6 +46,7 @@ def test_lag_coefficient_matches_the_cohort_solver():
     assert np.max(err) <= 0.05 * np.max(np.abs(predicted[ok]))
 
 
+@pytest.mark.slow
 def test_hybrid_agrees_with_direct_within_its_error_estimate():
     kappa = 3e-3
     h = _stop_and_relax(kappa, 10.0, "hybrid")

@@ -79,6 +79,7 @@ def _warnings(stderr: str) -> list[str]:
     return [ln for ln in stderr.splitlines() if "SoftbondWarning" in ln or "warning:" in ln]
 
 
+@pytest.mark.slow
 def test_read_only_install_and_no_home_caches_in_a_private_temporary_dir(install,
                                                                           tmpdir_for_user):
     r = _run(install, tmpdir_for_user, IMPORT)
@@ -98,6 +99,7 @@ def test_read_only_install_and_no_home_caches_in_a_private_temporary_dir(install
     assert len(_warnings(again.stderr)) == 1, again.stderr
 
 
+@pytest.mark.slow
 def test_no_usable_cache_at_all_still_runs_every_command(install, tmpdir_for_user):
     """The temporary directory belongs to someone else: no cache, one warning."""
     uid = NOBODY if os.geteuid() == 0 else os.getuid()
@@ -113,6 +115,7 @@ def test_no_usable_cache_at_all_still_runs_every_command(install, tmpdir_for_use
     assert list(squatted.iterdir()) == []
 
 
+@pytest.mark.slow
 def test_an_unwritable_numba_cache_dir_falls_back_too(install, tmpdir_for_user):
     r = _run(install, tmpdir_for_user, IMPORT, NUMBA_CACHE_DIR="/proc/no-such-place")
     assert r.returncode == 0, r.stderr

@@ -193,6 +193,7 @@ def reference(figs):
     return _independent(figs)
 
 
+@pytest.mark.slow
 def test_verdicts_follow_the_independent_numbers(figs, reference):
     late = {k: v["late"] for k, v in reference.items()}
     t10 = {k: v["t10"] for k, v in reference.items()}

@@ -43,6 +43,7 @@ def _library(kappa, params):
                        initial_V_hat=2.0)
 
 
+@pytest.mark.slow
 def test_simulate_params_takes_kappa_from_the_molecular_values(tmp_path):
     (tmp_path / "p.toml").write_text(HOLD)
     (tmp_path / "m.toml").write_text(MOLECULAR_FILE)

@@ -306,6 +306,7 @@ def test_relaxation_decreases_from_sigma0_and_ends_as_the_slope_says(p, v0):
 
 @cfg(50)
 @given(p=PARAMS, v=_logu(1e-2, 1e2), kappa=_logu(1e-3, 1.0))
+@pytest.mark.slow
 def test_slide_hold_slide_stays_physical_over_the_box(p, v, kappa):
     # from rest: slide, hold, re-slide. Bonds stay in [0, 1] and balance
     # births against ruptures; the stress is finite; memory stays under the

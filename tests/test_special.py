@@ -36,6 +36,7 @@ def _rel(values, refs, mask=None):
     return max(errs)
 
 
+@pytest.mark.slow
 def test_e1_relative_error(reference):
     e, _, _ = reference
     assert _rel(sb.e1(X), e) <= 1e-14

@@ -192,6 +192,7 @@ def _oscillation(p, V, kappa, periods, period, dt=None):
 
 @pytest.mark.parametrize("p, V", [(BASE0, 7.0), (BASE0, 8.0), (BASE0, 10.0), (FOLD, 0.45),
                                   (FOLD, 0.6), (FOLD, 0.8), (FENE_FOLD, 0.6)])
+@pytest.mark.slow
 def test_simulation_grows_below_and_decays_above_kappa_c(p, V):
     r = sb.stability(V, p)
     kc, period = float(r.kappa_c), float(r.period)
@@ -203,6 +204,7 @@ def test_simulation_grows_below_and_decays_above_kappa_c(p, V):
 
 @pytest.mark.parametrize("p, V", [(BASE0, 7.0), (BASE0, 8.0), (BASE0, 10.0), (FOLD, 0.45),
                                   (FOLD, 0.6), (FOLD, 0.8), (FENE_FOLD, 0.6)])
+@pytest.mark.slow
 def test_simulated_period_at_onset_is_two_pi_over_omega_c(p, V):
     r = sb.stability(V, p)
     first, last, measured = _oscillation(p, V, float(r.kappa_c), 12, float(r.period), dt=2.5e-3)

@@ -23,6 +23,7 @@ def test_closed_form_matches_quadrature(param_set):
 
 @pytest.mark.parametrize("V", [1e-8, 1e-3, 0.3, 5.0, 14.0, 300.0, 1e5])
 @pytest.mark.parametrize("name", ["base", "gelatin", "stiff-strong"])
+@pytest.mark.slow
 def test_closed_form_matches_mpmath(name, V):
     p = PARAM_SETS[name]
     ref = float(mp_steady_stress(V, p))

@@ -313,6 +313,7 @@ def test_file_has_fill_values_not_nan_and_round_trips(tmp_path, monkeypatch, fmt
     assert not (tmp_path / "s.nc.parts").exists()
 
 
+@pytest.mark.slow
 def test_100x100_grid_on_two_local_workers(tmp_path):
     """10 000 relaxation summaries (c and sigma0) on a LocalCluster of 2 workers."""
     spec = _spec("""

@@ -92,6 +92,7 @@ def test_eight_threads_agree_with_one_and_warnings_still_show(recwarn):
                for w in recwarn.list)
 
 
+@pytest.mark.slow
 def test_after_threads_a_plain_process_still_shows_warnings():
     """Outside pytest (whose own recorder could hide a broken state): 8 threads of
     the quadrature route, then the consistency warning reaches stderr."""
