@@ -136,7 +136,8 @@ def run(args: argparse.Namespace) -> int:
         from ..plotting import plot_hold_slide, plot_simulation
 
         fig = (plot_hold_slide(result) if spec.slide_hold_slide is not None
-               else plot_simulation(result, time=args.time))
+               else plot_simulation(result, time=args.time, system=getattr(
+                   spec.experiment, "system", None)))
         _common.save_figure(fig, args.plot)
     if args.snapshot_plot:
         from ..plotting import plot_snapshots

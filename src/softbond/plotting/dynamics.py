@@ -8,7 +8,7 @@ from ._common import figure_axes
 
 
 def plot_simulation(sim, *, time: str = "t_hat", quasi_steady=None, title: str | None = None,
-                    ax=None):
+                    ax=None, system=None):
     """Stress, base velocity and bond fractions against time.
 
     Parameters
@@ -24,6 +24,9 @@ def plot_simulation(sim, *, time: str = "t_hat", quasi_steady=None, title: str |
         Figure title.
     ax : sequence of matplotlib Axes, optional
         Where to draw (three Axes: stress, velocities, bond fractions); default a new figure.
+    system : softbond.PhysicalSystem, optional
+        Physical scales (with K_b): time in s (t = κ t̂ t*, whichever *time*),
+        stress in Pa (σ̂ σ*) and velocities in m/s (V̂ V*).
 
     Returns
     -------
@@ -31,29 +34,41 @@ def plot_simulation(sim, *, time: str = "t_hat", quasi_steady=None, title: str |
     """
     if time not in ("t_hat", "t_relax"):
         raise ValueError(f"time must be 't_hat' or 't_relax'; got {time!r}")
+    si = system is not None and system.K_b is not None
     t = sim.t_hat if time == "t_hat" else sim.t_relax
     xlabel = r"time $\hat t = t/\tau_w$" if time == "t_hat" else r"time $\kappa\hat t = t/t^*$"
+    s_scale = v_scale = 1.0
+    if si:
+        t = np.asarray(sim.t_relax) * system.t_star
+        s_scale, v_scale = system.sigma_star, system.V_star
+        xlabel = "time $t$ (s)"
     fig, axes = figure_axes(ax, 1, 3, what="plot_simulation", width=7.0, height=2.4,
                             sharex=True)
     ax0, ax1, ax2 = axes[:, 0]
-    ax0.plot(t, sim.sigma_hat, "k-", lw=1.4, label="time-dependent")
+    ax0.plot(t, np.asarray(sim.sigma_hat) * s_scale, "k-", lw=1.4, label="time-dependent")
     if quasi_steady is not None:
         holds = [i for i, s in enumerate(sim.protocol) if s.kind == "hold"]
         if holds:
             t0 = sim.t_hat[sim.segment_slice(holds[-1])][0]
             tq = np.asarray(quasi_steady.t_hat)
-            tq_axis = tq / sim.kappa + t0 if time == "t_hat" else tq + sim.kappa * t0
-            ax0.plot(tq_axis, quasi_steady.sigma_hat, "C3--", lw=1.2, label="quasi-steady")
+            if si:
+                tq_axis = (tq + sim.kappa * t0) * system.t_star
+            else:
+                tq_axis = tq / sim.kappa + t0 if time == "t_hat" else tq + sim.kappa * t0
+            ax0.plot(tq_axis, np.asarray(quasi_steady.sigma_hat) * s_scale, "C3--", lw=1.2,
+                     label="quasi-steady")
             ax0.legend(frameon=False)
-    ax0.set_ylabel(r"stress $\hat\sigma$")
-    v = np.asarray(sim.V_hat)
+    ax0.set_ylabel("stress $\\sigma$ (Pa)" if si else r"stress $\hat\sigma$")
+    v = np.asarray(sim.V_hat) * v_scale
+    base, puller = (r"base $V_c$", r"puller $V_p$") if si else (r"base $\hat V_c$",
+                                                                r"puller $\hat V_p$")
     pos = v > 0
     if np.any(pos) and v[pos].max() / max(v[pos].min(), 1e-300) > 100:
-        ax1.semilogy(t[pos], v[pos], "k-", lw=1.2, label=r"base $\hat V_c$")
+        ax1.semilogy(t[pos], v[pos], "k-", lw=1.2, label=base)
     else:
-        ax1.plot(t, v, "k-", lw=1.2, label=r"base $\hat V_c$")
-    ax1.plot(t, sim.puller_V_hat, "C0:", lw=1.2, label=r"puller $\hat V_p$")
-    ax1.set_ylabel("velocity")
+        ax1.plot(t, v, "k-", lw=1.2, label=base)
+    ax1.plot(t, np.asarray(sim.puller_V_hat) * v_scale, "C0:", lw=1.2, label=puller)
+    ax1.set_ylabel("velocity (m/s)" if si else r"velocity $\hat V = V/V^*$")
     ax1.legend(frameon=False, fontsize="small")
     ax2.plot(t, sim.bonds, "k-", lw=1.4, label=r"all, $N/N_0$")
     ax2.plot(t, sim.weak_bonds, "C0--", lw=1.2, label=r"weak, $N_w/N_0$")
