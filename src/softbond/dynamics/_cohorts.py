@@ -40,7 +40,9 @@ _LN_H_CAP = 700.0
 
 TB, XI, M, W, DXI, E = range(6)
 #: rows of the newborn work array
-ALPHA, BETA, THETA, HNEW, DHNEW = range(5)
+ALPHA, BETA, THETA, HNEW, DHNEW, FNEW, DFNEW = range(7)
+#: rows of the newborn work array (see :func:`newborn_balance`)
+NB_ROWS = 7
 
 STATUS_OK = 0
 STATUS_NO_CONVERGENCE = 1
@@ -182,16 +184,40 @@ def _evaluate(D, nc, C, kind, mnew, nb, t, x, Xp_new, h, nsub, N_old, kappa,
             dS -= q
             sig += mi * st
             dsig += mi - st * q
+    for k in range(nsub):
+        Hk, dHk = _hazard(0.0, 0.0, nb[THETA, k] * h, h, v, t_wsw, ln_cw, ln_cs, inv_lam, g)
+        nb[HNEW, k] = Hk
+        nb[DHNEW, k] = dHk / h
+        nb[FNEW, k] = D * (1.0 - nb[THETA, k])  # a Hookean chain's force is its stretch
+        nb[DFNEW, k] = 1.0 - nb[THETA, k]
+    N_new, sig_new, dsig_new = newborn_balance(nb, nsub, h, N_old, S, dS)
+    sig += sig_new
+    dsig += dsig_new
+    R = kappa * (Xp_new - x_new) - sig
+    dR = -kappa - dsig
+    return R, dR, N_new, sig
+
+
+@jit(fastmath=False)
+def newborn_balance(nb, nsub, h, N_old, S, dS):
+    """N(t+h) and the newborn sub-cohorts' stress and its D-derivative, from
+    the survivors' bonds S (and dS/dD) and, per newborn k, its hazard
+    ``nb[HNEW, k]`` (and d/dD ``nb[DHNEW, k]``) and its force at the step's end
+    ``nb[FNEW, k]`` (and d/dD ``nb[DFNEW, k]``), which the kernel of each force
+    law sets. Births at rate 1 - N are weighted by ALPHA (start) and BETA (end),
+    so N(t+h) solves a linear equation.
+
+    Returns
+    -------
+    (N_new, sigma_newborn, dsigma_newborn/dD)
+    """
     wk = h / nsub
     A = 0.0
     B = 0.0
     dA = 0.0
     dB = 0.0
     for k in range(nsub):
-        Hk, dHk = _hazard(0.0, 0.0, nb[THETA, k] * h, h, v, t_wsw, ln_cw, ln_cs, inv_lam, g)
-        nb[HNEW, k] = Hk
-        nb[DHNEW, k] = dHk / h
-        ek = math.exp(-Hk)
+        ek = math.exp(-nb[HNEW, k])
         if ek > 0.0:
             A += wk * ek * nb[ALPHA, k]
             B += wk * ek * nb[BETA, k]
@@ -201,18 +227,17 @@ def _evaluate(D, nc, C, kind, mnew, nb, t, x, Xp_new, h, nsub, N_old, kappa,
     N_new = (S + A * b_old + B) / (1.0 + B)
     b_new = 1.0 - N_new
     dN = (dS + dA * b_old + dB * b_new) / (1.0 + B)
+    sig = 0.0
+    dsig = 0.0
     for k in range(nsub):
         ek = math.exp(-nb[HNEW, k])
         if ek > 0.0:
-            th = nb[THETA, k]
             bk = wk * (nb[ALPHA, k] * b_old + nb[BETA, k] * b_new)
-            st = D * (1.0 - th)
-            sig += bk * ek * st
-            dsig += (-wk * nb[BETA, k] * dN * st + bk * (1.0 - th)
-                     - bk * st * nb[DHNEW, k]) * ek
-    R = kappa * (Xp_new - x_new) - sig
-    dR = -kappa - dsig
-    return R, dR, N_new, sig
+            fk = nb[FNEW, k]
+            sig += bk * ek * fk
+            dsig += (-wk * nb[BETA, k] * dN * fk + bk * nb[DFNEW, k]
+                     - bk * fk * nb[DHNEW, k]) * ek
+    return N_new, sig, dsig
 
 
 @jit(fastmath=False)
@@ -220,9 +245,8 @@ def solve_step(D0, nc, C, strong, kind, mnew, nb, t, x, Xp_new, h, nsub, N_old, 
                t_wsw, ln_cw, ln_cs, inv_lam, g):
     """Solve the force balance for the base displacement D over one step.
 
-    Newton iteration (exact derivative) from the guess ``D0``, safeguarded:
-    a step that leaves the current bracket is replaced by bisection, or by
-    expansion while one side is still open.
+    Newton iteration (exact derivative) from the guess ``D0``, safeguarded
+    (:func:`newton_next`, :func:`newton_done`).
 
     Returns
     -------
@@ -232,46 +256,88 @@ def solve_step(D0, nc, C, strong, kind, mnew, nb, t, x, Xp_new, h, nsub, N_old, 
     _prepare(nc, C, strong, kind, t, x, h, t_wsw, ln_cw, ln_cs, inv_lam)
     lo = -np.inf
     hi = np.inf
+    width = np.inf
+    stalled = 0
+    step = np.inf
     D = D0
     R, dR, N_new, sig = _evaluate(D, nc, C, kind, mnew, nb, t, x, Xp_new, h, nsub, N_old,
                                   kappa, t_wsw, ln_cw, ln_cs, inv_lam, g)
     for it in range(80):
         if not (math.isfinite(R) and math.isfinite(dR)):
             return D, N_new, sig, STATUS_NOT_FINITE, it
-        if R > 0.0:
-            lo = D
-        elif R < 0.0:
-            hi = D
-        else:
+        D_new, lo, hi, width, stalled, scale, exact = newton_next(D, R, dR, sig, lo, hi, it,
+                                                                  width, stalled, step)
+        if exact:
             return D, N_new, sig, STATUS_OK, it
-        scale = abs(D) + abs(sig) / (abs(dR) + 1e-300) + 1e-300
-        if dR < 0.0:
-            D_new = D - R / dR
-        else:
-            D_new = np.nan
-        if not (D_new > lo and D_new < hi):  # also catches NaN
-            if math.isfinite(lo) and math.isfinite(hi):
-                D_new = 0.5 * (lo + hi)
-            elif math.isfinite(lo):
-                D_new = lo + max(2.0 * abs(lo), 1e-3 * (1.0 + scale))
-            else:
-                D_new = hi - max(2.0 * abs(hi), 1e-3 * (1.0 + scale))
         step = D_new - D
         D = D_new
         R, dR, N_new, sig = _evaluate(D, nc, C, kind, mnew, nb, t, x, Xp_new, h, nsub, N_old,
                                       kappa, t_wsw, ln_cw, ln_cs, inv_lam, g)
-        bracketed = math.isfinite(lo) and math.isfinite(hi)
-        # the derivative is exact, so convergence is quadratic: once the
-        # correction is 1e-7 of the scale, D carries ~1e-14 of it
-        # below the rounding floor of R itself (block and bond terms carry the
-        # positions, ~eps |x| each) no further Newton step can mean anything
-        noise = 4.5e-16 * (kappa + 1.0) * (abs(Xp_new) + abs(x) + abs(D) + 1.0)
-        if abs(step) <= 1e-7 * scale or abs(R) <= noise or (
-                bracketed and hi - lo <= 4e-16 * (abs(lo) + abs(hi))):
-            if not (math.isfinite(R) and math.isfinite(N_new)):
-                return D, N_new, sig, STATUS_NOT_FINITE, it + 1
-            return D, N_new, sig, STATUS_OK, it + 1
+        status = newton_done(step, scale, R, N_new, lo, hi, kappa, Xp_new, x, D)
+        if status >= 0:
+            return D, N_new, sig, status, it + 1
     return D, N_new, sig, STATUS_NO_CONVERGENCE, 80
+
+
+@jit(fastmath=False)
+def newton_next(D, R, dR, sig, lo, hi, it, width, stalled, prev_step):
+    """The safeguarded Newton iteration of the force balance R(D) = 0 (R falls
+    with D): the bracket [lo, hi] updated with (D, R), and the next D. A step
+    that leaves the bracket is replaced by bisection, or by expansion while one
+    side is still open; bisection also when Newton shrinks the bracket by less
+    than half in two iterations, and D = 0 (no motion) when no bracket has been
+    found and the steps stop shrinking (a sawtooth R, from cohorts that break at
+    x̂_max, can walk Newton away for ever).
+
+    Returns
+    -------
+    (D_new, lo, hi, width, stalled, scale, exact): *exact* True when R == 0.
+    """
+    if R > 0.0:
+        lo = D
+    elif R < 0.0:
+        hi = D
+    else:
+        return D, lo, hi, width, stalled, 0.0, True
+    scale = abs(D) + abs(sig) / (abs(dR) + 1e-300) + 1e-300
+    D_new = D - R / dR if dR < 0.0 else np.nan
+    bracketed = math.isfinite(lo) and math.isfinite(hi)
+    if bracketed and hi - lo > 0.5 * width:
+        stalled += 1
+    else:
+        stalled = 0
+    if bracketed:
+        width = hi - lo
+    if not bracketed and it >= 2 and lo < 0.0 < hi and abs(D_new - D) > 0.5 * abs(prev_step):
+        D_new = 0.0
+    elif stalled >= 2:
+        D_new = 0.5 * (lo + hi)
+        stalled = 0
+    if not (D_new > lo and D_new < hi):  # also catches NaN
+        if math.isfinite(lo) and math.isfinite(hi):
+            D_new = 0.5 * (lo + hi)
+        elif math.isfinite(lo):
+            D_new = lo + max(2.0 * abs(lo), 1e-3 * (1.0 + scale))
+        else:
+            D_new = hi - max(2.0 * abs(hi), 1e-3 * (1.0 + scale))
+    return D_new, lo, hi, width, stalled, scale, False
+
+
+@jit(fastmath=False)
+def newton_done(step, scale, R, N_new, lo, hi, kappa, Xp_new, x, D):
+    """-1 while the iteration goes on, else its status: the derivative is exact,
+    so convergence is quadratic (once the correction is 1e-7 of the scale, D
+    carries ~1e-14 of it); below the rounding floor of R itself (block and bond
+    terms carry the positions, ~eps |x| each) no further step can mean
+    anything; or the bracket has shrunk to rounding."""
+    bracketed = math.isfinite(lo) and math.isfinite(hi)
+    noise = 4.5e-16 * (kappa + 1.0) * (abs(Xp_new) + abs(x) + abs(D) + 1.0)
+    if abs(step) <= 1e-7 * scale or abs(R) <= noise or (
+            bracketed and hi - lo <= 4e-16 * (abs(lo) + abs(hi))):
+        if not (math.isfinite(R) and math.isfinite(N_new)):
+            return STATUS_NOT_FINITE
+        return STATUS_OK
+    return -1
 
 
 @jit(fastmath=False)
@@ -318,8 +384,26 @@ def commit_step(nc, C, strong, kind, mnew, nb, t, x, D, h, nsub, N_old, N_new, p
         else:
             strong[i] = t_new - C[TB, i] >= t_wsw
             C[E, i] = rate_prefactor(strong[i], x_new - C[XI, i], ln_cw, ln_cs, inv_lam)
+    births, born_ruptured = append_newborn(nc, C, strong, nb, t, x, D, h, nsub, N_old, N_new,
+                                           t_wsw)
+    for k in range(nsub):
+        j = nc + k
+        C[E, j] = rate_prefactor(strong[j], D * (1.0 - nb[THETA, k]), ln_cw, ln_cs, inv_lam)
+    j, pruned, N, Ns = compact(nc + nsub, C, strong, prune_tol, t_new, t_wsw)
+    sig = 0.0
+    for i in range(j):
+        sig += C[M, i] * (x_new - C[XI, i])
+    return j, births, ruptured + born_ruptured + pruned, pruned, N, Ns, sig
+
+
+@jit(fastmath=False)
+def append_newborn(nc, C, strong, nb, t, x, D, h, nsub, N_old, N_new, t_wsw):
+    """Append the step's *nsub* newborn sub-cohorts after the *nc* old ones (all
+    but their rate prefactor E, which depends on the force law), from the birth
+    weights and hazards in *nb*. Returns (births, ruptured within the step)."""
     wk = h / nsub
     births = 0.0
+    ruptured = 0.0
     b_old = 1.0 - N_old
     b_new = 1.0 - N_new
     for k in range(nsub):
@@ -335,13 +419,17 @@ def commit_step(nc, C, strong, kind, mnew, nb, t, x, D, h, nsub, N_old, N_new, p
         C[W, j] = wk
         C[DXI, j] = abs(D) / nsub
         strong[j] = (1.0 - th) * h >= t_wsw
-        C[E, j] = rate_prefactor(strong[j], D * (1.0 - th), ln_cw, ln_cs, inv_lam)
-    n_all = nc + nsub
+    return births, ruptured
+
+
+@jit(fastmath=False)
+def compact(n_all, C, strong, prune_tol, t_new, t_wsw):
+    """Drop the cohorts below *prune_tol* (moving the rest down in place).
+    Returns (count kept, bonds pruned, N, N_s)."""
     j = 0
     pruned = 0.0
     N = 0.0
     Ns = 0.0
-    sig = 0.0
     for i in range(n_all):
         mi = C[M, i]
         if mi < prune_tol:
@@ -353,9 +441,8 @@ def commit_step(nc, C, strong, kind, mnew, nb, t, x, D, h, nsub, N_old, N_new, p
             strong[j] = strong[i]
         N += mi
         Ns += mi * strong_share(t_new - C[TB, j], C[W, j], t_wsw)
-        sig += mi * (x_new - C[XI, j])
         j += 1
-    return j, births, ruptured + pruned, pruned, N, Ns, sig
+    return j, pruned, N, Ns
 
 
 @jit(fastmath=False)

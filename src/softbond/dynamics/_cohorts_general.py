@@ -39,7 +39,9 @@ from ._cohorts import (
     _LN_H_CAP,
     ALPHA,
     BETA,
-    DXI,
+    DFNEW,
+    DHNEW,
+    FNEW,
     HNEW,
     STATUS_NO_CONVERGENCE,
     STATUS_NOT_FINITE,
@@ -51,10 +53,13 @@ from ._cohorts import (
     M,
     W,
     _birth_weights,
-    strong_share,
+    append_newborn,
+    compact,
+    newborn_balance,
+    newton_done,
+    newton_next,
 )
 
-DHNEW = 4
 #: the hazard of a broken cohort (its survival is 0)
 _H_BROKEN = math.exp(_LN_H_CAP)
 
@@ -210,11 +215,6 @@ def _evaluate(D, nc, C, kind, f0, mnew, nb, t, x, Xp_new, h, nsub, N_old, kappa,
             dS -= q
             sig += mi * f1
             dsig += mi * fp1 - f1 * q
-    wk = h / nsub
-    A = 0.0
-    B = 0.0
-    dA = 0.0
-    dB = 0.0
     for k in range(nsub):
         th = nb[THETA, k]
         fk, fpk = fe(D * (1.0 - th), law, xm, table)
@@ -222,25 +222,11 @@ def _evaluate(D, nc, C, kind, f0, mnew, nb, t, x, Xp_new, h, nsub, N_old, kappa,
                            ln_cw, ln_cs, inv_lam, g, law, xm, table)
         nb[HNEW, k] = Hk
         nb[DHNEW, k] = dHk / h
-        ek = math.exp(-Hk)
-        if ek > 0.0:
-            A += wk * ek * nb[ALPHA, k]
-            B += wk * ek * nb[BETA, k]
-            dA -= wk * ek * nb[ALPHA, k] * nb[DHNEW, k]
-            dB -= wk * ek * nb[BETA, k] * nb[DHNEW, k]
-    b_old = 1.0 - N_old
-    N_new = (S + A * b_old + B) / (1.0 + B)
-    b_new = 1.0 - N_new
-    dN = (dS + dA * b_old + dB * b_new) / (1.0 + B)
-    for k in range(nsub):
-        ek = math.exp(-nb[HNEW, k])
-        if ek > 0.0:
-            th = nb[THETA, k]
-            fk, fpk = fe(D * (1.0 - th), law, xm, table)
-            bk = wk * (nb[ALPHA, k] * b_old + nb[BETA, k] * b_new)
-            sig += bk * ek * fk
-            dsig += (-wk * nb[BETA, k] * dN * fk + bk * fpk * (1.0 - th)
-                     - bk * fk * nb[DHNEW, k]) * ek
+        nb[FNEW, k] = fk
+        nb[DFNEW, k] = fpk * (1.0 - th)
+    N_new, sig_new, dsig_new = newborn_balance(nb, nsub, h, N_old, S, dS)
+    sig += sig_new
+    dsig += dsig_new
     R = kappa * (Xp_new - x_new) - sig
     dR = -kappa - dsig
     return R, dR, N_new, sig
@@ -259,58 +245,27 @@ def solve_step(D0, nc, C, strong, kind, f0, mnew, nb, t, x, Xp_new, h, nsub, N_o
     _prepare(nc, C, strong, kind, f0, t, x, h, t_wsw, ln_cw, ln_cs, inv_lam, law, xm, table)
     lo = -np.inf
     hi = np.inf
-    D = D0
     width = np.inf
     stalled = 0
+    step = np.inf
+    D = D0
     R, dR, N_new, sig = _evaluate(D, nc, C, kind, f0, mnew, nb, t, x, Xp_new, h, nsub, N_old,
                                   kappa, t_wsw, ln_cw, ln_cs, inv_lam, g, law, xm, table)
     for it in range(80):
         if not (math.isfinite(R) and math.isfinite(dR)):
             return D, N_new, sig, STATUS_NOT_FINITE, it
-        if R > 0.0:
-            lo = D
-        elif R < 0.0:
-            hi = D
-        else:
+        D_new, lo, hi, width, stalled, scale, exact = newton_next(D, R, dR, sig, lo, hi, it,
+                                                                  width, stalled, step)
+        if exact:
             return D, N_new, sig, STATUS_OK, it
-        scale = abs(D) + abs(sig) / (abs(dR) + 1e-300) + 1e-300
-        if dR < 0.0:
-            D_new = D - R / dR
-        else:
-            D_new = np.nan
-        bracketed = math.isfinite(lo) and math.isfinite(hi)
-        if bracketed and hi - lo > 0.5 * width:
-            stalled += 1
-        else:
-            stalled = 0
-        if bracketed:
-            width = hi - lo
-        if not bracketed and it >= 2 and (lo < 0.0 or hi > 0.0):
-            # cohorts reaching x̂_max make R(D) a sawtooth whose local slope can
-            # walk Newton away for ever: bracket with no motion, D = 0
-            D_new = 0.0
-        elif stalled >= 2:
-            D_new = 0.5 * (lo + hi)  # Newton shrinks the bracket too slowly
-            stalled = 0
-        if not (D_new > lo and D_new < hi):
-            if math.isfinite(lo) and math.isfinite(hi):
-                D_new = 0.5 * (lo + hi)
-            elif math.isfinite(lo):
-                D_new = lo + max(2.0 * abs(lo), 1e-3 * (1.0 + scale))
-            else:
-                D_new = hi - max(2.0 * abs(hi), 1e-3 * (1.0 + scale))
         step = D_new - D
         D = D_new
         R, dR, N_new, sig = _evaluate(D, nc, C, kind, f0, mnew, nb, t, x, Xp_new, h, nsub,
                                       N_old, kappa, t_wsw, ln_cw, ln_cs, inv_lam, g, law, xm,
                                       table)
-        bracketed = math.isfinite(lo) and math.isfinite(hi)
-        noise = 4.5e-16 * (kappa + 1.0) * (abs(Xp_new) + abs(x) + abs(D) + 1.0)
-        if abs(step) <= 1e-7 * scale or abs(R) <= noise or (
-                bracketed and hi - lo <= 4e-16 * (abs(lo) + abs(hi))):
-            if not (math.isfinite(R) and math.isfinite(N_new)):
-                return D, N_new, sig, STATUS_NOT_FINITE, it + 1
-            return D, N_new, sig, STATUS_OK, it + 1
+        status = newton_done(step, scale, R, N_new, lo, hi, kappa, Xp_new, x, D)
+        if status >= 0:
+            return D, N_new, sig, status, it + 1
     return D, N_new, sig, STATUS_NO_CONVERGENCE, 80
 
 
@@ -335,45 +290,17 @@ def commit_step(nc, C, strong, kind, mnew, nb, t, x, D, h, nsub, N_old, N_new, p
             strong[i] = t_new - C[TB, i] >= t_wsw
         C[E, i] = prefactor(strong[i], fe(x_new - C[XI, i], law, xm, table)[0], ln_cw, ln_cs,
                             inv_lam)
-    wk = h / nsub
-    births = 0.0
-    b_old = 1.0 - N_old
-    b_new = 1.0 - N_new
+    births, born_ruptured = append_newborn(nc, C, strong, nb, t, x, D, h, nsub, N_old, N_new,
+                                           t_wsw)
     for k in range(nsub):
-        th = nb[THETA, k]
-        bk = wk * (nb[ALPHA, k] * b_old + nb[BETA, k] * b_new)
-        mk = bk * math.exp(-nb[HNEW, k])
-        births += bk
-        ruptured += bk - mk
         j = nc + k
-        C[TB, j] = t + th * h
-        C[XI, j] = x + D * th
-        C[M, j] = mk
-        C[W, j] = wk
-        C[DXI, j] = abs(D) / nsub
-        strong[j] = (1.0 - th) * h >= t_wsw
-        C[E, j] = prefactor(strong[j], fe(D * (1.0 - th), law, xm, table)[0], ln_cw, ln_cs,
-                            inv_lam)
-    n_all = nc + nsub
-    j = 0
-    pruned = 0.0
-    N = 0.0
-    Ns = 0.0
+        C[E, j] = prefactor(strong[j], fe(D * (1.0 - nb[THETA, k]), law, xm, table)[0], ln_cw,
+                            ln_cs, inv_lam)
+    j, pruned, N, Ns = compact(nc + nsub, C, strong, prune_tol, t_new, t_wsw)
     sig = 0.0
-    for i in range(n_all):
-        mi = C[M, i]
-        if mi < prune_tol:
-            pruned += mi
-            continue
-        if j != i:
-            for r in range(6):
-                C[r, j] = C[r, i]
-            strong[j] = strong[i]
-        N += mi
-        Ns += mi * strong_share(t_new - C[TB, j], C[W, j], t_wsw)
-        sig += mi * fe(x_new - C[XI, j], law, xm, table)[0]
-        j += 1
-    return j, births, ruptured + pruned, pruned, N, Ns, sig
+    for i in range(j):
+        sig += C[M, i] * fe(x_new - C[XI, i], law, xm, table)[0]
+    return j, births, ruptured + born_ruptured + pruned, pruned, N, Ns, sig
 
 
 @jit(fastmath=False)

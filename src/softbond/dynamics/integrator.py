@@ -69,7 +69,7 @@ class _Integrator:
         self.strong = np.zeros(cap, dtype=np.bool_)
         self.kind = np.zeros(cap, dtype=np.int8)
         self.mnew = np.zeros(cap)
-        self.nb = np.zeros((5, 64))  # newborn work rows: ALPHA, BETA, THETA, HNEW, DHNEW
+        self.nb = np.zeros((_cohorts.NB_ROWS, 64))  # newborn work rows (_cohorts.ALPHA ...)
         self.nc = 0  # cohorts in use (columns of C)
         # time (τ_w), base and puller positions, bond fractions N and N_s, stress
         self.t = self.x = self.Xp = 0.0
@@ -228,7 +228,7 @@ class _Integrator:
 
     def _ensure_nb(self, nsub: int) -> None:
         if nsub > self.nb.shape[1]:
-            self.nb = np.zeros((5, max(nsub, 2 * self.nb.shape[1])))
+            self.nb = np.zeros((_cohorts.NB_ROWS, max(nsub, 2 * self.nb.shape[1])))
 
     # -- one step ---------------------------------------------------------------
     def try_step(self, h: float, Vp: float, V_guess: float):

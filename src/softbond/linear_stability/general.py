@@ -29,6 +29,7 @@ from .population import (
     AgePopulation,
     age_nodes,
     panel_rule,
+    too_many_panels,
 )
 
 
@@ -170,11 +171,7 @@ def general_edges(V: float, p: StrongBondParams, omega_max: float | None = None,
         a += h
         edges.append(a)
         if len(edges) > MAX_PANELS:
-            raise ParameterError(
-                f"the steady age distribution at V_hat = {V:.6g} needs more than "
-                f"{MAX_PANELS} quadrature panels (rupture rates u_w = {p.u_w:.3g}, "
-                f"u_s tau_ws = {p.strong_rest_rate:.3g} per tau_w): bonds live too long "
-                "against the frequencies asked for")
+            raise too_many_panels(V, p)
     if len(edges) < 2:
         edges.append(min(grid.h_omega, 1.0))
     return np.asarray(edges)

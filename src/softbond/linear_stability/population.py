@@ -156,6 +156,15 @@ class AgePopulation:
         """σ̂0 = ∫ Σ n̂_j f̂_j dâ, dimensionless (Eq 24 with the γ̂ terms cancelled)."""
         return float(np.sum((self.density * self.force).sum(axis=0) * self.weights))
 
+def too_many_panels(V: float, p) -> ParameterError:
+    """The error of an age grid that would need more than MAX_PANELS panels."""
+    return ParameterError(
+        f"the steady age distribution at V_hat = {V:.6g} needs more than {MAX_PANELS} "
+        f"quadrature panels (rupture rates u_w = {p.u_w:.3g}, u_s tau_ws = "
+        f"{p.strong_rest_rate:.3g} per tau_w): bonds live too long against the "
+        "frequencies asked for")
+
+
 
 def age_nodes(edges: FloatArray) -> FloatArray:
     """Chebyshev-Lobatto node ages of the panels between *edges*, shape (panels, nodes)."""
@@ -231,11 +240,7 @@ def _hazard_edges(V: float, p: StrongBondParams, omega_max: float | None) -> Flo
         a = a + h
         edges.append(a)
         if len(edges) > MAX_PANELS:
-            raise ParameterError(
-                f"the steady age distribution at V_hat = {V:.6g} needs more than "
-                f"{MAX_PANELS} quadrature panels (rupture rates u_w = {p.u_w:.3g}, "
-                f"u_s tau_ws = {p.strong_rest_rate:.3g} per tau_w): bonds live too long "
-                "against the frequencies asked for")
+            raise too_many_panels(V, p)
     if len(edges) < 2:  # (the hazard starts above HAZARD_END: cannot happen for finite rates)
         edges.append(min(h_omega, 1.0))
     return np.asarray(edges)
