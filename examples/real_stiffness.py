@@ -53,7 +53,8 @@ def hold_slide() -> None:
     for i, th in enumerate(holds_relax):
         print(f"  {th:8.2f}   {s.hold_end_sigma_hat[i] / S0:12.6f}      "
               f"{s.peak_minus_steady[i] / S0:+.2e}         {bool(s.interior_peak[i])}")
-    print("  (at this stiffness the re-loading takes sigma0/(kappa V) ~ 1e7 tau_w, so the\n"
+    print(f"  (at this stiffness the re-loading takes sigma0/(kappa V) = "
+          f"{S0 / (KAPPA * V0):.1e} tau_w, so the\n"
           "   bonds stay in steady state: no static-friction peak above sigma0(V))")
 
 

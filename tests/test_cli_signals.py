@@ -165,3 +165,30 @@ def test_a_signal_that_breaks_an_extension_import_is_that_signal(monkeypatch, ca
     assert capsys.readouterr().err == "softbond: terminated by SIGHUP\n"
     # an import error of another cause, with no signal received, is not an interrupt
     assert _softbond_cli._interrupt_behind(ImportError("no module named x")) is None
+
+
+@pytest.mark.skipif(not hasattr(signal, "pthread_sigmask"), reason="needs pthread_sigmask")
+def test_a_signal_while_figures_forks_is_held_and_raised_after():
+    """A Ctrl-C that arrived inside the fork of figures' second process (in
+    Python's at-fork handlers, whose exceptions are ignored) was lost: the run
+    went on to write every figure (exit 0). The fork now runs with the signals
+    blocked; one sent meanwhile is raised as soon as the fork is done."""
+    from softbond.cli.figures import _signals_deferred
+
+    seen = []
+
+    def handler(signum, frame):
+        seen.append(signum)
+        raise KeyboardInterrupt
+
+    old = signal.signal(signal.SIGINT, handler)
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            with _signals_deferred():
+                os.kill(os.getpid(), signal.SIGINT)
+                inside = list(seen)   # not delivered while held
+        assert inside == [] and seen == [signal.SIGINT]
+    finally:
+        signal.signal(signal.SIGINT, old)
+    # and the mask is as before
+    assert signal.SIGINT not in signal.pthread_sigmask(signal.SIG_BLOCK, [])

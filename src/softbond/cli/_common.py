@@ -184,6 +184,15 @@ def experiment_from_args(args: argparse.Namespace, *, flags: bool = True) -> Exp
     return exp
 
 
+def add_velocity_flags(parser: argparse.ArgumentParser, v_help: str) -> None:
+    """The velocities of a table command: ``--v V [V ...]`` (*v_help*) or
+    ``--v-range MIN MAX N``, one of them required."""
+    vg = parser.add_mutually_exclusive_group(required=True)
+    vg.add_argument("--v", nargs="+", type=real, metavar="V", help=v_help)
+    vg.add_argument("--v-range", nargs=3, metavar=("MIN", "MAX", "N"),
+                    help="N log-spaced velocities from MIN to MAX (0 < MIN < MAX)")
+
+
 def add_output_flags(parser: argparse.ArgumentParser, *, plot: bool = True) -> None:
     parser.add_argument("--out", metavar="FILE", default=None,
                         help="write the CSV here (default: standard output)")

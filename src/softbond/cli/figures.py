@@ -189,14 +189,40 @@ def _fig8(out: Path, ext: str, background: _Background):
     return cmp
 
 
+#: the signals the program answers (Ctrl-C, a scheduler's SIGTERM, a closed terminal)
+_SIGNALS = tuple(getattr(signal, n) for n in ("SIGINT", "SIGTERM", "SIGHUP")
+                 if hasattr(signal, n))
+
+
+@contextlib.contextmanager
+def _signals_deferred():
+    """Hold SIGINT, SIGTERM and SIGHUP back while the second process is forked,
+    and deliver them after: one that arrived inside the fork's handlers (where
+    Python ignores exceptions, so the interrupt was lost and the run went on to
+    write everything) is raised here instead (main thread only)."""
+    import threading
+
+    if not hasattr(signal, "pthread_sigmask") or \
+            threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, _SIGNALS)
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
+
+
 def _background_run(conn, kappas: tuple[float, ...]) -> None:
     """In the second process: Fig 8's full-model stops, sent back through *conn*
     as a dict kappa -> Simulation."""
     # the first process answers Ctrl-C and ends this one; a SIGTERM or SIGHUP
-    # sent to it ends it at once
+    # sent to it ends it at once (forked with the signals blocked: unblocked here)
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     for s in (signal.SIGTERM, signal.SIGHUP):
         signal.signal(s, signal.SIG_DFL)
+    if hasattr(signal, "pthread_sigmask"):
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, _SIGNALS)
     from ..convergence import full_model_stop
 
     try:
@@ -229,7 +255,8 @@ class _Background:
             self._conn, child = ctx.Pipe(duplex=False)
             self._proc = ctx.Process(target=_background_run, args=(child, self.kappas),
                                      name="softbond-figures-fig8", daemon=True)
-            self._proc.start()
+            with _signals_deferred():
+                self._proc.start()
             child.close()
         except OSError:
             self.close()

@@ -26,11 +26,7 @@ draws the stability map (and its SI twin, K_b against V, where kappa is known).
 
 
 def configure(p: argparse.ArgumentParser) -> None:
-    vg = p.add_mutually_exclusive_group(required=True)
-    vg.add_argument("--v", nargs="+", type=_common.real, metavar="V",
-                    help="dimensionless steady sliding velocities V_hat (> 0)")
-    vg.add_argument("--v-range", nargs=3, metavar=("MIN", "MAX", "N"),
-                    help="N log-spaced velocities from MIN to MAX (0 < MIN < MAX)")
+    _common.add_velocity_flags(p, "dimensionless steady sliding velocities V_hat (> 0)")
     p.add_argument("--kappa", type=_common.positive_finite, default=None, metavar="K",
                    help="a block stiffness kappa = K_b/(M N0) to judge: adds the column "
                         "stable (1 if kappa > kappa_c) and marks it on the map")

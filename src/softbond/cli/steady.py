@@ -25,11 +25,7 @@ gelatin-5pct, a --params file, or --sigma-star and --v-star).
 
 
 def configure(p: argparse.ArgumentParser) -> None:
-    vg = p.add_mutually_exclusive_group(required=True)
-    vg.add_argument("--v", nargs="+", type=_common.real, metavar="V",
-                    help="dimensionless velocities V_hat (>= 0)")
-    vg.add_argument("--v-range", nargs=3, metavar=("MIN", "MAX", "N"),
-                    help="N log-spaced velocities from MIN to MAX (0 < MIN < MAX)")
+    _common.add_velocity_flags(p, "dimensionless velocities V_hat (>= 0)")
     p.add_argument("--method", choices=("closed", "quadrature"), default="closed",
                    help="closed form (default) or direct quadrature of the survival function")
     _common.add_param_flags(p)

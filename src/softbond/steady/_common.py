@@ -130,12 +130,19 @@ def rest_integrals(params: StrongBondParams) -> tuple[float, float, float, float
             out = (i_w, i_s, j_w, j_s)
     except ZeroDivisionError:  # a rest rate that underflowed to 0
         out = (math.inf,) * 4
+    check_rest_integrals(out, k1, k2, ", and the relaxation's decay constant c,")
+    return out
+
+
+def check_rest_integrals(out: tuple[float, ...], k1: float, k2: float, also: str = "") -> None:
+    """ParameterError unless the rest integrals *out* are finite: bonds whose
+    rest rupture rates (u_w = *k1*, u_s τ_ws = *k2*, per τ_w) are too small
+    to count in doubles; *also* names what else overflows."""
     if not all(math.isfinite(q) for q in out):
         raise ParameterError(
             f"bonds at rest practically never rupture with these parameters (rest rupture "
             f"rates u_w = {k1:.3g} and u_s tau_ws = {k2:.3g} per tau_w): the bond numbers "
-            "at V_hat = 0, and the relaxation's decay constant c, exceed the largest double")
-    return out
+            f"at V_hat = 0{also} exceed the largest double")
 
 
 def _one_minus_exp_poly(y: float) -> float:

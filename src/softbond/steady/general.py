@@ -18,7 +18,7 @@ from numpy.typing import ArrayLike, NDArray
 from ..errors import ParameterError, SolverError
 from ..inputs.params import StrongBondParams
 from . import _general as _g
-from ._common import _Integrals
+from ._common import _Integrals, check_rest_integrals
 
 _LAW_CODES = {"hookean": _g.HOOKEAN, "fene": _g.FENE, "wlc": _g.WLC}
 _NO_TABLE = np.zeros((5, 2))
@@ -107,11 +107,7 @@ def general_rest_integrals(p: StrongBondParams) -> tuple[float, float, float, fl
     j_w = float(np.sum((np.arange(m) + 1.0) * pw)) / (r + k1) ** 2
     rm = rho ** m
     out = (i_w, rm / k2, j_w, rm * (m / (r + k1) + 1.0 / k2) / k2)
-    if not all(math.isfinite(q) for q in out):
-        raise ParameterError(
-            f"bonds at rest practically never rupture with these parameters (rest rupture "
-            f"rates u_w = {k1:.3g} and u_s tau_ws = {k2:.3g} per tau_w): the bond numbers at "
-            "V_hat = 0 exceed the largest double")
+    check_rest_integrals(out, k1, k2)
     return out
 
 

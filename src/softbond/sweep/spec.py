@@ -313,6 +313,14 @@ def _parse_grid(source: str, grid_in: dict[str, Any], base: StrongBondParams
     return axes
 
 
+def _require(given, name: str, source: str, fixed_in, need: str) -> None:
+    """ParameterError naming [fixed].*name* unless it is among the *given* axes or
+    fixed values (*need*: what asks for it)."""
+    if name not in given:
+        raise fail(source, f"fixed.{name}", f"missing: {need} (in [fixed] or [grid])"
+                   + _preset_hint(fixed_in.get("preset"), name))
+
+
 def _preset_hint(name: Any, key: str) -> str:
     """How the preset *name*'s experiment gives the missing *key* (V0, or kappa from
     its block), as the end of the message; "" if it does not."""
@@ -347,18 +355,13 @@ def _parse_quantities(source: str, quantities: dict[str, Any], fixed_in: dict[st
     relaxation = None
     if "relaxation" in quantities:
         relaxation = _parse_relaxation(source, quantities["relaxation"])
-        if "V0" not in given:
-            raise fail(source, "fixed.V0", "missing: the relaxation needs the pulling "
-                                            "velocity V0/V* (in [fixed] or [grid])"
-                                            + _preset_hint(fixed_in.get("preset"), "V0"))
+        _require(given, "V0", source, fixed_in,
+                 "the relaxation needs the pulling velocity V0/V*")
     reslide = None
     if "reslide" in quantities:
         reslide = _parse_reslide(source, quantities["reslide"])
-        if "kappa" not in given:
-            raise fail(source, "fixed.kappa", "missing: the re-slide needs the stiffness "
-                                               "ratio kappa = K_b/(M N0) (in [fixed] or "
-                                               "[grid])"
-                                               + _preset_hint(fixed_in.get("preset"), "kappa"))
+        _require(given, "kappa", source, fixed_in,
+                 "the re-slide needs the stiffness ratio kappa = K_b/(M N0)")
     elif "kappa" in given:
         key = "grid.kappa" if "kappa" in grid_in else "fixed.kappa"
         raise fail(source, key, "no requested quantity depends on kappa (only "
