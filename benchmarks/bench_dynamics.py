@@ -41,6 +41,13 @@ def _stop_relax(kappa, method="auto", params=P, V=V0):
     return r
 
 
+def _chain_stop(params, kappa=1e-3):
+    """The same stop-and-relax with the direct cohort solver (issue 25's target:
+    a FENE chain at most 1.5x the Hookean one)."""
+    return sb.simulate([sb.hold(10.0 / kappa)], params, kappa=kappa, initial="steady",
+                       initial_V_hat=V0, method="direct")
+
+
 def _accuracy(kappa):
     def info():
         h, d = _last[(kappa, "auto")], _last[(kappa, "direct")]
@@ -161,6 +168,10 @@ CASES = [
     Case("stop-relax hybrid vs direct, kappa=1e-4", lambda: _stop_relax(1e-4),
          reference=lambda: _stop_relax(1e-4, "direct"), reference_name="direct dt = 0.01",
          repeat=1, warmup=False, info=_accuracy(1e-4)),
+    Case("stop-relax FENE x_max=10 vs Hookean, direct, kappa=1e-3",
+         lambda: _chain_stop(P.replace(force_law="fene", x_max=10.0)),
+         reference=lambda: _chain_stop(P), reference_name="Hookean, direct dt = 0.01",
+         repeat=3, note="(target: ratio >= 0.67, FENE at most 1.5x Hookean)"),
     Case("simulate: load, stop, relax to kappa t = 10", _softbond, reference=_reference,
          reference_name="numpy first-order fixed step h = 0.05", repeat=3, info=_info),
     Case("first 'softbond relax', empty numba cache", _first_use, repeat=1, warmup=False,

@@ -167,12 +167,12 @@ def test_a_signal_that_breaks_an_extension_import_is_that_signal(monkeypatch, ca
     assert _softbond_cli._interrupt_behind(ImportError("no module named x")) is None
 
 
-@pytest.mark.skipif(not hasattr(signal, "pthread_sigmask"), reason="needs pthread_sigmask")
 def test_a_signal_while_figures_forks_is_held_and_raised_after():
     """A Ctrl-C that arrived inside the fork of figures' second process (in
     Python's at-fork handlers, whose exceptions are ignored) was lost: the run
     went on to write every figure (exit 0). The fork now runs with the signals
-    blocked; one sent meanwhile is raised as soon as the fork is done."""
+    held; one sent meanwhile reaches the program's handler as soon as the fork
+    is done (here, as under pytest-xdist, with other threads in the process)."""
     from softbond.cli.figures import _signals_deferred
 
     seen = []
@@ -188,7 +188,6 @@ def test_a_signal_while_figures_forks_is_held_and_raised_after():
                 os.kill(os.getpid(), signal.SIGINT)
                 inside = list(seen)   # not delivered while held
         assert inside == [] and seen == [signal.SIGINT]
+        assert signal.getsignal(signal.SIGINT) is handler  # restored
     finally:
         signal.signal(signal.SIGINT, old)
-    # and the mask is as before
-    assert signal.SIGINT not in signal.pthread_sigmask(signal.SIG_BLOCK, [])

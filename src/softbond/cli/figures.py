@@ -197,32 +197,44 @@ _SIGNALS = tuple(getattr(signal, n) for n in ("SIGINT", "SIGTERM", "SIGHUP")
 @contextlib.contextmanager
 def _signals_deferred():
     """Hold SIGINT, SIGTERM and SIGHUP back while the second process is forked,
-    and deliver them after: one that arrived inside the fork's handlers (where
-    Python ignores exceptions, so the interrupt was lost and the run went on to
-    write everything) is raised here instead (main thread only)."""
+    and hand them to the program's handlers after: one that arrived inside the
+    fork's at-fork handlers (where Python ignores exceptions, so the interrupt
+    was lost and the run went on to write everything) is raised here instead.
+    A Python-level handler records them meanwhile (a thread's signal mask would
+    not do: another thread of the process may take the signal). Main thread
+    only."""
     import threading
 
-    if not hasattr(signal, "pthread_sigmask") or \
-            threading.current_thread() is not threading.main_thread():
+    if threading.current_thread() is not threading.main_thread():
         yield
         return
-    old = signal.pthread_sigmask(signal.SIG_BLOCK, _SIGNALS)
+    got: list[int] = []
+
+    def hold(signum, frame) -> None:
+        got.append(signum)
+
+    old = {s: signal.signal(s, hold) for s in _SIGNALS}
     try:
         yield
     finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, old)
+        for s, handler in old.items():
+            signal.signal(s, handler)
+        if got:
+            handler = old[got[0]]
+            if callable(handler):
+                handler(got[0], None)
+            elif handler == signal.SIG_DFL and got[0] == signal.SIGINT:
+                raise KeyboardInterrupt
 
 
 def _background_run(conn, kappas: tuple[float, ...]) -> None:
     """In the second process: Fig 8's full-model stops, sent back through *conn*
     as a dict kappa -> Simulation."""
     # the first process answers Ctrl-C and ends this one; a SIGTERM or SIGHUP
-    # sent to it ends it at once (forked with the signals blocked: unblocked here)
+    # sent to it ends it at once
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     for s in (signal.SIGTERM, signal.SIGHUP):
         signal.signal(s, signal.SIG_DFL)
-    if hasattr(signal, "pthread_sigmask"):
-        signal.pthread_sigmask(signal.SIG_UNBLOCK, _SIGNALS)
     from ..convergence import full_model_stop
 
     try:
@@ -255,8 +267,12 @@ class _Background:
             self._conn, child = ctx.Pipe(duplex=False)
             self._proc = ctx.Process(target=_background_run, args=(child, self.kappas),
                                      name="softbond-figures-fig8", daemon=True)
-            with _signals_deferred():
-                self._proc.start()
+            try:
+                with _signals_deferred():
+                    self._proc.start()
+            except BaseException:  # an interrupt held during the fork: end the child now
+                self.close(kill=True)
+                raise
             child.close()
         except OSError:
             self.close()
@@ -276,10 +292,13 @@ class _Background:
         _say("Fig 8: the second process gave no result; running the full model here")
         return {k: full_model_stop(k) for k in self.kappas}
 
-    def close(self) -> None:
-        """End the second process if it still runs, and release the pipe."""
+    def close(self, kill: bool = False) -> None:
+        """End the second process if it still runs (*kill*: at once, SIGKILL, for
+        a child that may not have set its own handlers yet), and release the pipe."""
         if self._proc is not None and self._proc.pid is not None:
-            if self._proc.is_alive():
+            if self._proc.is_alive() and kill:
+                self._proc.kill()
+            elif self._proc.is_alive():
                 self._proc.terminate()
             self._proc.join(timeout=10)
             if self._proc.is_alive():
