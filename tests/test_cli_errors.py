@@ -379,3 +379,21 @@ def test_ctrl_c_before_figures_are_written_leaves_no_directory(tmp_path):
     stdout, err = _interrupt(proc)
     _assert_interrupted(proc, stdout, err)
     assert list(tmp_path.iterdir()) == []  # made at the start, removed while still empty
+
+
+@pytest.mark.parametrize("cmd", [["relax", "--n", "60"], ["steady", "--v", "1", "2"]])
+def test_a_stdout_gone_leaves_no_plot(tmp_path, cmd):
+    """Found by fuzz/fuzz_cli.py (seed 41): with its stdout's reader gone, ``relax
+    --plot plot.png`` was refused (broken pipe, exit 2) but had already saved the
+    plot. The figures are now put in place only after the table is written."""
+    import subprocess
+    import sys
+
+    proc = subprocess.Popen([sys.executable, "-m", "softbond", *cmd, "--plot", "plot.png"],
+                            cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    proc.stdout.close()  # the reader goes before the table is written
+    err = proc.stderr.read().decode()
+    proc.stderr.close()
+    assert proc.wait(timeout=300) == 2, err
+    assert "broken pipe" in err and "Traceback" not in err
+    assert sorted(p.name for p in tmp_path.iterdir()) == []

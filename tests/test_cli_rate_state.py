@@ -77,3 +77,21 @@ def test_healing_mode_rows_per_kappa_and_hold(tmp_path):
     assert [(float(x["kappa"]), float(x["hold_t_hat"])) for x in rows] == [
         (0.001, 10.0), (0.001, 100.0), (0.1, 10.0), (0.1, 100.0)]
     assert [int(x["interior_peak"]) for x in rows] == [0, 0, 1, 1]
+
+
+def test_a_failing_trial_integration_is_rejected_without_scipy_warning(tmp_path):
+    """Found by fuzz/fuzz_cli.py (seed 41): a fit trial whose RSF slider LSODA
+    cannot follow let scipy's ODEintWarning ("Repeated convergence failures")
+    through, besides the SolverError that rejects the trial. ODEPACK's status is
+    now read without the warning."""
+    import os
+    import subprocess
+    import sys
+
+    proc = subprocess.run(
+        [sys.executable, "-m", "softbond", "rate-state", "--quiet", "--kappa", "0.25",
+         "--duration", "1", "--V-hat", "0.05", "--laws", "aging", "--joint",
+         "--no-profiles"], capture_output=True, text=True, timeout=600, cwd=tmp_path,
+        env={**os.environ, "PYTHONWARNINGS": "error::Warning"})
+    assert proc.returncode == 0, proc.stderr
+    assert "ODEintWarning" not in proc.stderr and "Traceback" not in proc.stderr

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import math
 import sys
 from pathlib import Path
@@ -245,14 +246,14 @@ def check_table_outputs(args: argparse.Namespace) -> None:
 def emit_table(result, args: argparse.Namespace, system, *, si: bool) -> None:
     """A table command's ``--plot`` (the result's own plot) and its CSV to
     ``--out`` or stdout, with the SI twins of the columns when *si*."""
-    if args.plot:
-        save_figure(result.plot(system=system), args.plot)
+    figs = [(result.plot(system=system), args.plot)] if args.plot else []
     if si:
         from .._results import format_csv
 
-        emit_csv(format_csv(system.with_si_columns(result.columns())), args.out)
+        text = format_csv(system.with_si_columns(result.columns()))
     else:
-        emit_csv(result, args.out)
+        text = result.to_csv()
+    save_figures_then(figs, lambda: emit_csv(text, args.out))
 
 
 def emit_csv(result_or_text, out: str | None) -> None:
@@ -270,7 +271,19 @@ def emit_csv(result_or_text, out: str | None) -> None:
 
 def save_figure(fig, path: str) -> None:
     """Save a matplotlib Figure atomically."""
+    save_figures_then([(fig, path)], lambda: None)
+
+
+def save_figures_then(figs, write) -> None:
+    """Save each (Figure, path) of *figs* to a temporary file, call *write()* (the
+    command's tables: stdout or ``--out``), and only then put the figures in
+    place: a run whose table cannot be written (a reader of stdout gone, a full
+    disk) leaves no plot behind."""
     from .._io import atomic_path
 
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=150, bbox_inches="tight", format=Path(path).suffix[1:].lower())
+    with contextlib.ExitStack() as stack:
+        for fig, path in figs:
+            tmp = stack.enter_context(atomic_path(path))
+            fig.savefig(tmp, dpi=150, bbox_inches="tight",
+                        format=Path(path).suffix[1:].lower())
+        write()

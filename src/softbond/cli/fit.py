@@ -208,10 +208,12 @@ def run(args: argparse.Namespace) -> int:
         from ..plotting import plot_corner
 
         figs.append((plot_corner(result), args.corner))
-    for fig, path in figs:
-        _common.save_figure(fig, path)
-    if args.out:
-        result.to_json(args.out)
-    sys.stdout.write(result.report() + "\n")
-    sys.stdout.flush()
+
+    def write() -> None:  # the report first: a stdout gone leaves no JSON file
+        sys.stdout.write(result.report() + "\n")
+        sys.stdout.flush()
+        if args.out:
+            result.to_json(args.out)
+
+    _common.save_figures_then(figs, write)
     return 0

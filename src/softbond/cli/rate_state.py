@@ -101,7 +101,7 @@ def run(args: argparse.Namespace) -> int:
             print(f"softbond: {result.regime} at V_hat = {V:g} (V dsigma0/dV = "
                   f"{result.steady_log_slope:.4g}); better state law: {result.better_law}",
                   file=sys.stderr)
-    if args.plot:
-        _common.save_figure(result.plot(), args.plot)
-    _common.emit_csv(format_csv(result.columns()), args.out)
+    figs = [(result.plot(), args.plot)] if args.plot else []
+    _common.save_figures_then(
+        figs, lambda: _common.emit_csv(format_csv(result.columns()), args.out))
     return 0

@@ -132,20 +132,25 @@ def run(args: argparse.Namespace) -> int:
         cols = result.columns()
         cols["eq5_ratio"] = result.eq5_ratio()
         text = format_csv(cols)
+    figs = []
     if args.plot:
         from ..plotting import plot_hold_slide, plot_simulation
 
         fig = (plot_hold_slide(result) if spec.slide_hold_slide is not None
                else plot_simulation(result, time=args.time, system=getattr(
                    spec.experiment, "system", None)))
-        _common.save_figure(fig, args.plot)
+        figs.append((fig, args.plot))
     if args.snapshot_plot:
         from ..plotting import plot_snapshots
 
-        _common.save_figure(plot_snapshots(result), args.snapshot_plot)
-    if args.snapshots:
-        from .._results import format_csv
+        figs.append((plot_snapshots(result), args.snapshot_plot))
 
-        _common.emit_csv(format_csv(result.snapshot_columns()), args.snapshots)
-    _common.emit_csv(text if text is not None else result, args.out)
+    def write() -> None:  # the table first: a stdout gone leaves no snapshot file
+        _common.emit_csv(text if text is not None else result, args.out)
+        if args.snapshots:
+            from .._results import format_csv
+
+            _common.emit_csv(format_csv(result.snapshot_columns()), args.snapshots)
+
+    _common.save_figures_then(figs, write)
     return 0

@@ -38,10 +38,9 @@ def run(args: argparse.Namespace) -> int:
     _common.check_table_outputs(args)
     exp = _common.experiment_from_args(args)
     result = stability(velocities(args), exp.params, system=exp.system)
-    if args.plot:
-        _common.save_figure(result.plot(kappa=args.kappa), args.plot)
+    figs = [(result.plot(kappa=args.kappa), args.plot)] if args.plot else []
     cols = result.columns()
     if args.kappa is not None:
         cols["stable"] = np.atleast_1d(result.stable(args.kappa)).astype(np.int64)
-    _common.emit_csv(format_csv(cols), args.out)
+    _common.save_figures_then(figs, lambda: _common.emit_csv(format_csv(cols), args.out))
     return 0

@@ -130,8 +130,6 @@ def rsf_step(t_hat: ArrayLike, V_lp: float, *, A: float, B: float, D_c: float, k
         If the integrator fails or V or θ run away by more than e^50 (an
         unstable slider at this stiffness).
     """
-    from scipy.integrate import odeint  # lazy: scipy.integrate is slow to import
-
     t = np.atleast_1d(as_real_array(t_hat, "t_hat", "times in tau_w", lo=0.0, finite=True))
     if t.ndim != 1 or t.size == 0 or np.any(np.diff(t) <= 0):
         raise ParameterError("t_hat must be a non-empty increasing list of times >= 0 (tau_w)")
@@ -149,13 +147,13 @@ def rsf_step(t_hat: ArrayLike, V_lp: float, *, A: float, B: float, D_c: float, k
     y0 = [math.log(V0 / V_ref), math.log(V_ref * th0 / D_c)]
     f, jac = _rhs(law, A, B, V_ref / D_c, kappa, V_ref, V_lp)
     grid = t if t[0] == 0.0 else np.concatenate([[0.0], t])
-    y, info = odeint(f, y0, grid, Dfun=jac, rtol=rtol, atol=atol, full_output=True,
-                     mxstep=200_000)
+    y, istate = _lsoda(f, jac, y0, grid, rtol, atol)
     if t[0] != 0.0:
         y = y[1:]
-    if info["message"] != "Integration successful." or not np.all(np.isfinite(y)):
+    if istate < 0 or not np.all(np.isfinite(y)):
         raise SolverError(f"RSF integrator ({law} law, A = {A:.4g}, B = {B:.4g}, "
-                          f"D_c = {D_c:.4g}, kappa = {kappa:.4g}): {info['message']}")
+                          f"D_c = {D_c:.4g}, kappa = {kappa:.4g}): "
+                          f"{_ISTATE.get(istate, f'LSODA istate {istate}')}")
     if np.max(np.abs(y)) >= _RUNAWAY:
         raise SolverError(f"RSF slider ran away ({law} law, A = {A:.4g}, B = {B:.4g}, "
                           f"D_c = {D_c:.4g}, kappa = {kappa:.4g}): V or theta changed by "
@@ -163,6 +161,35 @@ def rsf_step(t_hat: ArrayLike, V_lp: float, *, A: float, B: float, D_c: float, k
                           f"(B - A)/D_c = {(B - A) / D_c:.4g})")
     sigma = sigma_ref + A * y[:, 0] + B * y[:, 1]
     return sigma, V_ref * np.exp(y[:, 0]), (D_c / V_ref) * np.exp(y[:, 1])
+
+
+#: LSODA's failures (ODEPACK's istate), as odeint words them
+_ISTATE = {-1: "excess work done on this call (the slider is too stiff for the step "
+               "budget)",
+           -2: "excess accuracy requested (tolerances too small)",
+           -3: "illegal input detected", -4: "repeated error test failures",
+           -5: "repeated convergence failures (perhaps bad Jacobian or tolerances)",
+           -6: "error weight became zero during problem", -7: "internal workspace "
+           "insufficient to finish"}
+
+
+def _lsoda(f, jac, y0, grid, rtol, atol):
+    """(y, istate) of ODEPACK's LSODA on *grid* (odeint's solver, called where it
+    reports a failure without scipy's ODEintWarning: a failure here is a
+    SolverError of the caller, and a trial of a fit that it rejects)."""
+    from scipy.integrate import _odepack  # lazy: scipy.integrate is slow to import
+
+    try:
+        y, _info, istate = _odepack.odeint(f, list(y0), np.array(grid, dtype=np.float64), (),
+                                           jac, 0, -1, -1, 1, rtol, atol, None, 0.0, 0.0,
+                                           0.0, 0, 200_000, 0, 12, 5, 0)
+    except TypeError:  # another scipy's private signature: the public odeint
+        from scipy.integrate import odeint
+
+        y, info = odeint(f, y0, grid, Dfun=jac, rtol=rtol, atol=atol, full_output=True,
+                         mxstep=200_000)
+        istate = 2 if info["message"] == "Integration successful." else -5
+    return y, int(istate)
 
 
 def rsf_steady_stress(V: ArrayLike, *, A: float, B: float, V_ref: float,
