@@ -95,3 +95,19 @@ def test_a_failing_trial_integration_is_rejected_without_scipy_warning(tmp_path)
         env={**os.environ, "PYTHONWARNINGS": "error::Warning"})
     assert proc.returncode == 0, proc.stderr
     assert "ODEintWarning" not in proc.stderr and "Traceback" not in proc.stderr
+
+
+def test_a_duration_past_the_time_budget_is_refused_at_once(tmp_path):
+    """Found by fuzz/fuzz_cli.py (seed 44): ``--duration 1e300`` ran the full model
+    for ever; the steps' run time is now estimated (softbond._budget) and held to
+    --max-hours like simulate's."""
+    import subprocess
+    import sys
+
+    proc = subprocess.run(
+        [sys.executable, "-m", "softbond", "rate-state", "--quiet", "--kappa", "0.001",
+         "--steps", "0.1", "--duration", "1e300", "--laws", "aging", "--no-profiles"],
+        capture_output=True, text=True, timeout=120, cwd=tmp_path)
+    assert proc.returncode == 2
+    assert "--max-hours" in proc.stderr and "Traceback" not in proc.stderr
+    assert list(tmp_path.iterdir()) == []

@@ -47,6 +47,9 @@ def configure(p: argparse.ArgumentParser) -> None:
                    help="skip the profile intervals (faster; the _lo/_hi columns are nan)")
     p.add_argument("--duration", type=_common.positive_finite, default=None, metavar="T",
                    help="run length of each step, tau_w")
+    p.add_argument("--max-hours", type=_common.positive_real, default=1.0, metavar="H",
+                   help="refuse velocity steps whose estimated run time is longer "
+                        "(default 1; 'inf' allows any)")
     p.add_argument("--kappa-c", dest="kappa_c", type=_common.positive_finite, default=None,
                    metavar="K", help="the full model's critical stiffness at V_hat (adds "
                                      "critical_stiffness_over_kappa_c)")
@@ -91,8 +94,15 @@ def run(args: argparse.Namespace) -> int:
         if args.kappa is None:
             raise ParameterError("--kappa is required for velocity steps (the block "
                                  "stiffness K_b/(M N0)); or give --healing KAPPA ...")
+        from .._budget import check_budget, protocol_seconds
+        from ..dynamics import DEFAULT_DT
         from ..rsf import DEFAULT_STEPS, rate_state
 
+        if args.duration is not None:  # (the default durations are the model's own scales)
+            estimate = protocol_seconds([(args.duration, V * r) for r in
+                                         (args.steps or DEFAULT_STEPS)], exp.params, DEFAULT_DT)
+            check_budget(estimate, 3600.0 * args.max_hours, "rate-state: these velocity "
+                         "steps", "--max-hours (or a shorter --duration)")
         result = rate_state(exp.params, V, args.kappa, steps=args.steps or DEFAULT_STEPS,
                             laws=args.laws or ("aging", "slip"), joint=args.joint,
                             duration=args.duration, system=system, kappa_c=args.kappa_c,
