@@ -291,8 +291,9 @@ def _before_the_program(text: str) -> bool:
     program ran and could install its handler: no frame of softbond's is in it."""
     if "_softbond_cli.py" in text or "/softbond/" in text:
         return False
+    launcher = re.search(r'File "[^"]*/bin/softbond", line \d+, in <module>', text)
     return "init_import_site" in text or (
-        "from _softbond_cli import run" in text and text.rstrip().endswith("KeyboardInterrupt"))
+        launcher is not None and text.rstrip().endswith("KeyboardInterrupt"))
 
 
 def check_cli_case(case: CliCase, stats: CliStats | None = None, *,
