@@ -63,6 +63,10 @@ def test_defaults_experiment_and_V0_argument_are_named():
     assert all(r.provenance[n].startswith("experiment 'gelatin-5pct'") for n in BONDS)
     r = _fit(RelaxationData(T, SIGMA, V0=V0), sources={"K_b": "my notebook"})
     assert r.provenance["K_b"] == "my notebook"
+    # a tuple of data objects is datasets, each with its own V0, not arrays
+    r = _fit((RelaxationData(T, SIGMA, V0=V0, source="c.csv"),), V0="0.5 mm/s")
+    assert r.datasets[0]["V0_source"] == "the data (c.csv)"
+    assert r.datasets[0]["V0"] == pytest.approx(V0)
 
 
 def test_no_V0_anywhere_is_refused_with_a_message():

@@ -146,7 +146,9 @@ def _prepare(data, free, params, values, bounds, kind, V0, engine, sources):
     V0 = None if V0 is None else to_si(V0, "velocity", "V0")
     datasets = as_datasets(data, kind, V0)
     # arrays and frames take V0 from the argument; data objects carry their own
-    raw = not isinstance(data, (RelaxationData, SteadyData, list))
+    frame = hasattr(data, "columns") and hasattr(data, "to_numpy")  # as as_datasets tells
+    raw = frame or (isinstance(data, tuple) and bool(data) and not
+                    isinstance(data[0], (RelaxationData, SteadyData)))
     v0_from: list[str | None] = []
     for d in datasets:
         if d.kind != "relaxation":
