@@ -111,3 +111,17 @@ def test_a_duration_past_the_time_budget_is_refused_at_once(tmp_path):
     assert proc.returncode == 2
     assert "--max-hours" in proc.stderr and "Traceback" not in proc.stderr
     assert list(tmp_path.iterdir()) == []
+
+
+def test_a_duration_too_short_to_show_slip_is_refused(tmp_path):
+    """Found by fuzz/fuzz_cli.py (seed 45): ``--duration 2.2e-308`` gave steps with no
+    stress change and a ZeroDivisionError traceback in the fit's scaled bounds."""
+    import subprocess
+    import sys
+
+    proc = subprocess.run(
+        [sys.executable, "-m", "softbond", "rate-state", "--quiet", "--kappa", "123",
+         "--duration", "2.2250738585072014e-308", "--no-profiles"],
+        capture_output=True, text=True, timeout=300, cwd=tmp_path)
+    assert proc.returncode == 2, proc.stderr
+    assert "too short" in proc.stderr and "Traceback" not in proc.stderr

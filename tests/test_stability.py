@@ -340,3 +340,14 @@ def test_plot_returns_a_figure():
     assert len(fig.axes) == 2
     fig = sb.stability([1.0, 2.0], sb.StrongBondParams()).plot()  # stable everywhere
     assert len(fig.axes) == 1
+
+
+def test_the_map_of_one_velocity_warns_nothing(recwarn):
+    """Found by fuzz/fuzz_cli.py (seed 47): ``stability --v 12 --plot`` let
+    matplotlib's identical-xlims UserWarning through; one velocity gets a decade."""
+    pytest.importorskip("matplotlib")
+    r = sb.stability(12.0, sb.preset("base"))
+    fig = r.plot(kappa=0.333333)
+    lo, hi = fig.axes[0].get_xlim()
+    assert lo == pytest.approx(4.0) and hi == pytest.approx(36.0)
+    assert [str(w.message) for w in recwarn] == []

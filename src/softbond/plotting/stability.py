@@ -35,7 +35,10 @@ def _map_panel(ax, v, kc, extrema, *, vs: float, ks: float, kappa_line, labels) 
     if kappa_line is not None:
         ax.axhline(kappa_line, color="C0", lw=1.4, label=labels["line"])
     ax.set_ylim(bottom, top)
-    ax.set_xlim(v.min() * vs, v.max() * vs)
+    lo_v, hi_v = v.min() * vs, v.max() * vs
+    if not hi_v > lo_v:  # one velocity: a decade around it (identical limits are singular)
+        lo_v, hi_v = lo_v / 3.0, hi_v * 3.0
+    ax.set_xlim(lo_v, hi_v)
     ax.text(0.02, 0.97, "stable", transform=ax.transAxes, va="top", color="C2")
     ax.set_xlabel(labels["x"])
     ax.set_ylabel(labels["y"])

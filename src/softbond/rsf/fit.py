@@ -18,7 +18,7 @@ import numpy as np
 from scipy.optimize import least_squares
 
 from .._results import FloatArray, ResultRepr, jsonable
-from ..errors import SoftbondError
+from ..errors import ParameterError, SoftbondError
 from ..fitting.parameters import _Space
 from ..fitting.profile import profiles
 from ..fitting.result import Profile
@@ -180,6 +180,11 @@ def fit_steps(steps: Sequence[VelocityStep], law: str, kappa: float, *,
     """
     law = check_law(law)
     b_scale = max(float(np.max(np.abs(s.delta_sigma_hat))) for s in steps)
+    if not b_scale > 0.0:
+        longest = max(float(s.t_hat[-1] - s.t_hat[0]) for s in steps)
+        raise ParameterError(
+            f"the velocity steps' runs ({longest:.3g} tau_w at most) show no change of "
+            "stress: too short to fit A, B and D_c; give a longer duration (or the default)")
     obj = _StepObjective(steps, law, kappa, b_scale)
     lo, hi = obj.space.internal_bounds()
     grid = [obj.space.to_internal(x0) for x0 in _starts(steps)]
